@@ -1,0 +1,9 @@
+"""Subcommands of the `motion` stage (filled in by that stage's issue)."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add this stage's subcommands (none yet)."""

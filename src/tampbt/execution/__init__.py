@@ -1,0 +1,1 @@
+"""tampbt.execution stage."""

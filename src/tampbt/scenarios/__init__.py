@@ -1,0 +1,1 @@
+"""tampbt.scenarios stage."""

@@ -1,0 +1,1 @@
+"""tampbt.task stage."""
