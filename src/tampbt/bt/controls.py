@@ -1,0 +1,482 @@
+"""Built-in control nodes, re-implemented from BT.CPP 4.10 semantics.
+
+Each control sets itself RUNNING at the start of every tick, keeps finished children in
+their status until it completes, and resets them (in order) before it reports its own
+result, so the logged transition stream matches BT.CPP's.
+"""
+
+from __future__ import annotations
+
+from tampbt.bt.node import ControlNode, LogicError, NodeConfig, input_port
+from tampbt.bt.status import FAILURE, IDLE, RUNNING, SKIPPED, SUCCESS, NodeStatus
+
+
+class Sequence(ControlNode):
+    """Tick children in order; fail at the first failure; resume at a RUNNING child."""
+
+    __slots__ = ("_async", "_idx", "_skipped")
+    ASYNC = False
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self._idx = 0
+        self._skipped = 0
+        self._async = self.ASYNC
+
+    def tick(self) -> NodeStatus:
+        """One step (see class docstring)."""
+        children = self.children
+        n = len(children)
+        status = self.status
+        if status is IDLE or status is SKIPPED:
+            self._skipped = 0
+        if status is not RUNNING:
+            self.set_status(RUNNING)
+        idx = self._idx
+        while idx < n:
+            child = children[idx]
+            prev = child.status
+            st = child.execute_tick()
+            if st is SUCCESS:
+                idx += 1
+                if self._async and prev is IDLE and idx < n and self._wake is not None:
+                    self._idx = idx
+                    self._wake.emit()
+                    return RUNNING
+            elif st is RUNNING:
+                self._idx = idx
+                return RUNNING
+            elif st is FAILURE:
+                self.reset_children()
+                self._idx = 0
+                return FAILURE
+            elif st is SKIPPED:
+                idx += 1
+                self._skipped += 1
+            else:
+                self._idx = idx
+                raise self._idle_child()
+        all_skipped = self._skipped == n
+        self.reset_children()
+        self._idx = 0
+        self._skipped = 0
+        return SKIPPED if all_skipped else SUCCESS
+
+    def halt(self) -> None:
+        """Rewind and halt the children."""
+        self._idx = 0
+        self._skipped = 0
+        super().halt()
+
+
+class AsyncSequence(Sequence):
+    """Sequence that returns RUNNING (with a wake-up) after each child that succeeded."""
+
+    __slots__ = ()
+    ASYNC = True
+
+
+class SequenceWithMemory(ControlNode):
+    """Sequence that never rewinds: not on failure, not when halted."""
+
+    __slots__ = ("_idx", "_skipped")
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self._idx = 0
+        self._skipped = 0
+
+    def tick(self) -> NodeStatus:
+        """One step (see class docstring)."""
+        children = self.children
+        n = len(children)
+        status = self.status
+        if status is IDLE or status is SKIPPED:
+            self._skipped = 0
+        if status is not RUNNING:
+            self.set_status(RUNNING)
+        while self._idx < n:
+            child = children[self._idx]
+            prev = child.status
+            st = child.execute_tick()
+            if st is RUNNING:
+                return RUNNING
+            if st is FAILURE:
+                # The index is kept on purpose: the next tick resumes at the failed child.
+                self.halt_children(self._idx)
+                return FAILURE
+            if st is SUCCESS:
+                self._idx += 1
+                if self._wake is not None and prev is IDLE and self._idx < n:
+                    self._wake.emit()
+                    return RUNNING
+            elif st is SKIPPED:
+                self._idx += 1
+                self._skipped += 1
+            else:
+                raise self._idle_child()
+        all_skipped = self._skipped == n
+        if self._idx == n:
+            self.reset_children()
+            self._idx = 0
+            self._skipped = 0
+        return SKIPPED if all_skipped else SUCCESS
+
+
+class Fallback(ControlNode):
+    """Tick children in order until one succeeds; resume at a RUNNING child."""
+
+    __slots__ = ("_async", "_idx", "_skipped")
+    ASYNC = False
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self._idx = 0
+        self._skipped = 0
+        self._async = self.ASYNC
+
+    def tick(self) -> NodeStatus:
+        """One step (see class docstring)."""
+        children = self.children
+        n = len(children)
+        status = self.status
+        if status is IDLE or status is SKIPPED:
+            self._skipped = 0
+        if status is not RUNNING:
+            self.set_status(RUNNING)
+        idx = self._idx
+        while idx < n:
+            child = children[idx]
+            prev = child.status
+            st = child.execute_tick()
+            if st is FAILURE:
+                idx += 1
+                if self._async and prev is IDLE and idx < n and self._wake is not None:
+                    self._idx = idx
+                    self._wake.emit()
+                    return RUNNING
+            elif st is RUNNING:
+                self._idx = idx
+                return RUNNING
+            elif st is SUCCESS:
+                self.reset_children()
+                self._idx = 0
+                return SUCCESS
+            elif st is SKIPPED:
+                idx += 1
+                self._skipped += 1
+            else:
+                self._idx = idx
+                raise self._idle_child()
+        all_skipped = self._skipped == n
+        self.reset_children()
+        self._idx = 0
+        self._skipped = 0
+        return SKIPPED if all_skipped else FAILURE
+
+    def halt(self) -> None:
+        """Rewind and halt the children."""
+        self._idx = 0
+        self._skipped = 0
+        super().halt()
+
+
+class AsyncFallback(Fallback):
+    """Fallback that returns RUNNING (with a wake-up) after each child that failed."""
+
+    __slots__ = ()
+    ASYNC = True
+
+
+class ReactiveSequence(ControlNode):
+    """Re-tick every child from the first on each tick; a RUNNING child halts the others."""
+
+    __slots__ = ("_running_child",)
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self._running_child = -1
+
+    def tick(self) -> NodeStatus:
+        """One step (see class docstring)."""
+        all_skipped = True
+        if self.status is IDLE:
+            self._running_child = -1
+        self.set_status(RUNNING)
+        children = self.children
+        for index, child in enumerate(children):
+            st = child.execute_tick()
+            all_skipped = all_skipped and st is SKIPPED
+            if st is RUNNING:
+                for i in range(len(children)):
+                    if i != index:
+                        self.halt_child(i)
+                if self._running_child == -1:
+                    self._running_child = index
+                return RUNNING
+            if st is FAILURE:
+                self.reset_children()
+                return FAILURE
+            if st is SKIPPED:
+                self.halt_child(index)
+            elif st is not SUCCESS:
+                raise self._idle_child()
+        self.reset_children()
+        return SKIPPED if all_skipped else SUCCESS
+
+    def halt(self) -> None:
+        """Forget the running child and halt the children."""
+        self._running_child = -1
+        super().halt()
+
+
+class ReactiveFallback(ControlNode):
+    """Re-tick every child from the first on each tick until one succeeds."""
+
+    __slots__ = ("_running_child",)
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self._running_child = -1
+
+    def tick(self) -> NodeStatus:
+        """One step (see class docstring)."""
+        all_skipped = True
+        if self.status is IDLE:
+            self._running_child = -1
+        self.set_status(RUNNING)
+        children = self.children
+        for index, child in enumerate(children):
+            st = child.execute_tick()
+            all_skipped = all_skipped and st is SKIPPED
+            if st is RUNNING:
+                for i in range(len(children)):
+                    if i != index:
+                        self.halt_child(i)
+                if self._running_child == -1:
+                    self._running_child = index
+                return RUNNING
+            if st is SUCCESS:
+                self.reset_children()
+                return SUCCESS
+            if st is SKIPPED:
+                self.halt_child(index)
+            elif st is not FAILURE:
+                raise self._idle_child()
+        self.reset_children()
+        return SKIPPED if all_skipped else FAILURE
+
+    def halt(self) -> None:
+        """Forget the running child and halt the children."""
+        self._running_child = -1
+        super().halt()
+
+
+def _threshold(value: int, n: int) -> int:
+    # A negative threshold t means n + t + 1 (-1: all children).
+    return max(n + value + 1, 0) if value < 0 else value
+
+
+class Parallel(ControlNode):
+    """Tick all unfinished children; SUCCESS when ``success_count`` succeeded, FAILURE when
+    ``failure_count`` failed or success became impossible (checked after every child)."""
+
+    ports = (
+        input_port("success_count", int, -1,
+                   "number of children that need to succeed to trigger a SUCCESS"),
+        input_port("failure_count", int, 1,
+                   "number of children that need to fail to trigger a FAILURE"),
+    )
+    __slots__ = ("_completed", "_failures", "_successes")
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self._completed: set[int] = set()
+        self._successes = 0
+        self._failures = 0
+
+    def _clear(self) -> None:
+        self._completed.clear()
+        self._successes = 0
+        self._failures = 0
+
+    def tick(self) -> NodeStatus:
+        """One step (see class docstring)."""
+        success_threshold = self.get_input("success_count")
+        failure_threshold = self.get_input("failure_count")
+        children = self.children
+        n = len(children)
+        required_success = _threshold(success_threshold, n)
+        required_failure = _threshold(failure_threshold, n)
+        if n < required_success:
+            raise LogicError("Number of children is less than threshold. Can never succeed.",
+                             node_path=self.path, registration_id=self.registration_id)
+        if n < required_failure:
+            raise LogicError("Number of children is less than threshold. Can never fail.",
+                             node_path=self.path, registration_id=self.registration_id)
+        self.set_status(RUNNING)
+        skipped = 0
+        completed = self._completed
+        for i in range(n):
+            if i not in completed:
+                st = children[i].execute_tick()
+                if st is SKIPPED:
+                    skipped += 1
+                elif st is SUCCESS:
+                    completed.add(i)
+                    self._successes += 1
+                elif st is FAILURE:
+                    completed.add(i)
+                    self._failures += 1
+                elif st is not RUNNING:
+                    raise self._idle_child()
+            if self._successes >= required_success or (
+                    success_threshold < 0 and self._successes + skipped >= required_success):
+                self._clear()
+                self.reset_children()
+                return SUCCESS
+            if n - self._failures < required_success or self._failures == required_failure:
+                self._clear()
+                self.reset_children()
+                return FAILURE
+        return SKIPPED if skipped == n else RUNNING
+
+    def halt(self) -> None:
+        """Forget results and halt the children."""
+        self._clear()
+        super().halt()
+
+
+class ParallelAll(ControlNode):
+    """Tick all unfinished children until all completed; FAILURE if at least
+    ``max_failures`` of them failed."""
+
+    ports = (input_port("max_failures", int, 1,
+                        "If the number of children returning FAILURE exceeds this value, "
+                        "ParallelAll returns FAILURE"),)
+    __slots__ = ("_completed", "_failures")
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self._completed: set[int] = set()
+        self._failures = 0
+
+    def tick(self) -> NodeStatus:
+        """One step (see class docstring)."""
+        max_failures = self.get_input("max_failures")
+        children = self.children
+        n = len(children)
+        threshold = _threshold(max_failures, n)
+        if n < threshold:
+            raise LogicError("Number of children is less than threshold. Can never fail.",
+                             node_path=self.path, registration_id=self.registration_id)
+        self.set_status(RUNNING)
+        skipped = 0
+        completed = self._completed
+        for i, child in enumerate(children):
+            if i in completed:
+                continue
+            st = child.execute_tick()
+            if st is SUCCESS:
+                completed.add(i)
+            elif st is FAILURE:
+                completed.add(i)
+                self._failures += 1
+            elif st is SKIPPED:
+                skipped += 1
+            elif st is not RUNNING:
+                raise self._idle_child()
+        if skipped == n:
+            return SKIPPED
+        if skipped + len(completed) >= n:
+            self.halt_children()
+            completed.clear()
+            result = FAILURE if self._failures >= threshold else SUCCESS
+            self._failures = 0
+            return result
+        return RUNNING
+
+    def halt(self) -> None:
+        """Forget results and halt the children."""
+        self._completed.clear()
+        self._failures = 0
+        super().halt()
+
+
+class IfThenElse(ControlNode):
+    """Tick the condition (first child) only when starting; then the 'then' or 'else'
+    branch. With two children a failed condition returns FAILURE (condition not reset)."""
+
+    __slots__ = ("_child_idx",)
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self._child_idx = 0
+
+    def tick(self) -> NodeStatus:
+        """One step (see class docstring)."""
+        children = self.children
+        n = len(children)
+        if n not in (2, 3):
+            raise LogicError("IfThenElseNode must have either 2 or 3 children",
+                             node_path=self.path, registration_id=self.registration_id)
+        self.set_status(RUNNING)
+        if self._child_idx == 0:
+            cond = children[0].execute_tick()
+            if cond is RUNNING:
+                return RUNNING
+            if cond is SUCCESS:
+                self._child_idx = 1
+            elif cond is FAILURE:
+                if n == 3:
+                    self._child_idx = 2
+                else:
+                    return FAILURE
+        if self._child_idx > 0:
+            st = children[self._child_idx].execute_tick()
+            if st is RUNNING:
+                return RUNNING
+            self.reset_children()
+            self._child_idx = 0
+            return st
+        raise LogicError("Something unexpected happened in IfThenElseNode",
+                         node_path=self.path, registration_id=self.registration_id)
+
+    def halt(self) -> None:
+        """Forget the branch and halt the children."""
+        self._child_idx = 0
+        super().halt()
+
+
+class WhileDoElse(ControlNode):
+    """Re-tick the condition every tick; run 'do' while it holds, else 'else' (halting the
+    other branch). The condition is not reset between ticks."""
+
+    __slots__ = ()
+
+    def tick(self) -> NodeStatus:
+        """One step (see class docstring)."""
+        children = self.children
+        n = len(children)
+        if n not in (2, 3):
+            raise LogicError("WhileDoElseNode must have either 2 or 3 children",
+                             node_path=self.path, registration_id=self.registration_id)
+        self.set_status(RUNNING)
+        cond = children[0].execute_tick()
+        if cond is RUNNING:
+            return RUNNING
+        st: NodeStatus = IDLE
+        if cond is SUCCESS:
+            if n == 3:
+                self.halt_child(2)
+            st = children[1].execute_tick()
+        elif cond is FAILURE:
+            if n == 3:
+                self.halt_child(1)
+                st = children[2].execute_tick()
+            else:
+                st = FAILURE
+        if st is RUNNING:
+            return RUNNING
+        self.reset_children()
+        return st

@@ -1,0 +1,698 @@
+"""Node base classes, ports and the per-node execution protocol of BT.CPP.
+
+Hot path design: ``execute_tick`` takes one branch when the node has no pre/post
+conditions (precomputed ``_pre``/``_post`` are ``None``), status writes compare by identity
+and call logger callbacks only when some are attached (``_obs`` is an empty tuple otherwise).
+Ports resolve once into bindings that cache the blackboard entry they point to.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar
+
+from tampbt.bt import types as T
+from tampbt.bt.blackboard import EMPTY, Blackboard, BlackboardError, Entry
+from tampbt.bt.script import Environment, Script, ScriptError
+from tampbt.bt.status import (
+    FAILURE,
+    IDLE,
+    RUNNING,
+    SKIPPED,
+    SUCCESS,
+    NodeKind,
+    NodeStatus,
+)
+from tampbt.errors import ExecutionError
+
+if TYPE_CHECKING:
+    from tampbt.bt.factory import NodeManifest
+
+INPUT = "input"
+OUTPUT = "output"
+INOUT = "inout"
+
+NO_DEFAULT: Any = type("NoDefault", (), {"__repr__": lambda self: "NO_DEFAULT",
+                                         "__slots__": ()})()
+
+PRE_CONDITIONS = ("_failureIf", "_successIf", "_skipIf", "_while")
+POST_CONDITIONS = ("_onHalted", "_onFailure", "_onSuccess", "_post")
+RESERVED_ATTRIBUTES = frozenset((*PRE_CONDITIONS, *POST_CONDITIONS, "name", "ID", "_autoremap"))
+
+
+class NodeExecutionError(ExecutionError):
+    """An exception escaped a node's tick; names the node (BT.CPP ``NodeExecutionError``)."""
+
+    def __init__(self, message: str, *, node_path: str = "", registration_id: str = "") -> None:
+        super().__init__(message)
+        self.node_path = node_path
+        self.registration_id = registration_id
+
+
+class LogicError(NodeExecutionError):
+    """A node broke the execution protocol (returned IDLE, a sync action returned RUNNING)."""
+
+
+class PortError(RuntimeError):
+    """``get_input``/``set_output`` failed (missing key, empty entry, conversion)."""
+
+
+@dataclass(frozen=True, slots=True)
+class PortInfo:
+    """A declared port: direction, Python type (``None`` = any), default, description."""
+
+    name: str
+    direction: str = INPUT
+    type: type | None = None
+    default: Any = NO_DEFAULT
+    description: str = ""
+
+    @property
+    def has_default(self) -> bool:
+        """Whether a default value was declared."""
+        return self.default is not NO_DEFAULT
+
+    @property
+    def default_string(self) -> str:
+        """The default as BT.CPP writes it (``""`` when there is none)."""
+        return "" if self.default is NO_DEFAULT else T.default_to_string(self.default)
+
+    @property
+    def tag(self) -> str | None:
+        """Type tag used for blackboard entries created from this port."""
+        return T.tag_of_type(self.type)
+
+    @property
+    def type_name(self) -> str:
+        """Type name written into the TreeNodesModel."""
+        return T.type_name(self.type)
+
+
+def input_port(name: str, type: type | None = None, default: Any = NO_DEFAULT,
+               description: str = "") -> PortInfo:
+    """Declare an input port (BT.CPP ``InputPort<T>(name, default, description)``)."""
+    return PortInfo(name, INPUT, type, default, description)
+
+
+def output_port(name: str, type: type | None = None, default: Any = NO_DEFAULT,
+                description: str = "") -> PortInfo:
+    """Declare an output port; a default must be a ``{key}`` string."""
+    return PortInfo(name, OUTPUT, type, default, description)
+
+
+def bidirectional_port(name: str, type: type | None = None, default: Any = NO_DEFAULT,
+                       description: str = "") -> PortInfo:
+    """Declare an input/output port."""
+    return PortInfo(name, INOUT, type, default, description)
+
+
+@dataclass(slots=True)
+class NodeConfig:
+    """Everything the builder hands a node: where it lives and how its ports are wired."""
+
+    blackboard: Blackboard
+    input_ports: dict[str, str] = field(default_factory=dict)
+    output_ports: dict[str, str] = field(default_factory=dict)
+    uid: int = 0
+    path: str = ""
+    manifest: NodeManifest | None = None
+    enums: dict[str, int] = field(default_factory=dict)
+    pre_conditions: dict[str, str] = field(default_factory=dict)
+    post_conditions: dict[str, str] = field(default_factory=dict)
+    other_attributes: dict[str, str] = field(default_factory=dict)
+
+
+def is_blackboard_pointer(text: str) -> bool:
+    """``"{key}"`` (surrounding spaces allowed, key non-empty)."""
+    s = text.strip(" ")
+    return len(s) >= 3 and s[0] == "{" and s[-1] == "}"
+
+
+def strip_blackboard_pointer(text: str) -> str:
+    """``"{key}"`` -> ``"key"``."""
+    return text.strip(" ")[1:-1]
+
+
+def remapped_key(port_name: str, raw: str) -> str | None:
+    """The blackboard key a port value refers to, or ``None`` for a literal."""
+    if raw in ("{=}", "="):
+        return port_name
+    if is_blackboard_pointer(raw):
+        return strip_blackboard_pointer(raw)
+    return None
+
+
+class _Binding:
+    """A resolved port: either a pre-converted literal or a blackboard key with a cached
+    entry (valid while the blackboard family's structure version is unchanged)."""
+
+    __slots__ = ("entry", "error", "key", "literal", "name", "py_type", "version")
+
+    def __init__(self, name: str, py_type: type | None) -> None:
+        self.name = name
+        self.py_type = py_type
+        self.key: str | None = None
+        self.literal: Any = EMPTY
+        self.error: str | None = None
+        self.entry: Entry | None = None
+        self.version = -1
+
+
+class TreeNode:
+    """Base of every node. Subclasses implement :meth:`tick` (and :meth:`halt` if they keep
+    state). Class attribute ``ports`` declares the ports (see :func:`input_port`)."""
+
+    KIND: ClassVar[NodeKind] = NodeKind.ACTION
+    ports: ClassVar[Sequence[PortInfo]] = ()
+
+    __slots__ = ("__dict__", "_bindings", "_obs", "_post", "_pre", "_pre_tick", "_wake",
+                 "blackboard", "config", "name", "parent", "registration_id", "status")
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        self.name = name
+        self.config = config
+        self.blackboard = config.blackboard
+        self.status: NodeStatus = IDLE
+        self.registration_id = type(self).__name__
+        self.parent: TreeNode | None = None
+        self._obs: tuple[Callable[[float, TreeNode, NodeStatus, NodeStatus], None], ...] = ()
+        self._pre: tuple[Script | None, ...] | None = None
+        self._post: tuple[Script | None, ...] | None = None
+        self._pre_tick: Callable[[TreeNode], NodeStatus | None] | None = None
+        self._wake: Any = None
+        self._bindings: dict[str, _Binding] = {}
+
+    # -- identity ----------------------------------------------------------------------
+    @property
+    def uid(self) -> int:
+        """Creation-order id, 1-based (BT.CPP ``UID()``)."""
+        return self.config.uid
+
+    @property
+    def path(self) -> str:
+        """Full path, e.g. ``outer/inner/deep`` or ``Sequence::3``."""
+        return self.config.path
+
+    @property
+    def kind(self) -> NodeKind:
+        """Action, Condition, Control, Decorator or SubTree."""
+        return self.KIND
+
+    def children_nodes(self) -> Sequence[TreeNode]:
+        """Direct children (empty for leaves)."""
+        return ()
+
+    @classmethod
+    def provided_ports(cls) -> Sequence[PortInfo]:
+        """The declared ports (BT.CPP ``providedPorts()``)."""
+        return cls.ports
+
+    # -- execution ---------------------------------------------------------------------
+    def tick(self) -> NodeStatus:
+        """One step of the node's own logic. Override."""
+        raise NotImplementedError(f"{type(self).__name__}.tick")
+
+    def halt(self) -> None:
+        """Interrupt a RUNNING node and return to IDLE. Leaves just reset."""
+        self.reset_status()
+
+    def execute_tick(self) -> NodeStatus:
+        """Tick with pre/post conditions and status bookkeeping (BT.CPP ``executeTick``)."""
+        if self._pre is not None or self._pre_tick is not None:
+            return self._execute_tick_slow()
+        try:
+            st = self.tick()
+        except NodeExecutionError:
+            raise
+        except Exception as error:
+            raise NodeExecutionError(f"{type(error).__name__}: {error}", node_path=self.path,
+                                     registration_id=self.registration_id) from error
+        if self._post is not None and (st is SUCCESS or st is FAILURE):
+            self._run_post(st)
+        if st is not SKIPPED and st is not self.status:
+            if st is IDLE or not isinstance(st, NodeStatus):
+                self._bad_status(st)
+            prev = self.status
+            self.status = st
+            if self._obs:
+                self._notify(prev, st)
+        return st
+
+    def _execute_tick_slow(self) -> NodeStatus:
+        st = self._check_pre() if self._pre is not None else None
+        if st is None:
+            substituted = False
+            pre_tick = self._pre_tick
+            if pre_tick is not None and self.status is not SUCCESS and self.status is not FAILURE:
+                override = pre_tick(self)
+                if override is SUCCESS or override is FAILURE:
+                    st, substituted = override, True
+            if not substituted:
+                try:
+                    st = self.tick()
+                except NodeExecutionError:
+                    raise
+                except Exception as error:
+                    raise NodeExecutionError(f"{type(error).__name__}: {error}",
+                                             node_path=self.path,
+                                             registration_id=self.registration_id) from error
+        if self._post is not None and (st is SUCCESS or st is FAILURE):
+            self._run_post(st)
+        if st is not SKIPPED and st is not self.status:
+            if st is IDLE or not isinstance(st, NodeStatus):
+                self._bad_status(st)
+            prev = self.status
+            self.status = st
+            if self._obs:
+                self._notify(prev, st)
+        return st
+
+    def _bad_status(self, st: object) -> None:
+        raise LogicError(f"Node [{self.name}] returned {st!r}: tick() must return RUNNING, "
+                         "SUCCESS, FAILURE or SKIPPED", node_path=self.path,
+                         registration_id=self.registration_id)
+
+    def _env(self) -> Environment:
+        return Environment(self.blackboard, self.config.enums)
+
+    def _check_pre(self) -> NodeStatus | None:
+        pre = self._pre
+        assert pre is not None
+        status = self.status
+        env = self._env()
+        for index, script in enumerate(pre):
+            if script is None:
+                continue
+            if status is IDLE or status is SKIPPED:
+                if self._script_bool(script, env):
+                    if index == 0:
+                        return FAILURE
+                    if index == 1:
+                        return SUCCESS
+                    if index == 2:
+                        return SKIPPED
+                elif index == 3:
+                    return SKIPPED
+            elif status is RUNNING and index == 3 and not self._script_bool(script, env):
+                self.halt_node()
+                return SKIPPED
+        return None
+
+    def _script_bool(self, script: Script, env: Environment) -> bool:
+        try:
+            return script.evaluate_bool(env)
+        except (ScriptError, BlackboardError) as error:
+            raise NodeExecutionError(str(error), node_path=self.path,
+                                     registration_id=self.registration_id) from error
+
+    def _run_script(self, script: Script) -> None:
+        try:
+            script(self._env())
+        except (ScriptError, BlackboardError) as error:
+            raise NodeExecutionError(str(error), node_path=self.path,
+                                     registration_id=self.registration_id) from error
+
+    def _run_post(self, status: NodeStatus) -> None:
+        post = self._post
+        assert post is not None
+        # order: _onHalted, _onFailure, _onSuccess, _post
+        script = post[2] if status is SUCCESS else post[1]
+        if script is not None:
+            self._run_script(script)
+        if post[3] is not None:
+            self._run_script(post[3])
+
+    def halt_node(self) -> None:
+        """Halt, then run the ``_onHalted`` script (BT.CPP ``haltNode``)."""
+        self.halt()
+        post = self._post
+        if post is not None and post[0] is not None:
+            self._run_script(post[0])
+
+    def set_status(self, status: NodeStatus) -> None:
+        """Set a non-IDLE status, notifying loggers on change (BT.CPP ``setStatus``)."""
+        if status is IDLE:
+            raise LogicError(f"Node [{self.name}]: you are not allowed to set manually the "
+                             "status to IDLE. Use reset_status() instead.",
+                             node_path=self.path, registration_id=self.registration_id)
+        prev = self.status
+        if prev is not status:
+            self.status = status
+            if self._obs:
+                self._notify(prev, status)
+
+    def reset_status(self) -> None:
+        """Back to IDLE, notifying loggers if the status changed."""
+        prev = self.status
+        if prev is not IDLE:
+            self.status = IDLE
+            if self._obs:
+                self._notify(prev, IDLE)
+
+    def _notify(self, prev: NodeStatus, status: NodeStatus) -> None:
+        now = time.time()
+        for callback in self._obs:
+            callback(now, self, prev, status)
+
+    # -- observers and hooks -------------------------------------------------------------
+    def subscribe(self, callback: Callable[[float, TreeNode, NodeStatus, NodeStatus], None]
+                  ) -> Callable[[], None]:
+        """Call ``callback(timestamp, node, prev, status)`` on every status change.
+
+        Returns a function that unsubscribes.
+        """
+        self._obs = (*self._obs, callback)
+
+        def unsubscribe() -> None:
+            self._obs = tuple(cb for cb in self._obs if cb is not callback)
+
+        return unsubscribe
+
+    def set_pre_tick_function(self, callback: Callable[[TreeNode], NodeStatus | None] | None
+                              ) -> None:
+        """Run ``callback(node)`` before each tick; a SUCCESS/FAILURE it returns replaces
+        the tick (BT.CPP ``setPreTickFunction``). ``None`` removes it."""
+        self._pre_tick = callback
+
+    def emit_wake_up_signal(self) -> None:
+        """Ask the tree to tick again at once (``tick_once`` re-runs the root)."""
+        wake = self._wake
+        if wake is not None:
+            wake.emit()
+
+    def requires_wake_up(self) -> bool:
+        """Whether the node belongs to a tree with a wake-up signal."""
+        return self._wake is not None
+
+    # -- ports -----------------------------------------------------------------------------
+    def _binding(self, name: str, direction: str) -> _Binding:
+        manifest = self.config.manifest
+        port = manifest.ports.get(name) if manifest is not None else None
+        binding = _Binding(name, port.type if port is not None else None)
+        ports = self.config.input_ports if direction == INPUT else self.config.output_ports
+        raw = ports.get(name)
+        if raw is None:
+            if direction == INPUT and port is not None and port.has_default and not isinstance(
+                    port.default, str):
+                binding.literal = port.default
+                return binding
+            where = "the manifest doesn't contain" if port is None else \
+                "nor the manifest or the XML contain"
+            binding.error = f"{direction} port of node '{self.path}' failed because {where} " \
+                            f"the key: [{name}]"
+            return binding
+        key = remapped_key(name, raw)
+        if key is None:
+            if direction == OUTPUT:
+                binding.error = "setOutput requires a blackboard pointer. Use {}"
+                return binding
+            try:
+                binding.literal = T.convert_from_string(raw, binding.py_type)
+            except T.ConversionError as error:
+                binding.error = f"getInput(): {error}"
+            return binding
+        binding.key = key
+        return binding
+
+    def _entry(self, binding: _Binding) -> Entry | None:
+        bb = self.blackboard
+        version = bb.version[0]
+        if binding.version != version:
+            binding.entry = bb.get_entry(binding.key)  # type: ignore[arg-type]
+            binding.version = version
+        return binding.entry
+
+    def get_input(self, name: str, default: Any = NO_DEFAULT) -> Any:
+        """The value of an input port, converted to its declared type.
+
+        Literal XML values are parsed once; ``{key}`` values are read from the blackboard.
+        Raises :class:`PortError` on failure unless ``default`` is given.
+        """
+        binding = self._bindings.get(name)
+        if binding is None:
+            binding = self._bindings[name] = self._binding(name, INPUT)
+        if binding.key is None:
+            if binding.error is None:
+                return binding.literal
+            if default is not NO_DEFAULT:
+                return default
+            raise PortError(binding.error)
+        entry = self._entry(binding)
+        if entry is None or entry.value is EMPTY:
+            if default is not NO_DEFAULT:
+                return default
+            raise PortError(f"getInput() failed because it was unable to find the key "
+                            f"[{name}] remapped to [{binding.key}]")
+        value = entry.value
+        py_type = binding.py_type
+        if py_type is None or type(value) is py_type:
+            return value
+        try:
+            return T.convert_value(value, py_type)
+        except T.ConversionError as error:
+            if default is not NO_DEFAULT:
+                return default
+            raise PortError(str(error)) from None
+
+    def set_output(self, name: str, value: Any) -> None:
+        """Write ``value`` to the blackboard entry an output port points to."""
+        binding = self._bindings.get("\0" + name)
+        if binding is None:
+            binding = self._bindings["\0" + name] = self._binding(name, OUTPUT)
+        if binding.key is None:
+            raise PortError(binding.error or f"setOutput() failed: no output port [{name}]")
+        try:
+            self.blackboard.set(binding.key, value)
+        except BlackboardError as error:
+            raise PortError(str(error)) from None
+
+    def has_port(self, name: str) -> bool:
+        """Whether the XML (or a default) gives the port a value."""
+        return name in self.config.input_ports or name in self.config.output_ports
+
+    def get_raw_port_value(self, name: str) -> str:
+        """The port's text as written in the XML."""
+        if name in self.config.input_ports:
+            return self.config.input_ports[name]
+        return self.config.output_ports[name]
+
+    def __repr__(self) -> str:
+        return f"<{self.registration_id} {self.path!r} {self.status.name}>"
+
+
+class SyncActionNode(TreeNode):
+    """An action that completes in one tick (must not return RUNNING)."""
+
+    KIND = NodeKind.ACTION
+    __slots__ = ()
+
+    def execute_tick(self) -> NodeStatus:
+        """As :meth:`TreeNode.execute_tick`, rejecting RUNNING."""
+        st = TreeNode.execute_tick(self)
+        if st is RUNNING:
+            raise LogicError("SyncActionNode MUST never return RUNNING", node_path=self.path,
+                             registration_id=self.registration_id)
+        return st
+
+
+class ConditionNode(TreeNode):
+    """A leaf that checks something and returns SUCCESS or FAILURE."""
+
+    KIND = NodeKind.CONDITION
+    __slots__ = ()
+
+
+class StatefulActionNode(TreeNode):
+    """An asynchronous action: :meth:`on_start` when IDLE, :meth:`on_running` while RUNNING,
+    :meth:`on_halted` when interrupted. Ticked in a stale SUCCESS/FAILURE it returns that
+    status without calling anything (as BT.CPP)."""
+
+    KIND = NodeKind.ACTION
+    __slots__ = ("halt_requested",)
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self.halt_requested = False
+
+    def on_start(self) -> NodeStatus:
+        """Called on the first tick. Override."""
+        raise NotImplementedError
+
+    def on_running(self) -> NodeStatus:
+        """Called on later ticks while RUNNING. Override."""
+        raise NotImplementedError
+
+    def on_halted(self) -> None:
+        """Called when halted while RUNNING. Override if needed."""
+
+    def tick(self) -> NodeStatus:
+        """Dispatch to on_start / on_running by status."""
+        prev = self.status
+        if prev is IDLE:
+            self.halt_requested = False
+            st = self.on_start()
+        elif prev is RUNNING:
+            st = self.on_running()
+        else:
+            return prev
+        if st is IDLE:
+            raise LogicError("StatefulActionNode callbacks must not return IDLE",
+                             node_path=self.path, registration_id=self.registration_id)
+        return st
+
+    def halt(self) -> None:
+        """on_halted() if RUNNING, then IDLE."""
+        self.halt_requested = True
+        if self.status is RUNNING:
+            self.on_halted()
+        self.reset_status()
+
+
+class ControlNode(TreeNode):
+    """A node with one or more children."""
+
+    KIND = NodeKind.CONTROL
+    __slots__ = ("children",)
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self.children: list[TreeNode] = []
+
+    def add_child(self, child: TreeNode) -> None:
+        """Append a child."""
+        self.children.append(child)
+        child.parent = self
+
+    def children_nodes(self) -> Sequence[TreeNode]:
+        """The children, in order."""
+        return self.children
+
+    def halt(self) -> None:
+        """Halt the children, then reset."""
+        self.reset_children()
+        self.reset_status()
+
+    def reset_children(self) -> None:
+        """Halt every RUNNING child and set all children IDLE, in order."""
+        for child in self.children:
+            status = child.status
+            if status is RUNNING:
+                child.halt_node()
+                status = child.status
+            if status is not IDLE:
+                child.status = IDLE
+                if child._obs:
+                    child._notify(status, IDLE)
+
+    def halt_child(self, index: int) -> None:
+        """Halt child ``index`` if RUNNING and reset it."""
+        child = self.children[index]
+        if child.status is RUNNING:
+            child.halt_node()
+        child.reset_status()
+
+    def halt_children(self, first: int = 0) -> None:
+        """:meth:`halt_child` for every child from ``first``."""
+        for index in range(first, len(self.children)):
+            self.halt_child(index)
+
+    def _idle_child(self) -> LogicError:
+        return LogicError(f"[{self.name}]: A children should not return IDLE",
+                          node_path=self.path, registration_id=self.registration_id)
+
+
+class DecoratorNode(TreeNode):
+    """A node with exactly one child."""
+
+    KIND = NodeKind.DECORATOR
+    __slots__ = ("child",)
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self.child: TreeNode | None = None
+
+    def set_child(self, child: TreeNode) -> None:
+        """Attach the child (only once)."""
+        if self.child is not None:
+            raise LogicError(f"Decorator [{self.name}] has already a child assigned")
+        self.child = child
+        child.parent = self
+
+    def children_nodes(self) -> Sequence[TreeNode]:
+        """The child as a one-element sequence."""
+        return () if self.child is None else (self.child,)
+
+    def halt(self) -> None:
+        """Halt the child, then reset."""
+        self.reset_child()
+        self.reset_status()
+
+    def reset_child(self) -> None:
+        """Halt the child if RUNNING and set it IDLE."""
+        child = self.child
+        if child is None:
+            return
+        if child.status is RUNNING:
+            child.halt_node()
+        child.reset_status()
+
+    halt_child = reset_child
+
+    def execute_tick(self) -> NodeStatus:
+        """As :meth:`TreeNode.execute_tick`, then reset a child left SUCCESS/FAILURE."""
+        st = TreeNode.execute_tick(self)
+        child = self.child
+        if child is not None:
+            cs = child.status
+            if cs is SUCCESS or cs is FAILURE:
+                child.reset_status()
+        return st
+
+
+class SimpleConditionNode(ConditionNode):
+    """Wraps a callable ``fn(node) -> NodeStatus | bool`` as a condition."""
+
+    __slots__ = ("_fn",)
+
+    def __init__(self, name: str, config: NodeConfig, fn: Callable[[TreeNode], Any]) -> None:
+        super().__init__(name, config)
+        self._fn = fn
+
+    def tick(self) -> NodeStatus:
+        """Call the function; a bool maps to SUCCESS/FAILURE."""
+        result = self._fn(self)
+        if result is True:
+            return SUCCESS
+        if result is False:
+            return FAILURE
+        return result  # type: ignore[no-any-return]
+
+
+class SimpleActionNode(SyncActionNode):
+    """Wraps a callable ``fn(node) -> NodeStatus | bool`` as a synchronous action."""
+
+    __slots__ = ("_fn",)
+
+    def __init__(self, name: str, config: NodeConfig, fn: Callable[[TreeNode], Any]) -> None:
+        super().__init__(name, config)
+        self._fn = fn
+
+    def tick(self) -> NodeStatus:
+        """Call the function; a bool maps to SUCCESS/FAILURE."""
+        result = self._fn(self)
+        if result is True:
+            return SUCCESS
+        if result is False:
+            return FAILURE
+        return result  # type: ignore[no-any-return]
+
+
+def iter_tree(root: TreeNode) -> Iterable[TreeNode]:
+    """Every node below ``root`` (included), DFS pre-order; SubTree contents included."""
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        yield node
+        stack.extend(reversed(node.children_nodes()))
