@@ -1,0 +1,144 @@
+"""The symbolic data model: ground atoms, states, ground actions and plans.
+
+All values are immutable and hashable. Names are lower-case, as PDDL is case-insensitive
+(the planners print lower-case too).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass
+from typing import NamedTuple
+
+
+class Atom(NamedTuple):
+    """A ground atom such as ``(in obja room2)``."""
+
+    predicate: str
+    args: tuple[str, ...] = ()
+
+    def __str__(self) -> str:
+        return "(" + " ".join((self.predicate, *self.args)) + ")"
+
+    @staticmethod
+    def parse(text: str) -> Atom:
+        """``"(in obja room2)"`` -> ``Atom("in", ("obja", "room2"))``."""
+        parts = text.strip().strip("()").lower().split()
+        if not parts:
+            raise ValueError(f"not an atom: {text!r}")
+        return Atom(parts[0], tuple(parts[1:]))
+
+
+@dataclass(frozen=True, slots=True)
+class Literal:
+    """An atom or its negation, as it appears in a precondition or effect."""
+
+    atom: Atom
+    positive: bool = True
+
+    def __str__(self) -> str:
+        return str(self.atom) if self.positive else f"(not {self.atom})"
+
+    def holds_in(self, state: State) -> bool:
+        """Whether this literal is true in ``state`` (closed-world assumption)."""
+        return (self.atom in state.atoms) == self.positive
+
+
+@dataclass(frozen=True, slots=True)
+class StateDiff:
+    """What changed between two states."""
+
+    added: frozenset[Atom]
+    removed: frozenset[Atom]
+
+    def __bool__(self) -> bool:
+        return bool(self.added or self.removed)
+
+    def __str__(self) -> str:
+        lines = [f"+ {atom}" for atom in sorted(self.added)]
+        lines += [f"- {atom}" for atom in sorted(self.removed)]
+        return "\n".join(lines) if lines else "(no change)"
+
+
+@dataclass(frozen=True, slots=True)
+class State:
+    """A symbolic state: the set of true ground atoms (everything else is false).
+
+    Equality atoms ``(= a a)`` are implicit and never stored.
+    """
+
+    atoms: frozenset[Atom]
+
+    @staticmethod
+    def of(atoms: Iterable[Atom | str]) -> State:
+        """Build a state from atoms or their text form."""
+        return State(frozenset(a if isinstance(a, Atom) else Atom.parse(a) for a in atoms))
+
+    def __contains__(self, atom: object) -> bool:
+        return atom in self.atoms
+
+    def __iter__(self) -> Iterator[Atom]:
+        return iter(sorted(self.atoms))
+
+    def __len__(self) -> int:
+        return len(self.atoms)
+
+    def diff(self, other: State) -> StateDiff:
+        """Atoms added and removed going from ``self`` to ``other``."""
+        return StateDiff(other.atoms - self.atoms, self.atoms - other.atoms)
+
+    def with_changes(self, add: Iterable[Atom] = (), delete: Iterable[Atom] = ()) -> State:
+        """A new state: ``delete`` removed first, then ``add`` (PDDL's add-after-delete)."""
+        return State((self.atoms - frozenset(delete)) | frozenset(add))
+
+    def __str__(self) -> str:
+        return " ".join(str(atom) for atom in self)
+
+
+@dataclass(frozen=True, slots=True)
+class GroundAction:
+    """An action schema applied to objects, e.g. ``(pick rob obja room2)``."""
+
+    name: str
+    args: tuple[str, ...] = ()
+
+    def __str__(self) -> str:
+        return "(" + " ".join((self.name, *self.args)) + ")"
+
+    @staticmethod
+    def parse(text: str) -> GroundAction:
+        """``"(PICK ROB OBJA ROOM2)"`` -> ``GroundAction("pick", ("rob", "obja", "room2"))``."""
+        parts = text.strip().strip("()").lower().split()
+        if not parts:
+            raise ValueError(f"not an action: {text!r}")
+        return GroundAction(parts[0], tuple(parts[1:]))
+
+
+@dataclass(frozen=True, slots=True)
+class Plan:
+    """A sequence of ground actions."""
+
+    actions: tuple[GroundAction, ...]
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+    def __iter__(self) -> Iterator[GroundAction]:
+        return iter(self.actions)
+
+    def __getitem__(self, index: int) -> GroundAction:
+        return self.actions[index]
+
+    def lines(self) -> list[str]:
+        """One ``(ACTION ARG ...)`` string per step."""
+        return [str(action) for action in self.actions]
+
+    @staticmethod
+    def parse(text: str) -> Plan:
+        """Read a plan in the usual ``(action arg ...)`` per line form; ``;`` starts a comment."""
+        actions = []
+        for line in text.splitlines():
+            line = line.split(";", 1)[0].strip()
+            if line:
+                actions.append(GroundAction.parse(line))
+        return Plan(tuple(actions))

@@ -1,0 +1,308 @@
+"""A planning task (domain + problem) with the symbolic semantics later stages need.
+
+:func:`load_task` reads and checks the two files (see :mod:`tampbt.task.reader`), then
+builds the semantics with Fast Downward's parser, so conditions and effects mean here exactly
+what they mean to the planner. :class:`PlanningTask` answers: is this action applicable in
+this state (and if not, which literal fails)? what state results? does the goal hold?
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any
+
+from tampbt.errors import InputError
+from tampbt.task import reader
+from tampbt.task.model import Atom, GroundAction, Literal, State
+from tampbt.task.sexpr import to_text
+
+
+def _fd() -> Any:
+    """Fast Downward's PDDL modules, imported on first use (they cost ~30 ms)."""
+    from fast_downward.translate import options, pddl
+    from fast_downward.translate.pddl_parser import parse_error, parsing_functions
+
+    if options.options is None:
+        # Fast Downward reads its options from a module global; its parser consults them
+        # (keep_no_ops). The defaults are what the translator uses too.
+        options.set_options(["domain.pddl", "problem.pddl"])
+    return pddl, parsing_functions, parse_error
+
+
+@dataclass(frozen=True)
+class PlanningTask:
+    """A checked PDDL domain + problem. Immutable; states are separate values."""
+
+    domain_file: Path
+    problem_file: Path
+    domain_name: str
+    problem_name: str
+    requirements: frozenset[str]
+    types: Mapping[str, str]
+    objects: Mapping[str, str]
+    constants: frozenset[str]
+    predicates: Mapping[str, tuple[str, ...]]
+    init: State
+    domain_text: str
+    problem_text: str
+    goal_text: str
+    warnings: tuple[str, ...] = ()
+    _fd_task: Any = field(default=None, repr=False, compare=False)
+
+    # -- structure ---------------------------------------------------------------------
+    @cached_property
+    def _actions(self) -> dict[str, Any]:
+        return {action.name: action for action in self._fd_task.actions}
+
+    @property
+    def action_names(self) -> tuple[str, ...]:
+        """Names of the domain's action schemas, in declaration order."""
+        return tuple(self._actions)
+
+    def action_parameters(self, name: str) -> tuple[tuple[str, str], ...]:
+        """``((variable, type), ...)`` of an action schema."""
+        action = self._schema(name)
+        params = action.parameters[: action.num_external_parameters]
+        return tuple((p.name, _type_str(p.type_name)) for p in params)
+
+    @property
+    def uses_adl(self) -> bool:
+        """Whether the domain goes beyond STRIPS with negative preconditions."""
+        return bool(
+            self.requirements
+            & {":disjunctive-preconditions", ":existential-preconditions",
+               ":universal-preconditions", ":quantified-preconditions",
+               ":conditional-effects", ":adl"}
+        )
+
+    @cached_property
+    def _subtypes(self) -> dict[str, frozenset[str]]:
+        result: dict[str, frozenset[str]] = {}
+        for type_name in [*self.types, "object"]:
+            result[type_name] = frozenset(reader.iter_subtypes(dict(self.types), type_name))
+        return result
+
+    def objects_of_type(self, type_name: str | tuple) -> tuple[str, ...]:
+        """Objects (and constants) whose type is ``type_name`` or below it."""
+        wanted: set[str] = set()
+        for name in _either(type_name):
+            wanted |= self._subtypes.get(name, frozenset({name}))
+        return tuple(sorted(o for o, t in self.objects.items() if t in wanted))
+
+    def is_of_type(self, obj: str, type_name: str | tuple) -> bool:
+        """Whether ``obj`` may fill a parameter of ``type_name``."""
+        actual = self.objects.get(obj)
+        if actual is None:
+            return False
+        return any(actual in self._subtypes.get(t, frozenset({t})) for t in _either(type_name))
+
+    def _schema(self, name: str) -> Any:
+        try:
+            return self._actions[name]
+        except KeyError:
+            raise InputError(
+                f"unknown action '{name}'",
+                file=self.domain_file,
+                hint="the domain defines: " + ", ".join(self._actions),
+            ) from None
+
+    def check_ground_action(self, action: GroundAction) -> None:
+        """Raise InputError when the action's name, arity or argument types are wrong."""
+        params = self.action_parameters(action.name)
+        if len(params) != len(action.args):
+            raise InputError(
+                f"{action}: '{action.name}' takes {len(params)} argument(s), "
+                f"got {len(action.args)}",
+                file=self.domain_file,
+                hint="parameters: " + " ".join(f"{v} - {t}" for v, t in params),
+            )
+        for (var, type_name), arg in zip(params, action.args, strict=True):
+            if arg not in self.objects:
+                raise InputError(f"{action}: unknown object '{arg}'", file=self.problem_file)
+            if not self.is_of_type(arg, type_name):
+                raise InputError(
+                    f"{action}: '{arg}' is a {self.objects[arg]}, but {var} must be a "
+                    f"{type_name}",
+                    file=self.problem_file,
+                )
+
+    def _binding(self, action: GroundAction) -> tuple[Any, dict[str, str]]:
+        self.check_ground_action(action)
+        schema = self._schema(action.name)
+        params = schema.parameters[: schema.num_external_parameters]
+        return schema, {p.name: arg for p, arg in zip(params, action.args, strict=True)}
+
+    # -- semantics ---------------------------------------------------------------------
+    def holds(self, condition: Any, state: State, binding: Mapping[str, str]) -> bool:
+        """Evaluate a Fast Downward condition in ``state`` under a variable binding."""
+        return self._explain(condition, state, dict(binding)) is None
+
+    def _explain(self, cond: Any, state: State, binding: dict[str, str]) -> str | None:
+        """None when ``cond`` holds, else the first failing part as readable text."""
+        pddl, _, _ = _fd()
+        if isinstance(cond, pddl.Truth):
+            return None
+        if isinstance(cond, pddl.Falsity):
+            return "(false)"
+        if isinstance(cond, pddl.Conjunction):
+            for part in cond.parts:
+                why = self._explain(part, state, binding)
+                if why is not None:
+                    return why
+            return None
+        if isinstance(cond, pddl.Disjunction):
+            reasons = [self._explain(part, state, binding) for part in cond.parts]
+            if any(r is None for r in reasons):
+                return None
+            return "none of: " + ", ".join(r for r in reasons if r)
+        if isinstance(cond, pddl.UniversalCondition | pddl.ExistentialCondition):
+            universal = isinstance(cond, pddl.UniversalCondition)
+            domains = [self.objects_of_type(p.type_name) for p in cond.parameters]
+            failures = []
+            for values in itertools.product(*domains):
+                inner = dict(binding)
+                inner.update({p.name: v for p, v in zip(cond.parameters, values, strict=True)})
+                why = self._explain(cond.parts[0], state, inner)
+                if universal and why is not None:
+                    names = ", ".join(f"{p.name}={v}" for p, v in
+                                      zip(cond.parameters, values, strict=True))
+                    return f"{why} (for {names})"
+                if not universal and why is None:
+                    return None
+                failures.append(why)
+            return None if universal else "no object satisfies the exists-condition"
+        if isinstance(cond, pddl.Literal):
+            literal = self.ground_literal(cond, binding)
+            if literal.atom.predicate == "=":
+                equal = literal.atom.args[0] == literal.atom.args[1]
+                return None if equal == literal.positive else str(literal)
+            return None if literal.holds_in(state) else str(literal)
+        raise TypeError(f"unexpected condition {cond!r}")  # pragma: no cover
+
+    def ground_literal(self, literal: Any, binding: Mapping[str, str]) -> Literal:
+        """Substitute a binding into a Fast Downward literal."""
+        args = tuple(binding.get(a, a) for a in literal.args)
+        return Literal(Atom(literal.predicate, args), not literal.negated)
+
+    def failed_precondition(self, state: State, action: GroundAction) -> str | None:
+        """None when ``action`` is applicable in ``state``, else the first failing literal."""
+        schema, binding = self._binding(action)
+        return self._explain(schema.precondition, state, binding)
+
+    def is_applicable(self, state: State, action: GroundAction) -> bool:
+        """Whether every precondition of ``action`` holds in ``state``."""
+        return self.failed_precondition(state, action) is None
+
+    def effects(self, state: State, action: GroundAction) -> tuple[frozenset[Atom], frozenset[Atom]]:
+        """``(add, delete)`` of ``action`` in ``state``; conditional effects evaluated in it."""
+        schema, binding = self._binding(action)
+        adds: set[Atom] = set()
+        deletes: set[Atom] = set()
+        for effect in schema.effects:
+            domains = [self.objects_of_type(p.type_name) for p in effect.parameters]
+            for values in itertools.product(*domains):
+                inner = dict(binding)
+                inner.update({p.name: v for p, v in zip(effect.parameters, values, strict=True)})
+                if self._explain(effect.condition, state, inner) is not None:
+                    continue
+                literal = self.ground_literal(effect.literal, inner)
+                (adds if literal.positive else deletes).add(literal.atom)
+        return frozenset(adds), frozenset(deletes)
+
+    def apply(self, state: State, action: GroundAction) -> State:
+        """The successor state (add after delete). Does not check the precondition."""
+        adds, deletes = self.effects(state, action)
+        return state.with_changes(add=adds, delete=deletes)
+
+    def goal_failure(self, state: State) -> str | None:
+        """None when the goal holds in ``state``, else the first failing goal literal."""
+        return self._explain(self._fd_task.goal, state, {})
+
+    def goal_holds(self, state: State) -> bool:
+        """Whether the goal holds in ``state``."""
+        return self.goal_failure(state) is None
+
+    @property
+    def fd_goal(self) -> Any:
+        """The goal as a Fast Downward condition (for regression in later stages)."""
+        return self._fd_task.goal
+
+    def fd_action(self, name: str) -> Any:
+        """An action schema as a Fast Downward action (for regression in later stages)."""
+        return self._schema(name)
+
+    def check_state(self, state: State) -> None:
+        """Raise InputError when a state mentions an unknown predicate/object or bad arity."""
+        for atom in state.atoms:
+            arity = self.predicates.get(atom.predicate)
+            if arity is None:
+                raise InputError(f"state atom {atom}: unknown predicate '{atom.predicate}'")
+            if len(arity) != len(atom.args):
+                raise InputError(f"state atom {atom}: '{atom.predicate}' takes {len(arity)} "
+                                 f"argument(s)")
+            for arg in atom.args:
+                if arg not in self.objects:
+                    raise InputError(f"state atom {atom}: unknown object '{arg}'")
+
+
+def _either(type_name: str | tuple | list) -> tuple[str, ...]:
+    if isinstance(type_name, tuple | list):
+        return tuple(t for t in type_name if t != "either")
+    if type_name.startswith("(either"):
+        return tuple(type_name.strip("()").split()[1:])
+    return (type_name,)
+
+
+def _type_str(type_name: str | tuple | list) -> str:
+    if isinstance(type_name, tuple | list):
+        return "(either " + " ".join(_either(type_name)) + ")"
+    return type_name
+
+
+def load_task(domain_file: str | Path, problem_file: str | Path) -> PlanningTask:
+    """Read, check and build a planning task; raises InputError naming file/line on bad input.
+
+    Warnings (duplicate declarations merged, as FF did) are in ``task.warnings``.
+    """
+    domain_path, problem_path = Path(domain_file), Path(problem_file)
+    checked = reader.read(domain_path, problem_path)
+    pddl, parsing_functions, parse_error = _fd()
+    try:
+        fd_task = parsing_functions.parse_task(
+            reader.nested(checked.domain_expr), reader.nested(checked.problem_expr)
+        )
+    except (parse_error.ParseError, SystemExit, ValueError, KeyError, IndexError) as error:
+        # Our checks should catch everything first; this is the safety net.
+        message = str(error).strip().splitlines()[-1] if str(error).strip() else repr(error)
+        raise InputError(f"Fast Downward's parser refused the task: {message}",
+                         file=problem_path) from error
+    init = State(frozenset(
+        Atom(atom.predicate, tuple(atom.args))
+        for atom in fd_task.init
+        if isinstance(atom, pddl.Atom) and atom.predicate != "="
+    ))
+    goal_section = next(
+        item for item in checked.problem_expr.items
+        if hasattr(item, "head") and item.head() == ":goal"
+    )
+    return PlanningTask(
+        domain_file=domain_path,
+        problem_file=problem_path,
+        domain_name=checked.domain.name,
+        problem_name=checked.problem_name,
+        requirements=frozenset(checked.domain.requirements),
+        types=dict(checked.domain.types),
+        objects=dict(checked.objects),
+        constants=frozenset(checked.domain.constants),
+        predicates=dict(checked.domain.predicates),
+        init=init,
+        domain_text=to_text(checked.domain_expr) + "\n",
+        problem_text=to_text(checked.problem_expr) + "\n",
+        goal_text=to_text(goal_section.items[1]),
+        warnings=tuple(checked.warnings),
+        _fd_task=fd_task,
+    )

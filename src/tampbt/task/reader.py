@@ -1,0 +1,624 @@
+"""Reading PDDL: positional checks first, then Fast Downward's parser for the semantics.
+
+Why two layers: Fast Downward's reader (the ``fast-downward.translate`` wheel that
+``up-fast-downward`` ships) is maintained and is exactly what the planner will see, but it
+reports no line numbers, raises Python tracebacks on some bad inputs, refuses duplicate
+object declarations that FF accepted, and silently treats an undeclared type on an unused
+parameter as empty. So every file is first checked here against its own token positions
+(types, predicates, arities, object names, duplicates), with one clear message per error,
+and a normalised copy (requirements completed, agreeing duplicates merged) goes on to
+Fast Downward's parser and to the planners.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tampbt.errors import InputError
+from tampbt.task.sexpr import SExpr, SList, Symbol, parse, to_nested, to_text
+
+SUPPORTED_REQUIREMENTS = frozenset(
+    {
+        ":strips",
+        ":typing",
+        ":negative-preconditions",
+        ":disjunctive-preconditions",
+        ":equality",
+        ":existential-preconditions",
+        ":universal-preconditions",
+        ":quantified-preconditions",
+        ":conditional-effects",
+        ":adl",
+        ":action-costs",
+    }
+)
+_ADL_PARTS = (
+    ":strips",
+    ":typing",
+    ":negative-preconditions",
+    ":disjunctive-preconditions",
+    ":equality",
+    ":quantified-preconditions",
+    ":conditional-effects",
+)
+
+
+def _did_you_mean(word: str, candidates: Iterable[str]) -> str | None:
+    close = difflib.get_close_matches(word, list(candidates), n=1)
+    return f"did you mean '{close[0]}'?" if close else None
+
+
+@dataclass
+class DomainInfo:
+    """What the positional check learned about a domain."""
+
+    name: str
+    types: dict[str, str]  # type -> parent type ("object" is the root)
+    constants: dict[str, str]  # constant -> type
+    predicates: dict[str, tuple[str, ...]]  # predicate -> argument types
+    actions: dict[str, tuple[str, ...]]  # action -> parameter types
+    requirements: set[str]
+    uses_costs: bool = False
+
+
+@dataclass
+class ReadResult:
+    """The normalised s-expressions and what was learned, plus warnings to show the user."""
+
+    domain: DomainInfo
+    objects: dict[str, str]  # problem objects and domain constants -> type
+    domain_expr: SList
+    problem_expr: SList
+    problem_name: str
+    warnings: list[str] = field(default_factory=list)
+
+
+class _Checker:
+    """Walks the s-expressions of one file, raising located errors."""
+
+    def __init__(self, file: Path) -> None:
+        self.file = file
+        self.warnings: list[str] = []
+
+    # -- small helpers ---------------------------------------------------------------
+    def error(self, message: str, at: SExpr | None, hint: str | None = None) -> InputError:
+        line = at.line if at is not None else None
+        column = at.column if at is not None else None
+        return InputError(message, file=self.file, line=line, column=column, hint=hint)
+
+    def warn(self, message: str, at: SExpr) -> None:
+        self.warnings.append(f"{self.file}:{at.line}: warning: {message}")
+
+    def expect_list(self, expr: SExpr, what: str, syntax: str) -> SList:
+        if not isinstance(expr, SList):
+            raise self.error(f"expected {what}, got '{expr.raw}'", expr, f"syntax: {syntax}")
+        return expr
+
+    def expect_symbol(self, expr: SExpr, what: str) -> Symbol:
+        if not isinstance(expr, Symbol):
+            raise self.error(f"expected {what}, got a list", expr)
+        return expr
+
+    def typed_list(
+        self, items: list[SExpr], *, variables: bool, types: dict[str, str] | None
+    ) -> list[tuple[Symbol, str, SExpr | None]]:
+        """``a b - t c`` -> [(a, t), (b, t), (c, object)], each type checked to exist."""
+        result: list[tuple[Symbol, str, SExpr | None]] = []
+        pending: list[Symbol] = []
+        index = 0
+        while index < len(items):
+            item = items[index]
+            if isinstance(item, Symbol) and item.text == "-":
+                if not pending:
+                    raise self.error("'-' without names before it", item)
+                if index + 1 >= len(items):
+                    raise self.error("'-' without a type after it", item)
+                type_expr = items[index + 1]
+                type_name = self.type_reference(type_expr, types)
+                result.extend((name, type_name, type_expr) for name in pending)
+                pending = []
+                index += 2
+                continue
+            name = self.expect_symbol(item, "a variable" if variables else "a name")
+            if variables and not name.text.startswith("?"):
+                raise self.error(
+                    f"expected a variable (starting with '?'), got '{name.raw}'", name
+                )
+            if not variables and name.text.startswith("?"):
+                raise self.error(f"expected a name, got the variable '{name.raw}'", name)
+            pending.append(name)
+            index += 1
+        result.extend((name, "object", None) for name in pending)
+        return result
+
+    def type_reference(self, expr: SExpr, types: dict[str, str] | None) -> str:
+        if isinstance(expr, SList):
+            if expr.head() == "either":
+                names = [self.type_reference(part, types) for part in expr.items[1:]]
+                return "(either " + " ".join(names) + ")"
+            raise self.error("a type must be a name or (either ...)", expr)
+        if types is not None and expr.text not in types and expr.text != "object":
+            hint = _did_you_mean(expr.text, types) or "declare it in (:types ...)"
+            raise self.error(f"unknown type '{expr.raw}'", expr, hint)
+        return expr.text
+
+
+def _subtypes(types: dict[str, str], root: str) -> set[str]:
+    """``root`` and every type below it."""
+    result = {root}
+    changed = True
+    while changed:
+        changed = False
+        for child, parent in types.items():
+            if parent in result and child not in result:
+                result.add(child)
+                changed = True
+    return result
+
+
+class _FormulaChecker:
+    """Checks conditions and effects: predicates declared, arities, terms in scope."""
+
+    def __init__(
+        self,
+        checker: _Checker,
+        domain: DomainInfo,
+        objects: dict[str, str],
+        features: set[str],
+    ) -> None:
+        self.c = checker
+        self.domain = domain
+        self.objects = objects
+        self.features = features
+
+    def term(self, expr: SExpr, scope: dict[str, str]) -> None:
+        symbol = self.c.expect_symbol(expr, "a variable or object name")
+        if symbol.text.startswith("?"):
+            if symbol.text not in scope:
+                hint = _did_you_mean(symbol.text, scope) or "declare it in :parameters"
+                raise self.c.error(f"undeclared variable '{symbol.raw}'", symbol, hint)
+        elif symbol.text not in self.objects:
+            hint = _did_you_mean(symbol.text, self.objects) or "declare it in (:objects ...)"
+            raise self.c.error(f"unknown object '{symbol.raw}'", symbol, hint)
+
+    def atom(self, expr: SList, scope: dict[str, str]) -> None:
+        head = expr.items[0]
+        name = self.c.expect_symbol(head, "a predicate name")
+        if name.text == "=":
+            self.features.add(":equality")
+            if len(expr.items) != 3:
+                raise self.c.error("'=' takes exactly two terms", expr)
+        elif name.text not in self.domain.predicates:
+            hint = _did_you_mean(name.text, self.domain.predicates) or (
+                "declare it in (:predicates ...)"
+            )
+            raise self.c.error(f"undefined predicate '{name.raw}'", name, hint)
+        else:
+            arity = len(self.domain.predicates[name.text])
+            given = len(expr.items) - 1
+            if given != arity:
+                raise self.c.error(
+                    f"predicate '{name.raw}' takes {arity} argument(s), got {given}",
+                    expr,
+                    f"declared as ({name.text} {' '.join('?' + t for t in self.domain.predicates[name.text])})",
+                )
+        for arg in expr.items[1:]:
+            self.term(arg, scope)
+
+    def quantified_scope(self, expr: SList, scope: dict[str, str]) -> dict[str, str]:
+        if len(expr.items) != 3:
+            raise self.c.error(
+                f"'{expr.head()}' takes a variable list and one body", expr,
+                f"syntax: ({expr.head()} (?x - type) BODY)",
+            )
+        variables = self.c.expect_list(expr.items[1], "a variable list", "(?x - type)")
+        inner = dict(scope)
+        for var, type_name, _ in self.c.typed_list(
+            variables.items, variables=True, types=self.domain.types
+        ):
+            inner[var.text] = type_name
+        return inner
+
+    def condition(self, expr: SExpr, scope: dict[str, str]) -> None:
+        node = self.c.expect_list(expr, "a condition", "(predicate args...) or (and ...)")
+        head = node.head()
+        if head is None:
+            if node.items:
+                raise self.c.error("a condition must start with a name", node)
+            return  # () is the empty condition
+        if head == "and":
+            for part in node.items[1:]:
+                self.condition(part, scope)
+        elif head == "or":
+            self.features.add(":disjunctive-preconditions")
+            for part in node.items[1:]:
+                self.condition(part, scope)
+        elif head == "imply":
+            self.features.add(":disjunctive-preconditions")
+            if len(node.items) != 3:
+                raise self.c.error("'imply' takes two conditions", node)
+            self.condition(node.items[1], scope)
+            self.condition(node.items[2], scope)
+        elif head == "not":
+            if len(node.items) != 2:
+                raise self.c.error("'not' takes exactly one condition", node)
+            self.features.add(":negative-preconditions")
+            self.condition(node.items[1], scope)
+        elif head in ("forall", "exists"):
+            self.features.add(
+                ":universal-preconditions" if head == "forall" else ":existential-preconditions"
+            )
+            self.condition(node.items[2], self.quantified_scope(node, scope))
+        elif head in ("when", "increase", "decrease", "assign"):
+            raise self.c.error(f"'{head}' is an effect, not a condition", node)
+        else:
+            self.atom(node, scope)
+
+    def effect(self, expr: SExpr, scope: dict[str, str]) -> None:
+        node = self.c.expect_list(expr, "an effect", "(predicate args...) or (and ...)")
+        head = node.head()
+        if head is None:
+            if node.items:
+                raise self.c.error("an effect must start with a name", node)
+            return
+        if head == "and":
+            for part in node.items[1:]:
+                self.effect(part, scope)
+        elif head == "not":
+            if len(node.items) != 2:
+                raise self.c.error("'not' takes exactly one atom", node)
+            inner = self.c.expect_list(node.items[1], "an atom", "(not (predicate args...))")
+            if inner.head() in (None, "and", "or", "not", "forall", "when"):
+                raise self.c.error("only an atom can be negated in an effect", inner)
+            self.atom(inner, scope)
+        elif head == "forall":
+            self.features.add(":conditional-effects")
+            self.effect(node.items[2], self.quantified_scope(node, scope))
+        elif head == "when":
+            self.features.add(":conditional-effects")
+            if len(node.items) != 3:
+                raise self.c.error("'when' takes a condition and an effect", node)
+            self.condition(node.items[1], scope)
+            self.effect(node.items[2], scope)
+        elif head in ("increase", "decrease", "assign", "scale-up", "scale-down"):
+            target = node.items[1] if len(node.items) > 1 else None
+            if head != "increase" or not (
+                isinstance(target, SList) and target.head() == "total-cost"
+            ):
+                raise self.c.error(
+                    "numeric effects are not supported, except (increase (total-cost) N)",
+                    node,
+                )
+            self.features.add(":action-costs")
+        elif head in ("or", "exists", "imply"):
+            raise self.c.error(f"'{head}' is a condition, not an effect", node)
+        else:
+            self.atom(node, scope)
+
+
+def _sections(expr: SList, checker: _Checker, kind: str) -> tuple[Symbol, list[SList]]:
+    """Check ``(define (KIND NAME) sections...)``; return the name and the sections."""
+    syntax = f"(define ({kind} NAME) ...)"
+    if expr.head() != "define" or len(expr.items) < 2:
+        raise checker.error(f"a {kind} file must start with '(define ({kind} NAME)'", expr,
+                            f"syntax: {syntax}")
+    header = checker.expect_list(expr.items[1], f"({kind} NAME)", syntax)
+    if header.head() != kind or len(header.items) != 2:
+        found = header.head() or "?"
+        hint = f"syntax: {syntax}"
+        if found in ("domain", "problem") and found != kind:
+            hint = f"this is a {found} file; pass it in the {found} position"
+        raise checker.error(f"expected ({kind} NAME), got ({found} ...)", header, hint)
+    name = checker.expect_symbol(header.items[1], f"the {kind} name")
+    sections = []
+    for item in expr.items[2:]:
+        section = checker.expect_list(item, "a section such as (:objects ...)", syntax)
+        head = section.head()
+        if head is None or not head.startswith(":"):
+            raise checker.error(
+                f"expected a section keyword such as ':objects', got '{to_text(section)[:40]}'",
+                section,
+            )
+        sections.append(section)
+    return name, sections
+
+
+def check_domain(expr: SList, file: Path) -> tuple[DomainInfo, SList, list[str]]:
+    """Check a domain's s-expression; return what it declares and a normalised copy."""
+    c = _Checker(file)
+    name, sections = _sections(expr, c, "domain")
+    info = DomainInfo(name.text, {}, {}, {}, {}, set())
+    declared_requirements: set[str] = set()
+    actions: list[SList] = []
+    requirement_section: SList | None = None
+    seen: dict[str, SList] = {}
+    for section in sections:
+        head = section.head() or ""
+        if head in seen and head not in (":action",):
+            raise c.error(f"section '{head}' appears twice", section,
+                          f"first at line {seen[head].line}")
+        seen[head] = section
+        if head == ":requirements":
+            requirement_section = section
+            for item in section.items[1:]:
+                req = c.expect_symbol(item, "a requirement such as :strips")
+                if req.text not in SUPPORTED_REQUIREMENTS:
+                    raise c.error(
+                        f"requirement '{req.raw}' is not supported", req,
+                        "supported: " + " ".join(sorted(SUPPORTED_REQUIREMENTS)),
+                    )
+                declared_requirements.add(req.text)
+        elif head == ":types":
+            for type_name, parent, parent_expr in c.typed_list(
+                section.items[1:], variables=False, types=None
+            ):
+                if type_name.text == "object":
+                    continue
+                if parent.startswith("(either"):
+                    raise c.error("a type cannot have an (either ...) parent", type_name)
+                if type_name.text in info.types:
+                    c.warn(f"type '{type_name.raw}' declared twice", type_name)
+                info.types[type_name.text] = parent
+                del parent_expr
+            for type_name, parent in list(info.types.items()):
+                if parent != "object" and parent not in info.types:
+                    info.types[parent] = "object"  # as in FF: a parent needs no own line
+                del type_name
+            _check_type_cycles(info.types, c, section)
+        elif head == ":constants":
+            for const, type_name, _ in c.typed_list(
+                section.items[1:], variables=False, types=_with_object(info.types)
+            ):
+                info.constants[const.text] = type_name
+        elif head == ":predicates":
+            for pred in section.items[1:]:
+                pred = c.expect_list(pred, "a predicate declaration", "(name ?x - type ...)")
+                pname = c.expect_symbol(pred.items[0], "a predicate name") if pred.items else None
+                if pname is None:
+                    raise c.error("empty predicate declaration", pred)
+                if pname.text in info.predicates:
+                    raise c.error(f"predicate '{pname.raw}' declared twice", pname)
+                args = c.typed_list(pred.items[1:], variables=True, types=_with_object(info.types))
+                info.predicates[pname.text] = tuple(t for _, t, _ in args)
+        elif head == ":functions":
+            for func in section.items[1:]:
+                if isinstance(func, SList) and func.head() == "total-cost":
+                    info.uses_costs = True
+                elif isinstance(func, Symbol) and func.text in ("-", "number"):
+                    continue
+                else:
+                    raise c.error(
+                        "only the (total-cost) function is supported", func,
+                        "tampbt plans with action costs, not numeric fluents",
+                    )
+        elif head == ":action":
+            actions.append(section)
+        elif head == ":derived":
+            raise c.error("derived predicates (:derived) are not supported", section,
+                          "write the derived condition into the preconditions")
+        else:
+            raise c.error(f"unknown domain section '{head}'", section,
+                          _did_you_mean(head, (":requirements", ":types", ":constants",
+                                               ":predicates", ":functions", ":action")))
+    if ":typing" in declared_requirements or ":adl" in declared_requirements:
+        pass
+    features: set[str] = set()
+    if info.types:
+        features.add(":typing")
+    formulas = _FormulaChecker(c, info, dict(info.constants), features)
+    for action in actions:
+        _check_action(action, c, info, formulas)
+    info.requirements = declared_requirements | features | {":strips"}
+    normalised = _with_requirements(expr, requirement_section, info.requirements)
+    return info, normalised, c.warnings
+
+
+def _with_object(types: dict[str, str]) -> dict[str, str]:
+    return {**types, "object": "object"}
+
+
+def _check_type_cycles(types: dict[str, str], c: _Checker, at: SList) -> None:
+    for start in types:
+        seen = {start}
+        current = types.get(start)
+        while current and current != "object":
+            if current in seen:
+                raise c.error(f"type '{start}' is its own ancestor (cycle in :types)", at)
+            seen.add(current)
+            current = types.get(current)
+
+
+def _check_action(action: SList, c: _Checker, info: DomainInfo, formulas: _FormulaChecker) -> None:
+    if len(action.items) < 2:
+        raise c.error("an action needs a name", action)
+    name = c.expect_symbol(action.items[1], "the action name")
+    if name.text in info.actions:
+        raise c.error(f"action '{name.raw}' declared twice", name)
+    fields: dict[str, SExpr] = {}
+    items = action.items[2:]
+    if len(items) % 2:
+        raise c.error(f"action '{name.raw}': every keyword needs a value", action,
+                      "syntax: (:action NAME :parameters (...) :precondition (...) :effect (...))")
+    for key_expr, value in zip(items[::2], items[1::2], strict=True):
+        key = c.expect_symbol(key_expr, "a keyword such as :parameters")
+        if key.text not in (":parameters", ":precondition", ":effect"):
+            raise c.error(f"unknown action keyword '{key.raw}'", key,
+                          _did_you_mean(key.text, (":parameters", ":precondition", ":effect")))
+        if key.text in fields:
+            raise c.error(f"'{key.raw}' given twice in action '{name.raw}'", key)
+        fields[key.text] = value
+    scope: dict[str, str] = {}
+    if ":parameters" in fields:
+        params = c.expect_list(fields[":parameters"], "a parameter list", "(?x - type ...)")
+        for var, type_name, _ in c.typed_list(
+            params.items, variables=True, types=_with_object(info.types)
+        ):
+            if var.text in scope:
+                raise c.error(f"parameter '{var.raw}' declared twice", var)
+            scope[var.text] = type_name
+    info.actions[name.text] = tuple(scope.values())
+    if ":precondition" in fields:
+        formulas.condition(fields[":precondition"], scope)
+    if ":effect" not in fields:
+        raise c.error(f"action '{name.raw}' has no :effect", action)
+    formulas.effect(fields[":effect"], scope)
+
+
+def _with_requirements(expr: SList, section: SList | None, requirements: set[str]) -> SList:
+    """A copy of the domain whose :requirements lists every feature it uses."""
+    reqs = sorted(requirements)
+    if ":adl" in reqs:
+        reqs = sorted(set(reqs) | set(_ADL_PARTS))
+    line = section.line if section else expr.line
+    new_section = SList([Symbol(":requirements", ":requirements", line, 0)]
+                        + [Symbol(r, r, line, 0) for r in reqs], line, 0)
+    items = [item for item in expr.items if item is not section]
+    items.insert(2, new_section)
+    return SList(items, expr.line, expr.column)
+
+
+def check_problem(
+    expr: SList, file: Path, domain: DomainInfo
+) -> tuple[dict[str, str], SList, str, list[str]]:
+    """Check a problem against its domain; return objects (with constants), normalised copy."""
+    c = _Checker(file)
+    name, sections = _sections(expr, c, "problem")
+    objects: dict[str, str] = dict(domain.constants)
+    declared_at: dict[str, Symbol] = {}
+    init: SList | None = None
+    goal: SList | None = None
+    object_section: SList | None = None
+    seen: dict[str, SList] = {}
+    features: set[str] = set()
+    for section in sections:
+        head = section.head() or ""
+        if head in seen:
+            raise c.error(f"section '{head}' appears twice", section,
+                          f"first at line {seen[head].line}")
+        seen[head] = section
+        if head == ":domain":
+            if len(section.items) != 2:
+                raise c.error("expected (:domain NAME)", section)
+            dname = c.expect_symbol(section.items[1], "the domain name")
+            if dname.text != domain.name:
+                raise c.error(
+                    f"the problem is for domain '{dname.raw}' but the domain file defines "
+                    f"'{domain.name}'", dname, "pass the matching domain file")
+        elif head == ":requirements":
+            for item in section.items[1:]:
+                req = c.expect_symbol(item, "a requirement")
+                if req.text not in SUPPORTED_REQUIREMENTS:
+                    raise c.error(f"requirement '{req.raw}' is not supported", req)
+        elif head == ":objects":
+            object_section = section
+            for obj, type_name, _ in c.typed_list(
+                section.items[1:], variables=False, types=_with_object(domain.types)
+            ):
+                previous = objects.get(obj.text)
+                if previous is None:
+                    objects[obj.text] = type_name
+                    declared_at[obj.text] = obj
+                    continue
+                first = declared_at.get(obj.text)
+                where = f"line {first.line}" if first else "the domain's :constants"
+                if previous == type_name:
+                    c.warn(f"object '{obj.raw}' declared twice (first at {where}); "
+                           "the declarations agree and are merged", obj)
+                else:
+                    raise c.error(
+                        f"object '{obj.raw}' declared as '{type_name}' but already as "
+                        f"'{previous}' at {where}", obj,
+                        "one name can have only one type; rename one of them")
+        elif head == ":init":
+            init = section
+        elif head == ":goal":
+            goal = section
+        elif head == ":metric":
+            pass
+        else:
+            raise c.error(f"unknown problem section '{head}'", section,
+                          _did_you_mean(head, (":domain", ":objects", ":init", ":goal")))
+    if ":domain" not in seen:
+        raise c.error("the problem does not name its domain", expr, "add (:domain NAME)")
+    if goal is None:
+        raise c.error("the problem has no (:goal ...)", expr)
+    formulas = _FormulaChecker(c, domain, objects, features)
+    if init is not None:
+        for fact in init.items[1:]:
+            fact = c.expect_list(fact, "an atom", "(predicate objects...)")
+            if fact.head() == "=" and len(fact.items) == 3 and isinstance(fact.items[1], SList):
+                continue  # (= (total-cost) 0)
+            if fact.head() in ("not", "and", "or"):
+                raise c.error(f"'{fact.head()}' is not allowed in :init (list true atoms only)",
+                              fact, "closed world: every atom not listed is false")
+            formulas.atom(fact, {})
+            for arg in fact.items[1:]:
+                if isinstance(arg, Symbol) and arg.text.startswith("?"):
+                    raise c.error(f"variable '{arg.raw}' in :init", arg)
+    if len(goal.items) != 2:
+        raise c.error("expected (:goal CONDITION)", goal)
+    formulas.condition(goal.items[1], {})
+    normalised = _with_objects(expr, object_section, objects, domain.constants)
+    return objects, normalised, name.text, c.warnings
+
+
+def _with_objects(
+    expr: SList, section: SList | None, objects: dict[str, str], constants: dict[str, str]
+) -> SList:
+    """A copy of the problem with each object declared once (merged duplicates)."""
+    if section is None:
+        return expr
+    items: list[SList | Symbol] = [section.items[0]]
+    for obj, type_name in objects.items():
+        if obj in constants:
+            continue
+        items += [Symbol(obj, obj, section.line, 0), Symbol("-", "-", section.line, 0),
+                  Symbol(type_name, type_name, section.line, 0)]
+    new_section = SList(items, section.line, section.column)
+    return SList([new_section if item is section else item for item in expr.items],
+                 expr.line, expr.column)
+
+
+def read_text(path: Path) -> str:
+    """A PDDL file's text, or an InputError saying why it cannot be read."""
+    try:
+        return path.read_text(encoding="latin-1")
+    except FileNotFoundError:
+        raise InputError("file not found", file=path, hint="check the path") from None
+    except IsADirectoryError:
+        raise InputError("is a directory, not a PDDL file", file=path) from None
+    except OSError as error:
+        raise InputError(f"cannot read: {error.strerror}", file=path) from None
+
+
+def read(domain_file: Path, problem_file: Path) -> ReadResult:
+    """Positional checks of a domain and a problem file (see module docstring)."""
+    domain_expr = parse(read_text(domain_file), domain_file)
+    problem_expr = parse(read_text(problem_file), problem_file)
+    domain, domain_norm, domain_warnings = check_domain(domain_expr, domain_file)
+    objects, problem_norm, problem_name, problem_warnings = check_problem(
+        problem_expr, problem_file, domain
+    )
+    return ReadResult(
+        domain=domain,
+        objects=objects,
+        domain_expr=domain_norm,
+        problem_expr=problem_norm,
+        problem_name=problem_name,
+        warnings=domain_warnings + problem_warnings,
+    )
+
+
+def nested(expr: SList) -> list:
+    """The plain nested-list form Fast Downward's parser takes."""
+    result = to_nested(expr)
+    assert isinstance(result, list)
+    return result
+
+
+def iter_subtypes(types: dict[str, str], root: str) -> Iterator[str]:
+    """``root`` and all its descendants, for "objects of type T" queries."""
+    yield from sorted(_subtypes(types, root))
