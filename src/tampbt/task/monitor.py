@@ -1,0 +1,151 @@
+"""Plan monitoring: which step of a plan does the perceived state correspond to?
+
+The paper's Task Level pre-condition is "the perceived state equals the initial state used
+for planning". What it means is that the world is still consistent with the plan: the
+conditions the remaining plan suffix needs hold. These are the *kernels* of the plan's
+triangle table: kernel ``i`` is the regression of the goal through steps ``i..n`` (the
+preconditions of step ``i`` plus whatever later steps and the goal need that steps
+``i..`` do not produce themselves). If kernel ``i`` holds in a state, executing steps
+``i..n`` from that state reaches the goal.
+
+:meth:`PlanMonitor.current_step` returns the highest ``i`` whose kernel holds (1-based;
+``n + 1`` means the goal holds). A world that moves as planned advances it one step at a
+time; a step done by someone else skips ahead; an undone step goes back; ``None`` means no
+suffix of the plan can work from here and the task must be replanned.
+
+For plans whose actions have only conjunctive preconditions and unconditional effects the
+kernels are literal sets (fast to check, and they say which literal fails). Otherwise
+(ADL: disjunctions, quantifiers, conditional effects) kernel ``i`` is checked exactly by
+simulating the suffix from the state.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from tampbt.task.model import Atom, Literal, Plan, State
+from tampbt.task.problem import PlanningTask, _fd
+
+
+@dataclass(frozen=True)
+class StepCheck:
+    """The result of checking a perceived state against the plan."""
+
+    step: int | None  # highest step whose kernel holds, n + 1 = goal reached, None = none
+    reason: str = ""  # when step is None: why the first step's kernel fails
+
+    @property
+    def replan_needed(self) -> bool:
+        return self.step is None
+
+
+class PlanMonitor:
+    """The kernels of a plan, and the step a perceived state corresponds to."""
+
+    def __init__(self, task: PlanningTask, plan: Plan) -> None:
+        self.task = task
+        self.plan = plan
+        self.kernels: list[frozenset[Literal]] | None = _regress(task, plan)
+
+    def kernel(self, step: int) -> frozenset[Literal] | None:
+        """Literals of kernel ``step`` (1-based, up to n + 1), or None for ADL plans."""
+        return None if self.kernels is None else self.kernels[step - 1]
+
+    def kernel_failure(self, step: int, state: State) -> str | None:
+        """None when kernel ``step`` holds in ``state``, else the first failing literal."""
+        if self.kernels is not None:
+            for literal in sorted(self.kernels[step - 1], key=str):
+                if not _holds(literal, state):
+                    return str(literal)
+            return None
+        return _simulate_suffix(self.task, self.plan, step, state)
+
+    def current_step(self, state: State) -> StepCheck:
+        """The highest step whose kernel holds in ``state``, or why none does."""
+        for step in range(len(self.plan) + 1, 0, -1):
+            if self.kernel_failure(step, state) is None:
+                return StepCheck(step)
+        return StepCheck(None, f"no step of the plan can run from here: kernel 1 needs "
+                         f"{self.kernel_failure(1, state)}")
+
+    def goal_reached(self, state: State) -> bool:
+        return self.task.goal_holds(state)
+
+
+def _holds(literal: Literal, state: State) -> bool:
+    if literal.atom.predicate == "=":
+        return (literal.atom.args[0] == literal.atom.args[1]) == literal.positive
+    return literal.holds_in(state)
+
+
+def _conjunctive_literals(task: PlanningTask, condition: Any, binding: dict[str, str]
+                          ) -> list[Literal] | None:
+    """A condition as a list of ground literals, or None when it is not a conjunction."""
+    pddl, _, _ = _fd()
+    if isinstance(condition, pddl.Truth):
+        return []
+    if isinstance(condition, pddl.Literal):
+        return [task.ground_literal(condition, binding)]
+    if isinstance(condition, pddl.Conjunction):
+        literals: list[Literal] = []
+        for part in condition.parts:
+            inner = _conjunctive_literals(task, part, binding)
+            if inner is None:
+                return None
+            literals += inner
+        return literals
+    return None
+
+
+def _regress(task: PlanningTask, plan: Plan) -> list[frozenset[Literal]] | None:
+    """Kernels 1..n+1 by regression, or None when some step is not conjunctive STRIPS."""
+    pddl, _, _ = _fd()
+    goal = _conjunctive_literals(task, task.fd_goal, {})
+    if goal is None:
+        return None
+    kernels = [frozenset(goal)]
+    current: set[Literal] = set(goal)
+    for action in reversed(plan.actions):
+        schema = task.fd_action(action.name)
+        params = schema.parameters[: schema.num_external_parameters]
+        binding = {p.name: a for p, a in zip(params, action.args, strict=True)}
+        pre = _conjunctive_literals(task, schema.precondition, binding)
+        if pre is None:
+            return None
+        adds: set[Atom] = set()
+        deletes: set[Atom] = set()
+        for effect in schema.effects:
+            if effect.parameters or not isinstance(effect.condition, pddl.Truth):
+                return None
+            literal = task.ground_literal(effect.literal, binding)
+            (adds if literal.positive else deletes).add(literal.atom)
+        kept = set()
+        for literal in current:
+            atom = literal.atom
+            if literal.positive and atom in adds:
+                continue  # this step achieves it
+            if not literal.positive and atom in deletes and atom not in adds:
+                continue  # this step makes it false
+            kept.add(literal)
+        current = kept | set(pre)
+        kernels.append(frozenset(current))
+    kernels.reverse()
+    return kernels
+
+
+def _simulate_suffix(task: PlanningTask, plan: Plan, step: int, state: State) -> str | None:
+    for action in plan.actions[step - 1:]:
+        failed = task.failed_precondition(state, action)
+        if failed is not None:
+            return f"{failed} (for {action})"
+        state = task.apply(state, action)
+    return task.goal_failure(state)
+
+
+def kernels_as_text(monitor: PlanMonitor) -> Sequence[str]:
+    """One line per kernel, for reports."""
+    if monitor.kernels is None:
+        return ["(ADL plan: kernels checked by simulating each suffix)"]
+    return [" ".join(sorted(str(lit) for lit in kernel)) for kernel in monitor.kernels]
