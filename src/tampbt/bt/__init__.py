@@ -6,6 +6,7 @@ Define nodes by subclassing :class:`SyncActionNode`, :class:`StatefulActionNode`
 """
 
 from tampbt.bt.blackboard import EMPTY, Blackboard, BlackboardError, Entry
+from tampbt.bt.btlog import BtLog, FileLogger2, read_btlog
 from tampbt.bt.controls import (
     Fallback,
     IfThenElse,
@@ -19,6 +20,13 @@ from tampbt.bt.controls import (
 )
 from tampbt.bt.decorators import SubTreeNode
 from tampbt.bt.factory import BUILTIN_IDS, Factory, NodeManifest, RegistrationError
+from tampbt.bt.loggers import (
+    CallbackLogger,
+    JsonLinesLogger,
+    StatusChangeLogger,
+    TransitionRecorder,
+    read_json_lines,
+)
 from tampbt.bt.model import Document, NodeModel, NodeTypeModel, PortModel, TreeModel, node, subtree
 from tampbt.bt.node import (
     ConditionNode,
@@ -36,6 +44,7 @@ from tampbt.bt.node import (
     input_port,
     output_port,
 )
+from tampbt.bt.render import render, to_graphviz, tree_to_text
 from tampbt.bt.script import Script, ScriptError, run_script
 from tampbt.bt.status import FAILURE, IDLE, RUNNING, SKIPPED, SUCCESS, NodeKind, NodeStatus
 from tampbt.bt.tree import SubtreeInstance, Tree, WakeUpSignal
@@ -52,6 +61,8 @@ __all__ = [
     "SUCCESS",
     "Blackboard",
     "BlackboardError",
+    "BtLog",
+    "CallbackLogger",
     "ConditionNode",
     "ControlNode",
     "DecoratorNode",
@@ -59,7 +70,9 @@ __all__ = [
     "Entry",
     "Factory",
     "Fallback",
+    "FileLogger2",
     "IfThenElse",
+    "JsonLinesLogger",
     "LogicError",
     "NodeConfig",
     "NodeExecutionError",
@@ -81,9 +94,11 @@ __all__ = [
     "Sequence",
     "SequenceWithMemory",
     "StatefulActionNode",
+    "StatusChangeLogger",
     "SubTreeNode",
     "SubtreeInstance",
     "SyncActionNode",
+    "TransitionRecorder",
     "Tree",
     "TreeModel",
     "TreeNode",
@@ -93,10 +108,15 @@ __all__ = [
     "input_port",
     "node",
     "output_port",
+    "read_btlog",
     "read_file",
+    "read_json_lines",
     "read_text",
+    "render",
     "run_script",
     "subtree",
+    "to_graphviz",
+    "tree_to_text",
     "write_document",
     "write_tree_instance",
 ]

@@ -1,6 +1,6 @@
 """Read BehaviorTree.CPP XML (format 4, and format 3) into a :class:`Document`.
 
-Parsing goes through defusedxml: DTD entity declarations and external entities are refused
+Parsing goes through defusedxml: DTDs, entity declarations and external entities are refused
 before anything is expanded or fetched, so XXE and billion-laughs payloads fail fast.
 Every element remembers its line, and every error names file and line.
 """
@@ -29,7 +29,7 @@ class _LineParser(DefusedXMLParser):
     """defusedxml's parser, recording the source line of every element."""
 
     def __init__(self) -> None:
-        super().__init__(forbid_dtd=False, forbid_entities=True, forbid_external=True)
+        super().__init__(forbid_dtd=True, forbid_entities=True, forbid_external=True)
 
     def _start(self, tag, attr_list):  # type: ignore[no-untyped-def]
         element = super()._start(tag, attr_list)

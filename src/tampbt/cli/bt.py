@@ -1,4 +1,4 @@
-"""Subcommands of the `bt` stage (filled in by that stage's issue)."""
+"""Subcommands of the `bt` stage: `render` (BehaviorTree.CPP XML -> PNG/SVG diagram)."""
 
 from __future__ import annotations
 
@@ -6,4 +6,24 @@ import argparse
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    """Add this stage's subcommands (none yet)."""
+    """Add this stage's subcommands."""
+    render = subparsers.add_parser(
+        "render", help="BehaviorTree.CPP XML -> PNG/SVG diagram",
+        description="Draw the main tree of a BehaviorTree.CPP XML file (SubTrees expanded, "
+                    "sequences as →, fallbacks as ?, conditions as ellipses, actions as "
+                    "boxes). The format follows the output suffix (.png or .svg).")
+    render.add_argument("tree", help="BehaviorTree.CPP XML file")
+    render.add_argument("-o", "--output", required=True, help="output .png or .svg")
+    render.add_argument("--main-tree", default=None, help="tree ID to draw (default: "
+                        "main_tree_to_execute)")
+    render.set_defaults(handler=_render)
+
+
+def _render(args: argparse.Namespace) -> int:
+    from tampbt.bt.render import render
+    from tampbt.bt.xml_reader import read_file
+
+    doc = read_file(args.tree)
+    out = render(doc, args.output, main_tree_id=args.main_tree)
+    print(f"wrote {out}")
+    return 0
