@@ -456,17 +456,23 @@ class TreeNode:
                 return default
             raise PortError(str(error)) from None
 
-    def set_output(self, name: str, value: Any) -> None:
-        """Write ``value`` to the blackboard entry an output port points to."""
+    def set_output(self, name: str, value: Any) -> bool:
+        """Write ``value`` to the blackboard entry an output port points to.
+
+        Returns False (as BT.CPP's ``setOutput`` returns an error) when the port is not
+        connected to a ``{key}`` in the XML; raises :class:`PortError` when the entry has
+        an incompatible type.
+        """
         binding = self._bindings.get("\0" + name)
         if binding is None:
             binding = self._bindings["\0" + name] = self._binding(name, OUTPUT)
         if binding.key is None:
-            raise PortError(binding.error or f"setOutput() failed: no output port [{name}]")
+            return False
         try:
             self.blackboard.set(binding.key, value)
         except BlackboardError as error:
             raise PortError(str(error)) from None
+        return True
 
     def has_port(self, name: str) -> bool:
         """Whether the XML (or a default) gives the port a value."""
