@@ -1,0 +1,209 @@
+"""The TAMP configuration file: the interfacing layer between PDDL and geometry.
+
+It says which files make the problem, which scene thing each PDDL object is, how each
+predicate is tested on geometry (so perception can derive the symbolic state), and what
+each action schema means geometrically. Reference: ``docs/tamp.md``. Parsing is strict;
+every error names the file and line. Action parameters are matched by name
+(``object="?o"``), never by position.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+from tampbt.errors import InputError
+from tampbt.xmlfile import ElementReader, XmlNode, parse_xml
+
+ObjectKind = Literal["robot", "object", "region"]
+ActionKind = Literal["pick", "place", "move", "arm"]
+
+PREDICATE_TESTS: dict[str, tuple[str, ...]] = {
+    "object-in-region": ("object", "region"),
+    "holding": ("robot", "object"),
+    "hand-empty": ("robot",),
+    "robot-at-region": ("robot", "region"),
+}
+"""Geometric tests a predicate can map to, with the roles of their arguments."""
+
+ACTION_ROLES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    # kind: (required roles, optional roles)
+    "pick": (("object",), ("robot", "region")),
+    "place": (("object", "region"), ("robot",)),
+    "move": (("to",), ("robot", "from")),
+    "arm": ((), ("robot",)),
+}
+
+
+@dataclass(frozen=True)
+class ObjectBinding:
+    """A PDDL object and the scene thing it stands for."""
+
+    pddl: str
+    kind: ObjectKind
+    scene: str
+    base_region: str | None = None  # for regions: where a mobile base stands to reach it
+    line: int | None = None
+
+
+@dataclass(frozen=True)
+class PredicateTest:
+    """A PDDL predicate computed from geometry by ``test``."""
+
+    predicate: str
+    test: str
+    line: int | None = None
+
+
+@dataclass(frozen=True)
+class ActionGeometry:
+    """The geometric meaning of one PDDL action schema.
+
+    ``roles`` maps a role (object, region, robot, to, from) to the PDDL parameter that
+    fills it. Pick: ``grasps`` tried in order (empty: all grasps of the object in the
+    scene), ``approach`` (m) back along the gripper axis before closing. Place:
+    ``placements`` sampled in the region. Arm (user-defined): move the arm to
+    ``configuration`` (``home`` or joint values).
+    """
+
+    name: str
+    kind: ActionKind
+    roles: dict[str, str]
+    grasps: tuple[str, ...] = ()
+    approach: float = 0.08
+    lift: float = 0.08
+    placements: int = 12
+    configuration: str = "home"
+    line: int | None = None
+
+
+@dataclass(frozen=True)
+class TampConfig:
+    """A parsed TAMP configuration file (paths resolved relative to it)."""
+
+    path: str
+    domain: Path
+    problem: Path
+    scene: str  # scene file path or built-in scene name
+    objects: dict[str, ObjectBinding]
+    predicates: dict[str, PredicateTest]
+    actions: dict[str, ActionGeometry]
+    max_task_replans: int = 5
+    seed: int = 0
+    lines: dict[str, int] = field(default_factory=dict)
+
+    def binding(self, pddl_object: str) -> ObjectBinding | None:
+        """The scene binding of a PDDL object (case-insensitive), if any."""
+        return self.objects.get(pddl_object.lower())
+
+
+def _resolve(base: Path, raw: str) -> Path:
+    path = Path(raw)
+    return path if path.is_absolute() else (base / path)
+
+
+def parse_config(text: str, file: str, base_dir: Path) -> TampConfig:
+    """Parse a TAMP configuration's text (see module docstring)."""
+    root = parse_xml(text, file)
+    r = ElementReader(file, base_dir)
+    if root.tag != "tamp":
+        raise r.error(root, f"the root element must be <tamp>, got <{root.tag}>")
+    r.check(root, ["name", "seed", "max_task_replans"],
+            ["files", "objects", "predicates", "actions"])
+    files = [c for c in root.children if c.tag == "files"]
+    if len(files) != 1:
+        raise r.error(root, "<tamp> needs exactly one <files domain=... problem=... scene=.../>")
+    f = files[0]
+    r.check(f, ["domain", "problem", "scene"], required=["domain", "problem", "scene"])
+    domain = _resolve(base_dir, f.attrib["domain"])
+    problem = _resolve(base_dir, f.attrib["problem"])
+    for path, what in ((domain, "domain"), (problem, "problem")):
+        if not path.is_file():
+            raise r.error(f, f"{what} file not found: {f.attrib[what]} (looked at {path})",
+                          "paths are relative to the configuration file")
+    scene_raw = f.attrib["scene"]
+    scene_path = _resolve(base_dir, scene_raw)
+    scene = str(scene_path) if scene_path.exists() else scene_raw
+    objects: dict[str, ObjectBinding] = {}
+    predicates: dict[str, PredicateTest] = {}
+    actions: dict[str, ActionGeometry] = {}
+    for section in root.children:
+        if section.tag == "objects":
+            r.check(section, [], ["robot", "object", "region"])
+            for node in section.children:
+                _object(r, node, objects)
+        elif section.tag == "predicates":
+            r.check(section, [], ["predicate"])
+            for node in section.children:
+                r.check(node, ["name", "test"], required=["name", "test"])
+                name = node.attrib["name"].lower()
+                test = node.attrib["test"]
+                if test not in PREDICATE_TESTS:
+                    raise r.error(node, f"unknown predicate test {test!r}",
+                                  "tests: " + ", ".join(PREDICATE_TESTS))
+                if name in predicates:
+                    raise r.error(node, f"predicate {name!r} mapped twice")
+                predicates[name] = PredicateTest(name, test, node.line)
+        elif section.tag == "actions":
+            r.check(section, [], list(ACTION_ROLES))
+            for node in section.children:
+                action = _action(r, node)
+                if action.name in actions:
+                    raise r.error(node, f"action {action.name!r} described twice")
+                actions[action.name] = action
+    seed = int(r.number(root, "seed", 0, lambda v: v >= 0 and v == int(v), "a whole number"))
+    replans = int(r.number(root, "max_task_replans", 5, lambda v: v >= 0 and v == int(v),
+                           "a whole number"))
+    return TampConfig(file, domain, problem, scene, objects, predicates, actions,
+                      max_task_replans=replans, seed=seed)
+
+
+def _object(r: ElementReader, node: XmlNode, objects: dict[str, ObjectBinding]) -> None:
+    allowed = ["pddl", "scene", "base"] if node.tag == "region" else ["pddl", "scene"]
+    r.check(node, allowed, required=["pddl"])
+    pddl = node.attrib["pddl"].lower()
+    if pddl in objects:
+        raise r.error(node, f"PDDL object {node.attrib['pddl']!r} mapped twice",
+                      f"first at line {objects[pddl].line}")
+    objects[pddl] = ObjectBinding(pddl, node.tag, node.attrib.get("scene", node.attrib["pddl"]),
+                                  node.attrib.get("base"), node.line)  # type: ignore[arg-type]
+
+
+def _action(r: ElementReader, node: XmlNode) -> ActionGeometry:
+    required, optional = ACTION_ROLES[node.tag]
+    extra = {"pick": ["grasps", "approach", "lift"], "place": ["placements", "lift"],
+             "move": [], "arm": ["configuration"]}[node.tag]
+    r.check(node, ["name", *required, *optional, *extra], required=["name", *required])
+    roles = {}
+    for role in (*required, *optional):
+        if role in node.attrib:
+            value = node.attrib[role].lower()
+            if not value.startswith("?"):
+                raise r.error(node, f"{role}={node.attrib[role]!r} must name a parameter of the "
+                              "PDDL action, like \"?o\"")
+            roles[role] = value
+    return ActionGeometry(
+        name=node.attrib["name"].lower(),
+        kind=node.tag,  # type: ignore[arg-type]
+        roles=roles,
+        grasps=r.names(node, "grasps"),
+        approach=r.number(node, "approach", 0.08, lambda v: 0 <= v <= 0.5, "in [0, 0.5] m"),
+        lift=r.number(node, "lift", 0.08, lambda v: 0 <= v <= 0.5, "in [0, 0.5] m"),
+        placements=int(r.number(node, "placements", 12, lambda v: 1 <= v <= 1000,
+                                "between 1 and 1000")),
+        configuration=node.attrib.get("configuration", "home"),
+        line=node.line,
+    )
+
+
+def read_config(path: str | Path) -> TampConfig:
+    """Read a TAMP configuration file."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("TAMP configuration not found", file=p, hint="check the path") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(f"cannot read: {error}", file=p) from None
+    return parse_config(text, str(p), p.parent.resolve())

@@ -1,0 +1,307 @@
+"""The TAMP manager: task plan -> per-action motions, with geometric feedback to the planner.
+
+For each action of the task plan the manager plans its motions (OMPL) in the current
+geometric state, which it carries along: a picked object is attached to the gripper and
+moves with it; a placed one is released where it was put. When an action has no feasible
+motion (no reachable grasp, no free placement, no path within the limits) the grounded
+action is forbidden in a rewritten task and the task is planned again, up to a bound;
+the chain of reasons is reported when no plan survives.
+
+Motions per action (the paper's Action Level sequence):
+* pick:  reach (home -> pre-grasp), approach (-> grasp), close gripper, lift, retreat (-> home)
+* place: transport (home -> above placement), lower (-> placement), open gripper, lift,
+  retreat (-> home)
+* move:  drive the base to the target region's base pose, arm at home
+* arm:   move the arm to a named configuration (user-defined actions)
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tampbt.errors import PlanningError
+from tampbt.geometry.ik import solve_ik
+from tampbt.geometry.pose import Pose
+from tampbt.geometry.world import CollisionWorld
+from tampbt.motion.planner import MotionPlanner
+from tampbt.tamp.forbid import forbid_actions
+from tampbt.tamp.problem import TampProblem
+from tampbt.tamp.solution import ActionSolution, Motion, TampSolution
+from tampbt.task import GroundAction, PlanningTask, PlanStatus, solve
+
+Progress = Callable[[str], None]
+
+
+class ActionInfeasible(PlanningError):
+    """A plan action with no feasible motion; the manager feeds it back to task planning."""
+
+    def __init__(self, action: GroundAction, reason: str) -> None:
+        super().__init__(f"{action}: {reason}")
+        self.action = action
+        self.reason = reason
+
+
+@dataclass
+class _GeometricState:
+    q: np.ndarray
+    held: str | None = None
+    grasp: Pose | None = None
+    poses: dict[str, Pose] = field(default_factory=dict)
+
+
+class TampManager:
+    """Solves a :class:`TampProblem`: see the module docstring."""
+
+    def __init__(self, problem: TampProblem, *, planner: str = "ff", task_timeout_s: float = 30,
+                 motion_time_limit_s: float | None = None, progress: Progress | None = None
+                 ) -> None:
+        self.problem = problem
+        self.planner = planner
+        self.task_timeout_s = task_timeout_s
+        self.motion_time_limit_s = motion_time_limit_s
+        self.progress = progress or (lambda message: None)
+        self.world = CollisionWorld(problem.scene)
+        self.motion = MotionPlanner(self.world)
+        self.home = np.asarray(self.world.spec.home_configuration, dtype=float)
+
+    def close(self) -> None:
+        self.world.close()
+
+    # ------------------------------------------------------------------ the loop
+    def solve(self, task: PlanningTask | None = None) -> TampSolution:
+        """Plan task and motions; raises PlanningError with the chain of reasons."""
+        task = task or self.problem.task
+        forbidden: list[GroundAction] = []
+        reasons: list[str] = []
+        timings = {"task_s": 0.0, "motion_s": 0.0}
+        for attempt in range(self.problem.config.max_task_replans + 1):
+            planned = forbid_actions(task, forbidden) if forbidden else task
+            start = time.perf_counter()
+            result = solve(planned, planner=self.planner, timeout_s=self.task_timeout_s)
+            timings["task_s"] += time.perf_counter() - start
+            if result.status is not PlanStatus.SOLVED or result.plan is None:
+                chain = "; then ".join(reasons) if reasons else ""
+                what = f"task planning: {result.status} ({result.message})".rstrip(" ()")
+                raise PlanningError(
+                    f"no TAMP solution: {chain + '; then ' if chain else ''}{what}",
+                    file=str(task.problem_file),
+                    hint="the chain says which actions had no feasible motion")
+            self.progress(f"task plan {attempt + 1}: {len(result.plan)} actions "
+                          f"({result.time_s:.2f} s)")
+            start = time.perf_counter()
+            try:
+                steps = self._plan_motions(task, result.plan.actions)
+            except ActionInfeasible as infeasible:
+                timings["motion_s"] += time.perf_counter() - start
+                reasons.append(f"{infeasible.action} infeasible: {infeasible.reason}")
+                self.progress(f"  {infeasible.action} has no feasible motion "
+                              f"({infeasible.reason}); forbidding it and replanning")
+                forbidden.append(infeasible.action)
+                continue
+            timings["motion_s"] += time.perf_counter() - start
+            return TampSolution(
+                config_path=self.problem.config.path,
+                plan=tuple(str(a) for a in result.plan.actions),
+                steps=tuple(steps),
+                initial_state=tuple(str(a) for a in sorted(task.init.atoms)),
+                timings=timings,
+                backtracking=tuple(reasons),
+                planner=self.planner,
+            )
+        raise PlanningError("no TAMP solution within the replanning bound "
+                            f"({self.problem.config.max_task_replans}): " + "; ".join(reasons))
+
+    def _plan_motions(self, task: PlanningTask, plan: tuple[GroundAction, ...]
+                      ) -> list[ActionSolution]:
+        g = _GeometricState(self.home.copy(), None, None,
+                            {o.label: o.pose for o in self.problem.scene.objects})
+        self._reset_world(g)
+        steps = []
+        for index, action in enumerate(plan, start=1):
+            started = time.perf_counter()
+            geometry = self.problem.action_geometry(action)
+            roles = self.problem.role_values(action)
+            handler = {"pick": self._pick, "place": self._place, "move": self._move,
+                       "arm": self._arm}[geometry.kind]
+            step = handler(index, action, roles, g)
+            step = step.with_time(time.perf_counter() - started)
+            self.progress(f"  {index:2d} {action}: {len(step.motions)} motion(s), "
+                          f"{step.plan_time_s * 1000:.0f} ms")
+            steps.append(step)
+        return steps
+
+    def _reset_world(self, g: _GeometricState) -> None:
+        for label in list(self.world.attached):
+            self.world.detach(label)
+        for label, pose in g.poses.items():
+            self.world.set_object_pose(label, pose)
+        self.world.set_gripper("open")
+        self.world.set_configuration(g.q)
+
+    # ------------------------------------------------------------------ motions
+    def _connect(self, action: GroundAction, name: str, start: np.ndarray, goal: np.ndarray,
+                 group: str = "arm") -> Motion:
+        try:
+            trajectory = self.motion.plan(start, goal, time_limit=self.motion_time_limit_s,
+                                          group=group)
+        except PlanningError as error:
+            raise ActionInfeasible(action, f"no path for '{name}': {error.message}") from None
+        return Motion(name, group, trajectory)
+
+    def _ik(self, action: GroundAction, target: Pose, q: np.ndarray, what: str) -> np.ndarray:
+        self.world.set_configuration(q)
+        try:
+            return solve_ik(self.world, target, seeds=12, rng_seed=self.problem.config.seed)
+        except PlanningError as error:
+            raise ActionInfeasible(action, f"{what}: {error.message}") from None
+
+    def _pick(self, index: int, action: GroundAction, roles: dict[str, str],
+              g: _GeometricState) -> ActionSolution:
+        geometry = self.problem.action_geometry(action)
+        label = self.problem.scene_label(roles["object"])
+        body = self.problem.scene.object(label)
+        object_pose = g.poses[label]
+        grasps = [body.grasp(n) for n in geometry.grasps] if geometry.grasps else list(
+            body.grasps)
+        failures = []
+        for grasp in grasps:
+            target = object_pose @ grasp.pose
+            pre = target @ Pose((0.0, 0.0, -geometry.approach), (0.0, 0.0, 0.0, 1.0))
+            try:
+                q_grasp = self._ik(action, target, g.q, f"grasp '{grasp.name}'")
+                q_pre = self._ik(action, pre, q_grasp, f"pre-grasp of '{grasp.name}'")
+                reach = self._connect(action, "reach", g.q, q_pre)
+                approach = self._connect(action, "approach", q_pre, q_grasp)
+                self.world.set_configuration(q_grasp)
+                self.world.attach(label, grasp.pose)
+                lifted = Pose((0, 0, geometry.lift), (0, 0, 0, 1)) @ target
+                q_lift = self._ik(action, lifted, q_grasp, "lift")
+                lift = self._connect(action, "lift", q_grasp, q_lift)
+                home = q_lift.copy()
+                home[self.world.group_indices("arm")] = self.home[self.world.group_indices("arm")]
+                retreat = self._connect(action, "retreat", q_lift, home)
+            except ActionInfeasible as error:
+                if label in self.world.attached:
+                    self.world.detach(label)
+                    self.world.set_object_pose(label, object_pose)
+                failures.append(f"{grasp.name}: {error.reason}")
+                continue
+            g.q, g.held, g.grasp = home, label, grasp.pose
+            self.world.set_configuration(home)
+            return ActionSolution(
+                index=index, action=str(action), kind="pick", object=label, region=None,
+                grasp=grasp.name, grasp_pose=grasp.pose, nominal_pose=object_pose,
+                motions=(reach, approach, Motion("close", "gripper", None), lift, retreat))
+        raise ActionInfeasible(action, "no reachable grasp (" + "; ".join(failures) + ")")
+
+    def _place(self, index: int, action: GroundAction, roles: dict[str, str],
+               g: _GeometricState) -> ActionSolution:
+        geometry = self.problem.action_geometry(action)
+        label = self.problem.scene_label(roles["object"])
+        if g.held != label or g.grasp is None:
+            raise ActionInfeasible(action, f"the gripper does not hold {label}")
+        region = self.problem.scene.region(self.problem.scene_label(roles["region"]))
+        body = self.problem.scene.object(label)
+        rest_height = min(s.half_extents()[2] - s.pose.position[2] for s in body.shapes) \
+            if body.shapes else 0.0
+        rng = np.random.default_rng(self.problem.config.seed + index)
+        failures: list[str] = []
+        start_q = g.q.copy()
+        for attempt in range(geometry.placements):
+            u = rng.uniform(-0.5, 0.5, size=2) * 0.8 if attempt else np.zeros(2)
+            local = (u[0] * region.size[0], u[1] * region.size[1],
+                     -region.size[2] / 2 + rest_height)
+            position = region.pose.transform_point(local)
+            yaw = region.pose.yaw() + (rng.uniform(-math.pi, math.pi) if attempt > 2 else 0.0)
+            placement = Pose.planar(position[0], position[1], yaw, position[2])
+            placement = Pose(placement.position, _keep_upright(g.poses[label], yaw))
+            target = placement @ g.grasp
+            above = Pose((0, 0, geometry.lift), (0, 0, 0, 1)) @ target
+            try:
+                self.world.set_configuration(start_q)
+                q_place = self._ik(action, target, start_q, "placement")
+                q_above = self._ik(action, above, q_place, "above placement")
+                transport = self._connect(action, "transport", start_q, q_above)
+                lower = self._connect(action, "lower", q_above, q_place)
+                self.world.set_configuration(q_place)
+                self.world.detach(label)
+                lift = self._connect(action, "lift", q_place, q_above)
+                home = q_above.copy()
+                arm = self.world.group_indices("arm")
+                home[arm] = self.home[arm]
+                retreat = self._connect(action, "retreat", q_above, home)
+            except ActionInfeasible as error:
+                if label not in self.world.attached:
+                    self.world.set_configuration(q_place)
+                    self.world.attach(label, g.grasp)
+                failures.append(error.reason)
+                continue
+            placed = self.world.object_pose(label)
+            g.poses[label], g.held, g.grasp, g.q = placed, None, None, home
+            self.world.set_configuration(home)
+            return ActionSolution(
+                index=index, action=str(action), kind="place", object=label,
+                region=region.name, grasp=None, grasp_pose=None, nominal_pose=placed,
+                motions=(transport, lower, Motion("open", "gripper", None), lift, retreat))
+        raise ActionInfeasible(action, f"no feasible placement in {region.name} after "
+                               f"{geometry.placements} samples (last: {failures[-1]})")
+
+    def _move(self, index: int, action: GroundAction, roles: dict[str, str],
+              g: _GeometricState) -> ActionSolution:
+        region_name = self.problem.base_region(roles["to"])
+        if self.world.spec.mobile_base is None:
+            return ActionSolution(index=index, action=str(action), kind="move", object=None,
+                                  region=region_name, grasp=None, grasp_pose=None,
+                                  nominal_pose=None, motions=())
+        if region_name is None:
+            raise ActionInfeasible(action, f"region {roles['to']} has no base region")
+        region = self.problem.scene.region(region_name)
+        goal = g.q.copy()
+        goal[0:3] = (region.pose.position[0], region.pose.position[1], region.pose.yaw())
+        drive = self._connect(action, "drive", g.q, goal, group="base")
+        g.q = goal
+        self.world.set_configuration(goal)
+        return ActionSolution(index=index, action=str(action), kind="move", object=None,
+                              region=region_name, grasp=None, grasp_pose=None,
+                              nominal_pose=None, motions=(drive,))
+
+    def _arm(self, index: int, action: GroundAction, roles: dict[str, str],
+             g: _GeometricState) -> ActionSolution:
+        geometry = self.problem.action_geometry(action)
+        goal = g.q.copy()
+        arm = self.world.group_indices("arm")
+        if geometry.configuration == "home":
+            goal[arm] = self.home[arm]
+        else:
+            values = [float(v) for v in geometry.configuration.replace(",", " ").split()]
+            if len(values) != len(arm):
+                raise ActionInfeasible(action, f"configuration needs {len(arm)} values")
+            goal[arm] = values
+        motion = self._connect(action, "arm", g.q, goal)
+        g.q = goal
+        return ActionSolution(index=index, action=str(action), kind="arm", object=None,
+                              region=None, grasp=None, grasp_pose=None, nominal_pose=None,
+                              motions=(motion,))
+
+
+def _keep_upright(current: Pose, yaw: float) -> tuple[float, float, float, float]:
+    """The object's orientation rotated to ``yaw`` about the vertical, tilt kept."""
+    delta = yaw - current.yaw()
+    turn = Pose.planar(0.0, 0.0, delta)
+    return (turn @ Pose((0, 0, 0), current.quaternion)).quaternion
+
+
+def solve_tamp(problem: TampProblem, *, planner: str = "ff", task_timeout_s: float = 30,
+               progress: Progress | None = None) -> TampSolution:
+    """Plan ``problem`` (see :class:`TampManager`)."""
+    manager = TampManager(problem, planner=planner, task_timeout_s=task_timeout_s,
+                          progress=progress)
+    try:
+        return manager.solve()
+    finally:
+        manager.close()

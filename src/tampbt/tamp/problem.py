@@ -1,0 +1,194 @@
+"""A TAMP problem: the configuration, checked against its PDDL task and its scene.
+
+:func:`load_tamp_problem` reads the three and refuses disagreements with a message naming
+the configuration line: an unknown PDDL object, scene label, region or action; a parameter
+name the action does not have; a predicate test whose arity does not fit; and an initial
+state whose geometric atoms (object in region, robot at region, ...) contradict the scene.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from tampbt.errors import InputError
+from tampbt.geometry.pose import Pose
+from tampbt.geometry.scene import Scene, load_scene
+from tampbt.tamp.config import PREDICATE_TESTS, ActionGeometry, TampConfig, read_config
+from tampbt.task import Atom, GroundAction, PlanningTask, State, load_task
+
+
+@dataclass(frozen=True)
+class GeometricState:
+    """What the symbolic state is derived from: object poses, what the gripper holds,
+    and where the (mobile) base stands (x, y, yaw), or None for a fixed base."""
+
+    object_poses: Mapping[str, Pose]  # by scene label
+    held: str | None = None  # scene label of the grasped object
+    base: tuple[float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class TampProblem:
+    """Configuration + PDDL task + scene, consistent with each other."""
+
+    config: TampConfig
+    task: PlanningTask
+    scene: Scene
+
+    def action_geometry(self, action: GroundAction) -> ActionGeometry:
+        """The geometric description of a plan action; InputError naming it when missing."""
+        geometry = self.config.actions.get(action.name)
+        if geometry is None:
+            raise InputError(
+                f"plan action {action} has no geometric description",
+                file=self.config.path,
+                hint=f"add <pick|place|move|arm name=\"{action.name}\" .../> under <actions>",
+            )
+        return geometry
+
+    def role_values(self, action: GroundAction) -> dict[str, str]:
+        """Role -> PDDL object for a ground action (``{"object": "cola", ...}``)."""
+        geometry = self.action_geometry(action)
+        names = [name for name, _ in self.task.action_parameters(action.name)]
+        values = dict(zip(names, action.args, strict=True))
+        return {role: values[param] for role, param in geometry.roles.items()}
+
+    def scene_label(self, pddl_object: str) -> str:
+        """The scene name of a PDDL object."""
+        binding = self.config.binding(pddl_object)
+        if binding is None:
+            raise InputError(f"PDDL object {pddl_object!r} has no scene binding",
+                             file=self.config.path,
+                             hint=f"add <object pddl=\"{pddl_object}\" scene=\"...\"/>")
+        return binding.scene
+
+    def base_region(self, pddl_region: str) -> str | None:
+        """The scene region where the base stands to work at a PDDL region."""
+        binding = self.config.binding(pddl_region)
+        if binding is None:
+            return None
+        return binding.base_region or (binding.scene if binding.kind == "region" else None)
+
+    def initial_geometric_state(self) -> GeometricState:
+        """Object poses as in the scene file, nothing held, base at home."""
+        base = self.scene.robot.mobile_base.home if self.scene.robot.mobile_base else None
+        return GeometricState({o.label: o.pose for o in self.scene.objects}, None, base)
+
+    def symbolic_state(self, geometric: GeometricState, previous: State | None = None) -> State:
+        """The mapped predicates evaluated on geometry, other atoms kept from ``previous``.
+
+        Atoms of predicates the configuration does not map (pure bookkeeping) are carried
+        over from ``previous`` (default: the PDDL initial state).
+        """
+        mapped = set(self.config.predicates)
+        base = previous if previous is not None else self.task.init
+        atoms = {a for a in base.atoms if a.predicate not in mapped}
+        for predicate, test in self.config.predicates.items():
+            arg_types = self.task.predicates[predicate]
+            domains = [self.task.objects_of_type(t) for t in arg_types]
+            atoms |= {Atom(predicate, args) for args in _product(domains)
+                      if self._test(test.test, args, geometric)}
+        return State(frozenset(atoms))
+
+    def _test(self, test: str, args: tuple[str, ...], g: GeometricState) -> bool:
+        roles = dict(zip(PREDICATE_TESTS[test], args, strict=True))
+        binding = {role: self.config.binding(value) for role, value in roles.items()}
+        if any(b is None or b.kind != role for role, b in binding.items()):
+            return False
+        if test == "object-in-region":
+            label = binding["object"].scene  # type: ignore[union-attr]
+            pose = g.object_poses.get(label)
+            region = self.scene.region(binding["region"].scene)  # type: ignore[union-attr]
+            return pose is not None and g.held != label and region.contains(pose.position, 0.01)
+        if test == "holding":
+            return g.held == binding["object"].scene  # type: ignore[union-attr]
+        if test == "hand-empty":
+            return g.held is None
+        if test == "robot-at-region":
+            if g.base is None:
+                return True  # a fixed base reaches everything it is configured for
+            region_name = self.base_region(roles["region"])
+            if region_name is None:
+                return False
+            region = self.scene.region(region_name)
+            return region.contains((g.base[0], g.base[1], region.pose.position[2]), 0.05)
+        raise AssertionError(test)  # pragma: no cover
+
+
+def _product(domains: list[tuple[str, ...]]) -> list[tuple[str, ...]]:
+    import itertools
+
+    return list(itertools.product(*domains))
+
+
+def check_problem(config: TampConfig, task: PlanningTask, scene: Scene) -> TampProblem:
+    """Cross-check configuration, task and scene (see module docstring)."""
+    def error(message: str, line: int | None, hint: str | None = None) -> InputError:
+        return InputError(message, file=config.path, line=line, hint=hint)
+
+    robots = {r.name for r in scene.robots}
+    labels = {o.label for o in scene.objects}
+    regions = {r.name for r in scene.regions}
+    for binding in config.objects.values():
+        if binding.pddl not in task.objects:
+            raise error(f"unknown object {binding.pddl!r}: the PDDL problem has no such object",
+                        binding.line, "PDDL objects: " + ", ".join(sorted(task.objects)))
+        known = {"robot": robots, "object": labels, "region": regions}[binding.kind]
+        if binding.scene not in known:
+            raise error(f"scene label {binding.scene!r} not found: scene {scene.name!r} has no "
+                        f"{binding.kind} of that name", binding.line,
+                        f"{binding.kind}s in the scene: " + ", ".join(sorted(known)))
+        if binding.base_region is not None and binding.base_region not in regions:
+            raise error(f"unknown region {binding.base_region!r} (base of {binding.pddl!r})",
+                        binding.line, "regions: " + ", ".join(sorted(regions)))
+    for predicate in config.predicates.values():
+        if predicate.predicate not in task.predicates:
+            raise error(f"unknown predicate {predicate.predicate!r}: the domain does not "
+                        "declare it", predicate.line)
+        arity = len(PREDICATE_TESTS[predicate.test])
+        if len(task.predicates[predicate.predicate]) != arity:
+            raise error(f"predicate {predicate.predicate!r} takes "
+                        f"{len(task.predicates[predicate.predicate])} argument(s) but test "
+                        f"{predicate.test!r} takes {arity}", predicate.line)
+    for action in config.actions.values():
+        if action.name not in task.action_names:
+            raise error(f"unknown action {action.name!r}: the domain does not define it",
+                        action.line, "actions: " + ", ".join(task.action_names))
+        params = [name for name, _ in task.action_parameters(action.name)]
+        for role, param in action.roles.items():
+            if param not in params:
+                raise error(f"{role}={param!r}: action {action.name!r} has no such parameter",
+                            action.line, "parameters: " + " ".join(params))
+        if action.kind == "pick":
+            for pddl_object in task.objects_of_type(
+                    dict(task.action_parameters(action.name))[action.roles["object"]]):
+                if config.binding(pddl_object) is None:
+                    raise error(f"PDDL object {pddl_object!r} can be picked but has no scene "
+                                "label", action.line,
+                                f"add <object pddl=\"{pddl_object}\" scene=\"...\"/>")
+    problem = TampProblem(config, task, scene)
+    derived = problem.symbolic_state(problem.initial_geometric_state())
+    mapped = set(config.predicates)
+    pddl_init = {a for a in task.init.atoms if a.predicate in mapped}
+    derived_mapped = {a for a in derived.atoms if a.predicate in mapped}
+    if pddl_init != derived_mapped:
+        only_pddl = sorted(str(a) for a in pddl_init - derived_mapped)
+        only_scene = sorted(str(a) for a in derived_mapped - pddl_init)
+        parts = []
+        if only_pddl:
+            parts.append("the PDDL initial state says " + " ".join(only_pddl))
+        if only_scene:
+            parts.append("the scene says " + " ".join(only_scene))
+        raise InputError(
+            "PDDL and scene disagree: " + "; ".join(parts), file=str(task.problem_file),
+            hint="move the object in the scene, or fix the problem's :init")
+    return problem
+
+
+def load_tamp_problem(config_path: str) -> TampProblem:
+    """Read the configuration, then its PDDL files and scene, and cross-check them."""
+    config = read_config(config_path)
+    task = load_task(config.domain, config.problem)
+    scene = load_scene(config.scene)
+    return check_problem(config, task, scene)

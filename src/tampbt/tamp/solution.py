@@ -1,0 +1,115 @@
+"""The TAMP solution: the plan, each action's motions, grasps and nominal poses.
+
+It is what BT generation consumes and what ReplanMotion/ReplanTasks update; it
+serialises to JSON and back losslessly (trajectories as their compact encoding).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from tampbt.geometry.pose import Pose
+from tampbt.motion.trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class Motion:
+    """One segment of an action: a trajectory of ``group`` (arm/base), or a gripper command
+    (``group == "gripper"``, name ``open``/``close``, no trajectory)."""
+
+    name: str
+    group: str
+    trajectory: Trajectory | None
+
+    def to_json(self) -> dict[str, Any]:
+        return {"name": self.name, "group": self.group,
+                "trajectory": self.trajectory.encode() if self.trajectory else None}
+
+    @staticmethod
+    def from_json(data: dict[str, Any]) -> Motion:
+        traj = data.get("trajectory")
+        return Motion(data["name"], data["group"], Trajectory.decode(traj) if traj else None)
+
+
+def _pose_json(pose: Pose | None) -> list[list[float]] | None:
+    return None if pose is None else [list(pose.position), list(pose.quaternion)]
+
+
+def _pose_from(data: list[list[float]] | None) -> Pose | None:
+    return None if data is None else Pose(tuple(data[0]), tuple(data[1]))
+
+
+@dataclass(frozen=True)
+class ActionSolution:
+    """The geometric solution of plan step ``index`` (1-based)."""
+
+    index: int
+    action: str
+    kind: str
+    object: str | None
+    region: str | None
+    grasp: str | None
+    grasp_pose: Pose | None
+    nominal_pose: Pose | None  # pick: object pose planned for; place: where it is put
+    motions: tuple[Motion, ...]
+    plan_time_s: float = 0.0
+
+    @property
+    def node_name(self) -> str:
+        """Indexed name of the action, as in the paper: ``PICK2``."""
+        return f"{self.action.strip('()').split()[0].upper().replace('-', '_')}{self.index}"
+
+    def with_time(self, seconds: float) -> ActionSolution:
+        return replace(self, plan_time_s=seconds)
+
+    def trajectories(self) -> list[Trajectory]:
+        return [m.trajectory for m in self.motions if m.trajectory is not None]
+
+    def to_json(self) -> dict[str, Any]:
+        return {"index": self.index, "action": self.action, "kind": self.kind,
+                "object": self.object, "region": self.region, "grasp": self.grasp,
+                "grasp_pose": _pose_json(self.grasp_pose),
+                "nominal_pose": _pose_json(self.nominal_pose),
+                "motions": [m.to_json() for m in self.motions],
+                "plan_time_s": self.plan_time_s}
+
+    @staticmethod
+    def from_json(data: dict[str, Any]) -> ActionSolution:
+        return ActionSolution(
+            index=data["index"], action=data["action"], kind=data["kind"],
+            object=data["object"], region=data["region"], grasp=data["grasp"],
+            grasp_pose=_pose_from(data["grasp_pose"]),
+            nominal_pose=_pose_from(data["nominal_pose"]),
+            motions=tuple(Motion.from_json(m) for m in data["motions"]),
+            plan_time_s=data.get("plan_time_s", 0.0))
+
+
+@dataclass(frozen=True)
+class TampSolution:
+    """Plan + per-action geometric solutions + how long each stage took."""
+
+    config_path: str
+    plan: tuple[str, ...]
+    steps: tuple[ActionSolution, ...]
+    initial_state: tuple[str, ...]
+    timings: dict[str, float] = field(default_factory=dict)
+    backtracking: tuple[str, ...] = ()
+    planner: str = "ff"
+
+    def to_json(self) -> str:
+        return json.dumps({
+            "format": "tampbt-solution/1", "config": self.config_path, "planner": self.planner,
+            "plan": list(self.plan), "initial_state": list(self.initial_state),
+            "timings": self.timings, "backtracking": list(self.backtracking),
+            "steps": [s.to_json() for s in self.steps]}, indent=1)
+
+    @staticmethod
+    def from_json(text: str) -> TampSolution:
+        data = json.loads(text)
+        return TampSolution(
+            config_path=data["config"], plan=tuple(data["plan"]),
+            steps=tuple(ActionSolution.from_json(s) for s in data["steps"]),
+            initial_state=tuple(data["initial_state"]), timings=data["timings"],
+            backtracking=tuple(data["backtracking"]), planner=data["planner"])
