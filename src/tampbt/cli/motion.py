@@ -1,9 +1,204 @@
-"""Subcommands of the `motion` stage (filled in by that stage's issue)."""
+"""Subcommands of the motion stage: ``plan-motion`` and ``snapshot``."""
 
 from __future__ import annotations
 
 import argparse
+import re
+from dataclasses import replace
+from typing import Any
+
+from tampbt.cli.common import Progress, print_json
+from tampbt.errors import InputError, UsageError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
-    """Add this stage's subcommands (none yet)."""
+    """Add ``plan-motion`` and ``snapshot``."""
+    p = subparsers.add_parser(
+        "plan-motion",
+        help="plan a collision-free trajectory in a scene (OMPL)",
+        description="Plan a collision-free, time-parameterised trajectory. SCENE is a scene "
+        "file or a built-in scene (panda-table, kuka-table, bartender). CONF is "
+        "comma-separated values of the planned group's joints (for a mobile base: x,y,yaw).",
+    )
+    p.add_argument("scene", metavar="SCENE")
+    p.add_argument("--from", dest="start", default="home", metavar="home|CONF",
+                   help="start configuration (default: home)")
+    p.add_argument("--to", dest="goal", metavar="CONF|OBJECT:GRASP|QUERY",
+                   help="goal: a configuration, a named grasp of an object (e.g. cube_red:top),"
+                   " or the name of a query in the scene (default: the scene's first query)")
+    p.add_argument("--group", choices=("arm", "base", "all"),
+                   help="which joints to plan (default: the query's group, else arm)")
+    p.add_argument("--planner", metavar="NAME", help="OMPL planner (default: the scene's)")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="planner parameter, e.g. range=0.5 (repeatable)")
+    p.add_argument("--time-limit", type=float, metavar="S", help="planning time limit (s)")
+    p.add_argument("--seed", type=int, metavar="N", help="random seed (default: the scene's)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--verbose", action="store_true", help="progress lines on stderr")
+    p.set_defaults(handler=plan_motion)
+
+    s = subparsers.add_parser(
+        "snapshot",
+        help="render a scene to a PNG picture (offscreen)",
+        description="Render SCENE (file or built-in name) with pybullet's TinyRenderer.",
+    )
+    s.add_argument("scene", metavar="SCENE")
+    s.add_argument("-o", "--output", default="scene.png", metavar="FILE.png")
+    s.add_argument("--at", metavar="CONF", help="robot configuration (all values; default home)")
+    s.add_argument("--width", type=int, default=1024)
+    s.add_argument("--height", type=int, default=768)
+    s.add_argument("--yaw", type=float, help="camera yaw (degrees)")
+    s.add_argument("--pitch", type=float, help="camera pitch (degrees)")
+    s.add_argument("--distance", type=float, help="camera distance (m)")
+    s.set_defaults(handler=snapshot)
+
+
+def _conf(text: str, n: int, what: str, names: tuple[str, ...]) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise UsageError(f"{what} {text!r} is not a comma-separated list of numbers") from None
+    if len(values) != n:
+        raise UsageError(f"{what} needs {n} values ({', '.join(names)}), got {len(values)}")
+    return values
+
+
+def _params(items: list[str]) -> tuple[tuple[str, float], ...]:
+    out = []
+    for item in items:
+        m = re.fullmatch(r"\s*([A-Za-z_][A-Za-z0-9_]*)\s*=\s*(\S+)\s*", item)
+        if not m:
+            raise UsageError(f"--param {item!r} must be NAME=VALUE")
+        try:
+            out.append((m.group(1), float(m.group(2))))
+        except ValueError:
+            raise UsageError(f"--param {item!r}: value must be a number") from None
+    return tuple(out)
+
+
+def plan_motion(args: argparse.Namespace) -> int:
+    """Handler of ``plan-motion``."""
+    from tampbt.geometry.ik import solve_ik
+    from tampbt.geometry.scene import load_scene
+    from tampbt.geometry.world import CollisionWorld
+    from tampbt.motion.planner import MotionPlanner, available_planners, planner_parameters
+
+    progress = Progress(not args.verbose)
+    scene = load_scene(args.scene)
+    config = scene.planner
+    if args.planner is not None:
+        if args.planner not in available_planners():
+            raise UsageError(f"unknown planner {args.planner!r}",
+                             hint=f"available: {', '.join(available_planners())}")
+        keep = tuple((k, v) for k, v in config.params if k in planner_parameters(args.planner))
+        config = replace(config, name=args.planner, params=keep, param_lines=())
+    if args.param:
+        extra = _params(args.param)
+        names = {k for k, _ in extra}
+        config = replace(config, params=tuple((k, v) for k, v in config.params if k not in names)
+                         + extra, param_lines=())
+    if args.seed is not None:
+        config = replace(config, seed=args.seed)
+    if args.time_limit is not None:
+        if args.time_limit <= 0:
+            raise UsageError("--time-limit must be positive")
+        config = replace(config, time_limit=args.time_limit)
+    scene = replace(scene, planner=config)
+    progress(f"loading scene {scene.name}")
+    with CollisionWorld(scene) as world:
+        planner = MotionPlanner(world, config)
+        query = None
+        goal_text = args.goal
+        if goal_text is None:
+            if not scene.queries:
+                raise UsageError("--to is needed: the scene has no <query>")
+            query = scene.queries[0]
+        else:
+            query = next((q for q in scene.queries if q.name == goal_text), None)
+        group = args.group or (query.group if query else "arm")
+        idx = world.group_indices(group)
+        group_names = tuple(world.names[i] for i in idx)
+        start = world.home.copy()
+        if args.start != "home":
+            start[idx] = _conf(args.start, len(idx), "--from", group_names)
+        elif query is not None and query.start is not None:
+            start[idx] = _conf(",".join(map(str, query.start)), len(idx), "query start",
+                               group_names)
+        goal = start.copy()
+        target: dict[str, Any] | None = None
+        if query is not None:
+            goal[idx] = _conf(",".join(map(str, query.goal)), len(idx),
+                              f"goal of query {query.name!r}", group_names)
+        elif ":" in goal_text and not re.fullmatch(r"[-+0-9.,eE\s]+", goal_text):
+            label, _, grasp_name = goal_text.partition(":")
+            try:
+                body = scene.object(label)
+                grasp = body.grasp(grasp_name)
+            except KeyError as error:
+                raise InputError(str(error.args[0]), file=scene.path) from None
+            world.set_configuration(start)
+            pose = world.object_pose(label) @ grasp.pose
+            progress(f"IK for {label}:{grasp_name}")
+            goal = solve_ik(world, pose, rng_seed=config.seed)
+            group = "arm"
+            idx = world.group_indices("arm")
+            group_names = tuple(world.names[i] for i in idx)
+            target = {"object": label, "grasp": grasp_name,
+                      "position": list(pose.position), "quaternion": list(pose.quaternion)}
+        else:
+            goal[idx] = _conf(goal_text, len(idx), "--to", group_names)
+        progress(f"planning {group} with {config.name}")
+        trajectory = planner.plan(start, goal, group=group)
+        stats = planner.last_stats
+        assert stats is not None
+        progress(f"found: {stats.waypoints_after} waypoints, {trajectory.duration:.2f} s motion")
+    result = {
+        "scene": scene.name,
+        "planner": config.name,
+        "seed": config.seed,
+        "group": group,
+        "start": [float(v) for v in start[idx]],
+        "goal": [float(v) for v in goal[idx]],
+        "target": target,
+        "stats": {
+            "planning_time_s": stats.planning_time,
+            "simplify_time_s": stats.simplify_time,
+            "timing_time_s": stats.timing_time,
+            "collision_checks": stats.collision_checks,
+            "path_length_before": stats.length_before,
+            "path_length_after": stats.length_after,
+            "waypoints_before": stats.waypoints_before,
+            "waypoints_after": stats.waypoints_after,
+        },
+        "duration_s": trajectory.duration,
+        "trajectory": trajectory.to_dict(),
+        "encoded": trajectory.encode(),
+    }
+    if args.json:
+        print_json(result)
+    else:
+        print(f"{config.name}: planned in {stats.planning_time * 1000:.1f} ms "
+              f"(+{stats.simplify_time * 1000:.1f} ms simplify), path length "
+              f"{stats.length_before:.3f} -> {stats.length_after:.3f}, "
+              f"{len(trajectory.times)} samples over {trajectory.duration:.2f} s")
+        print(trajectory.encode())
+    return 0
+
+
+def snapshot(args: argparse.Namespace) -> int:
+    """Handler of ``snapshot``."""
+    from tampbt.geometry.render import save_snapshot
+    from tampbt.geometry.scene import load_scene
+    from tampbt.geometry.world import CollisionWorld
+
+    if args.width < 16 or args.height < 16 or args.width > 4096 or args.height > 4096:
+        raise UsageError("--width and --height must be between 16 and 4096")
+    scene = load_scene(args.scene)
+    with CollisionWorld(scene) as world:
+        if args.at:
+            world.set_configuration(_conf(args.at, world.dof, "--at", world.names))
+        camera = {k: v for k, v in (("yaw", args.yaw), ("pitch", args.pitch),
+                                     ("distance", args.distance)) if v is not None}
+        path = save_snapshot(world, args.output, args.width, args.height, **camera)
+    print(path)
+    return 0

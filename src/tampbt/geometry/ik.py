@@ -1,0 +1,170 @@
+"""Inverse kinematics for an end-effector target: pybullet's damped least squares from
+several seeds, clipped to the joint limits, verified by forward kinematics and checked
+for collisions. A failure says whether the target is out of reach or only reachable in
+collision (naming the bodies)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from tampbt.errors import PlanningError
+from tampbt.geometry.pose import Pose
+from tampbt.geometry.world import CollisionWorld, Contact
+
+POSITION_TOLERANCE = 1e-3  # m
+ORIENTATION_TOLERANCE = 1e-2  # rad
+
+
+def solve_ik(
+    world: CollisionWorld,
+    target: Pose,
+    *,
+    seeds: int | Sequence[Sequence[float]] = 20,
+    rng_seed: int = 0,
+    collision_free: bool = True,
+    position_tolerance: float = POSITION_TOLERANCE,
+    orientation_tolerance: float = ORIENTATION_TOLERANCE,
+    restarts: int = 8,
+) -> np.ndarray:
+    """A full configuration (over ``world.names``) putting the end effector at ``target``.
+
+    The base of a mobile robot stays where it is; only the arm joints move. ``seeds`` is
+    a number of seeds (the current configuration first, then uniform random ones from a
+    generator seeded with ``rng_seed``) or explicit arm-joint seeds. The answer is within
+    the joint limits, within ``position_tolerance`` (m) and ``orientation_tolerance``
+    (rad) of the target by forward kinematics, and, if ``collision_free``, free of
+    collisions. Leaves the world at the answer.
+
+    Raises :class:`PlanningError` saying why when no seed gives such a configuration.
+    """
+    p = world._p
+    cid, rid, ee = world.client, world.robot_id, world.ee_link
+    arm = world.group_indices("arm")
+    lower, upper = world.lower[arm], world.upper[arm]
+    current = world.configuration()
+    if isinstance(seeds, int):
+        rng = np.random.default_rng(rng_seed)
+        seed_list = [current[arm], *list(rng.uniform(lower, upper, size=(max(0, seeds - 1), len(arm))))]
+    else:
+        seed_list = [np.asarray(s, dtype=float) for s in seeds]
+    # calculateInverseKinematics works over every movable joint, in index order.
+    movable = [j for j in range(p.getNumJoints(rid, physicsClientId=cid))
+               if p.getJointInfo(rid, j, physicsClientId=cid)[2] != p.JOINT_FIXED]
+    slots = [movable.index(j) for j in world.arm_joint_indices]
+    pos, orn = target.as_lists()
+    best = (float("inf"), float("inf"))
+    collisions: list[Contact] = []
+    q = current.copy()
+    # Null-space IK (limits as soft constraints) for every other seed: plain damped least
+    # squares plus clipping can stall at a limit that the null-space variant avoids.
+    info = [p.getJointInfo(rid, j, physicsClientId=cid) for j in movable]
+    ll = [float(i[8]) for i in info]
+    ul = [float(i[9]) for i in info]
+    jr = [max(1e-3, u - lo) for lo, u in zip(ll, ul, strict=True)]
+    for attempt, seed in enumerate(seed_list):
+        guess = np.clip(np.asarray(seed, dtype=float), lower, upper)
+        use_null_space = attempt % 2 == 1
+        rest = [p.getJointState(rid, j, physicsClientId=cid)[0] for j in movable]
+        for s, v in zip(slots, guess, strict=True):
+            rest[s] = float(v)
+        for _ in range(restarts):
+            world_q = q.copy()
+            world_q[arm] = guess
+            # IK starts from the state it sees. (Its currentPositions argument would
+            # avoid the reset but then ignores the base pose.)
+            world.set_configuration(world_q)
+            if use_null_space:
+                sol = p.calculateInverseKinematics(
+                    rid, ee, pos, orn, lowerLimits=ll, upperLimits=ul, jointRanges=jr,
+                    restPoses=rest, maxNumIterations=200, residualThreshold=1e-6,
+                    physicsClientId=cid,
+                )
+            else:
+                sol = p.calculateInverseKinematics(
+                    rid, ee, pos, orn, maxNumIterations=200, residualThreshold=1e-6,
+                    physicsClientId=cid,
+                )
+            guess = np.clip(np.array([sol[s] for s in slots]), lower, upper)
+            world_q[arm] = guess
+            reached = world.end_effector_pose(world_q)
+            if reached.translation_distance(target) > position_tolerance * 0.5 or \
+                    reached.angle_distance(target) > orientation_tolerance * 0.5:
+                guess = _refine(world, world_q, arm, slots, movable, target, lower, upper)
+                world_q[arm] = guess
+                reached = world.end_effector_pose(world_q)
+            err = (reached.translation_distance(target), reached.angle_distance(target))
+            if err[0] + err[1] < best[0] + best[1]:
+                best = err
+            if err[0] <= position_tolerance and err[1] <= orientation_tolerance:
+                break
+        else:
+            continue
+        if not collision_free:
+            return world_q
+        found = world.collisions(world_q)
+        if not found:
+            return world_q
+        if not collisions:
+            collisions = found
+    world.set_configuration(current)
+    where = f"position {target.position[0]:.3f} {target.position[1]:.3f} {target.position[2]:.3f}"
+    if collisions:
+        bodies = "; ".join(f"{a} with {b}" for a, b in (c.names() for c in collisions[:3]))
+        raise PlanningError(
+            f"IK target at {where} is reachable only in collision ({bodies})",
+            hint="choose another grasp or move the obstacle",
+        )
+    raise PlanningError(
+        f"IK target at {where} is unreachable: closest approach "
+        f"{best[0] * 1000:.1f} mm, {best[1]:.3f} rad after {len(seed_list)} seeds",
+        hint="the target may be out of the arm's reach or outside its joint limits",
+    )
+
+
+def _rotation_error(current: Pose, target: Pose) -> np.ndarray:
+    """Axis-angle vector (world frame) rotating ``current`` onto ``target``."""
+    d = target @ Pose(quaternion=current.inverse().quaternion)
+    x, y, z, w = d.quaternion
+    if w < 0:
+        x, y, z, w = -x, -y, -z, -w
+    sin_half = float(np.sqrt(x * x + y * y + z * z))
+    if sin_half < 1e-12:
+        return np.zeros(3)
+    angle = 2.0 * np.arctan2(sin_half, w)
+    return np.array([x, y, z]) / sin_half * angle
+
+
+def _refine(
+    world: CollisionWorld,
+    q: np.ndarray,
+    arm: list[int],
+    slots: list[int],
+    movable: list[int],
+    target: Pose,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    iterations: int = 40,
+    damping: float = 0.02,
+) -> np.ndarray:
+    """Damped least squares steps with the joint limits enforced at every step: finishes
+    what pybullet's solver leaves near a limit."""
+    p, cid, rid, ee = world._p, world.client, world.robot_id, world.ee_link
+    x = q[arm].copy()
+    full = q.copy()
+    for _ in range(iterations):
+        full[arm] = x
+        reached = world.end_effector_pose(full)
+        err = np.r_[np.subtract(target.position, reached.position),
+                    _rotation_error(reached, target)]
+        if np.linalg.norm(err[:3]) < 1e-5 and np.linalg.norm(err[3:]) < 1e-4:
+            break
+        joints = [p.getJointState(rid, j, physicsClientId=cid)[0] for j in movable]
+        zeros = [0.0] * len(movable)
+        lin, ang = p.calculateJacobian(rid, ee, [0, 0, 0], joints, zeros, zeros,
+                                       physicsClientId=cid)
+        jac = np.vstack([np.asarray(lin)[:, slots], np.asarray(ang)[:, slots]])
+        step = jac.T @ np.linalg.solve(jac @ jac.T + damping**2 * np.eye(6), err)
+        x = np.clip(x + step, lower, upper)
+    return x

@@ -1,0 +1,714 @@
+"""The scene file: robots, obstacles, movable objects, regions, planner settings, queries.
+
+A scene is XML (reference: docs/scene.md); SI units, quaternions (x y z w). Parsing is
+strict: an unknown element or attribute, a missing file or a malformed number is an
+:class:`~tampbt.errors.InputError` naming the file and line. The result is plain frozen
+dataclasses; nothing here touches pybullet or OMPL.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.sax
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import defusedxml.sax
+
+from tampbt.errors import InputError
+from tampbt.geometry.pose import Pose, normalize_quaternion
+
+PYBULLET_DATA_PREFIX = "pybullet_data:"
+ShapeKind = Literal["box", "cylinder", "sphere"]
+
+DEFAULT_RGBA = (0.6, 0.6, 0.6, 1.0)
+
+
+# --------------------------------------------------------------------------- dataclasses
+
+
+@dataclass(frozen=True)
+class Shape:
+    """A primitive: ``box`` (``size`` = full extents x y z), ``cylinder`` (``radius``,
+    ``length`` along local z) or ``sphere`` (``radius``); ``pose`` is in the body frame."""
+
+    kind: ShapeKind
+    size: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    radius: float = 0.0
+    length: float = 0.0
+    rgba: tuple[float, float, float, float] = DEFAULT_RGBA
+    pose: Pose = field(default_factory=Pose)
+
+    def half_extents(self) -> tuple[float, float, float]:
+        """Half extents of the shape's axis-aligned box in its own frame."""
+        if self.kind == "box":
+            return (self.size[0] / 2, self.size[1] / 2, self.size[2] / 2)
+        if self.kind == "cylinder":
+            return (self.radius, self.radius, self.length / 2)
+        return (self.radius, self.radius, self.radius)
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """A named grasp: the end-effector frame expressed in the object frame.
+
+    The end-effector target for grasping is ``object_pose @ grasp.pose``.
+    """
+
+    name: str
+    pose: Pose
+
+
+@dataclass(frozen=True)
+class Body:
+    """An obstacle (``label`` is its name) or a movable object (``label`` as in the PDDL).
+
+    Geometry comes from ``urdf`` (resolved absolute path) or from ``shapes``.
+    """
+
+    label: str
+    pose: Pose
+    urdf: str | None = None
+    shapes: tuple[Shape, ...] = ()
+    scale: float = 1.0
+    mass: float = 0.0
+    grasps: tuple[Grasp, ...] = ()
+    movable: bool = False
+    line: int | None = None
+
+    def grasp(self, name: str) -> Grasp:
+        """The grasp called ``name``; KeyError listing the known ones otherwise."""
+        for g in self.grasps:
+            if g.name == name:
+                return g
+        known = ", ".join(g.name for g in self.grasps) or "none"
+        raise KeyError(f"object {self.label!r} has no grasp {name!r} (known: {known})")
+
+
+@dataclass(frozen=True)
+class Region:
+    """A named box: ``pose`` is its centre, ``size`` its full extents (m)."""
+
+    name: str
+    pose: Pose
+    size: tuple[float, float, float]
+    line: int | None = None
+
+    def contains(self, point: Sequence[float], tolerance: float = 1e-9) -> bool:
+        """Whether ``point`` (world frame) lies in the box."""
+        local = self.pose.inverse().transform_point(point)
+        return all(abs(c) <= s / 2 + tolerance for c, s in zip(local, self.size, strict=True))
+
+
+@dataclass(frozen=True)
+class Gripper:
+    """Gripper joints with their open and closed values (one per joint), and the links that
+    may touch a grasped object (the joints' child links are always included)."""
+
+    joints: tuple[str, ...]
+    open: tuple[float, ...]
+    closed: tuple[float, ...]
+    touch_links: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class MobileBase:
+    """A planar base: configuration (x, y, yaw) of the base frame on the floor.
+
+    The robot's URDF base sits at ``robot.base`` relative to the base frame; ``shapes`` (in
+    the base frame) are the platform's geometry, moving with it.
+    """
+
+    x_limits: tuple[float, float]
+    y_limits: tuple[float, float]
+    yaw_limits: tuple[float, float] = (-math.pi, math.pi)
+    home: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    shapes: tuple[Shape, ...] = ()
+    linear_velocity: float = 0.5
+    angular_velocity: float = 1.0
+    acceleration: float = 0.5
+
+
+BASE_JOINTS = ("base_x", "base_y", "base_yaw")
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """One robot: URDF, mounting, the planned joints and where they rest, gripper, base."""
+
+    name: str
+    urdf: str
+    base: Pose
+    joints: tuple[str, ...]
+    home: tuple[float, ...]
+    end_effector: str
+    gripper: Gripper | None = None
+    mobile_base: MobileBase | None = None
+    acceleration: float = 2.0
+    velocity_scale: float = 1.0
+    line: int | None = None
+
+    @property
+    def configuration_names(self) -> tuple[str, ...]:
+        """All planned degrees of freedom: ``base_x base_y base_yaw`` (mobile) then joints."""
+        return (BASE_JOINTS if self.mobile_base else ()) + self.joints
+
+    @property
+    def home_configuration(self) -> tuple[float, ...]:
+        """Home values of :attr:`configuration_names`."""
+        return (self.mobile_base.home if self.mobile_base else ()) + self.home
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """OMPL planner by name, its parameters (``range`` -> ``setRange``), and run settings.
+
+    ``resolution`` is the edge-checking step in configuration space (rad, m for a base);
+    ``optimize`` false stops optimizing planners at their first solution.
+    """
+
+    name: str = "RRTConnect"
+    time_limit: float = 5.0
+    simplify: bool = True
+    simplify_time: float = 0.05
+    resolution: float = 0.02
+    optimize: bool = False
+    seed: int = 0
+    params: tuple[tuple[str, float], ...] = ()
+    line: int | None = None
+    param_lines: tuple[int | None, ...] = ()
+
+
+@dataclass(frozen=True)
+class Query:
+    """A plain motion problem: ``start`` (``None`` = home) and ``goal`` configurations of
+    ``group`` (``arm``, ``base`` or ``all``)."""
+
+    name: str
+    start: tuple[float, ...] | None
+    goal: tuple[float, ...]
+    group: str = "arm"
+    line: int | None = None
+
+
+@dataclass(frozen=True)
+class CollisionConfig:
+    """``margin``: penetration (m) tolerated before a contact counts as a collision;
+    ``self_samples``: random configurations sampled at load to find link pairs that never
+    collide (0 keeps every non-adjacent pair)."""
+
+    margin: float = 0.001
+    self_samples: int = 1000
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Snapshot camera: looks at ``target`` from ``yaw``/``pitch`` (degrees) at
+    ``distance`` (m); ``None`` fields are chosen to fit the whole scene."""
+
+    yaw: float = 135.0
+    pitch: float = -30.0
+    distance: float | None = None
+    target: tuple[float, float, float] | None = None
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A parsed scene file."""
+
+    name: str
+    path: str | None
+    robots: tuple[RobotSpec, ...]
+    obstacles: tuple[Body, ...] = ()
+    objects: tuple[Body, ...] = ()
+    regions: tuple[Region, ...] = ()
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    queries: tuple[Query, ...] = ()
+    collision: CollisionConfig = field(default_factory=CollisionConfig)
+    camera: Camera = field(default_factory=Camera)
+
+    @property
+    def robot(self) -> RobotSpec:
+        """The first (planned) robot."""
+        return self.robots[0]
+
+    def object(self, label: str) -> Body:
+        """The movable object with this label."""
+        for o in self.objects:
+            if o.label == label:
+                return o
+        known = ", ".join(o.label for o in self.objects) or "none"
+        raise KeyError(f"no object {label!r} in scene {self.name!r} (known: {known})")
+
+    def region(self, name: str) -> Region:
+        """The region with this name."""
+        for r in self.regions:
+            if r.name == name:
+                return r
+        known = ", ".join(r.name for r in self.regions) or "none"
+        raise KeyError(f"no region {name!r} in scene {self.name!r} (known: {known})")
+
+
+# --------------------------------------------------------------------------- XML reading
+
+
+@dataclass
+class _Node:
+    tag: str
+    attrib: dict[str, str]
+    line: int
+    children: list[_Node] = field(default_factory=list)
+    text: str = ""
+
+
+class _TreeBuilder(xml.sax.handler.ContentHandler):
+    """SAX handler building a small tree that keeps each element's line number (the
+    ElementTree C parser drops them)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.root: _Node | None = None
+        self.stack: list[_Node] = []
+        self.locator: xml.sax.xmlreader.Locator | None = None
+
+    def setDocumentLocator(self, locator: xml.sax.xmlreader.Locator) -> None:
+        self.locator = locator
+
+    def startElement(self, name: str, attrs: xml.sax.xmlreader.AttributesImpl) -> None:
+        line = self.locator.getLineNumber() if self.locator else 0
+        node = _Node(name, dict(attrs.items()), line)
+        if self.stack:
+            self.stack[-1].children.append(node)
+        else:
+            self.root = node
+        self.stack.append(node)
+
+    def endElement(self, name: str) -> None:
+        self.stack.pop()
+
+    def characters(self, content: str) -> None:
+        if self.stack:
+            self.stack[-1].text += content
+
+
+def _parse_xml(text: str, file: str) -> _Node:
+    builder = _TreeBuilder()
+    try:
+        defusedxml.sax.parseString(text.encode("utf-8"), builder)
+    except xml.sax.SAXParseException as error:
+        raise InputError(
+            f"malformed XML: {error.getMessage()}",
+            file=file,
+            line=error.getLineNumber(),
+            column=error.getColumnNumber() + 1,
+        ) from None
+    except Exception as error:  # defusedxml's forbidden-construct errors
+        raise InputError(f"malformed XML: {error}", file=file) from None
+    assert builder.root is not None
+    return builder.root
+
+
+class _Reader:
+    """Checks one element's attributes and children against what is allowed."""
+
+    def __init__(self, file: str, base_dir: Path) -> None:
+        self.file = file
+        self.base_dir = base_dir
+
+    def error(self, node: _Node, message: str, hint: str | None = None) -> InputError:
+        return InputError(message, file=self.file, line=node.line, hint=hint)
+
+    def check(
+        self,
+        node: _Node,
+        attributes: Sequence[str],
+        children: Sequence[str] = (),
+        required: Sequence[str] = (),
+    ) -> None:
+        for name in node.attrib:
+            if name not in attributes:
+                allowed = ", ".join(attributes) or "none"
+                raise self.error(
+                    node, f"unknown attribute {name!r} on <{node.tag}>", f"allowed: {allowed}"
+                )
+        for name in required:
+            if name not in node.attrib:
+                raise self.error(node, f"<{node.tag}> needs attribute {name!r}")
+        for child in node.children:
+            if child.tag not in children:
+                allowed = ", ".join(f"<{c}>" for c in children) or "none"
+                raise self.error(
+                    child,
+                    f"unknown element <{child.tag}> inside <{node.tag}>",
+                    f"allowed: {allowed}",
+                )
+        if node.text.strip():
+            raise self.error(node, f"<{node.tag}> takes no text content")
+
+    def floats(
+        self, node: _Node, name: str, count: int | None = None, default: Sequence[float] | None = None
+    ) -> tuple[float, ...]:
+        raw = node.attrib.get(name)
+        if raw is None:
+            if default is None:
+                raise self.error(node, f"<{node.tag}> needs attribute {name!r}")
+            return tuple(default)
+        try:
+            values = tuple(float(v) for v in raw.replace(",", " ").split())
+        except ValueError:
+            raise self.error(node, f"attribute {name!r} of <{node.tag}> must be numbers, got {raw!r}") from None
+        if not all(math.isfinite(v) for v in values):
+            raise self.error(node, f"attribute {name!r} of <{node.tag}> must be finite")
+        if count is not None and len(values) != count:
+            raise self.error(
+                node, f"attribute {name!r} of <{node.tag}> needs {count} numbers, got {len(values)}"
+            )
+        return values
+
+    def number(
+        self,
+        node: _Node,
+        name: str,
+        default: float | None = None,
+        check: Callable[[float], bool] = lambda v: True,
+        what: str = "",
+    ) -> float:
+        value = self.floats(node, name, 1, None if default is None else (default,))[0]
+        if not check(value):
+            raise self.error(node, f"attribute {name!r} of <{node.tag}> must be {what}, got {value}")
+        return value
+
+    def boolean(self, node: _Node, name: str, default: bool) -> bool:
+        raw = node.attrib.get(name)
+        if raw is None:
+            return default
+        if raw.lower() in ("true", "1", "yes"):
+            return True
+        if raw.lower() in ("false", "0", "no"):
+            return False
+        raise self.error(node, f"attribute {name!r} of <{node.tag}> must be true or false, got {raw!r}")
+
+    def names(self, node: _Node, name: str) -> tuple[str, ...]:
+        return tuple(node.attrib.get(name, "").replace(",", " ").split())
+
+    def pose(self, node: _Node) -> Pose:
+        xyz = self.floats(node, "xyz", 3, (0.0, 0.0, 0.0))
+        quat = self.floats(node, "quat", 4, (0.0, 0.0, 0.0, 1.0))
+        try:
+            q = normalize_quaternion(quat)
+        except ValueError:
+            raise self.error(node, f"quaternion of <{node.tag}> has zero length") from None
+        return Pose(xyz, q)
+
+    def urdf(self, node: _Node, attribute: str = "urdf") -> str:
+        raw = node.attrib[attribute]
+        if raw.startswith(PYBULLET_DATA_PREFIX):
+            import pybullet_data  # only a path lookup; no pybullet import
+
+            path = Path(pybullet_data.getDataPath()) / raw[len(PYBULLET_DATA_PREFIX):]
+        else:
+            path = Path(raw) if Path(raw).is_absolute() else self.base_dir / raw
+        if not path.is_file():
+            raise self.error(
+                node,
+                f"URDF not found: {raw} (looked at {path})",
+                "paths are relative to the scene file, or pybullet_data:DIR/FILE.urdf",
+            )
+        return str(path.resolve())
+
+
+_POSE = ("xyz", "quat")
+_SHAPES = ("box", "cylinder", "sphere")
+
+
+def _shape(r: _Reader, node: _Node) -> Shape:
+    positive = (lambda v: v > 0, "positive")
+    rgba = r.floats(node, "rgba", 4, DEFAULT_RGBA)
+    if not all(0.0 <= c <= 1.0 for c in rgba):
+        raise r.error(node, "rgba values must lie in [0, 1]")
+    pose = r.pose(node)
+    if node.tag == "box":
+        r.check(node, (*_POSE, "size", "rgba"), required=("size",))
+        size = r.floats(node, "size", 3)
+        if min(size) <= 0:
+            raise r.error(node, "box size must be positive")
+        return Shape("box", size=(size[0], size[1], size[2]), rgba=rgba, pose=pose)  # type: ignore[arg-type]
+    if node.tag == "cylinder":
+        r.check(node, (*_POSE, "radius", "length", "rgba"), required=("radius", "length"))
+        return Shape(
+            "cylinder",
+            radius=r.number(node, "radius", check=positive[0], what=positive[1]),
+            length=r.number(node, "length", check=positive[0], what=positive[1]),
+            rgba=rgba,  # type: ignore[arg-type]
+            pose=pose,
+        )
+    r.check(node, (*_POSE, "radius", "rgba"), required=("radius",))
+    return Shape(
+        "sphere",
+        radius=r.number(node, "radius", check=positive[0], what=positive[1]),
+        rgba=rgba,  # type: ignore[arg-type]
+        pose=pose,
+    )
+
+
+def default_grasps(shapes: Sequence[Shape]) -> tuple[Grasp, ...]:
+    """Grasps for an object without any: ``top`` (approach from above, fingers closing
+    along the object's y axis) and ``side`` (approach along +x, horizontal), computed from
+    the first shape's extents. The end-effector z axis is the approach direction."""
+    if not shapes:
+        return ()
+    shape = shapes[0]
+    hx, _hy, hz = shape.half_extents()
+    centre = shape.pose.position
+    # Hold the top part, at most 2.5 cm deep, so the fingers clear the support surface.
+    top_depth = min(0.025, hz)
+    top = Pose((centre[0], centre[1], centre[2] + hz - top_depth), (1.0, 0.0, 0.0, 0.0))
+    # Side: z_ee = +x_obj, y_ee = +y_obj... rotate +90 deg about y: z -> x, and keep
+    # the fingers horizontal; grasp at the centre, 1 cm inside the near face.
+    s = math.sqrt(0.5)
+    side = Pose((centre[0] - hx + min(0.01, hx), centre[1], centre[2]), (0.0, s, 0.0, s))
+    return (Grasp("top", top), Grasp("side", side))
+
+
+def _body(r: _Reader, node: _Node, movable: bool) -> Body:
+    attributes = (*_POSE, "label" if movable else "name", "urdf", "scale", "mass")
+    children = (*_SHAPES, "grasp") if movable else _SHAPES
+    key = "label" if movable else "name"
+    r.check(node, attributes, children, required=(key,))
+    urdf = r.urdf(node) if "urdf" in node.attrib else None
+    shapes = tuple(_shape(r, c) for c in node.children if c.tag in _SHAPES)
+    if urdf is None and not shapes:
+        raise r.error(node, f"<{node.tag}> {node.attrib[key]!r} needs a urdf or a shape")
+    if urdf is not None and shapes:
+        raise r.error(node, f"<{node.tag}> {node.attrib[key]!r} has both a urdf and shapes")
+    grasps = []
+    for g in node.children:
+        if g.tag == "grasp":
+            r.check(g, (*_POSE, "name"), required=("name",))
+            grasps.append(Grasp(g.attrib["name"], r.pose(g)))
+    if movable and not grasps:
+        grasps = list(default_grasps(shapes))
+    return Body(
+        label=node.attrib[key],
+        pose=r.pose(node),
+        urdf=urdf,
+        shapes=shapes,
+        scale=r.number(node, "scale", 1.0, lambda v: v > 0, "positive"),
+        mass=r.number(node, "mass", 0.1 if movable else 0.0, lambda v: v >= 0, "non-negative"),
+        grasps=tuple(grasps),
+        movable=movable,
+        line=node.line,
+    )
+
+
+def _robot(r: _Reader, node: _Node) -> RobotSpec:
+    r.check(
+        node,
+        (*_POSE, "name", "urdf", "end_effector", "acceleration", "velocity_scale"),
+        ("joints", "home", "gripper", "mobile_base"),
+        required=("name", "urdf", "end_effector"),
+    )
+    urdf = r.urdf(node)
+    joints: tuple[str, ...] = ()
+    home: tuple[float, ...] | None = None
+    gripper = None
+    mobile = None
+    for child in node.children:
+        if child.tag == "joints":
+            r.check(child, ("names",), required=("names",))
+            joints = r.names(child, "names")
+        elif child.tag == "home":
+            r.check(child, ("values",), required=("values",))
+            home = r.floats(child, "values")
+            home_node = child
+        elif child.tag == "gripper":
+            r.check(child, ("joints", "open", "closed", "touch_links"), required=("joints",))
+            gjoints = r.names(child, "joints")
+            n = len(gjoints)
+
+            def per_joint(attr: str, default: float, child: _Node = child, n: int = n) -> tuple[float, ...]:
+                values = r.floats(child, attr, None, (default,))
+                if len(values) == 1:
+                    values = values * n
+                if len(values) != n:
+                    raise r.error(child, f"{attr!r} needs 1 or {n} values, got {len(values)}")
+                return values
+
+            gripper = Gripper(gjoints, per_joint("open", 0.04), per_joint("closed", 0.0),
+                              r.names(child, "touch_links"))
+        elif child.tag == "mobile_base":
+            r.check(
+                child,
+                ("x", "y", "yaw", "home", "linear_velocity", "angular_velocity", "acceleration"),
+                _SHAPES,
+                required=("x", "y"),
+            )
+            x = r.floats(child, "x", 2)
+            y = r.floats(child, "y", 2)
+            yaw = r.floats(child, "yaw", 2, (-math.pi, math.pi))
+            for lim, what in ((x, "x"), (y, "y"), (yaw, "yaw")):
+                if lim[0] >= lim[1]:
+                    raise r.error(child, f"{what} limits must be 'min max' with min < max")
+            bh = r.floats(child, "home", 3, (0.0, 0.0, 0.0))
+            positive = (lambda v: v > 0, "positive")
+            mobile = MobileBase(
+                (x[0], x[1]), (y[0], y[1]), (yaw[0], yaw[1]), (bh[0], bh[1], bh[2]),
+                tuple(_shape(r, s) for s in child.children),
+                r.number(child, "linear_velocity", 0.5, *positive),
+                r.number(child, "angular_velocity", 1.0, *positive),
+                r.number(child, "acceleration", 0.5, *positive),
+            )
+    if not joints:
+        raise r.error(node, f"robot {node.attrib['name']!r} needs <joints names='...'/>")
+    if len(set(joints)) != len(joints):
+        raise r.error(node, "planned joints are listed twice")
+    if home is None:
+        home = (0.0,) * len(joints)
+    elif len(home) != len(joints):
+        raise r.error(home_node, f"home has {len(home)} values for {len(joints)} joints")
+    return RobotSpec(
+        name=node.attrib["name"],
+        urdf=urdf,
+        base=r.pose(node),
+        joints=joints,
+        home=home,
+        end_effector=node.attrib["end_effector"],
+        gripper=gripper,
+        mobile_base=mobile,
+        acceleration=r.number(node, "acceleration", 2.0, lambda v: v > 0, "positive"),
+        velocity_scale=r.number(node, "velocity_scale", 1.0, lambda v: 0 < v <= 1, "in (0, 1]"),
+        line=node.line,
+    )
+
+
+def _planner(r: _Reader, node: _Node) -> PlannerConfig:
+    r.check(
+        node,
+        ("name", "time_limit", "simplify", "simplify_time", "resolution", "optimize", "seed"),
+        ("param",),
+    )
+    params = []
+    lines = []
+    for p in node.children:
+        r.check(p, ("name", "value"), required=("name", "value"))
+        params.append((p.attrib["name"], r.number(p, "value")))
+        lines.append(p.line)
+    positive = (lambda v: v > 0, "positive")
+    return PlannerConfig(
+        name=node.attrib.get("name", "RRTConnect"),
+        time_limit=r.number(node, "time_limit", 5.0, *positive),
+        simplify=r.boolean(node, "simplify", True),
+        simplify_time=r.number(node, "simplify_time", 0.05, lambda v: v >= 0, "non-negative"),
+        resolution=r.number(node, "resolution", 0.02, *positive),
+        optimize=r.boolean(node, "optimize", False),
+        seed=int(r.number(node, "seed", 0, lambda v: v >= 0 and v == int(v), "a natural number")),
+        params=tuple(params),
+        line=node.line,
+        param_lines=tuple(lines),
+    )
+
+
+def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) -> Scene:
+    """Parse scene XML ``text``; relative URDF paths resolve against ``base_dir``."""
+    root = _parse_xml(text, file)
+    r = _Reader(file, base_dir or Path.cwd())
+    if root.tag != "scene":
+        raise r.error(root, f"the root element must be <scene>, not <{root.tag}>")
+    r.check(root, ("name",), ("robot", "obstacle", "object", "region", "planner", "query", "collision",
+                          "camera"))
+    robots, obstacles, objects, regions, queries = [], [], [], [], []
+    planner = PlannerConfig()
+    collision = CollisionConfig()
+    camera = Camera()
+    seen: dict[str, int] = {}
+
+    def unique(node: _Node, name: str) -> None:
+        if name in seen:
+            raise r.error(node, f"name {name!r} is used twice (first on line {seen[name]})")
+        seen[name] = node.line
+
+    for child in root.children:
+        if child.tag == "robot":
+            robots.append(_robot(r, child))
+            unique(child, robots[-1].name)
+        elif child.tag in ("obstacle", "object"):
+            body = _body(r, child, movable=child.tag == "object")
+            unique(child, body.label)
+            (objects if body.movable else obstacles).append(body)
+        elif child.tag == "region":
+            r.check(child, (*_POSE, "name", "size"), required=("name", "size"))
+            size = r.floats(child, "size", 3)
+            if min(size) < 0:
+                raise r.error(child, "region size must be non-negative")
+            regions.append(Region(child.attrib["name"], r.pose(child), (size[0], size[1], size[2]), child.line))
+            unique(child, child.attrib["name"])
+        elif child.tag == "planner":
+            planner = _planner(r, child)
+        elif child.tag == "collision":
+            r.check(child, ("margin", "self_samples"))
+            collision = CollisionConfig(
+                r.number(child, "margin", 0.001, lambda v: v >= 0, "non-negative"),
+                int(r.number(child, "self_samples", 1000, lambda v: v >= 0, "non-negative")),
+            )
+        elif child.tag == "camera":
+            r.check(child, ("yaw", "pitch", "distance", "target"))
+            target = r.floats(child, "target", 3) if "target" in child.attrib else None
+            camera = Camera(
+                r.number(child, "yaw", 135.0),
+                r.number(child, "pitch", -30.0),
+                (r.number(child, "distance", None, lambda v: v > 0, "positive")
+                 if "distance" in child.attrib else None),
+                (target[0], target[1], target[2]) if target else None,
+            )
+        elif child.tag == "query":
+            r.check(child, ("name", "start", "goal", "group"), required=("goal",))
+            start_raw = child.attrib.get("start", "home").strip()
+            start = None if start_raw == "home" else r.floats(child, "start")
+            group = child.attrib.get("group", "arm")
+            if group not in ("arm", "base", "all"):
+                raise r.error(child, f"query group must be arm, base or all, got {group!r}")
+            queries.append(Query(child.attrib.get("name", f"query{len(queries) + 1}"), start,
+                                 r.floats(child, "goal"), group, child.line))
+    if not robots:
+        raise r.error(root, "a scene needs at least one <robot>")
+    return Scene(
+        name=root.attrib.get("name", Path(file).stem),
+        path=file,
+        robots=tuple(robots),
+        obstacles=tuple(obstacles),
+        objects=tuple(objects),
+        regions=tuple(regions),
+        planner=planner,
+        queries=tuple(queries),
+        collision=collision,
+        camera=camera,
+    )
+
+
+def read_scene(path: str | Path) -> Scene:
+    """Parse the scene file at ``path``."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(f"scene file not found: {p}") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(f"cannot read scene file: {error}", file=str(p)) from None
+    return parse_scene(text, str(p), p.parent)
+
+
+def load_scene(name_or_path: str | Path) -> Scene:
+    """A scene by file path, or by the name of a built-in scene (``panda-table``, ...)."""
+    from tampbt.scenarios import builtin_scene_names, builtin_scene_path
+
+    text = str(name_or_path)
+    path = builtin_scene_path(text)
+    if path is not None:
+        return read_scene(path)
+    p = Path(text)
+    if not p.exists() and p.suffix == "":
+        names = ", ".join(builtin_scene_names())
+        raise InputError(f"no scene file or built-in scene called {text!r}", hint=f"built-in: {names}")
+    return read_scene(p)

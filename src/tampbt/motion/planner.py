@@ -1,0 +1,368 @@
+"""Collision-free motion with OMPL: planner by name, simplification, timing, checking.
+
+A query plans one group of the robot's configuration (``arm``, ``base`` or ``all``);
+the rest stays where the world has it. The arm plans in a bounded R^n, a mobile base in
+SE2 (yaw wraps). The solution is simplified (shortcutting, time-limited), then
+time-parameterised within the URDF velocity limits and the robot's acceleration limit.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from tampbt.errors import InputError, PlanningError
+from tampbt.geometry.scene import PlannerConfig
+from tampbt.geometry.world import CollisionWorld
+from tampbt.motion.timing import time_parameterize
+from tampbt.motion.trajectory import Trajectory
+
+# Geometric planners of the OMPL wheel that solve our problems (checked by the tests).
+PLANNER_NAMES = (
+    # AORRTC is left out: this wheel's binding hands back a path with garbage states.
+    "RRTConnect", "RRT", "RRTstar", "InformedRRTstar", "SORRTstar", "BITstar",
+    "PRM", "PRMstar", "KPIECE1", "BKPIECE1", "LBKPIECE1", "FMT", "BFMT",
+)
+# Defaults that differ from OMPL's: FMT's 1000 samples cost seconds per query here.
+_DEFAULT_PARAMS: dict[str, dict[str, float]] = {
+    "FMT": {"num_samples": 300},
+    "BFMT": {"num_samples": 300},
+}
+
+
+def _ompl() -> tuple[Any, Any, Any]:
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    ou.setLogLevel(ou.LOG_NONE)  # OMPL logs to stderr; errors reach the user as exceptions
+    return ob, og, ou
+
+
+def available_planners() -> tuple[str, ...]:
+    """Planner names :class:`MotionPlanner` accepts (those this OMPL build has)."""
+    _, og, _ = _ompl()
+    return tuple(n for n in PLANNER_NAMES if hasattr(og, n))
+
+
+def _setter(name: str) -> str:
+    # range -> setRange, goal_bias -> setGoalBias, maxNearestNeighbors -> setMaxNearestNeighbors
+    parts = re.split(r"[_\s]+", name)
+    return "set" + "".join(p[:1].upper() + p[1:] for p in parts if p)
+
+
+def planner_parameters(name: str) -> tuple[str, ...]:
+    """Parameter names (snake_case) the planner ``name`` takes."""
+    _, og, _ = _ompl()
+    cls = getattr(og, name)
+    skip = {"setup", "setName", "setProblemDefinition", "setProjectionEvaluator",
+            "setIntermediateStates"}
+    out = []
+    for attr in dir(cls):
+        if attr.startswith("set") and attr not in skip:
+            out.append(re.sub(r"(?<!^)([A-Z])", r"_\1", attr[3:]).lower())
+    return tuple(out)
+
+
+def validate_planner_config(config: PlannerConfig, file: str | None = None) -> None:
+    """InputError (with the scene line) for an unknown planner or parameter."""
+    names = available_planners()
+    if config.name not in names:
+        raise InputError(f"unknown planner {config.name!r}", file=file, line=config.line,
+                         hint=f"available: {', '.join(names)}")
+    allowed = planner_parameters(config.name)
+    lines = config.param_lines or (None,) * len(config.params)
+    for (param, value), line in zip(config.params, lines, strict=True):
+        key = re.sub(r"(?<!^)([A-Z])", r"_\1", param).lower()
+        if key not in allowed:
+            raise InputError(f"planner {config.name} has no parameter {param!r}", file=file,
+                             line=line, hint=f"{config.name} takes: {', '.join(allowed) or 'none'}")
+        if not math.isfinite(value) or (key in ("range", "goal_bias") and value <= 0):
+            raise InputError(f"bad value {value} for parameter {param!r}", file=file, line=line)
+        if key == "goal_bias" and value > 1:
+            raise InputError(f"goal_bias must be in (0, 1], got {value}", file=file, line=line)
+
+
+@dataclass(frozen=True)
+class PlanStats:
+    """What one :meth:`MotionPlanner.plan` call did (for benchmarks and logs)."""
+
+    planner: str
+    planning_time: float
+    simplify_time: float
+    timing_time: float
+    collision_checks: int
+    length_before: float
+    length_after: float
+    waypoints_before: int
+    waypoints_after: int
+
+
+class MotionPlanner:
+    """Plans collision-free trajectories in ``world`` with the OMPL planner ``config``.
+
+    Determinism: OMPL's global RNG is seeded (``ou.RNG.setSeed``) before each plan and
+    every OMPL object is built afresh per plan, so the same query in the same process
+    state gives the same trajectory. (OMPL only honours the *first* seed set in a
+    process; later seeds replay that sequence.)
+    """
+
+    def __init__(self, world: CollisionWorld, config: PlannerConfig | None = None) -> None:
+        self.world = world
+        self.config = config or world.scene.planner
+        validate_planner_config(self.config, world.scene.path)
+        self.last_stats: PlanStats | None = None
+
+    def with_planner(self, name: str, **params: float) -> MotionPlanner:
+        """A planner on the same world with another OMPL planner (and parameters)."""
+        known = planner_parameters(name) if name in available_planners() else ()
+        keep = tuple((k, v) for k, v in self.config.params if k in known and k not in params)
+        cfg = replace(self.config, name=name, params=keep + tuple(params.items()), param_lines=())
+        return MotionPlanner(self.world, cfg)
+
+    # ------------------------------------------------------------------ checks
+
+    def _check_configuration(self, what: str, q: np.ndarray) -> None:
+        world = self.world
+        if not world.within_limits(q):
+            bad = [f"{n}={v:.4f} not in [{lo:.4f}, {hi:.4f}]"
+                   for n, v, lo, hi in zip(world.names, q, world.lower, world.upper, strict=True)
+                   if not lo - 1e-9 <= v <= hi + 1e-9]
+            raise PlanningError(f"{what} configuration is outside the joint limits: "
+                                + "; ".join(bad))
+        contacts = world.collisions(q)
+        if contacts:
+            listed = "; ".join(str(c) for c in contacts[:4])
+            raise PlanningError(f"{what} configuration is in collision: {listed}")
+
+    # ------------------------------------------------------------------ planning
+
+    def plan(
+        self,
+        start: Sequence[float],
+        goal: Sequence[float],
+        time_limit: float | None = None,
+        group: str = "arm",
+        seed: int | None = None,
+    ) -> Trajectory:
+        """A timed, collision-free trajectory of ``group`` from ``start`` to ``goal``.
+
+        ``start`` and ``goal`` are full configurations (``world.names``); values outside
+        ``group`` must agree (they are held fixed) — the goal's are ignored. Raises
+        :class:`PlanningError` (start/goal in collision or out of limits, no path in
+        time) with the reason.
+        """
+        world, cfg = self.world, self.config
+        ob, og, ou = _ompl()
+        start_q = np.asarray(start, dtype=float)
+        goal_q = np.asarray(goal, dtype=float)
+        for what, q in (("start", start_q), ("goal", goal_q)):
+            if q.shape != (world.dof,):
+                raise PlanningError(f"{what} needs {world.dof} values ({', '.join(world.names)}),"
+                                    f" got {q.size}")
+        idx = world.group_indices(group)
+        goal_full = start_q.copy()
+        goal_full[idx] = goal_q[idx]
+        self._check_configuration("goal", goal_full)
+        self._check_configuration("start", start_q)  # leaves the world at the start
+        limit = cfg.time_limit if time_limit is None else time_limit
+        ou.RNG.setSeed(int(cfg.seed if seed is None else seed) + 1)  # OMPL: 0 = random
+
+        se2 = group == "base"
+        lower, upper = world.lower[idx], world.upper[idx]
+        if se2:
+            space = ob.SE2StateSpace()
+            bounds = ob.RealVectorBounds(2)
+            for i in range(2):
+                bounds.setLow(i, float(lower[i]))
+                bounds.setHigh(i, float(upper[i]))
+            space.setBounds(bounds)
+        else:
+            space = ob.RealVectorStateSpace(len(idx))
+            bounds = ob.RealVectorBounds(len(idx))
+            for i in range(len(idx)):
+                bounds.setLow(i, float(lower[i]))
+                bounds.setHigh(i, float(upper[i]))
+            space.setBounds(bounds)
+        n = len(idx)
+        free = world.make_checker(idx)
+        if se2:
+            def valid(s: Any) -> bool:
+                return free([s.getX(), s.getY(), s.getYaw()])
+
+            def to_list(s: Any) -> list[float]:
+                return [s.getX(), s.getY(), s.getYaw()]
+
+            def set_state(s: Any, v: Sequence[float]) -> None:
+                s.setX(float(v[0]))
+                s.setY(float(v[1]))
+                s.setYaw(float(v[2]))
+        else:
+            rng_n = range(n)
+            valid = _fast_validity(free, n)
+
+            def to_list(s: Any) -> list[float]:
+                return [s[i] for i in rng_n]
+
+            def set_state(s: Any, v: Sequence[float]) -> None:
+                for i in rng_n:
+                    s[i] = float(v[i])
+
+        ss = og.SimpleSetup(space)
+        ss.setStateValidityChecker(valid)
+        si = ss.getSpaceInformation()
+        si.setStateValidityCheckingResolution(cfg.resolution / space.getMaximumExtent())
+        s_state, g_state = space.allocState(), space.allocState()
+        set_state(s_state, start_q[idx])
+        set_state(g_state, goal_full[idx])
+        ss.setStartAndGoalStates(s_state, g_state)
+        planner = getattr(og, cfg.name)(si)
+        given = {re.sub(r"(?<!^)([A-Z])", r"_\1", k).lower() for k, _ in cfg.params}
+        defaults = [(k, v) for k, v in _DEFAULT_PARAMS.get(cfg.name, {}).items() if k not in given]
+        for param, value in [*defaults, *cfg.params]:
+            method = getattr(planner, _setter(param))
+            method(int(value) if _is_int_param(method, value) else value)
+        ss.setPlanner(planner)
+        objective = ob.PathLengthOptimizationObjective(si)
+        if not cfg.optimize:
+            objective.setCostThreshold(ob.Cost(math.inf))  # first solution is enough
+        ss.setOptimizationObjective(objective)
+
+        checks0 = world.collision_checks
+        t0 = time.perf_counter()
+        status = ss.solve(float(limit))
+        planning_time = time.perf_counter() - t0
+        if not ss.haveExactSolutionPath():
+            world.set_configuration(start_q)
+            raise PlanningError(f"{cfg.name} found no collision-free path in {limit:g} s "
+                                f"({status})", hint="raise time_limit or try another planner")
+        path = ss.getSolutionPath()
+        before = np.array([to_list(path.getState(i)) for i in range(path.getStateCount())])
+        t1 = time.perf_counter()
+        if cfg.simplify and cfg.simplify_time > 0:
+            _simplify(ss.getPathSimplifier(), path, cfg.simplify_time, t1)
+        simplify_time = time.perf_counter() - t1
+        waypoints = np.array([to_list(path.getState(i)) for i in range(path.getStateCount())])
+        for what, got, want in (("start", waypoints[0], start_q[idx]),
+                                ("goal", waypoints[-1], goal_full[idx])):
+            gap = got - want
+            if se2:
+                gap[2] = _wrap(float(gap[2]))
+            if float(np.max(np.abs(gap))) > 1e-6:
+                world.set_configuration(start_q)
+                raise PlanningError(f"{cfg.name} returned a path that does not end at the {what}")
+        checks = world.collision_checks - checks0
+        t2 = time.perf_counter()
+        # Exact ends (OMPL may copy through float enforcement) and, in SE2, a continuous
+        # yaw, so that linear interpolation of the trajectory is the path OMPL checked.
+        if se2:
+            waypoints[:, 2] = np.unwrap(waypoints[:, 2])
+            waypoints[0] = start_q[idx]
+            waypoints[1:, 2] += waypoints[0, 2] - np.unwrap(
+                np.r_[start_q[idx][2], waypoints[1:, 2]])[0]
+            last = waypoints[-2, 2] if len(waypoints) > 1 else waypoints[0, 2]
+            waypoints[-1] = goal_full[idx]
+            waypoints[-1, 2] = last + _wrap(goal_full[idx][2] - last)
+        else:
+            waypoints[0] = start_q[idx]
+            waypoints[-1] = goal_full[idx]
+        trajectory = time_parameterize(
+            [world.names[i] for i in idx], waypoints,
+            world.max_velocity[idx], world.max_acceleration[idx],
+        )
+        timing_time = time.perf_counter() - t2
+        length_before, length_after = _length(before, se2), _length(waypoints, se2)
+        self.last_stats = PlanStats(cfg.name, planning_time, simplify_time, timing_time, checks,
+                                    length_before, length_after, len(before), len(waypoints))
+        world.set_configuration(start_q)
+        return trajectory
+
+
+def _simplify(simplifier: Any, path: Any, budget: float, t_start: float) -> None:
+    """Shortcut until nothing improves or ``budget`` seconds pass. (OMPL's own
+    ``simplify`` checks its time limit only between long passes and overruns it.)"""
+    deadline = t_start + budget
+    simplifier.reduceVertices(path, 0, 0, 0.33)
+    while time.perf_counter() < deadline and path.getStateCount() > 2:
+        changed = simplifier.ropeShortcutPath(path, 1.0, 0.1)
+        if time.perf_counter() >= deadline:
+            break
+        changed = simplifier.reduceVertices(path, 0, 0, 0.33) or changed
+        if not changed:
+            break
+
+
+def _length(points: np.ndarray, se2: bool) -> float:
+    d = np.diff(points, axis=0)
+    if se2 and len(d):  # SE2 distance: planar distance plus the wrapped yaw change
+        return float(np.sum(np.hypot(d[:, 0], d[:, 1]) + np.abs(
+            (d[:, 2] + math.pi) % (2 * math.pi) - math.pi)))
+    return float(np.linalg.norm(d, axis=1).sum()) if len(d) else 0.0
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2 * math.pi) - math.pi
+
+
+def _is_int_param(method: Callable[..., Any], value: float) -> bool:
+    doc = getattr(method, "__doc__", "") or ""
+    sig = doc.split("->")[0]
+    return value == int(value) and ("int" in sig or "unsigned" in sig) and "float" not in sig
+
+
+def _fast_validity(free: Callable[[Sequence[float]], bool], n: int) -> Callable[[Any], bool]:
+    """An OMPL validity callback reading ``n`` values with no loop (the hot path)."""
+    items = ", ".join(f"s[{i}]" for i in range(n))
+    namespace: dict[str, Any] = {"free": free}
+    exec(f"def valid(s):\n    return free([{items}])\n", namespace)
+    return namespace["valid"]  # type: ignore[no-any-return]
+
+
+def check_trajectory(
+    world: CollisionWorld,
+    trajectory: Trajectory,
+    resolution: float = 0.01,
+    velocity_tolerance: float = 1e-6,
+) -> None:
+    """Dense validation: every state interpolated at ``resolution`` (max joint step) is
+    within limits and collision-free, and no segment is faster than the velocity limits.
+    Raises PlanningError naming the first violation."""
+    index = {n: i for i, n in enumerate(world.names)}
+    try:
+        idx = [index[n] for n in trajectory.joint_names]
+    except KeyError as error:
+        raise PlanningError(f"trajectory joint {error} is not in the world") from None
+    pos = trajectory.array()
+    times = np.asarray(trajectory.times)
+    q = world.configuration()
+    vmax = world.max_velocity[idx]
+    lower, upper = world.lower[idx], world.upper[idx]
+    yaw_slot = idx.index(2) if world.spec.mobile_base is not None and 2 in idx else None
+    for k in range(len(pos)):
+        p = pos[k].copy()
+        if yaw_slot is not None:
+            p[yaw_slot] = _wrap(p[yaw_slot])
+        if np.any(p < lower - 1e-9) or np.any(p > upper + 1e-9):
+            raise PlanningError(f"trajectory sample {k} is outside the joint limits")
+        if k == 0:
+            continue
+        step = pos[k] - pos[k - 1]
+        dt = times[k] - times[k - 1]
+        if np.any(np.abs(step) > (vmax * dt) * (1 + velocity_tolerance) + 1e-12):
+            raise PlanningError(f"trajectory segment {k} exceeds the velocity limits")
+        n = max(1, math.ceil(float(np.max(np.abs(step))) / resolution))
+        for j in range(n + 1 if k == 1 else n):
+            s = (j + (0 if k == 1 else 1)) / n
+            c = q.copy()
+            c[idx] = pos[k - 1] + s * step
+            if world.collisions(c):
+                contacts = world.collisions(c)
+                raise PlanningError(f"trajectory is in collision at t={times[k - 1] + s * dt:.3f} s:"
+                                    f" {contacts[0]}")
+    world.set_configuration(q)
