@@ -215,7 +215,7 @@ class TampManager:
         for attempt in range(geometry.placements):
             u = rng.uniform(-0.5, 0.5, size=2) * 0.8 if attempt else np.zeros(2)
             local = (u[0] * region.size[0], u[1] * region.size[1],
-                     -region.size[2] / 2 + rest_height)
+                     -region.size[2] / 2 + rest_height + 0.002)  # 2 mm clearance
             position = region.pose.transform_point(local)
             yaw = region.pose.yaw() + (rng.uniform(-math.pi, math.pi) if attempt > 2 else 0.0)
             placement = Pose.planar(position[0], position[1], yaw, position[2])
