@@ -1,0 +1,1 @@
+"""Example output of the behavior tree generator (see docs/generate.md)."""

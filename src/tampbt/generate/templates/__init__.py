@@ -1,0 +1,1 @@
+"""Built-in XML templates of the generated behavior trees (see docs/generate.md)."""
