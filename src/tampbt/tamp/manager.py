@@ -262,7 +262,10 @@ class TampManager:
             raise ActionInfeasible(action, f"region {roles['to']} has no base region")
         region = self.problem.scene.region(region_name)
         goal = g.q.copy()
-        goal[0:3] = (region.pose.position[0], region.pose.position[1], region.pose.yaw())
+        # yaw exactly +-pi sits on the SE2 bound, which OMPL rejects as an invalid goal
+        yaw = max(-math.pi + 1e-6, min(math.pi - 1e-6, math.remainder(region.pose.yaw(),
+                                                                       2 * math.pi)))
+        goal[0:3] = (region.pose.position[0], region.pose.position[1], yaw)
         drive = self._connect(action, "drive", g.q, goal, group="base")
         g.q = goal
         self.world.set_configuration(goal)
