@@ -34,7 +34,7 @@ pipeline:
 """
 
 # Registration order is the order in `tampbt --help`.
-_COMMAND_MODULES = ("task", "motion", "bt", "demo")
+_COMMAND_MODULES = ("task", "motion", "tamp", "bt", "demo")
 
 
 class _Parser(argparse.ArgumentParser):

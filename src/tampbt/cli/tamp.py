@@ -1,0 +1,115 @@
+"""``tampbt plan``: TAMP configuration -> BehaviorTree.CPP XML with the motions encoded."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+from pathlib import Path
+
+from tampbt.cli.common import Progress, print_json
+from tampbt.errors import UsageError
+from tampbt.task import PLANNERS
+
+TASKS = Path(__file__).resolve().parents[1] / "scenarios" / "tasks"
+EXAMPLES = {"bartender": TASKS / "bartender_tamp.xml", "rearrange": TASKS / "rearrange_tamp.xml"}
+
+PLAN_HELP = """\
+Plans the task (FF-style planner) and every action's motions (OMPL), feeding actions
+without a feasible motion back to task planning, then writes the behavior trees:
+
+  OUT/main.xml            Task Level Behavior (the entry point; includes the rest)
+  OUT/execute_plan.xml    Execute ActionPlan: the indexed actions in plan order
+  OUT/actions/*.xml       one Action Level Behavior per action, trajectories encoded
+  OUT/solution.json       the TAMP solution (plan, trajectories, grasps, poses, timings)
+  OUT/report.md           a plan report to read
+  OUT/main.png, OUT/<first pick>.png   diagrams of the main tree and one action tree
+
+CONFIG is a TAMP configuration file (docs/tamp.md) or a built-in example:
+  bartender   a mobile Panda serves drinks from a shelf to a counter (Move, Pick, Place)
+  rearrange   a fixed Panda tidies cubes from the table onto two shelves
+
+example:
+  tampbt plan bartender -o out && tampbt render out/main.xml -o out/tree.svg
+"""
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``plan``."""
+    parser = subparsers.add_parser("plan", help="plan a TAMP problem and write its BTs",
+                                   description=PLAN_HELP,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("config", metavar="CONFIG_OR_EXAMPLE",
+                        help="TAMP configuration file, or: " + ", ".join(EXAMPLES))
+    parser.add_argument("-o", "--output", required=True, metavar="OUT", help="output folder")
+    parser.add_argument("--planner", choices=list(PLANNERS), default="ff")
+    parser.add_argument("--single-file", action="store_true", help="all trees in main.xml")
+    parser.add_argument("--format", type=int, choices=(3, 4), default=4,
+                        help="BehaviorTree.CPP XML format (default 4)")
+    parser.add_argument("--templates", metavar="DIR", help="folder overriding BT templates")
+    parser.add_argument("--no-pictures", action="store_true", help="skip the PNG diagrams")
+    parser.add_argument("--json", action="store_true", help="print a JSON summary")
+    parser.set_defaults(handler=plan)
+
+
+def resolve_config(name: str) -> str:
+    """A built-in example's configuration path, or ``name`` itself."""
+    if name in EXAMPLES:
+        return str(EXAMPLES[name])
+    if not Path(name).exists():
+        raise UsageError(f"no TAMP configuration or built-in example called {name!r}",
+                         hint="built-in: " + ", ".join(EXAMPLES))
+    return name
+
+
+def plan(args: argparse.Namespace) -> int:
+    """Handler of ``tampbt plan``."""
+    from tampbt.bt import read_file, to_graphviz
+    from tampbt.generate import generate_text, write_files
+    from tampbt.tamp.manager import solve_tamp
+    from tampbt.tamp.problem import load_tamp_problem
+    from tampbt.tamp.report import plan_report
+
+    progress = Progress(quiet=args.json)
+    config = resolve_config(args.config)
+    progress(f"reading {config}")
+    problem = load_tamp_problem(config)
+    for warning in problem.task.warnings:
+        progress(warning)
+    solution = solve_tamp(problem, planner=args.planner, progress=progress)
+    progress("generating behavior trees")
+    files = generate_text(solution, problem.task, single_file=args.single_file,
+                          format=args.format, templates_dir=args.templates)
+    files["solution.json"] = solution.to_json() + "\n"
+    files["report.md"] = plan_report(problem, solution)
+    written = write_files(files, args.output)
+    pictures = []
+    if not args.no_pictures:
+        first_pick = next((s.node_name for s in solution.steps if s.kind == "pick"),
+                          solution.steps[0].node_name if solution.steps else None)
+        document = read_file(written.main)
+        for tree_id, name in (("MainTree", "main.png"), (first_pick, f"{first_pick}.png")):
+            if tree_id is None:
+                continue
+            png = to_graphviz(document, main_tree_id=tree_id).pipe(format="png")
+            target = Path(args.output) / name
+            fd, tmp = tempfile.mkstemp(dir=target.parent, suffix=".png.tmp")
+            with os.fdopen(fd, "wb") as handle:
+                handle.write(png)
+            os.replace(tmp, target)
+            pictures.append(str(target))
+    summary = {
+        "status": "solved", "config": config, "plan": list(solution.plan),
+        "length": len(solution.plan), "main": str(written.main),
+        "files": [str(p) for p in written.files] + pictures,
+        "timings": {k: round(v, 4) for k, v in solution.timings.items()},
+        "backtracking": list(solution.backtracking),
+    }
+    if args.json:
+        print_json(summary)
+    else:
+        for line in solution.plan:
+            print(line)
+        progress(f"wrote {len(summary['files'])} files to {args.output}/ "
+                 f"(entry point {written.main})")
+    return 0
