@@ -357,6 +357,15 @@ def test_template_errors_name_the_template_and_placeholder(solved, tmp_path) -> 
         '<IsHolding object="${object}"/></BehaviorTree></root>')
     with pytest.raises(InputError, match="no <Motions/> element"):
         generate_text(solution, task, templates_dir=tmp_path)
+    # A node of the user's own, declared in the template's TreeNodesModel, is fine.
+    (tmp_path / "pick.xml").write_text(
+        '<root BTCPP_format="4"><BehaviorTree ID="${tree_id}">'
+        '<Sequence><Beep name="beep" tone="440"/><Motions/></Sequence></BehaviorTree>'
+        '<TreeNodesModel><Action ID="Beep"><input_port name="tone"/></Action>'
+        "</TreeNodesModel></root>")
+    text = generate_text(solution, task, templates_dir=tmp_path)
+    pick = next(s for s in solution.steps if s.kind == "pick")
+    assert '<Action ID="Beep">' in text[f"actions/{pick.node_name}.xml"]
     with pytest.raises(InputError, match="templates folder"):
         generate_text(solution, task, templates_dir=tmp_path / "missing")
 

@@ -31,6 +31,7 @@ from tampbt.generate.nodes import (
     NodeSpec,
     PortSpec,
     declaration_factory,
+    register_declaration,
     register_nodes,
 )
 from tampbt.generate.templates_io import KIND_TEMPLATES, TemplateSet, template_name_for_kind
@@ -59,6 +60,7 @@ __all__ = [
     "generate_trees",
     "ground_conditions",
     "pose_string",
+    "register_declaration",
     "register_nodes",
     "template_name_for_kind",
     "write_files",

@@ -32,7 +32,7 @@ from tampbt.bt import BUILTIN_IDS, Document, Factory, NodeKind, input_port, outp
 from tampbt.bt.factory import model_name_error
 from tampbt.bt.xml_writer import write_document
 from tampbt.errors import InputError, TampbtError
-from tampbt.generate.nodes import NODES, _DeclaredAction, _DeclaredCondition, register_nodes
+from tampbt.generate.nodes import NODES, register_declaration, register_nodes
 from tampbt.generate.templates_io import (
     EXECUTE_PLAN_TEMPLATE,
     KIND_TEMPLATES,
@@ -255,10 +255,10 @@ def _checking_factory(doc: Document) -> Factory:
     for node_id, model in doc.node_models.items():
         if node_id in factory.manifests:
             continue
-        cls = _DeclaredCondition if model.kind is NodeKind.CONDITION else _DeclaredAction
+        kind = NodeKind.CONDITION if model.kind is NodeKind.CONDITION else NodeKind.ACTION
         ports = [input_port(p.name) if p.direction == "input" else output_port(p.name)
                  for p in model.ports]
-        factory.register(cls, node_id, ports=ports)
+        register_declaration(factory, node_id, kind, ports)
     return factory
 
 

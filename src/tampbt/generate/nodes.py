@@ -191,6 +191,14 @@ def register_nodes(factory: Factory, implementations: Mapping[str, Implementatio
     return registered
 
 
+def register_declaration(factory: Factory, node_id: str, kind: NodeKind,
+                         ports: list[PortInfo] | tuple[PortInfo, ...] = ()) -> None:
+    """Register a declaration-only stand-in (loads, cannot be ticked) for any node type,
+    e.g. one a user template declares in its own TreeNodesModel."""
+    cls = _DeclaredCondition if kind is CONDITION else _DeclaredAction
+    factory.register(cls, node_id, ports=list(ports))
+
+
 def declaration_factory() -> Factory:
     """A fresh :class:`~tampbt.bt.Factory` with every catalogue node declared (stand-ins
     that load but cannot be ticked): what is needed to load and check generated trees."""
