@@ -9,16 +9,14 @@ dataclasses; nothing here touches pybullet or OMPL.
 from __future__ import annotations
 
 import math
-import xml.sax
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
-import defusedxml.sax
-
 from tampbt.errors import InputError
 from tampbt.geometry.pose import Pose, normalize_quaternion
+from tampbt.xmlfile import ElementReader, XmlNode, parse_xml
 
 PYBULLET_DATA_PREFIX = "pybullet_data:"
 ShapeKind = Literal["box", "cylinder", "sphere"]
@@ -254,144 +252,12 @@ class Scene:
 # --------------------------------------------------------------------------- XML reading
 
 
-@dataclass
-class _Node:
-    tag: str
-    attrib: dict[str, str]
-    line: int
-    children: list[_Node] = field(default_factory=list)
-    text: str = ""
+_Node = XmlNode
+_parse_xml = parse_xml
 
 
-class _TreeBuilder(xml.sax.handler.ContentHandler):
-    """SAX handler building a small tree that keeps each element's line number (the
-    ElementTree C parser drops them)."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.root: _Node | None = None
-        self.stack: list[_Node] = []
-        self.locator: xml.sax.xmlreader.Locator | None = None
-
-    def setDocumentLocator(self, locator: xml.sax.xmlreader.Locator) -> None:
-        self.locator = locator
-
-    def startElement(self, name: str, attrs: xml.sax.xmlreader.AttributesImpl) -> None:
-        line = self.locator.getLineNumber() if self.locator else 0
-        node = _Node(name, dict(attrs.items()), line)
-        if self.stack:
-            self.stack[-1].children.append(node)
-        else:
-            self.root = node
-        self.stack.append(node)
-
-    def endElement(self, name: str) -> None:
-        self.stack.pop()
-
-    def characters(self, content: str) -> None:
-        if self.stack:
-            self.stack[-1].text += content
-
-
-def _parse_xml(text: str, file: str) -> _Node:
-    builder = _TreeBuilder()
-    try:
-        defusedxml.sax.parseString(text.encode("utf-8"), builder)
-    except xml.sax.SAXParseException as error:
-        raise InputError(
-            f"malformed XML: {error.getMessage()}",
-            file=file,
-            line=error.getLineNumber(),
-            column=error.getColumnNumber() + 1,
-        ) from None
-    except Exception as error:  # defusedxml's forbidden-construct errors
-        raise InputError(f"malformed XML: {error}", file=file) from None
-    assert builder.root is not None
-    return builder.root
-
-
-class _Reader:
-    """Checks one element's attributes and children against what is allowed."""
-
-    def __init__(self, file: str, base_dir: Path) -> None:
-        self.file = file
-        self.base_dir = base_dir
-
-    def error(self, node: _Node, message: str, hint: str | None = None) -> InputError:
-        return InputError(message, file=self.file, line=node.line, hint=hint)
-
-    def check(
-        self,
-        node: _Node,
-        attributes: Sequence[str],
-        children: Sequence[str] = (),
-        required: Sequence[str] = (),
-    ) -> None:
-        for name in node.attrib:
-            if name not in attributes:
-                allowed = ", ".join(attributes) or "none"
-                raise self.error(
-                    node, f"unknown attribute {name!r} on <{node.tag}>", f"allowed: {allowed}"
-                )
-        for name in required:
-            if name not in node.attrib:
-                raise self.error(node, f"<{node.tag}> needs attribute {name!r}")
-        for child in node.children:
-            if child.tag not in children:
-                allowed = ", ".join(f"<{c}>" for c in children) or "none"
-                raise self.error(
-                    child,
-                    f"unknown element <{child.tag}> inside <{node.tag}>",
-                    f"allowed: {allowed}",
-                )
-        if node.text.strip():
-            raise self.error(node, f"<{node.tag}> takes no text content")
-
-    def floats(
-        self, node: _Node, name: str, count: int | None = None, default: Sequence[float] | None = None
-    ) -> tuple[float, ...]:
-        raw = node.attrib.get(name)
-        if raw is None:
-            if default is None:
-                raise self.error(node, f"<{node.tag}> needs attribute {name!r}")
-            return tuple(default)
-        try:
-            values = tuple(float(v) for v in raw.replace(",", " ").split())
-        except ValueError:
-            raise self.error(node, f"attribute {name!r} of <{node.tag}> must be numbers, got {raw!r}") from None
-        if not all(math.isfinite(v) for v in values):
-            raise self.error(node, f"attribute {name!r} of <{node.tag}> must be finite")
-        if count is not None and len(values) != count:
-            raise self.error(
-                node, f"attribute {name!r} of <{node.tag}> needs {count} numbers, got {len(values)}"
-            )
-        return values
-
-    def number(
-        self,
-        node: _Node,
-        name: str,
-        default: float | None = None,
-        check: Callable[[float], bool] = lambda v: True,
-        what: str = "",
-    ) -> float:
-        value = self.floats(node, name, 1, None if default is None else (default,))[0]
-        if not check(value):
-            raise self.error(node, f"attribute {name!r} of <{node.tag}> must be {what}, got {value}")
-        return value
-
-    def boolean(self, node: _Node, name: str, default: bool) -> bool:
-        raw = node.attrib.get(name)
-        if raw is None:
-            return default
-        if raw.lower() in ("true", "1", "yes"):
-            return True
-        if raw.lower() in ("false", "0", "no"):
-            return False
-        raise self.error(node, f"attribute {name!r} of <{node.tag}> must be true or false, got {raw!r}")
-
-    def names(self, node: _Node, name: str) -> tuple[str, ...]:
-        return tuple(node.attrib.get(name, "").replace(",", " ").split())
+class _Reader(ElementReader):
+    """The shared element checks plus the scene's own value kinds (poses, URDF paths)."""
 
     def pose(self, node: _Node) -> Pose:
         xyz = self.floats(node, "xyz", 3, (0.0, 0.0, 0.0))
