@@ -28,7 +28,6 @@ pipeline:
   plan-motion   scene -> collision-free trajectory (OMPL)
   snapshot      scene -> PNG picture
   plan          TAMP config -> BehaviorTree.CPP XML with encoded motions
-  run           execute generated trees in simulation, with perturbations
   render        BehaviorTree.CPP XML -> PNG/SVG diagram
   demo          the bartender, perturbed, with pictures
 """
@@ -53,7 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="tampbt",
         description="Task and motion planning that generates BehaviorTree.CPP v4 behavior "
-        "trees, and runs them robustly in simulation.",
+        "trees with the motions encoded (executing them in simulation is not built yet).",
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
