@@ -47,7 +47,10 @@ class ActionInfeasible(PlanningError):
 
 
 @dataclass
-class _GeometricState:
+class MotionState:
+    """The geometric state motions are planned in: robot configuration, held object and
+    its grasp (end-effector pose in the object frame), object poses by scene label."""
+
     q: np.ndarray
     held: str | None = None
     grasp: Pose | None = None
@@ -95,7 +98,8 @@ class TampManager:
                           f"({result.time_s:.2f} s)")
             start = time.perf_counter()
             try:
-                steps = self._plan_motions(task, result.plan.actions)
+                start_state = getattr(self, "_start_state", None)
+                steps = self._plan_motions(task, result.plan.actions, _copy(start_state))
             except ActionInfeasible as infeasible:
                 timings["motion_s"] += time.perf_counter() - start
                 reasons.append(f"{infeasible.action} infeasible: {infeasible.reason}")
@@ -116,32 +120,63 @@ class TampManager:
         raise PlanningError("no TAMP solution within the replanning bound "
                             f"({self.problem.config.max_task_replans}): " + "; ".join(reasons))
 
-    def _plan_motions(self, task: PlanningTask, plan: tuple[GroundAction, ...]
-                      ) -> list[ActionSolution]:
-        g = _GeometricState(self.home.copy(), None, None,
-                            {o.label: o.pose for o in self.problem.scene.objects})
+    def initial_state(self) -> MotionState:
+        """Home configuration, nothing held, objects where the scene puts them."""
+        return MotionState(self.home.copy(), None, None,
+                           {o.label: o.pose for o in self.problem.scene.objects})
+
+    def _plan_motions(self, task: PlanningTask, plan: tuple[GroundAction, ...],
+                      state: MotionState | None = None) -> list[ActionSolution]:
+        g = state or self.initial_state()
         self._reset_world(g)
         steps = []
         for index, action in enumerate(plan, start=1):
-            started = time.perf_counter()
-            geometry = self.problem.action_geometry(action)
-            roles = self.problem.role_values(action)
-            handler = {"pick": self._pick, "place": self._place, "move": self._move,
-                       "arm": self._arm}[geometry.kind]
-            step = handler(index, action, roles, g)
-            step = step.with_time(time.perf_counter() - started)
+            step = self._plan_action(index, action, g)
             self.progress(f"  {index:2d} {action}: {len(step.motions)} motion(s), "
                           f"{step.plan_time_s * 1000:.0f} ms")
             steps.append(step)
         return steps
 
-    def _reset_world(self, g: _GeometricState) -> None:
+    def _plan_action(self, index: int, action: GroundAction, g: MotionState) -> ActionSolution:
+        started = time.perf_counter()
+        geometry = self.problem.action_geometry(action)
+        roles = self.problem.role_values(action)
+        handler = {"pick": self._pick, "place": self._place, "move": self._move,
+                   "arm": self._arm}[geometry.kind]
+        step = handler(index, action, roles, g)
+        return step.with_time(time.perf_counter() - started)
+
+    def plan_action(self, index: int, action: GroundAction, state: MotionState
+                    ) -> tuple[ActionSolution, MotionState]:
+        """Plan one action's motions from ``state`` (ReplanMotion at run time).
+
+        Returns the solution and the state after the action; raises
+        :class:`ActionInfeasible` with the reason when there is no feasible motion.
+        """
+        g = MotionState(np.asarray(state.q, dtype=float).copy(), state.held, state.grasp,
+                        dict(state.poses))
+        self._reset_world(g)
+        return self._plan_action(index, action, g), g
+
+    def solve_from(self, task: PlanningTask, state: MotionState) -> TampSolution:
+        """Plan task and motions from a perceived state (ReplanTasks at run time)."""
+        self._start_state = state
+        try:
+            return self.solve(task)
+        finally:
+            self._start_state = None
+
+    def _reset_world(self, g: MotionState) -> None:
         for label in list(self.world.attached):
             self.world.detach(label)
-        for label, pose in g.poses.items():
+        for label in self.world.object_labels:
+            # an object no longer perceived is parked far away, out of every motion's way
+            pose = g.poses.get(label, Pose((100.0, 100.0, -100.0), (0.0, 0.0, 0.0, 1.0)))
             self.world.set_object_pose(label, pose)
-        self.world.set_gripper("open")
+        self.world.set_gripper("closed" if g.held else "open")
         self.world.set_configuration(g.q)
+        if g.held is not None and g.grasp is not None:
+            self.world.attach(g.held, g.grasp)
 
     # ------------------------------------------------------------------ motions
     def _connect(self, action: GroundAction, name: str, start: np.ndarray, goal: np.ndarray,
@@ -161,7 +196,7 @@ class TampManager:
             raise ActionInfeasible(action, f"{what}: {error.message}") from None
 
     def _pick(self, index: int, action: GroundAction, roles: dict[str, str],
-              g: _GeometricState) -> ActionSolution:
+              g: MotionState) -> ActionSolution:
         geometry = self.problem.action_geometry(action)
         label = self.problem.scene_label(roles["object"])
         body = self.problem.scene.object(label)
@@ -200,7 +235,7 @@ class TampManager:
         raise ActionInfeasible(action, "no reachable grasp (" + "; ".join(failures) + ")")
 
     def _place(self, index: int, action: GroundAction, roles: dict[str, str],
-               g: _GeometricState) -> ActionSolution:
+               g: MotionState) -> ActionSolution:
         geometry = self.problem.action_geometry(action)
         label = self.problem.scene_label(roles["object"])
         if g.held != label or g.grasp is None:
@@ -252,7 +287,7 @@ class TampManager:
                                f"{geometry.placements} samples (last: {failures[-1]})")
 
     def _move(self, index: int, action: GroundAction, roles: dict[str, str],
-              g: _GeometricState) -> ActionSolution:
+              g: MotionState) -> ActionSolution:
         region_name = self.problem.base_region(roles["to"])
         if self.world.spec.mobile_base is None:
             return ActionSolution(index=index, action=str(action), kind="move", object=None,
@@ -274,7 +309,7 @@ class TampManager:
                               nominal_pose=None, motions=(drive,))
 
     def _arm(self, index: int, action: GroundAction, roles: dict[str, str],
-             g: _GeometricState) -> ActionSolution:
+             g: MotionState) -> ActionSolution:
         geometry = self.problem.action_geometry(action)
         goal = g.q.copy()
         arm = self.world.group_indices("arm")
@@ -290,6 +325,13 @@ class TampManager:
         return ActionSolution(index=index, action=str(action), kind="arm", object=None,
                               region=None, grasp=None, grasp_pose=None, nominal_pose=None,
                               motions=(motion,))
+
+
+def _copy(state: MotionState | None) -> MotionState | None:
+    if state is None:
+        return None
+    return MotionState(np.asarray(state.q, dtype=float).copy(), state.held, state.grasp,
+                       dict(state.poses))
 
 
 def _keep_upright(current: Pose, yaw: float) -> tuple[float, float, float, float]:
