@@ -1,0 +1,714 @@
+"""A pybullet simulation of a scene's robot: the :class:`~tampbt.robot.backend.RobotBackend`
+the executor runs against when there is no real robot.
+
+The scene is loaded by the geometry layer's own code (:class:`_SimWorld` is a
+:class:`~tampbt.geometry.world.CollisionWorld` that builds movable objects as dynamic
+bodies and lets every body collide with every other), in its own DIRECT client. Then:
+
+* obstacles are static, movable objects dynamic with their scene mass; a ground plane at
+  z = 0 catches whatever falls;
+* the arm is position controlled (``POSITION_CONTROL`` with the URDF's efforts as force
+  limits and a feed-forward velocity), the fingers too, with a moderate force;
+* a mobile base is kinematic: each physics step puts the base frame (and the platform)
+  where the commanded base pose says, no wheel dynamics;
+* a grasp is a fixed constraint between the end-effector link and the object, made when
+  the closing fingers stop with the object between them, so it holds in fast motions.
+
+Time passes only in :meth:`SimBackend.advance`; everything is deterministic.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tampbt.geometry.bullet import quiet_fds
+from tampbt.geometry.pose import Pose
+from tampbt.geometry.scene import Body, Camera, Scene, Shape
+from tampbt.geometry.world import CollisionWorld
+from tampbt.motion.trajectory import Trajectory
+from tampbt.robot.backend import SkillState, SkillStatus
+
+_EVERYTHING = 0xFFFF
+
+
+class _SimWorld(CollisionWorld):
+    """The collision world's loading, for physics: movable objects get their mass, and
+    collision groups do not filter anything (the robot's own filtered link pairs, and the
+    fixed base against what it stands on, stay off)."""
+
+    def _set_groups(self, body: int, group: int, mask: int) -> None:
+        super()._set_groups(body, group, _EVERYTHING)
+
+    def _add_body(self, body: Body, group: int, mask: int) -> int:
+        if not body.movable or body.mass <= 0:
+            return super()._add_body(body, group, mask)
+        p, cid = self._p, self.client
+        if body.urdf is not None:
+            pos, orn = body.pose.as_lists()
+            try:
+                with quiet_fds():
+                    bid = int(p.loadURDF(body.urdf, pos, orn, useFixedBase=False,
+                                         globalScaling=body.scale, physicsClientId=cid))
+            except p.error:
+                raise self._error(f"cannot load URDF {body.urdf}", body.line) from None
+            p.changeDynamics(bid, -1, mass=body.mass, physicsClientId=cid)
+        else:
+            bid = self._dynamic_shapes(body)
+        self._register(bid, body.label)
+        self._set_groups(bid, group, mask)
+        return bid
+
+    def _dynamic_shapes(self, body: Body) -> int:
+        """One rigid body of the object's shapes; its centre of mass is at the first
+        shape's centre, its link frame the object frame."""
+        p, cid = self._p, self.client
+        kinds = {"box": p.GEOM_BOX, "cylinder": p.GEOM_CYLINDER, "sphere": p.GEOM_SPHERE}
+
+        def geometry(s: Shape, visual: bool) -> dict[str, Any]:
+            if s.kind == "box":
+                return {"halfExtents": list(s.half_extents())}
+            out: dict[str, Any] = {"radius": s.radius}
+            if s.kind == "cylinder":
+                out["length" if visual else "height"] = s.length
+            return out
+
+        shapes = body.shapes
+        if len(shapes) == 1:
+            s = shapes[0]
+            pos, orn = s.pose.as_lists()
+            col = p.createCollisionShape(kinds[s.kind], collisionFramePosition=pos,
+                                         collisionFrameOrientation=orn, physicsClientId=cid,
+                                         **geometry(s, False))
+            vis = p.createVisualShape(kinds[s.kind], rgbaColor=list(s.rgba),
+                                      visualFramePosition=pos, visualFrameOrientation=orn,
+                                      physicsClientId=cid, **geometry(s, True))
+        else:
+            col = p.createCollisionShapeArray(
+                shapeTypes=[kinds[s.kind] for s in shapes],
+                radii=[s.radius for s in shapes],
+                halfExtents=[list(s.half_extents()) for s in shapes],
+                lengths=[s.length for s in shapes],
+                collisionFramePositions=[list(s.pose.position) for s in shapes],
+                collisionFrameOrientations=[list(s.pose.quaternion) for s in shapes],
+                physicsClientId=cid)
+            vis = p.createVisualShapeArray(
+                shapeTypes=[kinds[s.kind] for s in shapes],
+                radii=[s.radius for s in shapes],
+                halfExtents=[list(s.half_extents()) for s in shapes],
+                lengths=[s.length for s in shapes],
+                visualFramePositions=[list(s.pose.position) for s in shapes],
+                visualFrameOrientations=[list(s.pose.quaternion) for s in shapes],
+                physicsClientId=cid)
+        first = shapes[0].pose
+        pos, orn = body.pose.as_lists()
+        bid = int(p.createMultiBody(
+            baseMass=body.mass, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
+            basePosition=pos, baseOrientation=orn,
+            baseInertialFramePosition=list(first.position),
+            baseInertialFrameOrientation=list(first.quaternion), physicsClientId=cid))
+        if len(shapes) > 1:
+            for i, s in enumerate(shapes):
+                with contextlib.suppress(p.error):
+                    p.changeVisualShape(bid, -1, shapeIndex=i, rgbaColor=list(s.rgba),
+                                        physicsClientId=cid)
+        return bid
+
+    # Bookkeeping the backend needs when bodies come and go.
+
+    def add_static_box(self, name: str, size: Sequence[float], pose: Pose,
+                       rgba: Sequence[float]) -> int:
+        """A static box obstacle called ``name``, registered like the scene's."""
+        shape = Shape("box", size=(float(size[0]), float(size[1]), float(size[2])),
+                      rgba=(float(rgba[0]), float(rgba[1]), float(rgba[2]), float(rgba[3])))
+        bid = self._create_shapes((shape,), pose, name)
+        self._set_groups(bid, 0, 0)
+        return bid
+
+    def forget_object(self, label: str) -> int:
+        """Drop object ``label`` from the bookkeeping; returns its body id (still loaded)."""
+        body = self._objects.pop(label)
+        self._body_names.pop(body, None)
+        self._link_names.pop(body, None)
+        return body
+
+    def object_body(self, label: str) -> int:
+        """Body id of the movable object ``label`` (KeyError naming the known ones)."""
+        return self._object(label)
+
+    def body_pose(self, body: int) -> Pose:
+        """World pose of a body's scene frame."""
+        return self._body_pose(body)
+
+    def set_body_pose(self, body: int, pose: Pose) -> None:
+        """Teleport a body's scene frame to ``pose``."""
+        self._set_body_pose(body, pose)
+
+    def place_base(self, x: float, y: float, yaw: float) -> None:
+        """Put the robot's base frame (and its platform) at (x, y, yaw) on the floor."""
+        self._place_base(x, y, yaw)
+
+
+# --------------------------------------------------------------------------- skills
+
+
+class _Skill:
+    """A skill handle: its state, changed by the backend as time passes."""
+
+    def __init__(self, backend: SimBackend, name: str) -> None:
+        self._backend = backend
+        self.name = name
+        self.started = backend.time
+        self._state = SkillState(SkillStatus.RUNNING, 0.0)
+
+    def state(self) -> SkillState:
+        """The skill's current state."""
+        return self._state
+
+    @property
+    def running(self) -> bool:
+        """Whether the skill still runs."""
+        return self._state.status is SkillStatus.RUNNING
+
+    def cancel(self) -> None:
+        """Stop the skill; the robot holds where it is. Idempotent."""
+        if self.running:
+            self._state = SkillState(SkillStatus.CANCELLED, self._state.progress, "cancelled")
+            self._backend._stopped(self)
+
+    def _finish(self, status: SkillStatus, message: str = "", progress: float | None = None) -> None:
+        p = self._state.progress if progress is None else progress
+        self._state = SkillState(status, p, message)
+
+    def _progress(self, value: float) -> None:
+        self._state = SkillState(SkillStatus.RUNNING, min(max(value, 0.0), 1.0))
+
+    def __repr__(self) -> str:
+        s = self._state
+        return f"<{self.name} {s.status.value} {s.progress:.2f} {s.message}>".replace(" >", ">")
+
+
+class _FollowSkill(_Skill):
+    """Tracking one trajectory: arm columns position controlled, base columns kinematic."""
+
+    def __init__(self, backend: SimBackend, trajectory: Trajectory, arm_columns: list[int],
+                 arm_slots: list[int], base_columns: list[int], base_slots: list[int]) -> None:
+        super().__init__(backend, "follow_trajectory")
+        self.trajectory = trajectory
+        self.times = np.asarray(trajectory.times, dtype=float)
+        pos = trajectory.array()
+        for c, slot in zip(base_columns, base_slots, strict=True):
+            if slot == 2:  # yaw: interpolate the short way round
+                pos[:, c] = np.unwrap(pos[:, c])
+        self.positions = pos
+        self.duration = trajectory.duration
+        self.arm_columns = arm_columns
+        self.arm_slots = arm_slots
+        self.base_columns = base_columns
+        self.base_slots = base_slots
+        self.end = pos[-1]
+
+    def sample(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Position and velocity (slope of the current segment) at time ``t``."""
+        times, pos = self.times, self.positions
+        if len(times) == 1 or t >= times[-1]:
+            return pos[-1].copy(), np.zeros(pos.shape[1])
+        if t <= times[0]:
+            return pos[0].copy(), np.zeros(pos.shape[1])
+        k = int(np.searchsorted(times, t, side="right")) - 1
+        dt = times[k + 1] - times[k]
+        if dt <= 0:
+            return pos[k + 1].copy(), np.zeros(pos.shape[1])
+        velocity = (pos[k + 1] - pos[k]) / dt
+        return pos[k] + velocity * (t - times[k]), velocity
+
+
+class _GripperSkill(_Skill):
+    """Closing or opening the fingers."""
+
+    def __init__(self, backend: SimBackend, closing: bool) -> None:
+        super().__init__(backend, "close_gripper" if closing else "open_gripper")
+        self.closing = closing
+        self.still_steps = 0
+
+
+class _DoneSkill(_Skill):
+    """A skill that is over as soon as it starts (bad input, nothing to do)."""
+
+    def __init__(self, backend: SimBackend, name: str, status: SkillStatus,
+                 message: str = "") -> None:
+        super().__init__(backend, name)
+        self._finish(status, message, 1.0 if status is SkillStatus.SUCCEEDED else 0.0)
+
+
+@dataclass
+class _Grasp:
+    label: str
+    body: int
+    constraint: int
+
+
+# --------------------------------------------------------------------------- backend
+
+
+class SimBackend:
+    """The scene's (first) robot in a pybullet simulation; see the module docstring.
+
+    ``physics_hz`` is the physics rate; :meth:`advance` steps ``round(dt * physics_hz)``
+    times. ``seed`` seeds :attr:`rng`, the generator for anything random done to this
+    simulation (perturbations); the physics itself is deterministic.
+    """
+
+    # Tracking and settling (rad for joints).
+    tracking_tolerance = 0.15
+    goal_tolerance = 0.01
+    settle_time = 1.0
+    position_gain = 0.3
+    velocity_gain = 1.0
+    # Gripper (m, N, s).
+    gripper_force = 20.0
+    grasp_gap = 0.004
+    gripper_timeout = 2.0
+    grasp_max_force = 500.0
+    # Contact properties of movable objects.
+    object_friction = 0.9
+    settle_steps = 120
+
+    def __init__(self, scene: Scene, *, seed: int = 0, physics_hz: float = 240,
+                 gui: bool = False) -> None:
+        if physics_hz <= 0:
+            raise ValueError(f"physics_hz must be positive, got {physics_hz}")
+        if gui:
+            raise NotImplementedError(
+                "gui=True is not supported yet: the simulation runs in DIRECT mode "
+                "(use snapshot() for pictures)")
+        self.scene = scene
+        self.physics_hz = float(physics_hz)
+        self.rng = np.random.default_rng(seed)
+        self._world = _SimWorld(scene)
+        self._p = self._world._p
+        self._cid = self._world.client
+        self._steps = 0
+        self._motion: _FollowSkill | None = None
+        self._gripper: _GripperSkill | None = None
+        self._grasp: _Grasp | None = None
+        self._removed: set[str] = set()
+        self._extra_obstacles: dict[str, int] = {}
+        try:
+            self._setup()
+        except BaseException:
+            self.close()
+            raise
+
+    # ------------------------------------------------------------------ set-up
+
+    def _setup(self) -> None:
+        p, cid, w = self._p, self._cid, self._world
+        p.setGravity(0, 0, -9.81, physicsClientId=cid)
+        p.setTimeStep(1.0 / self.physics_hz, physicsClientId=cid)
+        p.setPhysicsEngineParameter(numSolverIterations=100, physicsClientId=cid)
+        ground = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
+        hidden = p.createVisualShape(p.GEOM_SPHERE, radius=1e-3, rgbaColor=[0, 0, 0, 0],
+                                     physicsClientId=cid)  # no checkerboard in pictures
+        self._ground = int(p.createMultiBody(0, ground, hidden, [0, 0, 0],
+                                             physicsClientId=cid))
+        rid = w.robot_id
+        self.robot_id = rid
+        self._mobile = w.spec.mobile_base is not None
+        self._nb = 3 if self._mobile else 0
+        self._arm = list(w.arm_joint_indices)
+        self._fingers = list(w.gripper_joint_indices)
+        self._arm_force = [float(p.getJointInfo(rid, j, physicsClientId=cid)[10]) or 100.0
+                           for j in self._arm]
+        for j in range(-1, p.getNumJoints(rid, physicsClientId=cid)):
+            # No default velocity motors fighting ours; no joint damping from the URDF.
+            p.changeDynamics(rid, j, linearDamping=0, angularDamping=0, jointDamping=0,
+                             physicsClientId=cid)
+        for j in self._fingers:
+            p.changeDynamics(rid, j, lateralFriction=1.0, spinningFriction=0.01,
+                             physicsClientId=cid)
+        for label in w.object_labels:
+            p.changeDynamics(w.object_body(label), -1, lateralFriction=self.object_friction,
+                             spinningFriction=0.001, rollingFriction=0.0001,
+                             restitution=0.0, physicsClientId=cid)
+        home = w.home
+        self._base = np.array(home[:self._nb], dtype=float)
+        self._arm_target = np.array(home[self._nb:], dtype=float)
+        self._arm_velocity = np.zeros(len(self._arm))
+        g = w.spec.gripper
+        self._finger_open = np.array(g.open if g else (), dtype=float)
+        self._finger_closed = np.array(g.closed if g else (), dtype=float)
+        self._finger_target = self._finger_open.copy()
+        self._ee_link = w.ee_link
+        self._gripper_links = sorted({*w.touch_links, w.ee_link})
+        self._name_slot = {n: i for i, n in enumerate(w.names)}
+        for _ in range(self.settle_steps):  # let objects settle on their supports
+            self._command()
+            p.stepSimulation(physicsClientId=cid)
+
+    # ------------------------------------------------------------------ properties
+
+    @property
+    def time(self) -> float:
+        """Simulated seconds since the start."""
+        return self._steps / self.physics_hz
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Configuration names (``base_x base_y base_yaw`` if mobile, then the arm joints)."""
+        return self._world.names
+
+    @property
+    def world(self) -> CollisionWorld:
+        """The loaded scene (for rendering and inspection; do not plan in it)."""
+        return self._world
+
+    @property
+    def object_labels(self) -> tuple[str, ...]:
+        """Labels of the movable objects still in the simulation."""
+        return self._world.object_labels
+
+    # ------------------------------------------------------------------ skills
+
+    def follow_trajectory(self, trajectory: Trajectory) -> _Skill:
+        """Track ``trajectory`` (arm joints position controlled, base kinematic).
+
+        Preempts a trajectory already running. Succeeds when the time is up and the
+        measured joints are within :attr:`goal_tolerance` of the end (within
+        :attr:`settle_time`); fails when the tracking error exceeds
+        :attr:`tracking_tolerance`, or for joints the robot does not have.
+        """
+        name = "follow_trajectory"
+        if not trajectory.times:
+            return _DoneSkill(self, name, SkillStatus.FAILED, "empty trajectory")
+        arm_columns, arm_slots, base_columns, base_slots = [], [], [], []
+        for c, joint in enumerate(trajectory.joint_names):
+            slot = self._name_slot.get(joint)
+            if slot is None:
+                known = ", ".join(self.names)
+                return _DoneSkill(self, name, SkillStatus.FAILED,
+                                  f"robot has no joint {joint!r} (known: {known})")
+            if slot < self._nb:
+                base_columns.append(c)
+                base_slots.append(slot)
+            else:
+                arm_columns.append(c)
+                arm_slots.append(slot - self._nb)
+        if self._motion is not None and self._motion.running:
+            self._motion._finish(SkillStatus.CANCELLED, "preempted by a new trajectory")
+        skill = _FollowSkill(self, trajectory, arm_columns, arm_slots, base_columns, base_slots)
+        self._motion = skill
+        return skill
+
+    def close_gripper(self) -> _Skill:
+        """Close the fingers; succeed holding the object between them (a fixed
+        constraint to the end effector), fail when they close on nothing."""
+        if not self._fingers:
+            return _DoneSkill(self, "close_gripper", SkillStatus.FAILED, "robot has no gripper")
+        if self._grasp is not None:
+            return _DoneSkill(self, "close_gripper", SkillStatus.SUCCEEDED,
+                              f"already holding {self._grasp.label}")
+        return self._start_gripper(closing=True)
+
+    def open_gripper(self) -> _Skill:
+        """Release what is held and open the fingers."""
+        if not self._fingers:
+            return _DoneSkill(self, "open_gripper", SkillStatus.FAILED, "robot has no gripper")
+        self._release()
+        return self._start_gripper(closing=False)
+
+    def _start_gripper(self, closing: bool) -> _GripperSkill:
+        if self._gripper is not None and self._gripper.running:
+            self._gripper._finish(SkillStatus.CANCELLED, "preempted by a new gripper command")
+        self._finger_target = (self._finger_closed if closing else self._finger_open).copy()
+        skill = _GripperSkill(self, closing)
+        self._gripper = skill
+        return skill
+
+    def _stopped(self, skill: _Skill) -> None:
+        """A skill was cancelled: hold the joints it moved where they are."""
+        if skill is self._motion:
+            self._arm_target = self._measured_arm()
+            self._arm_velocity[:] = 0.0
+            self._motion = None
+        elif skill is self._gripper:
+            self._finger_target = self._measured_fingers()
+            self._gripper = None
+
+    # ------------------------------------------------------------------ time
+
+    def advance(self, dt: float) -> None:
+        """Let ``dt`` seconds of simulated time pass (``round(dt * physics_hz)`` steps)."""
+        for _ in range(round(dt * self.physics_hz)):
+            self.step()
+
+    def step(self) -> None:
+        """One physics step, with the skills updated around it."""
+        t_next = (self._steps + 1) / self.physics_hz
+        motion = self._motion
+        if motion is not None:
+            q, v = motion.sample(t_next - motion.started)
+            for c, slot in zip(motion.arm_columns, motion.arm_slots, strict=True):
+                self._arm_target[slot] = q[c]
+                self._arm_velocity[slot] = v[c]
+            for c, slot in zip(motion.base_columns, motion.base_slots, strict=True):
+                self._base[slot] = q[c]
+        self._command()
+        self._p.stepSimulation(physicsClientId=self._cid)
+        self._steps += 1
+        if motion is not None:
+            self._update_motion(motion)
+        if self._gripper is not None:
+            self._update_gripper(self._gripper)
+
+    def _command(self) -> None:
+        p, cid, rid = self._p, self._cid, self.robot_id
+        if self._mobile:
+            self._world.place_base(float(self._base[0]), float(self._base[1]),
+                                   float(self._base[2]))
+        n = len(self._arm)
+        p.setJointMotorControlArray(
+            rid, self._arm, p.POSITION_CONTROL, targetPositions=self._arm_target.tolist(),
+            targetVelocities=self._arm_velocity.tolist(), forces=self._arm_force,
+            positionGains=[self.position_gain] * n, velocityGains=[self.velocity_gain] * n,
+            physicsClientId=cid)
+        if self._fingers:
+            m = len(self._fingers)
+            p.setJointMotorControlArray(
+                rid, self._fingers, p.POSITION_CONTROL,
+                targetPositions=self._finger_target.tolist(),
+                forces=[self.gripper_force] * m, positionGains=[0.2] * m,
+                velocityGains=[1.0] * m, physicsClientId=cid)
+
+    def _update_motion(self, motion: _FollowSkill) -> None:
+        t = self.time - motion.started
+        measured = self._measured_arm()
+        arm = motion.arm_slots
+        if arm:
+            q, _ = motion.sample(t)
+            error = np.abs(measured[arm] - q[motion.arm_columns])
+            worst = int(np.argmax(error))
+            if error[worst] > self.tracking_tolerance:
+                joint = self.names[self._nb + arm[worst]]
+                self._end_motion(motion, SkillStatus.FAILED,
+                                 f"tracking error {error[worst]:.3f} rad on {joint} at "
+                                 f"t={t:.2f} s (tolerance {self.tracking_tolerance} rad): "
+                                 "blocked?")
+                return
+        duration = motion.duration
+        if t < duration:
+            motion._progress(t / duration if duration > 0 else 1.0)
+            return
+        if arm:
+            error = np.abs(measured[arm] - motion.end[motion.arm_columns])
+            worst = int(np.argmax(error))
+            if error[worst] > self.goal_tolerance:
+                if t - duration < self.settle_time:
+                    motion._progress(1.0)
+                    return
+                joint = self.names[self._nb + arm[worst]]
+                self._end_motion(motion, SkillStatus.FAILED,
+                                 f"did not settle at the goal: error {error[worst]:.3f} rad on "
+                                 f"{joint} after {self.settle_time} s")
+                return
+        self._end_motion(motion, SkillStatus.SUCCEEDED, "", progress=1.0)
+
+    def _end_motion(self, motion: _FollowSkill, status: SkillStatus, message: str,
+                    progress: float | None = None) -> None:
+        motion._finish(status, message, progress)
+        if status is SkillStatus.FAILED:
+            self._arm_target = self._measured_arm()  # stop where it is
+        self._arm_velocity[:] = 0.0
+        self._motion = None
+
+    def _update_gripper(self, skill: _GripperSkill) -> None:
+        p, cid, rid = self._p, self._cid, self.robot_id
+        states = p.getJointStates(rid, self._fingers, physicsClientId=cid)
+        pos = np.array([s[0] for s in states])
+        vel = np.array([s[1] for s in states])
+        elapsed = self.time - skill.started
+        target = self._finger_closed if skill.closing else self._finger_open
+        span = np.abs(self._finger_open - self._finger_closed).max() or 1.0
+        skill._progress(1.0 - float(np.abs(pos - target).max()) / span)
+        reached = bool(np.all(np.abs(pos - target) < 1e-3))
+        skill.still_steps = skill.still_steps + 1 if np.all(np.abs(vel) < 2e-3) else 0
+        stopped = elapsed > 0.05 and skill.still_steps >= round(0.03 * self.physics_hz)
+        timeout = elapsed >= self.gripper_timeout
+        if not skill.closing:
+            if reached:
+                skill._finish(SkillStatus.SUCCEEDED, "", 1.0)
+                self._gripper = None
+            elif timeout or stopped:
+                skill._finish(SkillStatus.FAILED,
+                              f"fingers did not open (stuck at {pos.round(4).tolist()} m)")
+                self._gripper = None
+            return
+        if not (reached or stopped or timeout):
+            return
+        label = self._object_between_fingers()
+        self._gripper = None
+        if label is None:
+            what = "closed on nothing" if reached else (
+                f"fingers stopped at {pos.round(4).tolist()} m with no object between them")
+            skill._finish(SkillStatus.FAILED, what)
+            return
+        self._attach(label)
+        skill._finish(SkillStatus.SUCCEEDED, f"holding {label}", 1.0)
+
+    def _object_between_fingers(self) -> str | None:
+        p, cid, rid, w = self._p, self._cid, self.robot_id, self._world
+        for label in w.object_labels:
+            body = w.object_body(label)
+            if all(p.getClosestPoints(rid, body, self.grasp_gap, linkIndexA=f,
+                                      physicsClientId=cid) for f in self._fingers):
+                return label
+        return None
+
+    def _attach(self, label: str) -> None:
+        p, cid, rid = self._p, self._cid, self.robot_id
+        body = self._world.object_body(label)
+        s = p.getLinkState(rid, self._ee_link, computeForwardKinematics=True,
+                           physicsClientId=cid)
+        link_com = Pose(s[0], s[1])
+        obj_com = Pose(*p.getBasePositionAndOrientation(body, physicsClientId=cid))
+        rel = link_com.inverse() @ obj_com
+        constraint = p.createConstraint(
+            rid, self._ee_link, body, -1, p.JOINT_FIXED, [0, 0, 0], list(rel.position),
+            [0, 0, 0], list(rel.quaternion), [0, 0, 0, 1], physicsClientId=cid)
+        p.changeConstraint(constraint, maxForce=self.grasp_max_force, physicsClientId=cid)
+        # The constraint carries the object; finger contacts would only fight it. The
+        # fingers stay where they stopped, around the object.
+        self._set_gripper_contacts(body, enabled=False)
+        self._finger_target = self._measured_fingers()
+        self._grasp = _Grasp(label, body, int(constraint))
+
+    def _set_gripper_contacts(self, body: int, enabled: bool) -> None:
+        p, cid = self._p, self._cid
+        for link in self._gripper_links:
+            p.setCollisionFilterPair(self.robot_id, body, link, -1, int(enabled),
+                                     physicsClientId=cid)
+
+    def _release(self) -> None:
+        if self._grasp is not None:
+            self._p.removeConstraint(self._grasp.constraint, physicsClientId=self._cid)
+            self._set_gripper_contacts(self._grasp.body, enabled=True)
+            self._grasp = None
+
+    # ------------------------------------------------------------------ measurements
+
+    def _measured_arm(self) -> np.ndarray:
+        states = self._p.getJointStates(self.robot_id, self._arm, physicsClientId=self._cid)
+        return np.array([s[0] for s in states])
+
+    def _measured_fingers(self) -> np.ndarray:
+        states = self._p.getJointStates(self.robot_id, self._fingers, physicsClientId=self._cid)
+        return np.array([s[0] for s in states])
+
+    def configuration(self) -> np.ndarray:
+        """Measured configuration: base pose (if mobile, as placed) then arm joints."""
+        return np.concatenate([self._base, self._measured_arm()])
+
+    def gripper_opening(self) -> np.ndarray:
+        """Measured finger joint positions (m)."""
+        return self._measured_fingers()
+
+    def held_object(self) -> str | None:
+        """Label of the object held by the grasp constraint, or ``None``."""
+        return self._grasp.label if self._grasp else None
+
+    def object_pose(self, label: str) -> Pose:
+        """Ground-truth pose of object ``label`` (KeyError if there is none, or removed)."""
+        if label in self._removed:
+            raise KeyError(f"object {label!r} was removed")
+        return self._world.object_pose(label)
+
+    def base_pose(self) -> tuple[float, float, float] | None:
+        """(x, y, yaw) of the base frame, or ``None`` for a fixed robot."""
+        if not self._mobile:
+            return None
+        return (float(self._base[0]), float(self._base[1]), float(self._base[2]))
+
+    def end_effector_pose(self) -> Pose:
+        """World pose of the end-effector link (measured)."""
+        s = self._p.getLinkState(self.robot_id, self._ee_link, computeForwardKinematics=True,
+                                 physicsClientId=self._cid)
+        return Pose(s[4], s[5])
+
+    # ------------------------------------------------------------------ perturbations
+
+    def set_object_pose(self, label: str, pose: Pose) -> None:
+        """Teleport object ``label`` to ``pose`` at rest (released first if held)."""
+        body = self._world.object_body(label)
+        if self._grasp is not None and self._grasp.label == label:
+            self._release()
+        self._world.set_body_pose(body, pose)
+        self._p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=self._cid)
+
+    def remove_object(self, label: str) -> None:
+        """Take object ``label`` out of the simulation (released first if held)."""
+        body = self._world.object_body(label)
+        if self._grasp is not None and self._grasp.label == label:
+            self._release()
+        self._world.forget_object(label)
+        self._p.removeBody(body, physicsClientId=self._cid)
+        self._removed.add(label)
+
+    def drop_held(self) -> str | None:
+        """Let go of the held object (the constraint goes, the fingers open, it falls);
+        returns its label, ``None`` when nothing was held."""
+        if self._grasp is None:
+            return None
+        label = self._grasp.label
+        self._release()
+        if self._gripper is not None and self._gripper.running:
+            self._gripper._finish(SkillStatus.CANCELLED, "object dropped")
+            self._gripper = None
+        self._finger_target = self._finger_open.copy()
+        return label
+
+    def add_obstacle(self, name: str, box_size: Sequence[float], pose: Pose,
+                     rgba: Sequence[float] = (0.8, 0.2, 0.2, 1.0)) -> None:
+        """A static box obstacle (full extents ``box_size``) centred at ``pose``."""
+        if name in self._extra_obstacles or name in self._world.body_names().values():
+            raise ValueError(f"there is already a body called {name!r}")
+        if len(box_size) != 3 or min(box_size) <= 0:
+            raise ValueError(f"box_size needs three positive values, got {list(box_size)}")
+        self._extra_obstacles[name] = self._world.add_static_box(name, box_size, pose, rgba)
+
+    # ------------------------------------------------------------------ pictures, end
+
+    def snapshot(self, path: str | Path, width: int = 640, height: int = 480,
+                 camera: Camera | None = None) -> Path:
+        """Write a PNG of the simulation as it stands (TinyRenderer, offscreen); the
+        camera is the scene's unless given. Returns the path."""
+        from PIL import Image
+
+        from tampbt.geometry.render import render_image
+
+        cam = camera or self.scene.camera
+        image = render_image(self._world, width, height, yaw=cam.yaw, pitch=cam.pitch,
+                             distance=cam.distance, target=cam.target)
+        out = Path(path)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        Image.fromarray(image).save(out)
+        return out
+
+    def close(self) -> None:
+        """Disconnect the physics client."""
+        world = getattr(self, "_world", None)
+        if world is not None:
+            world.close()
+
+    def __enter__(self) -> SimBackend:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+__all__ = ["SimBackend"]
