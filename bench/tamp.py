@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import subprocess
 import sys
 import tempfile
 import time
@@ -25,26 +26,26 @@ TASKS = Path(__file__).resolve().parents[1] / "src" / "tampbt" / "scenarios" / "
 
 
 def rearrangement(n: int, folder: Path) -> Path:
-    """Write a rearrangement of ``n`` cubes (scene, PDDL, config); return the config path."""
+    """Write a rearrangement of ``n`` cubes (scene, PDDL, config); return the config path.
+
+    (Region names: ``left`` holds the cubes at the start, ``right`` is the goal.)"""
     scene = scene_path("panda-table").read_text()
+    # the table alone: no shelves, whose posts would stand in the goal half
+    start = scene.index('<obstacle name="shelf_left"')
+    end = scene.index("</obstacle>", scene.index('<obstacle name="shelf_right"')) + len("</obstacle>")
+    scene = scene[:start] + scene[end:]
     head, rest = scene.split("<object", 1)
     tail = rest[rest.index("<planner"):]
-    cols = 5
+    # n cubes on a grid in the table's right half (y < 0) go to its left half (y > 0)
+    cols = 8
     objects = []
     for i in range(n):
-        x = 0.40 + 0.065 * (i // cols)
-        y = -0.24 + 0.12 * (i % cols)
-        objects.append(f'<object label="c{i}" xyz="{x:.3f} {y:.3f} 0.64" mass="0.05">'
-                       f'<box size="0.03 0.03 0.03" rgba="0.2 0.5 0.8 1"/></object>')
-    regions = ('<region name="left" xyz="0.52 0 0.645" size="0.28 0.6 0.04"/>\n'
-               '<region name="right" xyz="0.52 0 0.645" size="0.28 0.6 0.04"/>\n')
-    # objects sit in 'left'; the goal region 'right' is the table's far strip
-    regions = regions.replace('name="right" xyz="0.52 0 0.645" size="0.28 0.6 0.04"',
-                              'name="right" xyz="0.72 0 0.645" size="0.1 0.6 0.04"')
-    rows = max(1, (n + cols - 1) // cols)
-    regions = regions.replace('name="left" xyz="0.52 0 0.645" size="0.28 0.6 0.04"',
-                              f'name="left" xyz="{0.40 + 0.0325 * (rows - 1):.3f} 0 0.645" '
-                              f'size="{0.065 * rows + 0.02:.3f} 0.6 0.04"')
+        x = 0.36 + 0.05 * (i % cols)
+        y = -0.06 - 0.1 * (i // cols)  # rows far enough apart for the open fingers
+        objects.append(f'<object label="c{i}" xyz="{x:.3f} {y:.3f} 0.6375" mass="0.05">'
+                       f'<box size="0.025 0.025 0.025" rgba="0.2 0.5 0.8 1"/></object>')
+    regions = ('<region name="left" xyz="0.52 -0.25 0.645" size="0.5 0.5 0.04"/>\n'
+               '<region name="right" xyz="0.52 0.25 0.645" size="0.5 0.5 0.04"/>\n')
     (folder / "scene.xml").write_text(head + "\n".join(objects) + "\n" + regions + tail)
     (folder / "domain.pddl").write_text((TASKS / "rearrange_domain.pddl").read_text())
     names = " ".join(f"c{i}" for i in range(n))
@@ -95,23 +96,41 @@ def run(config: Path, label: str) -> dict:
             "per_action_motion_ms": 1000 * solution.timings["motion_s"] / len(solution.plan)}
 
 
+def run_fresh(config: Path, label: str) -> dict:
+    """``run`` in a new process: every problem starts from the same clean state (OMPL
+    honours only the first seed of a process)."""
+    done = subprocess.run([sys.executable, __file__, "--one", str(config), label],
+                          capture_output=True, text=True, timeout=900)
+    if done.returncode != 0:
+        last = done.stderr.strip().splitlines()[-1] if done.stderr.strip() else "?"
+        return {"problem": label, "error": last}
+    return json.loads(done.stdout)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="*", default=[1, 2, 5, 10, 20, 30])
     parser.add_argument("--no-bartender", action="store_true")
+    parser.add_argument("--one", nargs=2, metavar=("CONFIG", "LABEL"), help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.one:
+        print(json.dumps(run(Path(args.one[0]), args.one[1])))
+        return
     rows = []
     if not args.no_bartender:
-        rows.append(run(TASKS / "bartender_tamp.xml", "bartender"))
+        rows.append(run_fresh(TASKS / "bartender_tamp.xml", "bartender"))
         print("  bartender done", file=sys.stderr)
     for n in args.sizes:
         with tempfile.TemporaryDirectory() as tmp:
-            rows.append(run(rearrangement(n, Path(tmp)), f"rearrange {n}"))
+            rows.append(run_fresh(rearrangement(n, Path(tmp)), f"rearrange {n}"))
         print(f"  rearrange {n} done", file=sys.stderr)
     cols = ["actions", "load_s", "world_s", "task_s", "motion_s", "generate_s", "total_s",
             "per_action_motion_ms"]
     print(f"{'problem':<14}" + "".join(f"{c:>21}" for c in cols))
     for row in rows:
+        if "error" in row:
+            print(f"{row['problem']:<14}  failed: {row['error']}")
+            continue
         cells = "".join(f"{'-' if row[c] is None else format(row[c], '.3f') if isinstance(row[c], float) else row[c]:>21}"
                         for c in cols)
         print(f"{row['problem']:<14}{cells}")

@@ -27,6 +27,7 @@ import numpy as np
 from tampbt.errors import PlanningError
 from tampbt.geometry.ik import solve_ik
 from tampbt.geometry.pose import Pose
+from tampbt.geometry.scene import Region
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.planner import MotionPlanner
 from tampbt.tamp.forbid import forbid_actions
@@ -71,6 +72,7 @@ class TampManager:
         self.world = CollisionWorld(problem.scene)
         self.motion = MotionPlanner(self.world)
         self.home = np.asarray(self.world.spec.home_configuration, dtype=float)
+        self.ik_seeds = 6  # alternatives (grasps, placements) are cheaper than deep IK search
 
     def close(self) -> None:
         self.world.close()
@@ -188,10 +190,12 @@ class TampManager:
             raise ActionInfeasible(action, f"no path for '{name}': {error.message}") from None
         return Motion(name, group, trajectory)
 
-    def _ik(self, action: GroundAction, target: Pose, q: np.ndarray, what: str) -> np.ndarray:
+    def _ik(self, action: GroundAction, target: Pose, q: np.ndarray, what: str,
+            seeds: int | None = None) -> np.ndarray:
         self.world.set_configuration(q)
         try:
-            return solve_ik(self.world, target, seeds=12, rng_seed=self.problem.config.seed)
+            return solve_ik(self.world, target, seeds=seeds or self.ik_seeds,
+                            rng_seed=self.problem.config.seed)
         except PlanningError as error:
             raise ActionInfeasible(action, f"{what}: {error.message}") from None
 
@@ -208,7 +212,7 @@ class TampManager:
             target = object_pose @ grasp.pose
             pre = target @ Pose((0.0, 0.0, -geometry.approach), (0.0, 0.0, 0.0, 1.0))
             try:
-                q_grasp = self._ik(action, target, g.q, f"grasp '{grasp.name}'")
+                q_grasp = self._ik(action, target, g.q, f"grasp '{grasp.name}'", seeds=12)
                 q_pre = self._ik(action, pre, q_grasp, f"pre-grasp of '{grasp.name}'")
                 reach = self._connect(action, "reach", g.q, q_pre)
                 approach = self._connect(action, "approach", q_pre, q_grasp)
@@ -244,17 +248,15 @@ class TampManager:
         body = self.problem.scene.object(label)
         rest_height = min(s.half_extents()[2] - s.pose.position[2] for s in body.shapes) \
             if body.shapes else 0.0
-        rng = np.random.default_rng(self.problem.config.seed + index)
         failures: list[str] = []
         start_q = g.q.copy()
-        for attempt in range(geometry.placements):
-            u = rng.uniform(-0.5, 0.5, size=2) * 0.8 if attempt else np.zeros(2)
-            local = (u[0] * region.size[0], u[1] * region.size[1],
-                     -region.size[2] / 2 + rest_height + 0.002)  # 2 mm clearance
-            position = region.pose.transform_point(local)
-            yaw = region.pose.yaw() + (rng.uniform(-math.pi, math.pi) if attempt > 2 else 0.0)
-            placement = Pose.planar(position[0], position[1], yaw, position[2])
-            placement = Pose(placement.position, _keep_upright(g.poses[label], yaw))
+        self.world.set_configuration(start_q)
+        held_yaw = self.world.object_pose(label).yaw()
+        candidates = self._placements(label, region, rest_height, held_yaw,
+                                      geometry.placements, start_q, index)
+        candidates = [c for c in candidates if self._footprint_free(label, c[0], g.poses)]
+        for position, yaw in candidates:
+            placement = Pose(position, _keep_upright(g.poses[label], yaw))
             target = placement @ g.grasp
             above = Pose((0, 0, geometry.lift), (0, 0, 0, 1)) @ target
             try:
@@ -283,8 +285,79 @@ class TampManager:
                 index=index, action=str(action), kind="place", object=label,
                 region=region.name, grasp=None, grasp_pose=None, nominal_pose=placed,
                 motions=(transport, lower, Motion("open", "gripper", None), lift, retreat))
+        last = failures[-1] if failures else "every sample overlaps another object"
         raise ActionInfeasible(action, f"no feasible placement in {region.name} after "
-                               f"{geometry.placements} samples (last: {failures[-1]})")
+                               f"{geometry.placements} samples (last: {last})")
+
+    def _placements(self, label: str, region: Region, rest_height: float, held_yaw: float,
+                    count: int, q: np.ndarray, index: int) -> list[tuple[tuple[float, float, float], float]]:
+        """Placement candidates in ``region``, most promising first.
+
+        First the region's centre and a grid of slots one footprint apart (they pack the
+        region as it fills), then random positions keeping the object's current yaw (so
+        the wrist need not turn: a mobile robot facing the other way still places it
+        naturally), then random positions and yaws; nearer the arm's base first.
+        """
+        rng = np.random.default_rng(self.problem.config.seed + index)
+        base = self._arm_base(q)
+        out = []
+        for attempt in range(count):
+            u = rng.uniform(-0.4, 0.4, size=2)
+            local = (u[0] * region.size[0], u[1] * region.size[1],
+                     -region.size[2] / 2 + rest_height + 0.002)  # 2 mm clearance
+            position = region.pose.transform_point(local)
+            keep = attempt < max(1, count // 2)
+            yaw = held_yaw if keep else float(rng.uniform(-math.pi, math.pi))
+            distance = float(np.linalg.norm(np.subtract(position, base)))
+            out.append((2 if not keep else 1, distance, tuple(position), yaw))
+        # a grid over the region, so a filling region still offers its free spots
+        step = 2 * self._footprint_radius(label) + self.FINGER_CLEARANCE + 0.005
+        nx = max(1, int(region.size[0] / step))
+        ny = max(1, int(region.size[1] / step))
+        for i in range(nx):
+            for j in range(ny):
+                local = ((i + 0.5) * step - nx * step / 2, (j + 0.5) * step - ny * step / 2,
+                         -region.size[2] / 2 + rest_height + 0.002)
+                position = region.pose.transform_point(local)
+                distance = float(np.linalg.norm(np.subtract(position, base)))
+                out.append((0, distance, tuple(position), held_yaw))
+        out.sort(key=lambda c: (c[0], c[1]))
+        # each position also with the object turned a quarter/half turn: the wrist's
+        # range decides which one is reachable there
+        turns = (0.0, math.pi / 2, -math.pi / 2, math.pi)
+        return [(c[2], math.remainder(c[3] + turn, 2 * math.pi)) for c in out for turn in turns]
+
+    def _footprint_radius(self, label: str) -> float:
+        """Radius of an object's footprint on a surface."""
+        body = self.problem.scene.object(label)
+        if not body.shapes:
+            return 0.05
+        hx, hy, _ = body.shapes[0].half_extents()
+        return math.hypot(hx, hy)
+
+    FINGER_CLEARANCE = 0.035
+    """Gap kept between footprints for the open fingers (m); the collision check has the
+    final word, this only keeps hopeless candidates from reaching IK."""
+
+    def _footprint_free(self, label: str, position: tuple[float, float, float],
+                        poses: dict[str, Pose]) -> bool:
+        """No other object stands within the two footprints plus the finger clearance."""
+        mine = self._footprint_radius(label)
+        for other, pose in poses.items():
+            if other == label:
+                continue
+            dx = pose.position[0] - position[0]
+            dy = pose.position[1] - position[1]
+            if abs(pose.position[2] - position[2]) < 0.1 and math.hypot(dx, dy) < (
+                    mine + self._footprint_radius(other) + self.FINGER_CLEARANCE):
+                return False
+        return True
+
+    def _arm_base(self, q: np.ndarray) -> tuple[float, float, float]:
+        spec = self.world.spec
+        mount = spec.base if spec.mobile_base is None else (
+            Pose.planar(float(q[0]), float(q[1]), float(q[2])) @ spec.base)
+        return mount.position
 
     def _move(self, index: int, action: GroundAction, roles: dict[str, str],
               g: MotionState) -> ActionSolution:
