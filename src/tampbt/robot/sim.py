@@ -186,7 +186,7 @@ class _Skill:
         self._state = SkillState(status, p, message)
 
     def _progress(self, value: float) -> None:
-        self._state = SkillState(SkillStatus.RUNNING, min(max(value, 0.0), 1.0))
+        self._state = SkillState(SkillStatus.RUNNING, min(max(float(value), 0.0), 1.0))
 
     def __repr__(self) -> str:
         s = self._state
@@ -345,6 +345,7 @@ class SimBackend:
         self._finger_closed = np.array(g.closed if g else (), dtype=float)
         self._finger_target = self._finger_open.copy()
         self._ee_link = w.ee_link
+        self._placed_base: tuple[float, ...] = ()
         self._gripper_links = sorted({*w.touch_links, w.ee_link})
         self._name_slot = {n: i for i, n in enumerate(w.names)}
         for _ in range(self.settle_steps):  # let objects settle on their supports
@@ -444,6 +445,8 @@ class SimBackend:
 
     def advance(self, dt: float) -> None:
         """Let ``dt`` seconds of simulated time pass (``round(dt * physics_hz)`` steps)."""
+        if dt < 0:
+            raise ValueError(f"cannot advance by a negative time ({dt} s)")
         for _ in range(round(dt * self.physics_hz)):
             self.step()
 
@@ -469,8 +472,10 @@ class SimBackend:
     def _command(self) -> None:
         p, cid, rid = self._p, self._cid, self.robot_id
         if self._mobile:
-            self._world.place_base(float(self._base[0]), float(self._base[1]),
-                                   float(self._base[2]))
+            base = (float(self._base[0]), float(self._base[1]), float(self._base[2]))
+            if base != self._placed_base:  # kinematic: put it where it is commanded
+                self._world.place_base(*base)
+                self._placed_base = base
         n = len(self._arm)
         p.setJointMotorControlArray(
             rid, self._arm, p.POSITION_CONTROL, targetPositions=self._arm_target.tolist(),
@@ -550,12 +555,14 @@ class SimBackend:
             return
         if not (reached or stopped or timeout):
             return
-        label = self._object_between_fingers()
         self._gripper = None
+        if reached:  # fully closed: whatever touches the fingers is not between them
+            skill._finish(SkillStatus.FAILED, "closed on nothing")
+            return
+        label = self._object_between_fingers()
         if label is None:
-            what = "closed on nothing" if reached else (
-                f"fingers stopped at {pos.round(4).tolist()} m with no object between them")
-            skill._finish(SkillStatus.FAILED, what)
+            skill._finish(SkillStatus.FAILED, f"fingers stopped at {pos.round(4).tolist()} m "
+                                              "with no object between them")
             return
         self._attach(label)
         skill._finish(SkillStatus.SUCCEEDED, f"holding {label}", 1.0)
