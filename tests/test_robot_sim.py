@@ -5,6 +5,7 @@ mobile base, seeded perception noise."""
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
@@ -243,6 +244,38 @@ def test_bartender_drives_to_the_shelf(bartender: TampSolution) -> None:
         assert observation.base == pytest.approx(tuple(q[:3]))
         # The arm went along: its hand is now past the base frame at x = 1 m.
         assert sim.end_effector_pose().position[0] > 1.0
+
+
+def test_base_and_arm_together_turn_the_short_way() -> None:
+    """One trajectory over base and arm columns; the yaw crosses +-pi without spinning."""
+    names = ("base_x", "base_y", "base_yaw", "panda_joint1")
+    traj = Trajectory(names, ((0.0, 0.0, 3.0, 0.0), (0.3, -0.2, -3.0, 0.4)), (0.0, 1.5))
+    with SimBackend(load_scene("bartender")) as sim:
+        sim.follow_trajectory(Trajectory(names[2:3], ((0.0,), (3.0,)), (0.0, 1.0)))
+        sim.advance(1.2)
+        handle = sim.follow_trajectory(traj)
+        sim.advance(0.75)
+        assert abs(abs(sim.configuration()[2]) - math.pi) < 0.01  # half way: through pi
+        assert run(sim, handle)[-1].status is SkillStatus.SUCCEEDED
+        q = sim.configuration()
+        assert np.allclose(q[:3], (0.3, -0.2, -3.0), atol=1e-9)
+        assert abs(q[3] - 0.4) < 0.02
+        far = Trajectory(names[:2], ((2.0, 0.0), (2.1, 0.0)), (0.0, 1.0))
+        state = sim.follow_trajectory(far).state()
+        assert state.status is SkillStatus.FAILED and "base_x" in state.message
+
+
+def test_base_blocked_by_an_obstacle_fails(bartender: TampSolution) -> None:
+    (motion,) = bartender.steps[0].motions
+    assert motion.trajectory is not None
+    with SimBackend(load_scene("bartender")) as sim:
+        sim.add_obstacle("crate", (0.3, 0.3, 0.3), Pose((0.7, 0.0, 0.15)))
+        state = run(sim, sim.follow_trajectory(motion.trajectory))[-1]
+        assert state.status is SkillStatus.FAILED
+        assert "base collides with crate" in state.message
+        x = sim.configuration()[0]
+        sim.advance(0.5)
+        assert sim.configuration()[0] == x < 0.4  # stopped before the crate
 
 
 # --------------------------------------------------------------------------- perception

@@ -20,6 +20,7 @@ Time passes only in :meth:`SimBackend.advance`; everything is deterministic.
 from __future__ import annotations
 
 import contextlib
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -181,7 +182,8 @@ class _Skill:
             self._state = SkillState(SkillStatus.CANCELLED, self._state.progress, "cancelled")
             self._backend._stopped(self)
 
-    def _finish(self, status: SkillStatus, message: str = "", progress: float | None = None) -> None:
+    def _finish(self, status: SkillStatus, message: str = "",
+                progress: float | None = None) -> None:
         p = self._state.progress if progress is None else progress
         self._state = SkillState(status, p, message)
 
@@ -256,31 +258,36 @@ class _Grasp:
 # --------------------------------------------------------------------------- backend
 
 
+@dataclass(frozen=True)
+class SimSettings:
+    """Tuning of :class:`SimBackend` (SI units; rad for joints)."""
+
+    tracking_tolerance: float = 0.15  # a tracked joint this far from the reference: FAILED
+    goal_tolerance: float = 0.01  # every tracked joint this close to the end: SUCCEEDED
+    settle_time: float = 1.0  # after the duration, to get within goal_tolerance
+    base_start_tolerance: float = 0.05  # m, rad: the kinematic base does not jump
+    base_penetration: float = 0.01  # the platform this deep in an obstacle: FAILED
+    position_gain: float = 0.3  # arm POSITION_CONTROL gains
+    velocity_gain: float = 1.0
+    gripper_force: float = 20.0  # N per finger
+    grasp_gap: float = 0.004  # an object this close to both stopped fingers is grasped
+    gripper_timeout: float = 2.0
+    grasp_max_force: float = 500.0  # N, of the grasp constraint
+    object_friction: float = 0.9  # lateral friction of movable objects
+    initial_settle_time: float = 0.5  # s of physics before time starts at 0
+
+
 class SimBackend:
     """The scene's (first) robot in a pybullet simulation; see the module docstring.
 
     ``physics_hz`` is the physics rate; :meth:`advance` steps ``round(dt * physics_hz)``
     times. ``seed`` seeds :attr:`rng`, the generator for anything random done to this
-    simulation (perturbations); the physics itself is deterministic.
+    simulation (perturbations); the physics itself is deterministic. ``settings`` tunes
+    tolerances, gains and forces.
     """
 
-    # Tracking and settling (rad for joints).
-    tracking_tolerance = 0.15
-    goal_tolerance = 0.01
-    settle_time = 1.0
-    position_gain = 0.3
-    velocity_gain = 1.0
-    # Gripper (m, N, s).
-    gripper_force = 20.0
-    grasp_gap = 0.004
-    gripper_timeout = 2.0
-    grasp_max_force = 500.0
-    # Contact properties of movable objects.
-    object_friction = 0.9
-    settle_steps = 120
-
     def __init__(self, scene: Scene, *, seed: int = 0, physics_hz: float = 240,
-                 gui: bool = False) -> None:
+                 gui: bool = False, settings: SimSettings | None = None) -> None:
         if physics_hz <= 0:
             raise ValueError(f"physics_hz must be positive, got {physics_hz}")
         if gui:
@@ -288,6 +295,7 @@ class SimBackend:
                 "gui=True is not supported yet: the simulation runs in DIRECT mode "
                 "(use snapshot() for pictures)")
         self.scene = scene
+        self.settings = settings or SimSettings()
         self.physics_hz = float(physics_hz)
         self.rng = np.random.default_rng(seed)
         self._world = _SimWorld(scene)
@@ -333,9 +341,10 @@ class SimBackend:
             p.changeDynamics(rid, j, lateralFriction=1.0, spinningFriction=0.01,
                              physicsClientId=cid)
         for label in w.object_labels:
-            p.changeDynamics(w.object_body(label), -1, lateralFriction=self.object_friction,
-                             spinningFriction=0.001, rollingFriction=0.0001,
-                             restitution=0.0, physicsClientId=cid)
+            p.changeDynamics(w.object_body(label), -1,
+                             lateralFriction=self.settings.object_friction,
+                             spinningFriction=0.001, rollingFriction=0.0001, restitution=0.0,
+                             physicsClientId=cid)
         home = w.home
         self._base = np.array(home[:self._nb], dtype=float)
         self._arm_target = np.array(home[self._nb:], dtype=float)
@@ -348,7 +357,8 @@ class SimBackend:
         self._placed_base: tuple[float, ...] = ()
         self._gripper_links = sorted({*w.touch_links, w.ee_link})
         self._name_slot = {n: i for i, n in enumerate(w.names)}
-        for _ in range(self.settle_steps):  # let objects settle on their supports
+        # Let the objects settle on their supports before time starts.
+        for _ in range(round(self.settings.initial_settle_time * self.physics_hz)):
             self._command()
             p.stepSimulation(physicsClientId=cid)
 
@@ -400,6 +410,15 @@ class SimBackend:
             else:
                 arm_columns.append(c)
                 arm_slots.append(slot - self._nb)
+        for c, slot in zip(base_columns, base_slots, strict=True):
+            gap = trajectory.start[c] - self._base[slot]
+            if slot == 2:
+                gap = math.atan2(math.sin(gap), math.cos(gap))
+            tolerance = self.settings.base_start_tolerance
+            if abs(gap) > tolerance:
+                return _DoneSkill(self, name, SkillStatus.FAILED,
+                                  f"trajectory starts {abs(gap):.3f} away from the base's "
+                                  f"{self.names[slot]} (tolerance {tolerance})")
         if self._motion is not None and self._motion.running:
             self._motion._finish(SkillStatus.CANCELLED, "preempted by a new trajectory")
         skill = _FollowSkill(self, trajectory, arm_columns, arm_slots, base_columns, base_slots)
@@ -480,29 +499,36 @@ class SimBackend:
         p.setJointMotorControlArray(
             rid, self._arm, p.POSITION_CONTROL, targetPositions=self._arm_target.tolist(),
             targetVelocities=self._arm_velocity.tolist(), forces=self._arm_force,
-            positionGains=[self.position_gain] * n, velocityGains=[self.velocity_gain] * n,
+            positionGains=[self.settings.position_gain] * n,
+            velocityGains=[self.settings.velocity_gain] * n,
             physicsClientId=cid)
         if self._fingers:
             m = len(self._fingers)
             p.setJointMotorControlArray(
                 rid, self._fingers, p.POSITION_CONTROL,
                 targetPositions=self._finger_target.tolist(),
-                forces=[self.gripper_force] * m, positionGains=[0.2] * m,
+                forces=[self.settings.gripper_force] * m, positionGains=[0.2] * m,
                 velocityGains=[1.0] * m, physicsClientId=cid)
 
     def _update_motion(self, motion: _FollowSkill) -> None:
         t = self.time - motion.started
+        if motion.base_columns:
+            hit = self._base_collision()
+            if hit is not None:
+                self._end_motion(motion, SkillStatus.FAILED,
+                                 f"base collides with {hit} at t={t:.2f} s")
+                return
         measured = self._measured_arm()
         arm = motion.arm_slots
         if arm:
             q, _ = motion.sample(t)
             error = np.abs(measured[arm] - q[motion.arm_columns])
             worst = int(np.argmax(error))
-            if error[worst] > self.tracking_tolerance:
+            if error[worst] > self.settings.tracking_tolerance:
                 joint = self.names[self._nb + arm[worst]]
                 self._end_motion(motion, SkillStatus.FAILED,
                                  f"tracking error {error[worst]:.3f} rad on {joint} at "
-                                 f"t={t:.2f} s (tolerance {self.tracking_tolerance} rad): "
+                                 f"t={t:.2f} s (tolerance {self.settings.tracking_tolerance} rad): "
                                  "blocked?")
                 return
         duration = motion.duration
@@ -512,16 +538,34 @@ class SimBackend:
         if arm:
             error = np.abs(measured[arm] - motion.end[motion.arm_columns])
             worst = int(np.argmax(error))
-            if error[worst] > self.goal_tolerance:
-                if t - duration < self.settle_time:
+            if error[worst] > self.settings.goal_tolerance:
+                if t - duration < self.settings.settle_time:
                     motion._progress(1.0)
                     return
                 joint = self.names[self._nb + arm[worst]]
                 self._end_motion(motion, SkillStatus.FAILED,
                                  f"did not settle at the goal: error {error[worst]:.3f} rad on "
-                                 f"{joint} after {self.settle_time} s")
+                                 f"{joint} after {self.settings.settle_time} s")
                 return
         self._end_motion(motion, SkillStatus.SUCCEEDED, "", progress=1.0)
+
+    def _base_collision(self) -> str | None:
+        """The obstacle the (kinematic, static) platform penetrates, if any: Bullet does
+        not collide two static bodies, so this asks for closest points."""
+        platform = self._world.platform
+        if platform is None:
+            return None
+        p, cid = self._p, self._cid
+        skip = {self.robot_id, platform, *(self._world.object_body(o)
+                                           for o in self._world.object_labels)}
+        depth = -self.settings.base_penetration
+        for body, name in self._world.body_names().items():
+            if body in skip:
+                continue
+            if any(c[8] < depth for c in p.getClosestPoints(platform, body, 0.0,
+                                                            physicsClientId=cid)):
+                return name
+        return None
 
     def _end_motion(self, motion: _FollowSkill, status: SkillStatus, message: str,
                     progress: float | None = None) -> None:
@@ -543,7 +587,7 @@ class SimBackend:
         reached = bool(np.all(np.abs(pos - target) < 1e-3))
         skill.still_steps = skill.still_steps + 1 if np.all(np.abs(vel) < 2e-3) else 0
         stopped = elapsed > 0.05 and skill.still_steps >= round(0.03 * self.physics_hz)
-        timeout = elapsed >= self.gripper_timeout
+        timeout = elapsed >= self.settings.gripper_timeout
         if not skill.closing:
             if reached:
                 skill._finish(SkillStatus.SUCCEEDED, "", 1.0)
@@ -571,7 +615,7 @@ class SimBackend:
         p, cid, rid, w = self._p, self._cid, self.robot_id, self._world
         for label in w.object_labels:
             body = w.object_body(label)
-            if all(p.getClosestPoints(rid, body, self.grasp_gap, linkIndexA=f,
+            if all(p.getClosestPoints(rid, body, self.settings.grasp_gap, linkIndexA=f,
                                       physicsClientId=cid) for f in self._fingers):
                 return label
         return None
@@ -587,7 +631,7 @@ class SimBackend:
         constraint = p.createConstraint(
             rid, self._ee_link, body, -1, p.JOINT_FIXED, [0, 0, 0], list(rel.position),
             [0, 0, 0], list(rel.quaternion), [0, 0, 0, 1], physicsClientId=cid)
-        p.changeConstraint(constraint, maxForce=self.grasp_max_force, physicsClientId=cid)
+        p.changeConstraint(constraint, maxForce=self.settings.grasp_max_force, physicsClientId=cid)
         # The constraint carries the object; finger contacts would only fight it. The
         # fingers stay where they stopped, around the object.
         self._set_gripper_contacts(body, enabled=False)
@@ -617,8 +661,12 @@ class SimBackend:
         return np.array([s[0] for s in states])
 
     def configuration(self) -> np.ndarray:
-        """Measured configuration: base pose (if mobile, as placed) then arm joints."""
-        return np.concatenate([self._base, self._measured_arm()])
+        """Measured configuration: base pose (if mobile, as placed; yaw in [-pi, pi])
+        then arm joints."""
+        base = self._base.copy()
+        if self._mobile:
+            base[2] = math.atan2(math.sin(base[2]), math.cos(base[2]))
+        return np.concatenate([base, self._measured_arm()])
 
     def gripper_opening(self) -> np.ndarray:
         """Measured finger joint positions (m)."""
@@ -638,7 +686,8 @@ class SimBackend:
         """(x, y, yaw) of the base frame, or ``None`` for a fixed robot."""
         if not self._mobile:
             return None
-        return (float(self._base[0]), float(self._base[1]), float(self._base[2]))
+        x, y, yaw = self.configuration()[:3]
+        return (float(x), float(y), float(yaw))
 
     def end_effector_pose(self) -> Pose:
         """World pose of the end-effector link (measured)."""
@@ -718,4 +767,4 @@ class SimBackend:
         self.close()
 
 
-__all__ = ["SimBackend"]
+__all__ = ["SimBackend", "SimSettings"]
