@@ -51,7 +51,9 @@
   <region name="serve_area" xyz="-1.7 0 1.0" size="0.35 1.2 0.12"/>
   <!-- Base regions: where the base frame stands to work at the shelf / the counter;
        their yaw is the base heading there. -->
+  <region name="side_table" xyz="0 1.3 0.815" size="0.4 0.4 0.12"/>
   <region name="at_start" xyz="0 0 0" size="0.4 0.4 0"/>
+  <region name="at_table" xyz="0 0.6 0" quat="0 0 0.7071068 0.7071068" size="0.2 0.2 0"/>
   <region name="at_shelf" xyz="1.0 0 0" size="0.2 0.6 0" />
   <region name="at_counter" xyz="-1.05 0 0" quat="0 0 1 0" size="0.2 0.6 0"/>
 

@@ -30,6 +30,7 @@ from tampbt.geometry.pose import Pose
 from tampbt.geometry.scene import Region
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.planner import MotionPlanner
+from tampbt.motion.trajectory import Trajectory
 from tampbt.tamp.forbid import forbid_actions
 from tampbt.tamp.problem import TampProblem
 from tampbt.tamp.solution import ActionSolution, Motion, TampSolution
@@ -147,6 +148,28 @@ class TampManager:
                    "arm": self._arm}[geometry.kind]
         step = handler(index, action, roles, g)
         return step.with_time(time.perf_counter() - started)
+
+    def set_state(self, state: MotionState) -> None:
+        """Put the planning world in ``state`` (for checks against the perceived world)."""
+        self._reset_world(MotionState(np.asarray(state.q, dtype=float).copy(), state.held,
+                                      state.grasp, dict(state.poses)))
+
+    def trajectory_collision(self, trajectory: Trajectory, state: MotionState,
+                             step_s: float = 0.05) -> str | None:
+        """None when ``trajectory`` is collision-free from ``state``, else the contact."""
+        self.set_state(state)
+        names = list(self.world.names)
+        index = [names.index(n) for n in trajectory.joint_names]
+        q = np.asarray(state.q, dtype=float).copy()
+        t = 0.0
+        while True:
+            q[index] = trajectory.sample(min(t, trajectory.duration))
+            contacts = self.world.collisions(q)
+            if contacts:
+                return f"at t={t:.2f} s: {contacts[0]}"
+            if t >= trajectory.duration:
+                return None
+            t += step_s
 
     def plan_action(self, index: int, action: GroundAction, state: MotionState
                     ) -> tuple[ActionSolution, MotionState]:

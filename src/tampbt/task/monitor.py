@@ -48,24 +48,43 @@ class PlanMonitor:
         self.task = task
         self.plan = plan
         self.kernels: list[frozenset[Literal]] | None = _regress(task, plan)
+        self._changed_cache: dict[int, frozenset[Atom]] = {}
 
     def kernel(self, step: int) -> frozenset[Literal] | None:
         """Literals of kernel ``step`` (1-based, up to n + 1), or None for ADL plans."""
         return None if self.kernels is None else self.kernels[step - 1]
 
-    def kernel_failure(self, step: int, state: State) -> str | None:
-        """None when kernel ``step`` holds in ``state``, else the first failing literal."""
+    def kernel_failure(self, step: int, state: State, relaxed: bool = False) -> str | None:
+        """None when kernel ``step`` holds in ``state``, else the first failing literal.
+
+        ``relaxed`` skips the literals over atoms step ``step``'s action changes (see
+        :meth:`current_step`).
+        """
         if self.kernels is not None:
+            skip = self._changed(step) if relaxed and step <= len(self.plan) else frozenset()
             for literal in sorted(self.kernels[step - 1], key=str):
-                if not _holds(literal, state):
+                if literal.atom not in skip and not _holds(literal, state):
                     return str(literal)
             return None
         return _simulate_suffix(self.task, self.plan, step, state)
 
-    def current_step(self, state: State) -> StepCheck:
-        """The highest step whose kernel holds in ``state``, or why none does."""
+    def _changed(self, step: int) -> frozenset[Atom]:
+        cached = self._changed_cache.get(step)
+        if cached is None:
+            action = self.plan.actions[step - 1]
+            adds, deletes = self.task.effects(self.task.init, action)
+            cached = self._changed_cache[step] = adds | deletes
+        return cached
+
+    def current_step(self, state: State, executing: int | None = None) -> StepCheck:
+        """The highest step whose kernel holds in ``state``, or why none does.
+
+        ``executing``: the step whose action is under way. Its own effects change while
+        it runs (a base between two regions is at neither), so its kernel is checked
+        without the literals over atoms that action adds or deletes.
+        """
         for step in range(len(self.plan) + 1, 0, -1):
-            if self.kernel_failure(step, state) is None:
+            if self.kernel_failure(step, state, relaxed=step == executing) is None:
                 return StepCheck(step)
         return StepCheck(None, f"no step of the plan can run from here: kernel 1 needs "
                          f"{self.kernel_failure(1, state)}")

@@ -3,7 +3,7 @@
   (:domain bartender)
   (:objects rob - robot
             cola water juice - drink
-            start shelf counter - place)
+            start shelf counter table - place)
   (:init (robot-at rob start) (hand-empty rob)
          (on cola shelf) (on water shelf) (on juice shelf))
   (:goal (and (on cola counter) (on juice counter))))

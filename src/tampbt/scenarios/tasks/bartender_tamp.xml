@@ -11,6 +11,7 @@
     <region pddl="start" scene="at_start"/>
     <region pddl="shelf" scene="shelf_board" base="at_shelf"/>
     <region pddl="counter" scene="serve_area" base="at_counter"/>
+    <region pddl="table" scene="side_table" base="at_table"/>
   </objects>
   <predicates>
     <predicate name="on" test="object-in-region"/>

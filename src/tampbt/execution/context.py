@@ -1,0 +1,185 @@
+"""What the behavior tree's nodes share at run time: robot, perception, plan, replanning.
+
+One :class:`ExecutionContext` per run. The nodes read the perceived world through it
+(observed once per tick, then cached), and ask it for edits of the running tree
+(ReplanMotion replaces one Action Level Behavior, ReplanTasks the whole tree); the run
+loop applies those edits between ticks, never in the middle of one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from tampbt.geometry.pose import Pose
+from tampbt.geometry.scene import Body, Shape
+from tampbt.motion.trajectory import Trajectory
+from tampbt.robot.backend import Observation, Perception, RobotBackend
+from tampbt.tamp.manager import MotionState, TampManager
+from tampbt.tamp.problem import GeometricState, TampProblem
+from tampbt.tamp.solution import ActionSolution, TampSolution
+from tampbt.task import Atom, GroundAction, Plan, State
+from tampbt.task.monitor import PlanMonitor
+
+
+@dataclass
+class ReplanCounts:
+    """How often each kind of replanning ran, and the bound on each."""
+
+    motion: int = 0
+    task: int = 0
+    max_motion: int = 10
+    max_task: int = 4
+
+
+@dataclass
+class TreeEdit:
+    """An edit of the running tree the loop applies after the current tick."""
+
+    kind: str  # "replace_step" or "rebuild"
+    step: ActionSolution | None = None
+    solution: TampSolution | None = None
+
+
+@dataclass
+class RunEvent:
+    """Something worth telling the person watching (and the trace)."""
+
+    time: float
+    kind: str
+    message: str
+
+
+@dataclass
+class ExecutionContext:
+    """Shared run-time state of one execution (see module docstring)."""
+
+    problem: TampProblem
+    solution: TampSolution
+    backend: RobotBackend
+    perception: Perception
+    manager: TampManager
+    run_dir: Path
+    replans: ReplanCounts = field(default_factory=ReplanCounts)
+    events: list[RunEvent] = field(default_factory=list)
+    pending: list[TreeEdit] = field(default_factory=list)
+    escalation: str | None = None  # a motion problem handed to task planning
+    failure: str | None = None  # an unrecoverable reason, once known
+    on_event: Callable[[RunEvent], None] | None = None
+    tick: int = 0
+    obstacles_added: int = 0
+    decoded: dict[str, Trajectory] = field(default_factory=dict)
+    _observed_tick: int = -1
+    _observation: Observation | None = None
+    _symbolic: State | None = None
+    _robot_at: frozenset[Atom] = frozenset()
+    monitor: PlanMonitor = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.monitor = PlanMonitor(self.problem.task, self.plan)
+
+    # ------------------------------------------------------------------ plan
+    @property
+    def plan(self) -> Plan:
+        return Plan.parse("\n".join(self.solution.plan))
+
+    def step(self, index: int) -> ActionSolution:
+        return self.solution.steps[index - 1]
+
+    def action(self, index: int) -> GroundAction:
+        return GroundAction.parse(self.solution.plan[index - 1])
+
+    def adopt(self, solution: TampSolution) -> None:
+        """Make ``solution`` the plan being executed (after ReplanTasks)."""
+        self.solution = solution
+        self.monitor = PlanMonitor(self.problem.task, self.plan)
+        self.escalation = None
+
+    def replace_step(self, step: ActionSolution) -> None:
+        """Record a replanned step in the solution (after ReplanMotion)."""
+        steps = list(self.solution.steps)
+        steps[step.index - 1] = step
+        self.solution = TampSolution(
+            config_path=self.solution.config_path, plan=self.solution.plan,
+            steps=tuple(steps), initial_state=self.solution.initial_state,
+            timings=self.solution.timings, backtracking=self.solution.backtracking,
+            planner=self.solution.planner)
+
+    # ------------------------------------------------------------------ perception
+    def observe(self) -> Observation:
+        """This tick's observation (perception runs once per tick)."""
+        if self._observed_tick != self.tick or self._observation is None:
+            self._observation = self.perception.observe()
+            self._symbolic = None
+            self._observed_tick = self.tick
+        return self._observation
+
+    def geometric_state(self) -> GeometricState:
+        obs = self.observe()
+        return GeometricState(obs.object_poses, obs.held, obs.base)
+
+    def symbolic_state(self) -> State:
+        """The mapped predicates evaluated on what is perceived.
+
+        ``robot-at`` is sticky: while the base drives between regions (in none of them)
+        the robot is still where it last was, as the plan's model has it.
+        """
+        self.observe()
+        if self._symbolic is None:
+            state = self.problem.symbolic_state(self.geometric_state(),
+                                                previous=self.problem.task.init)
+            robot_preds = {p for p, t in self.problem.config.predicates.items()
+                           if t.test == "robot-at-region"}
+            at = frozenset(a for a in state.atoms if a.predicate in robot_preds)
+            if robot_preds and not at:
+                state = State(state.atoms | self._robot_at)
+            elif at:
+                self._robot_at = at
+            self._symbolic = state
+        return self._symbolic
+
+    def motion_state(self) -> MotionState:
+        """The perceived world as the motion planner needs it."""
+        obs = self.observe()
+        grasp = None
+        if obs.held is not None:
+            held_pose = obs.object_poses.get(obs.held)
+            ee = self._end_effector_pose()
+            if held_pose is not None and ee is not None:
+                grasp = held_pose.inverse() @ ee
+        return MotionState(np.asarray(obs.configuration, dtype=float), obs.held, grasp,
+                           dict(obs.object_poses))
+
+    def _end_effector_pose(self) -> Pose | None:
+        pose = getattr(self.backend, "end_effector_pose", None)
+        return pose() if callable(pose) else None
+
+    # ------------------------------------------------------------------ the world changes
+    def add_obstacle(self, name: str, size: tuple[float, float, float], pose: Pose) -> None:
+        """A new obstacle appears: in the simulation, and (perceived) in the planning
+        world, so trajectories through it are found and replanned."""
+        self.backend.add_obstacle(name, size, pose)  # type: ignore[attr-defined]
+        body = Body(label=name, pose=pose, shapes=(Shape("box", size=size),))
+        scene = replace(self.problem.scene, obstacles=(*self.problem.scene.obstacles, body))
+        self.problem = replace(self.problem, scene=scene)
+        progress = self.manager.progress
+        self.manager.close()
+        self.manager = TampManager(self.problem, progress=progress)
+        self.obstacles_added += 1
+
+    def trajectory_blocked(self, trajectory: Trajectory) -> str | None:
+        """The first collision of ``trajectory`` in the perceived world (checked only once
+        obstacles were added: the plan was collision-free in the world it was made in)."""
+        if not self.obstacles_added:
+            return None
+        return self.manager.trajectory_collision(trajectory, self.motion_state())
+
+    # ------------------------------------------------------------------ events
+    def note(self, kind: str, message: str) -> None:
+        event = RunEvent(self.backend.time, kind, message)
+        self.events.append(event)
+        if self.on_event is not None:
+            self.on_event(event)

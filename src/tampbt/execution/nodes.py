@@ -1,0 +1,373 @@
+"""The BT node library: the catalogue's nodes (``tampbt.generate.nodes``) bound to a robot.
+
+Conditions read the perceived world through the :class:`ExecutionContext`; actions drive
+the robot's asynchronous skills (started in ``on_start``, polled in ``on_running``,
+cancelled in ``on_halted``). Replanning nodes compute the new plan synchronously and ask
+the run loop for the tree edit, returning RUNNING until the edit replaces them.
+
+Motion nodes heal themselves: a FollowTrajectory whose trajectory no longer starts where
+the robot is, or that the robot fails to track (an obstacle in the way), and a gripper
+that closes on nothing, request a ReplanMotion of their step instead of failing the tree.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from tampbt.bt import ConditionNode, Factory, NodeStatus, StatefulActionNode
+from tampbt.errors import PlanningError
+from tampbt.execution.context import ExecutionContext, TreeEdit
+from tampbt.generate import register_nodes
+from tampbt.geometry.pose import Pose
+from tampbt.motion.trajectory import Trajectory
+from tampbt.robot.backend import SkillHandle, SkillStatus
+from tampbt.tamp.manager import ActionInfeasible
+from tampbt.task import Atom, Literal
+
+SUCCESS, FAILURE, RUNNING = NodeStatus.SUCCESS, NodeStatus.FAILURE, NodeStatus.RUNNING
+START_TOLERANCE = 0.05  # rad / m: how far the robot may be from a trajectory's start
+
+
+def _status(ok: bool) -> NodeStatus:
+    return SUCCESS if ok else FAILURE
+
+
+class _ContextNode:
+    """Mixin: the constructor takes the run's context."""
+
+    context: ExecutionContext
+
+    def _bind(self, context: ExecutionContext) -> None:
+        self.context = context
+
+
+# ---------------------------------------------------------------------- conditions
+class PlanConsistent(ConditionNode, _ContextNode):
+    """The perceived state fits some suffix of the plan; writes the current step."""
+
+    def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
+        super().__init__(name, config)
+        self._bind(context)
+        self._last_step: int | None = None
+
+    def tick(self) -> NodeStatus:
+        ctx = self.context
+        if ctx.escalation is not None:
+            self.set_output("reason", ctx.escalation)
+            return FAILURE
+        check = ctx.monitor.current_step(ctx.symbolic_state(), executing=self._last_step)
+        if check.step is None:
+            self.set_output("reason", check.reason)
+            return FAILURE
+        if self._last_step is not None and check.step != self._last_step:
+            if check.step > self._last_step + 1:
+                ctx.note("skip", f"plan step {self._last_step} -> {check.step}: "
+                         "steps already done in the world are skipped")
+            elif check.step < self._last_step:
+                ctx.note("back", f"plan step {self._last_step} -> {check.step}: an earlier "
+                         "step was undone and is redone")
+        self._last_step = check.step
+        self.set_output("plan_step", check.step)
+        return SUCCESS
+
+
+class GoalReached(ConditionNode, _ContextNode):
+    """The goal holds in the perceived state."""
+
+    def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
+        super().__init__(name, config)
+        self._bind(context)
+
+    def tick(self) -> NodeStatus:
+        return _status(self.context.problem.task.goal_holds(self.context.symbolic_state()))
+
+
+class ObjectAtPose(ConditionNode, _ContextNode):
+    """The object is perceived within ``tolerance`` (m) of the pose it was planned at."""
+
+    def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
+        super().__init__(name, config)
+        self._bind(context)
+
+    def tick(self) -> NodeStatus:
+        label = self.get_input("object")
+        nominal = _parse_pose(self.get_input("pose"))
+        tolerance = float(self.get_input("tolerance", 0.02))
+        seen = self.context.observe().object_poses.get(label)
+        if seen is None:
+            return FAILURE
+        return _status(seen.translation_distance(nominal) <= tolerance)
+
+
+class IsHolding(ConditionNode, _ContextNode):
+    """The gripper holds the object."""
+
+    def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
+        super().__init__(name, config)
+        self._bind(context)
+
+    def tick(self) -> NodeStatus:
+        return _status(self.context.observe().held == self.get_input("object"))
+
+
+class HandEmpty(ConditionNode, _ContextNode):
+    """The gripper holds nothing."""
+
+    def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
+        super().__init__(name, config)
+        self._bind(context)
+
+    def tick(self) -> NodeStatus:
+        return _status(self.context.observe().held is None)
+
+
+class ObjectInRegion(ConditionNode, _ContextNode):
+    """The object rests in the region (and is not held)."""
+
+    def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
+        super().__init__(name, config)
+        self._bind(context)
+
+    def tick(self) -> NodeStatus:
+        obs = self.context.observe()
+        label = self.get_input("object")
+        pose = obs.object_poses.get(label)
+        if pose is None or obs.held == label:
+            return FAILURE
+        region = self.context.problem.scene.region(self.get_input("region"))
+        return _status(region.contains(pose.position, 0.01))
+
+
+class RobotAtRegion(ConditionNode, _ContextNode):
+    """The mobile base stands in the region (empty region or fixed base: true)."""
+
+    def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
+        super().__init__(name, config)
+        self._bind(context)
+
+    def tick(self) -> NodeStatus:
+        region_name = self.get_input("region", "")
+        base = self.context.observe().base
+        if not region_name or base is None:
+            return SUCCESS
+        region = self.context.problem.scene.region(region_name)
+        return _status(region.contains((base[0], base[1], region.pose.position[2]), 0.05))
+
+
+class StateHolds(ConditionNode, _ContextNode):
+    """Every literal of ``literals`` holds in the perceived symbolic state."""
+
+    def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
+        super().__init__(name, config)
+        self._bind(context)
+
+    def tick(self) -> NodeStatus:
+        state = self.context.symbolic_state()
+        return _status(all(lit.holds_in(state) for lit in _parse_literals(
+            self.get_input("literals", ""))))
+
+
+# ---------------------------------------------------------------------- replanning
+class ReplanMotion(StatefulActionNode, _ContextNode):
+    """Replan this step's motions from the perceived world, then replace its subtree.
+
+    An infeasible motion is handed to task planning (the task-level pre-condition fails
+    and ReplanTasks runs); exceeding the bound ends the run with the reason.
+    """
+
+    def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
+        super().__init__(name, config)
+        self._bind(context)
+
+    def on_start(self) -> NodeStatus:
+        return replan_motion(self.context, int(self.get_input("step")), "pre-condition failed")
+
+    def on_running(self) -> NodeStatus:
+        return RUNNING  # until the loop replaces this subtree
+
+    def on_halted(self) -> None:
+        pass
+
+
+def replan_motion(ctx: ExecutionContext, index: int, why: str) -> NodeStatus:
+    """Plan step ``index`` again and request its subtree's replacement (RUNNING), or
+    escalate/fail (FAILURE)."""
+    if ctx.replans.motion >= ctx.replans.max_motion:
+        ctx.failure = (f"motion replanning bound ({ctx.replans.max_motion}) exceeded at step "
+                       f"{index} ({why})")
+        ctx.note("failure", ctx.failure)
+        return FAILURE
+    ctx.replans.motion += 1
+    action = ctx.action(index)
+    try:
+        step, _ = ctx.manager.plan_action(index, action, ctx.motion_state())
+    except (ActionInfeasible, PlanningError) as error:
+        ctx.escalation = f"{action} has no feasible motion now: {error.message}"
+        ctx.note("escalate", ctx.escalation)
+        return FAILURE
+    ctx.note("replan_motion", f"{step.node_name}: {why}; new motions planned in "
+             f"{step.plan_time_s * 1000:.0f} ms")
+    ctx.pending.append(TreeEdit("replace_step", step=step))
+    return RUNNING
+
+
+class ReplanTasks(StatefulActionNode, _ContextNode):
+    """Rewrite the problem from perception, plan task and motions, rebuild the tree."""
+
+    def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
+        super().__init__(name, config)
+        self._bind(context)
+
+    def on_start(self) -> NodeStatus:
+        from tampbt.execution.replan import replan_tasks
+
+        reason = self.get_input("reason", "") or "the world no longer fits the plan"
+        solution = replan_tasks(self.context, reason)
+        if solution is None:
+            return FAILURE
+        self.context.pending.append(TreeEdit("rebuild", solution=solution))
+        return RUNNING
+
+    def on_running(self) -> NodeStatus:
+        return RUNNING
+
+    def on_halted(self) -> None:
+        pass
+
+
+# ---------------------------------------------------------------------- motions
+class _SkillNode(StatefulActionNode, _ContextNode):
+    """Runs one robot skill; on failure asks for a ReplanMotion of its step."""
+
+    def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
+        super().__init__(name, config)
+        self._bind(context)
+        self._handle: SkillHandle | None = None
+
+    def _step_index(self) -> int | None:
+        # the Action Level Behavior's SubTree instance is named like PICK2
+        for part in self.path.split("/"):
+            digits = "".join(ch for ch in part if ch.isdigit())
+            head = part.rstrip("0123456789")
+            if digits and head.isupper():
+                return int(digits)
+        return None
+
+    def _recover(self, why: str) -> NodeStatus:
+        index = self._step_index()
+        self.context.note("skill_failed", f"{self.path}: {why}")
+        if index is None:
+            return FAILURE
+        return replan_motion(self.context, index, why)
+
+    def on_running(self) -> NodeStatus:
+        assert self._handle is not None
+        state = self._handle.state()
+        if state.status is SkillStatus.RUNNING:
+            return RUNNING
+        self._handle = None
+        if state.status is SkillStatus.SUCCEEDED:
+            return SUCCESS
+        return self._recover(state.message or "skill failed")
+
+    def on_halted(self) -> None:
+        if self._handle is not None:
+            self._handle.cancel()
+            self._handle = None
+
+
+class FollowTrajectory(_SkillNode):
+    """Track the encoded trajectory; replans when it no longer starts at the robot."""
+
+    def on_start(self) -> NodeStatus:
+        text = self.get_input("trajectory")
+        cache = self.context.decoded  # decode each encoded trajectory once per run
+        trajectory = cache.get(text)
+        if trajectory is None:
+            trajectory = cache[text] = Trajectory.decode(text)
+        q = np.asarray(self.context.observe().configuration, dtype=float)
+        names = getattr(self.context.backend, "names", None)
+        if names is not None:
+            index = {n: i for i, n in enumerate(names)}
+            pairs = [(index[n], v) for n, v in zip(trajectory.joint_names, trajectory.start,
+                                                   strict=True) if n in index]
+            if pairs:
+                measured = q[[i for i, _ in pairs]]
+                planned = np.asarray([v for _, v in pairs])
+                gap = float(np.max(np.abs(_angle_diff(measured, planned))))
+                if gap > START_TOLERANCE:
+                    return self._recover(f"the robot is {gap:.3f} from the trajectory's start")
+        blocked = self.context.trajectory_blocked(trajectory)
+        if blocked is not None:
+            return self._recover(f"trajectory blocked {blocked}")
+        self._handle = self.context.backend.follow_trajectory(trajectory)
+        return RUNNING
+
+
+class CloseGripper(_SkillNode):
+    """Close the gripper on the object."""
+
+    def on_start(self) -> NodeStatus:
+        self._handle = self.context.backend.close_gripper()
+        return RUNNING
+
+
+class OpenGripper(_SkillNode):
+    """Open the gripper, releasing the object."""
+
+    def on_start(self) -> NodeStatus:
+        self._handle = self.context.backend.open_gripper()
+        return RUNNING
+
+
+IMPLEMENTATIONS = {
+    "PlanConsistent": PlanConsistent, "ReplanTasks": ReplanTasks, "GoalReached": GoalReached,
+    "ObjectAtPose": ObjectAtPose, "IsHolding": IsHolding, "HandEmpty": HandEmpty,
+    "ObjectInRegion": ObjectInRegion, "RobotAtRegion": RobotAtRegion,
+    "StateHolds": StateHolds, "ReplanMotion": ReplanMotion,
+    "FollowTrajectory": FollowTrajectory, "CloseGripper": CloseGripper,
+    "OpenGripper": OpenGripper,
+}
+
+
+def execution_factory(context: ExecutionContext) -> Factory:
+    """A factory with every catalogue node bound to ``context`` (none left declared-only)."""
+    factory = Factory()
+    register_nodes(factory, IMPLEMENTATIONS, declare_missing=False, context=context)
+    return factory
+
+
+# ---------------------------------------------------------------------- parsing
+def _parse_pose(text: str) -> Pose:
+    values = [float(v) for v in str(text).replace(",", " ").split()]
+    if len(values) != 7:
+        raise ValueError(f"a pose needs 7 numbers (x y z qx qy qz qw), got {text!r}")
+    return Pose(tuple(values[:3]), tuple(values[3:]))
+
+
+def _parse_literals(text: str) -> list[Literal]:
+    literals: list[Literal] = []
+    depth, start = 0, 0
+    for i, ch in enumerate(text):
+        if ch == "(":
+            if depth == 0:
+                start = i
+            depth += 1
+        elif ch == ")":
+            depth -= 1
+            if depth == 0:
+                part = text[start:i + 1].strip()
+                inner = part[1:-1].strip()
+                if inner.startswith("not "):
+                    literals.append(Literal(Atom.parse(inner[4:].strip()), False))
+                else:
+                    literals.append(Literal(Atom.parse(part), True))
+    return literals
+
+
+def _angle_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    d = np.asarray(a) - np.asarray(b)
+    return np.where(np.abs(d) > math.pi, np.remainder(d + math.pi, 2 * math.pi) - math.pi, d)

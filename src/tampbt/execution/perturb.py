@@ -1,0 +1,216 @@
+"""Perturbations: the world changing under the robot while it executes.
+
+Written ``KIND[:TARGET][@TIME_S]`` on the command line (``nudge@4``,
+``relocate:drink_juice@2``, ``remove:drink_cola``) or as entries of a campaign file. When
+no target is given the injector chooses what makes the perturbation bite: the next
+object the plan will pick, the object in the gripper, the path of the next base motion.
+
+| kind | what happens | recovery expected |
+|---|---|---|
+| ``nudge`` | the next object to pick slides 3-4 cm | ReplanMotion (new grasp motion) |
+| ``relocate`` | the next object to pick is moved to another region | ReplanTasks |
+| ``remove`` | the next object to pick disappears (drink unavailable) | clean FAILURE when the goal needs it |
+| ``drop`` | the gripper lets go of its object just after grasping it | the pick is redone (step goes back) |
+| ``obstacle`` | a box appears on the path of the next base (or arm) motion | ReplanMotion around it |
+| ``goal`` | someone else achieves the goal | SUCCESS without more motion |
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from tampbt.errors import UsageError
+from tampbt.geometry.pose import Pose
+
+KINDS = ("nudge", "relocate", "remove", "drop", "obstacle", "goal")
+RECOVERABLE = ("nudge", "relocate", "drop", "obstacle", "goal")
+
+
+@dataclass(frozen=True)
+class Perturbation:
+    """One perturbation: ``kind``, optional ``target`` label, and when (simulated s)."""
+
+    kind: str
+    target: str | None = None
+    at: float = 2.0
+
+    def __str__(self) -> str:
+        text = self.kind + (f":{self.target}" if self.target else "")
+        return f"{text}@{self.at:g}"
+
+    @staticmethod
+    def parse(text: str) -> Perturbation:
+        """``KIND[:TARGET][@TIME_S]``; UsageError naming the fix on bad input."""
+        spec, _, when = text.partition("@")
+        kind, _, target = spec.partition(":")
+        kind = kind.strip().lower()
+        if kind not in KINDS:
+            raise UsageError(f"unknown perturbation {kind!r} in {text!r}",
+                             hint="kinds: " + ", ".join(KINDS) + "; syntax KIND[:TARGET][@TIME_S]")
+        at = 2.0
+        if when:
+            try:
+                at = float(when)
+            except ValueError:
+                raise UsageError(f"bad time {when!r} in {text!r}",
+                                 hint="seconds of simulated time, e.g. nudge@3.5") from None
+            if not (at >= 0 and math.isfinite(at)):
+                raise UsageError(f"the time of {text!r} must be >= 0")
+        return Perturbation(kind, target.strip() or None, at)
+
+
+class Injector:
+    """Applies perturbations to a simulation when their time comes (see module doc)."""
+
+    def __init__(self, perturbations: list[Perturbation], seed: int = 0) -> None:
+        self.waiting = sorted(perturbations, key=lambda p: p.at)
+        self.applied: list[tuple[float, Perturbation, str]] = []
+        self.rng = np.random.default_rng(seed)
+
+    def due(self, now: float, ctx: object) -> list[tuple[Perturbation, str]]:
+        """Apply every perturbation whose time has come; returns (perturbation, what)."""
+        from tampbt.execution.context import ExecutionContext
+
+        assert isinstance(ctx, ExecutionContext)
+        done = []
+        for p in list(self.waiting):
+            if p.at > now:
+                break
+            what = self._apply(p, ctx)
+            if what is None:
+                continue  # not applicable yet (e.g. drop while nothing is held): retry
+            self.waiting.remove(p)
+            self.applied.append((now, p, what))
+            done.append((p, what))
+        return done
+
+    # ------------------------------------------------------------------ choosing targets
+    def _next_pick(self, ctx: object) -> str | None:
+        from tampbt.execution.context import ExecutionContext
+
+        assert isinstance(ctx, ExecutionContext)
+        check = ctx.monitor.current_step(ctx.symbolic_state())
+        first = check.step or 1
+        held = ctx.backend.held_object()  # type: ignore[attr-defined]
+        for step in ctx.solution.steps[first - 1:]:
+            if step.kind == "pick" and step.object != held:
+                return step.object
+        return None
+
+    def _apply(self, p: Perturbation, ctx: object) -> str | None:
+        from tampbt.execution.context import ExecutionContext
+
+        assert isinstance(ctx, ExecutionContext)
+        sim = ctx.backend
+        if p.kind == "drop":
+            held = sim.held_object()  # type: ignore[attr-defined]
+            if held is None or (p.target and held != p.target):
+                return None
+            sim.drop_held()  # type: ignore[attr-defined]
+            return f"dropped {held}"
+        if p.kind == "goal":
+            return self._achieve_goal(ctx)
+        if p.kind == "obstacle":
+            return self._obstacle(ctx)
+        label = p.target or self._next_pick(ctx)
+        if label is None:
+            return f"{p.kind}: nothing left to pick, no effect"
+        if label not in sim.object_labels:  # type: ignore[attr-defined]
+            raise UsageError(f"perturbation {p}: no object {label!r} in the scene",
+                             hint="objects: " + ", ".join(sim.object_labels))  # type: ignore[attr-defined]
+        pose = sim.object_pose(label)  # type: ignore[attr-defined]
+        if p.kind == "remove":
+            sim.remove_object(label)  # type: ignore[attr-defined]
+            return f"removed {label}"
+        if p.kind == "nudge":
+            angle = float(self.rng.uniform(0, 2 * math.pi))
+            offset = 0.035 * np.array([math.cos(angle), math.sin(angle), 0.0])
+            moved = Pose(tuple(np.add(pose.position, offset)), pose.quaternion)
+            sim.set_object_pose(label, moved)  # type: ignore[attr-defined]
+            return f"nudged {label} by 3.5 cm"
+        if p.kind == "relocate":
+            target = self._other_region(ctx, label, pose)
+            if target is None:
+                return f"relocate: no other region for {label}, no effect"
+            sim.set_object_pose(label, target[1])  # type: ignore[attr-defined]
+            return f"relocated {label} to {target[0]}"
+        raise AssertionError(p.kind)  # pragma: no cover
+
+    def _other_region(self, ctx: object, label: str, pose: Pose) -> tuple[str, Pose] | None:
+        """A free spot in a region the object is not in, and that is no goal region."""
+        from tampbt.execution.context import ExecutionContext
+
+        assert isinstance(ctx, ExecutionContext)
+        goal = ctx.problem.task.goal_text
+        for binding in ctx.problem.config.objects.values():
+            if binding.kind != "region" or binding.pddl in goal:
+                continue
+            region = ctx.problem.scene.region(binding.scene)
+            if region.contains(pose.position, 0.01) or region.size[2] == 0:
+                continue
+            z = pose.position[2] - self._support_height(ctx, pose) + (
+                region.pose.position[2] - region.size[2] / 2)
+            return binding.scene, Pose((region.pose.position[0], region.pose.position[1], z),
+                                       pose.quaternion)
+        return None
+
+    @staticmethod
+    def _support_height(ctx: object, pose: Pose) -> float:
+        from tampbt.execution.context import ExecutionContext
+
+        assert isinstance(ctx, ExecutionContext)
+        for region in ctx.problem.scene.regions:
+            if region.size[2] > 0 and region.contains(pose.position, 0.01):
+                return region.pose.position[2] - region.size[2] / 2
+        return pose.position[2]
+
+    def _achieve_goal(self, ctx: object) -> str:
+        from tampbt.execution.context import ExecutionContext
+        from tampbt.task.model import Atom
+
+        assert isinstance(ctx, ExecutionContext)
+        sim = ctx.backend
+        moved = []
+        task = ctx.problem.task
+        for pred, test in ctx.problem.config.predicates.items():
+            if test.test != "object-in-region":
+                continue
+            for obj in sorted(task.objects):
+                for reg in sorted(task.objects):
+                    atom = Atom(pred, (obj, reg))
+                    if f"({pred} {obj} {reg})" not in task.goal_text:
+                        continue
+                    label, region_name = ctx.problem.scene_label(obj), ctx.problem.scene_label(reg)
+                    if label not in sim.object_labels or sim.held_object() == label:  # type: ignore[attr-defined]
+                        continue
+                    region = ctx.problem.scene.region(region_name)
+                    pose = sim.object_pose(label)  # type: ignore[attr-defined]
+                    z = pose.position[2] - self._support_height(ctx, pose) + (
+                        region.pose.position[2] - region.size[2] / 2)
+                    y = region.pose.position[1] + 0.12 * (len(moved) - 0.5)
+                    sim.set_object_pose(label, Pose((region.pose.position[0], y, z),  # type: ignore[attr-defined]
+                                                    pose.quaternion))
+                    moved.append(label)
+                    del atom
+        return "someone served " + (", ".join(moved) if moved else "nothing")
+
+    def _obstacle(self, ctx: object) -> str:
+        from tampbt.execution.context import ExecutionContext
+
+        assert isinstance(ctx, ExecutionContext)
+        check = ctx.monitor.current_step(ctx.symbolic_state())
+        first = check.step or 1
+        for step in ctx.solution.steps[first:]:  # a later step: not under the robot now
+            for motion in step.motions:
+                traj = motion.trajectory
+                if traj is None or motion.group != "base" or traj.duration < 1.0:
+                    continue
+                middle = traj.sample(traj.duration / 2)
+                pose = Pose((float(middle[0]), float(middle[1]), 0.5), (0.0, 0.0, 0.0, 1.0))
+                name = f"obstacle_{len(self.applied) + 1}"
+                ctx.add_obstacle(name, (0.3, 0.3, 1.0), pose)
+                return f"a box appeared at ({middle[0]:.2f}, {middle[1]:.2f}) on {step.node_name}'s path"
+        return "obstacle: no base motion left, no effect"
