@@ -390,9 +390,10 @@ class SimBackend:
         """Track ``trajectory`` (arm joints position controlled, base kinematic).
 
         Preempts a trajectory already running. Succeeds when the time is up and the
-        measured joints are within :attr:`goal_tolerance` of the end (within
-        :attr:`settle_time`); fails when the tracking error exceeds
-        :attr:`tracking_tolerance`, or for joints the robot does not have.
+        measured joints are within ``settings.goal_tolerance`` of the end (within
+        ``settings.settle_time``); fails when the tracking error exceeds
+        ``settings.tracking_tolerance``, when the platform runs into an obstacle, when
+        the base part starts away from the base, or for joints the robot does not have.
         """
         name = "follow_trajectory"
         if not trajectory.times:
