@@ -183,7 +183,7 @@ def test_task_level_behavior_structure(out) -> None:
         ("PlanConsistent", {"name": "plan_consistent", "plan_step": "{plan_step}",
                             "reason": "{replan_reason}"}),
         ("ReplanTasks", {"name": "replan_tasks", "reason": "{replan_reason}"})]
-    assert (post.id, post.name) == ("Fallback", "task_postcondition")
+    assert (post.id, post.name) == ("ReactiveFallback", "task_postcondition")
     assert post.children[0].id == "GoalReached"
     assert post.children[1].subtree_id == "ExecuteActionPlan"
     assert post.children[1].attributes["_autoremap"] == "true"

@@ -10,7 +10,7 @@ object the plan will pick, the object in the gripper, the path of the next base 
 | ``nudge`` | the next object to pick slides 3-4 cm | ReplanMotion (new grasp motion) |
 | ``relocate`` | the next object to pick is moved to another region | ReplanTasks |
 | ``remove`` | the next object to pick disappears (drink unavailable) | clean FAILURE when the goal needs it |
-| ``drop`` | the gripper lets go of its object just after grasping it | the pick is redone (step goes back) |
+| ``drop`` | the gripper lets go of its object 0.2 s after grasping it (while lifting) | the pick is redone (step goes back) |
 | ``obstacle`` | a box appears on the path of the next base (or arm) motion | ReplanMotion around it |
 | ``goal`` | someone else achieves the goal | SUCCESS without more motion |
 """
@@ -69,6 +69,7 @@ class Injector:
         self.waiting = sorted(perturbations, key=lambda p: p.at)
         self.applied: list[tuple[float, Perturbation, str]] = []
         self.rng = np.random.default_rng(seed)
+        self._held_since: float | None = None
 
     def due(self, now: float, ctx: object) -> list[tuple[Perturbation, str]]:
         """Apply every perturbation whose time has come; returns (perturbation, what)."""
@@ -106,8 +107,15 @@ class Injector:
         assert isinstance(ctx, ExecutionContext)
         sim = ctx.backend
         if p.kind == "drop":
+            # just after a grasp, while lifting: the object falls back onto its support
             held = sim.held_object()  # type: ignore[attr-defined]
             if held is None or (p.target and held != p.target):
+                self._held_since = None
+                return None
+            now = sim.time  # type: ignore[attr-defined]
+            if self._held_since is None:
+                self._held_since = now
+            if now - self._held_since < 0.2:
                 return None
             sim.drop_held()  # type: ignore[attr-defined]
             return f"dropped {held}"
@@ -198,19 +206,33 @@ class Injector:
         return "someone served " + (", ".join(moved) if moved else "nothing")
 
     def _obstacle(self, ctx: object) -> str:
+        """A box on a later base motion's path, away from where the robot is now and from
+        that motion's own start and end (it must block the way, not sit on a goal)."""
         from tampbt.execution.context import ExecutionContext
 
         assert isinstance(ctx, ExecutionContext)
         check = ctx.monitor.current_step(ctx.symbolic_state())
         first = check.step or 1
+        base = ctx.observe().base
         for step in ctx.solution.steps[first:]:  # a later step: not under the robot now
             for motion in step.motions:
                 traj = motion.trajectory
                 if traj is None or motion.group != "base" or traj.duration < 1.0:
                     continue
-                middle = traj.sample(traj.duration / 2)
-                pose = Pose((float(middle[0]), float(middle[1]), 0.5), (0.0, 0.0, 0.0, 1.0))
+                avoid = [np.asarray(traj.start[:2]), np.asarray(traj.end[:2])]
+                if base is not None:
+                    avoid.append(np.asarray(base[:2]))
+                best, clearance = None, 0.0
+                for t in np.linspace(0.2, 0.8, 25) * traj.duration:
+                    xy = np.asarray(traj.sample(float(t))[:2], dtype=float)
+                    gap = min(float(np.linalg.norm(xy - a)) for a in avoid) if avoid else 1.0
+                    if gap > clearance:
+                        best, clearance = xy, gap
+                if best is None or clearance < 0.7:
+                    continue
+                pose = Pose((float(best[0]), float(best[1]), 0.5), (0.0, 0.0, 0.0, 1.0))
                 name = f"obstacle_{len(self.applied) + 1}"
                 ctx.add_obstacle(name, (0.3, 0.3, 1.0), pose)
-                return f"a box appeared at ({middle[0]:.2f}, {middle[1]:.2f}) on {step.node_name}'s path"
-        return "obstacle: no base motion left, no effect"
+                return (f"a box appeared at ({best[0]:.2f}, {best[1]:.2f}) on "
+                        f"{step.node_name}'s path")
+        return "obstacle: no base motion left with room for a box, no effect"

@@ -18,17 +18,23 @@ from tampbt.tamp.solution import TampSolution
 from tampbt.task import load_task, write_problem
 
 
-def missing_goal_objects(ctx: ExecutionContext) -> list[str]:
-    """Scene labels of goal objects that perception no longer sees."""
-    seen = ctx.observe().object_poses
-    missing = []
+def lost_goal_objects(ctx: ExecutionContext) -> list[str]:
+    """Goal objects perception no longer sees, or sees outside every region."""
+    obs = ctx.observe()
+    regions = [r for r in ctx.problem.scene.regions if r.size[2] > 0]
+    lost = []
     for obj in sorted(ctx.problem.task.objects):
         binding = ctx.problem.config.binding(obj)
-        if binding is None or binding.kind != "object":
+        if binding is None or binding.kind != "object" or obj not in ctx.problem.task.goal_text:
             continue
-        if obj in ctx.problem.task.goal_text and binding.scene not in seen:
-            missing.append(binding.scene)
-    return missing
+        pose = obs.object_poses.get(binding.scene)
+        if pose is None:
+            lost.append(f"{binding.scene} removed")
+        elif obs.held != binding.scene and not any(r.contains(pose.position, 0.01)
+                                                   for r in regions):
+            where = ", ".join(f"{v:.2f}" for v in pose.position)
+            lost.append(f"{binding.scene} lies outside every known region (at {where})")
+    return lost
 
 
 def replan_tasks(ctx: ExecutionContext, reason: str) -> TampSolution | None:
@@ -47,13 +53,13 @@ def replan_tasks(ctx: ExecutionContext, reason: str) -> TampSolution | None:
                                  comment=f"perceived at t={ctx.backend.time:.2f} s: {reason}")
     _write_scene(ctx, folder / "scene.xml")
     _write_config(ctx, folder / "tamp.xml", problem_file)
-    missing = missing_goal_objects(ctx)
+    lost = lost_goal_objects(ctx)
     try:
         new_task = load_task(task.domain_file, problem_file)
         solution = ctx.manager.solve_from(new_task, ctx.motion_state())
     except (PlanningError, TampbtError) as error:
-        if missing:
-            ctx.failure = "goal unreachable: " + ", ".join(missing) + " removed"
+        if lost:
+            ctx.failure = "goal unreachable: " + "; ".join(lost)
         else:
             ctx.failure = f"goal unreachable from the perceived state: {error.message}"
         ctx.note("failure", ctx.failure)

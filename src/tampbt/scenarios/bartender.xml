@@ -8,7 +8,7 @@
     <home values="0 -1.2 0 -2.6 0 1.5 0.785"/>
     <gripper joints="panda_finger_joint1 panda_finger_joint2" open="0.04" closed="0.0"
              touch_links="panda_hand"/>
-    <mobile_base x="-2.5 2.5" y="-2 2" home="0 0 0" linear_velocity="0.6"
+    <mobile_base x="-2.5 2.5" y="-2 2" home="0 -1.3 0" linear_velocity="0.6"
                  angular_velocity="1.2" acceleration="0.6">
       <box size="0.6 0.5 0.43" xyz="0 0 0.235" rgba="0.25 0.27 0.3 1"/>
     </mobile_base>
@@ -52,7 +52,7 @@
   <!-- Base regions: where the base frame stands to work at the shelf / the counter;
        their yaw is the base heading there. -->
   <region name="side_table" xyz="0 1.3 0.815" size="0.4 0.4 0.12"/>
-  <region name="at_start" xyz="0 0 0" size="0.4 0.4 0"/>
+  <region name="at_start" xyz="0 -1.3 0" size="0.4 0.4 0"/>
   <region name="at_table" xyz="0 0.6 0" quat="0 0 0.7071068 0.7071068" size="0.2 0.2 0"/>
   <region name="at_shelf" xyz="1.0 0 0" size="0.2 0.6 0" />
   <region name="at_counter" xyz="-1.05 0 0" quat="0 0 1 0" size="0.2 0.6 0"/>

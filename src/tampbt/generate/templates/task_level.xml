@@ -11,10 +11,11 @@
         <PlanConsistent name="plan_consistent" plan_step="{plan_step}" reason="{replan_reason}"/>
         <ReplanTasks name="replan_tasks" reason="{replan_reason}"/>
       </Fallback>
-      <Fallback name="task_postcondition">
+      <!-- reactive: a goal reached by someone else halts the plan's execution at once -->
+      <ReactiveFallback name="task_postcondition">
         <GoalReached name="goal_reached"/>
         <SubTree ID="ExecuteActionPlan" name="ExecuteActionPlan" _autoremap="true"/>
-      </Fallback>
+      </ReactiveFallback>
     </ReactiveSequence>
   </BehaviorTree>
 </root>
