@@ -249,18 +249,19 @@ def test_bartender_drives_to_the_shelf(bartender: TampSolution) -> None:
 def test_base_and_arm_together_turn_the_short_way() -> None:
     """One trajectory over base and arm columns; the yaw crosses +-pi without spinning."""
     names = ("base_x", "base_y", "base_yaw", "panda_joint1")
-    traj = Trajectory(names, ((0.0, 0.0, 3.0, 0.0), (0.3, -0.2, -3.0, 0.4)), (0.0, 1.5))
     with SimBackend(load_scene("bartender")) as sim:
-        sim.follow_trajectory(Trajectory(names[2:3], ((0.0,), (3.0,)), (0.0, 1.0)))
-        sim.advance(1.2)
+        x, y, yaw = sim.configuration()[:3]
+        turn = Trajectory(names[2:3], ((yaw,), (3.0,)), (0.0, 1.0))
+        assert run(sim, sim.follow_trajectory(turn))[-1].status is SkillStatus.SUCCEEDED
+        traj = Trajectory(names, ((x, y, 3.0, 0.0), (x + 0.3, y - 0.2, -3.0, 0.4)), (0.0, 1.5))
         handle = sim.follow_trajectory(traj)
         sim.advance(0.75)
         assert abs(abs(sim.configuration()[2]) - math.pi) < 0.01  # half way: through pi
         assert run(sim, handle)[-1].status is SkillStatus.SUCCEEDED
         q = sim.configuration()
-        assert np.allclose(q[:3], (0.3, -0.2, -3.0), atol=1e-9)
+        assert np.allclose(q[:3], (x + 0.3, y - 0.2, -3.0), atol=1e-9)
         assert abs(q[3] - 0.4) < 0.02
-        far = Trajectory(names[:2], ((2.0, 0.0), (2.1, 0.0)), (0.0, 1.0))
+        far = Trajectory(names[:2], ((x + 2.0, y), (x + 2.1, y)), (0.0, 1.0))
         state = sim.follow_trajectory(far).state()
         assert state.status is SkillStatus.FAILED and "base_x" in state.message
 
@@ -269,13 +270,18 @@ def test_base_blocked_by_an_obstacle_fails(bartender: TampSolution) -> None:
     (motion,) = bartender.steps[0].motions
     assert motion.trajectory is not None
     with SimBackend(load_scene("bartender")) as sim:
-        sim.add_obstacle("crate", (0.3, 0.3, 0.3), Pose((0.7, 0.0, 0.15)))
-        state = run(sim, sim.follow_trajectory(motion.trajectory))[-1]
+        traj = motion.trajectory
+        cx, cy = traj.sample(traj.duration * 0.6)[:2]  # on the way
+        sim.add_obstacle("crate", (0.3, 0.3, 0.3), Pose((cx, cy, 0.15)))
+        state = run(sim, sim.follow_trajectory(traj))[-1]
         assert state.status is SkillStatus.FAILED
         assert "base collides with crate" in state.message
-        x = sim.configuration()[0]
+        assert state.progress < 0.6
+        stopped = sim.configuration()
         sim.advance(0.5)
-        assert sim.configuration()[0] == x < 0.4  # stopped before the crate
+        assert np.array_equal(sim.configuration()[:3], stopped[:3])
+        # Stopped at the crate, not inside it: platform half width 0.25 + crate half 0.15.
+        assert math.hypot(stopped[0] - cx, stopped[1] - cy) > 0.35
 
 
 # --------------------------------------------------------------------------- perception
