@@ -139,11 +139,17 @@ def test_nominal_progression_runs_every_step_in_order(solved, tmp_path) -> None:
     assert _run(tree) is SUCCESS
     assert world.replans == []
     assert task.goal_holds(world.state())
-    # Every trajectory motion ran once, in plan order, with the planned trajectory.
+    # Every trajectory motion ran once, in plan order, with the planned trajectory, up to
+    # the moment the goal holds: the last place's gripper opening. The task-level
+    # post-condition is reactive, so the motions after that (the final retreat) are halted.
     expected = [(s.node_name, m.name, m.trajectory) for s in solution.steps
                 for m in s.motions if m.trajectory is not None]
+    last = solution.steps[-1]
+    after_open = [m.name for m in last.motions][[m.name for m in last.motions].index("open") + 1:]
     got = [(path.split("/")[-2], path.split("/")[-1].split("::")[0], traj)
            for path, traj in world.motions]
+    assert len(expected) - len(after_open) <= len(got) <= len(expected)
+    expected = expected[: len(got)]
     assert [(a, b) for a, b, _ in got] == [(a, b) for a, b, _ in expected]
     assert all(g == e for (_, _, g), (_, _, e) in zip(got, expected, strict=True))
     # The monitor advanced one step at a time, never backwards, up to n + 1.
