@@ -28,12 +28,13 @@ pipeline:
   plan-motion   scene -> collision-free trajectory (OMPL)
   snapshot      scene -> PNG picture
   plan          TAMP config -> BehaviorTree.CPP XML with encoded motions
+  run           execute the trees in simulation, with perturbations
   render        BehaviorTree.CPP XML -> PNG/SVG diagram
   demo          the bartender, perturbed, with pictures
 """
 
 # Registration order is the order in `tampbt --help`.
-_COMMAND_MODULES = ("task", "motion", "tamp", "bt", "demo")
+_COMMAND_MODULES = ("task", "motion", "tamp", "run", "bt", "demo")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -52,7 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="tampbt",
         description="Task and motion planning that generates BehaviorTree.CPP v4 behavior "
-        "trees with the motions encoded (executing them in simulation is not built yet).",
+        "trees with the motions encoded, and runs them robustly in simulation.",
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

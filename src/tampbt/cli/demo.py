@@ -4,35 +4,36 @@ from __future__ import annotations
 
 import argparse
 
-from tampbt.cli.tamp import plan
+from tampbt.cli.run import run
 
 DEMO_HELP = """\
-Plans the built-in bartender (a mobile Panda serves a cola and a juice from the shelf to
-the counter: Move, Pick and Place) at the task and motion levels and writes its
-BehaviorTree.CPP trees, solution, report and diagrams to OUT (default out/demo).
-Executing the trees in simulation with perturbations is the next stage (tampbt run).
+The bartender: a mobile Panda serves a cola and a juice from the shelf to the counter
+(Move, Pick, Place). While it works, the cola is nudged (its pose changes: the Pick
+replans its motion) and the juice is moved to the side table (the plan no longer fits:
+the task is replanned). Everything is recorded in OUT (default out/demo): pictures in
+OUT/snapshots/, the trees in OUT/bt/ and OUT/replan-1/bt/, traces, summary.json.
+Equivalent to: tampbt run bartender --perturb nudge@1 --perturb relocate:drink_juice@8
 """
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add ``demo``."""
-    parser = subparsers.add_parser("demo", help="run the built-in demo (bartender)",
+    parser = subparsers.add_parser("demo", help="the bartender, perturbed, with pictures",
                                    description=DEMO_HELP,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("-o", "--output", default="out/demo", metavar="OUT",
                         help="output folder (default out/demo)")
-    parser.add_argument("--example", default="bartender", choices=("bartender", "rearrange"))
+    parser.add_argument("--gif", action="store_true", help="also write OUT/run.gif")
     parser.set_defaults(handler=demo)
 
 
 def demo(args: argparse.Namespace) -> int:
-    """Handler of ``tampbt demo``: ``tampbt plan EXAMPLE -o OUT``, then where to look."""
-    plan_args = argparse.Namespace(
-        config=args.example, output=args.output, planner="ff", single_file=False, format=4,
-        templates=None, no_pictures=False, json=False)
-    code = plan(plan_args)
-    if code == 0:
-        print(f"\nlook at: {args.output}/main.png (Task Level Behavior), "
-              f"{args.output}/report.md (plan, motions, monitoring kernels); "
-              f"entry point for BehaviorTree.CPP/Groot2: {args.output}/main.xml")
+    """Handler of ``tampbt demo``."""
+    run_args = argparse.Namespace(
+        scenario="bartender", perturb=["nudge@1", "relocate:drink_juice@8"], seed=0,
+        record=args.output, gif=args.gif, noise=0.0, max_sim_time=300.0, json=False)
+    code = run(run_args)
+    print(f"look at: {args.output}/snapshots/*.png (start, perturbations, replanning, end); "
+          f"trees: {args.output}/bt/main.xml (render: tampbt render "
+          f"{args.output}/bt/main.xml -o tree.png); Groot2 replay: {args.output}/run-1.btlog")
     return code

@@ -198,7 +198,9 @@ class TampManager:
             # an object no longer perceived is parked far away, out of every motion's way
             pose = g.poses.get(label, Pose((100.0, 100.0, -100.0), (0.0, 0.0, 0.0, 1.0)))
             self.world.set_object_pose(label, pose)
-        self.world.set_gripper("closed" if g.held else "open")
+        # fingers stay open in the planning world: the held object is attached and exempt
+        # from finger contacts, and solve_ik misbehaves with the fingers at their limit
+        self.world.set_gripper("open")
         self.world.set_configuration(g.q)
         if g.held is not None and g.grasp is not None:
             self.world.attach(g.held, g.grasp)

@@ -86,8 +86,9 @@ class PlanMonitor:
         for step in range(len(self.plan) + 1, 0, -1):
             if self.kernel_failure(step, state, relaxed=step == executing) is None:
                 return StepCheck(step)
-        return StepCheck(None, f"no step of the plan can run from here: kernel 1 needs "
-                         f"{self.kernel_failure(1, state)}")
+        at = executing if executing is not None and executing <= len(self.plan) + 1 else 1
+        return StepCheck(None, f"no step of the plan can run from here: step {at} needs "
+                         f"{self.kernel_failure(at, state, relaxed=True)}")
 
     def goal_reached(self, state: State) -> bool:
         return self.task.goal_holds(state)

@@ -1,0 +1,80 @@
+"""``tampbt run``: execute the generated trees in simulation, with perturbations."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from tampbt.cli.common import Progress, print_json
+from tampbt.cli.tamp import EXAMPLES, resolve_config
+from tampbt.execution.perturb import KINDS, Perturbation
+
+RUN_HELP = f"""\
+Plans the task and motions, generates the behavior trees, and ticks them against a
+pybullet simulation of the scene. Perception derives the symbolic state from the
+simulated geometry; when the world changes the trees replan the motion of one action
+(ReplanMotion) or the whole task (ReplanTasks), edit themselves and go on.
+
+SCENARIO is a TAMP configuration file (docs/tamp.md) or a built-in example:
+  {", ".join(EXAMPLES)}
+
+perturbations (--perturb KIND[:OBJECT][@TIME_S], repeatable; time in simulated seconds):
+  nudge      the next object to pick slides 3.5 cm             -> ReplanMotion
+  relocate   the next object to pick moves to another region   -> ReplanTasks
+  remove     the next object to pick disappears                -> clean FAILURE if needed
+  drop       the gripper lets go just after grasping           -> the pick is redone
+  obstacle   a box appears on a later base motion's path       -> ReplanMotion around it
+  goal       someone else achieves the goal                    -> SUCCESS, nothing more to do
+
+recorded in DIR (--record, default out/run): trace-N.jsonl (every status change),
+run-N.btlog (replay in Groot2), snapshots/*.png (start, each perturbation and task
+replanning, end), replan-N/ (rewritten problem.pddl, scene.xml, tamp.xml and the new
+trees), bt/ (the first trees), summary.json; --gif adds run.gif.
+
+The outcome is checked in the simulator's final state (objects really at their goals),
+not only by the tree's status. Exit code 0 on success, 1 on failure.
+
+example:
+  tampbt run bartender --perturb nudge@1 --perturb relocate:drink_juice@8 --record out/run
+"""
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``run``."""
+    parser = subparsers.add_parser("run", help="execute the trees in simulation",
+                                   description=RUN_HELP,
+                                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("scenario", metavar="SCENARIO")
+    parser.add_argument("--perturb", action="append", default=[], metavar="KIND[@TIME_S]",
+                        help="inject a perturbation (" + ", ".join(KINDS) + ")")
+    parser.add_argument("--seed", type=int, default=0, help="seed of every random source")
+    parser.add_argument("--record", metavar="DIR", default="out/run",
+                        help="folder for traces and pictures (default out/run)")
+    parser.add_argument("--gif", action="store_true", help="also write run.gif")
+    parser.add_argument("--noise", type=float, default=0.0, metavar="M",
+                        help="perception position noise, std dev in metres (default 0)")
+    parser.add_argument("--max-sim-time", type=float, default=300.0, metavar="S")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    parser.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handler of ``tampbt run``."""
+    from tampbt.execution.runner import RunOptions, run_scenario
+
+    perturbations = [Perturbation.parse(text) for text in args.perturb]
+    config = resolve_config(args.scenario)
+    progress = Progress(quiet=args.json)
+    options = RunOptions(perturbations=perturbations, seed=args.seed,
+                         record_dir=Path(args.record), gif=args.gif,
+                         position_noise=args.noise, max_sim_s=args.max_sim_time)
+    result = run_scenario(config, options, progress=progress)
+    if args.json:
+        print_json(result.to_json())
+    else:
+        print(f"outcome: {result.outcome} ({result.reason})")
+        print(f"replans: motion {result.replans['motion']}, task {result.replans['task']}; "
+              f"simulated {result.sim_time_s:.1f} s in {result.wall_time_s:.1f} s")
+        print(f"recorded in {result.record_dir}/ (snapshots/, trace-1.jsonl, run-1.btlog, "
+              "summary.json)")
+    return 0 if result.outcome == "success" else 1
