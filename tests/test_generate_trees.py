@@ -165,6 +165,7 @@ def test_execute_action_plan_order_equals_the_plan(solved, out) -> None:
         assert child.subtree_id == child.name
         assert child.attributes["_autoremap"] == "true"
         assert child.attributes["_successIf"] == f"plan_step > {index}"
+        assert child.attributes["_while"] == f"plan_step <= {index + 1}"
         called.append(by_name[child.subtree_id].action)
         assert by_name[child.subtree_id].index == index
     assert tuple(called) == solution.plan

@@ -62,6 +62,7 @@ class PlanConsistent(ConditionNode, _ContextNode):
         if check.step is None:
             self.set_output("reason", check.reason)
             return FAILURE
+
         if self._last_step is not None and check.step != self._last_step:
             if check.step > self._last_step + 1:
                 ctx.note("skip", f"plan step {self._last_step} -> {check.step}: "

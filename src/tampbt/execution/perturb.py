@@ -1,7 +1,8 @@
 """Perturbations: the world changing under the robot while it executes.
 
 Written ``KIND[:TARGET][@TIME_S]`` on the command line (``nudge@4``,
-``relocate:drink_juice@2``, ``remove:drink_cola``) or as entries of a campaign file. When
+``relocate:drink_juice@2``, ``relocate:cube_red=shelf_left_top@1`` (into that scene
+region), ``remove:drink_cola``) or as entries of a campaign file. When
 no target is given the injector chooses what makes the perturbation bite: the next
 object the plan will pick, the object in the gripper, the path of the next base motion.
 
@@ -123,7 +124,11 @@ class Injector:
             return self._achieve_goal(ctx)
         if p.kind == "obstacle":
             return self._obstacle(ctx)
-        label = p.target or self._next_pick(ctx)
+        target_region = None
+        if p.target and "=" in p.target:
+            label, target_region = p.target.split("=", 1)
+        else:
+            label = p.target or self._next_pick(ctx)
         if label is None:
             return f"{p.kind}: nothing left to pick, no effect"
         if label not in sim.object_labels:  # type: ignore[attr-defined]
@@ -140,7 +145,8 @@ class Injector:
             sim.set_object_pose(label, moved)  # type: ignore[attr-defined]
             return f"nudged {label} by 3.5 cm"
         if p.kind == "relocate":
-            target = self._other_region(ctx, label, pose)
+            target = (self._into(ctx, target_region, pose) if target_region
+                      else self._other_region(ctx, label, pose))
             if target is None:
                 return f"relocate: no other region for {label}, no effect"
             sim.set_object_pose(label, target[1])  # type: ignore[attr-defined]
@@ -164,6 +170,19 @@ class Injector:
             return binding.scene, Pose((region.pose.position[0], region.pose.position[1], z),
                                        pose.quaternion)
         return None
+
+    def _into(self, ctx: object, region_name: str, pose: Pose) -> tuple[str, Pose]:
+        from tampbt.execution.context import ExecutionContext
+
+        assert isinstance(ctx, ExecutionContext)
+        try:
+            region = ctx.problem.scene.region(region_name)
+        except KeyError as error:
+            raise UsageError(f"relocate: {error.args[0]}") from None
+        z = pose.position[2] - self._support_height(ctx, pose) + (
+            region.pose.position[2] - region.size[2] / 2)
+        return region.name, Pose((region.pose.position[0], region.pose.position[1], z),
+                                 pose.quaternion)
 
     @staticmethod
     def _support_height(ctx: object, pose: Pose) -> float:

@@ -92,6 +92,7 @@ class Runner:
             logger.close()
         self._segment += 1
         tree = execution_factory(ctx).create_tree_from_file(written.main)
+
         self._loggers = [
             JsonLinesLogger(tree, self.run_dir / f"trace-{self._segment}.jsonl"),
             FileLogger2(tree, self.run_dir / f"run-{self._segment}.btlog"),

@@ -186,9 +186,13 @@ def motion_elements(step: ActionSolution) -> list[ET.Element]:
 
 
 def plan_step_elements(solution: TampSolution) -> list[ET.Element]:
-    """The indexed SubTrees of Execute ActionPlan, each skipped once its step is done."""
+    """The indexed SubTrees of Execute ActionPlan: a step already done is skipped
+    (``_successIf``, checked when it would start); a running step is halted when the
+    monitor moves beyond its own effects (``_while``: someone else did later steps too).
+    Its own effects (plan_step = i + 1) let it finish its last motions (lift, retreat)."""
     return [ET.Element("SubTree", {"ID": s.node_name, "name": s.node_name, "_autoremap": "true",
-                                   "_successIf": f"{PLAN_STEP_KEY} > {s.index}"})
+                                   "_successIf": f"{PLAN_STEP_KEY} > {s.index}",
+                                   "_while": f"{PLAN_STEP_KEY} <= {s.index + 1}"})
             for s in solution.steps]
 
 
