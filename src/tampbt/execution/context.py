@@ -108,6 +108,12 @@ class ExecutionContext:
             timings=self.solution.timings, backtracking=self.solution.backtracking,
             planner=self.solution.planner)
 
+    @property
+    def robot_predicates(self) -> frozenset[str]:
+        """Predicates that say where the robot itself is (robot-at-region tests)."""
+        return frozenset(p for p, t in self.problem.config.predicates.items()
+                         if t.test == "robot-at-region")
+
     # ------------------------------------------------------------------ perception
     def observe(self) -> Observation:
         """This tick's observation (perception runs once per tick)."""
@@ -149,9 +155,25 @@ class ExecutionContext:
             held_pose = obs.object_poses.get(obs.held)
             ee = self._end_effector_pose()
             if held_pose is not None and ee is not None:
-                grasp = held_pose.inverse() @ ee
+                grasp = self._planned_grasp(obs.held, held_pose.inverse() @ ee)
         return MotionState(np.asarray(obs.configuration, dtype=float), obs.held, grasp,
                            dict(obs.object_poses))
+
+    def _planned_grasp(self, label: str, measured: Pose) -> Pose:
+        """The grasp the plan used for ``label`` when the measured one is close to it.
+
+        A real grasp sits a few millimetres off (the object slides as the fingers close);
+        planning with that offset puts an open finger inside the object once it is
+        released. Within 3 cm and 0.2 rad the planned grasp is the better model.
+        """
+        for step in reversed(self.solution.steps):
+            if step.kind == "pick" and step.object == label and step.grasp_pose is not None:
+                planned = step.grasp_pose
+                if (planned.translation_distance(measured) < 0.03
+                        and planned.angle_distance(measured) < 0.2):
+                    return planned
+                break
+        return measured
 
     def _end_effector_pose(self) -> Pose | None:
         pose = getattr(self.backend, "end_effector_pose", None)

@@ -58,7 +58,8 @@ class PlanConsistent(ConditionNode, _ContextNode):
         if ctx.escalation is not None:
             self.set_output("reason", ctx.escalation)
             return FAILURE
-        check = ctx.monitor.current_step(ctx.symbolic_state(), executing=self._last_step)
+        check = ctx.monitor.current_step(ctx.symbolic_state(), executing=self._last_step,
+                                         free_predicates=ctx.robot_predicates)
         if check.step is None:
             self.set_output("reason", check.reason)
             return FAILURE
@@ -206,9 +207,11 @@ def replan_motion(ctx: ExecutionContext, index: int, why: str) -> NodeStatus:
     try:
         step, _ = ctx.manager.plan_action(index, action, ctx.motion_state())
     except (ActionInfeasible, PlanningError) as error:
+        # RUNNING, not FAILURE: the task level sees the escalation on the next tick and
+        # replans the task, halting this step on the way
         ctx.escalation = f"{action} has no feasible motion now: {error.message}"
         ctx.note("escalate", ctx.escalation)
-        return FAILURE
+        return RUNNING
     ctx.note("replan_motion", f"{step.node_name}: {why}; new motions planned in "
              f"{step.plan_time_s * 1000:.0f} ms")
     ctx.pending.append(TreeEdit("replace_step", step=step))
@@ -265,7 +268,8 @@ class _SkillNode(StatefulActionNode, _ContextNode):
         return replan_motion(self.context, index, why)
 
     def on_running(self) -> NodeStatus:
-        assert self._handle is not None
+        if self._handle is None:
+            return RUNNING  # a replan was requested: the loop replaces this subtree
         state = self._handle.state()
         if state.status is SkillStatus.RUNNING:
             return RUNNING

@@ -229,7 +229,9 @@ class TampManager:
         geometry = self.problem.action_geometry(action)
         label = self.problem.scene_label(roles["object"])
         body = self.problem.scene.object(label)
-        object_pose = g.poses[label]
+        object_pose = g.poses.get(label)
+        if object_pose is None:
+            raise ActionInfeasible(action, f"{label} is not perceived")
         grasps = [body.grasp(n) for n in geometry.grasps] if geometry.grasps else list(
             body.grasps)
         failures = []

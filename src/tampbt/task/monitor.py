@@ -48,47 +48,59 @@ class PlanMonitor:
         self.task = task
         self.plan = plan
         self.kernels: list[frozenset[Literal]] | None = _regress(task, plan)
-        self._changed_cache: dict[int, frozenset[Atom]] = {}
+        self._effects_cache: dict[int, tuple[frozenset[Atom], frozenset[Atom]]] = {}
 
     def kernel(self, step: int) -> frozenset[Literal] | None:
         """Literals of kernel ``step`` (1-based, up to n + 1), or None for ADL plans."""
         return None if self.kernels is None else self.kernels[step - 1]
 
-    def kernel_failure(self, step: int, state: State, relaxed: bool = False) -> str | None:
-        """None when kernel ``step`` holds in ``state``, else the first failing literal.
-
-        ``relaxed`` skips the literals over atoms step ``step``'s action changes (see
-        :meth:`current_step`).
-        """
+    def kernel_failure(self, step: int, state: State, relaxed: bool = False,
+                       free_predicates: frozenset[str] = frozenset()) -> str | None:
+        """None when kernel ``step`` holds in ``state``, else the first failing literal
+        (``relaxed``, ``free_predicates``: see :meth:`current_step`)."""
         if self.kernels is not None:
-            skip = self._changed(step) if relaxed and step <= len(self.plan) else frozenset()
+            changed: frozenset[Atom] = frozenset()
+            progressed = False
+            if relaxed and step <= len(self.plan):
+                adds, deletes = self._effects(step)
+                changed = adds | deletes
+                progressed = any(atom in state.atoms for atom in adds
+                                 if atom.predicate not in free_predicates)
             for literal in sorted(self.kernels[step - 1], key=str):
-                if literal.atom not in skip and not _holds(literal, state):
-                    return str(literal)
+                if _holds(literal, state):
+                    continue
+                if literal.atom in changed and (
+                        progressed or literal.atom.predicate in free_predicates):
+                    continue
+                return str(literal)
             return None
         return _simulate_suffix(self.task, self.plan, step, state)
 
-    def _changed(self, step: int) -> frozenset[Atom]:
-        cached = self._changed_cache.get(step)
+    def _effects(self, step: int) -> tuple[frozenset[Atom], frozenset[Atom]]:
+        cached = self._effects_cache.get(step)
         if cached is None:
             action = self.plan.actions[step - 1]
-            adds, deletes = self.task.effects(self.task.init, action)
-            cached = self._changed_cache[step] = adds | deletes
+            cached = self._effects_cache[step] = self.task.effects(self.task.init, action)
         return cached
 
-    def current_step(self, state: State, executing: int | None = None) -> StepCheck:
+    def current_step(self, state: State, executing: int | None = None,
+                     free_predicates: frozenset[str] = frozenset()) -> StepCheck:
         """The highest step whose kernel holds in ``state``, or why none does.
 
         ``executing``: the step whose action is under way. Its own effects change while
-        it runs (a base between two regions is at neither), so its kernel is checked
-        without the literals over atoms that action adds or deletes.
+        it runs, so a literal of its kernel over an atom the action adds or deletes may be
+        false once the action has visibly progressed (one of its add effects holds: the
+        object is held, so it is no longer on the shelf). Literals of
+        ``free_predicates`` (where the robot itself is: a base between two regions is at
+        neither) are not checked for the executing step at all.
         """
         for step in range(len(self.plan) + 1, 0, -1):
-            if self.kernel_failure(step, state, relaxed=step == executing) is None:
+            relaxed = step == executing
+            if self.kernel_failure(step, state, relaxed, free_predicates) is None:
                 return StepCheck(step)
         at = executing if executing is not None and executing <= len(self.plan) + 1 else 1
         return StepCheck(None, f"no step of the plan can run from here: step {at} needs "
-                         f"{self.kernel_failure(at, state, relaxed=True)}")
+                         f"{self.kernel_failure(at, state, True, free_predicates)}")
 
     def goal_reached(self, state: State) -> bool:
         return self.task.goal_holds(state)

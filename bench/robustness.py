@@ -1,0 +1,160 @@
+"""Robustness campaign: perturbation kinds x seeds, closed loop (the generated trees) and an
+open-loop baseline (the planned motions played without any checks) side by side.
+
+Each run is the bartender (or --scenario) with one perturbation at a seeded random time.
+Reports per kind: success rate (goal verified in the simulator), clean-failure rate
+where the perturbation is unrecoverable (remove), replans, time to recover, and the
+median ReplanMotion / ReplanTasks times. Writes bench/results/robustness.json and
+bench/results/robustness.png.
+
+    python bench/robustness.py [--seeds 20] [--kinds nudge relocate ...] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+RESULTS = Path(__file__).resolve().parent / "results"
+TASKS = Path(__file__).resolve().parents[1] / "src" / "tampbt" / "scenarios" / "tasks"
+WINDOWS = {  # when (simulated s) each kind strikes, drawn per seed
+    "nudge": (0.5, 2.5), "relocate": (3.0, 12.0), "remove": (0.5, 10.0),
+    "drop": (1.0, 15.0), "obstacle": (0.5, 5.0), "goal": (2.0, 25.0),
+}
+UNRECOVERABLE = {"remove"}
+
+
+def one_run(job: tuple[str, str, int, bool]) -> dict:
+    """One execution; returns its summary (runs in a worker process)."""
+    from tampbt.execution.perturb import Perturbation
+    from tampbt.execution.runner import RunOptions, run_scenario
+
+    config, kind, seed, open_loop = job
+    rng = np.random.default_rng(seed * 101 + list(WINDOWS).index(kind))
+    low, high = WINDOWS[kind]
+    at = round(float(rng.uniform(low, high)), 2)
+    options = RunOptions(perturbations=[Perturbation(kind, None, at)], seed=seed,
+                         snapshots=False, open_loop=open_loop, max_wall_s=120)
+    started = time.perf_counter()
+    try:
+        result = run_scenario(config, options)
+    except Exception as error:  # a crash is a result too, and must show in the table
+        return {"kind": kind, "seed": seed, "open_loop": open_loop, "at": at,
+                "outcome": "crash", "reason": repr(error), "wall_s": time.perf_counter() - started}
+    return {"kind": kind, "seed": seed, "open_loop": open_loop, "at": at,
+            "outcome": result.outcome, "reason": result.reason, "replans": result.replans,
+            "recovery_s": result.recovery_s, "sim_s": result.sim_time_s,
+            "wall_s": result.wall_time_s, "replan_motion_ms": result.replan_motion_ms,
+            "replan_tasks_s": result.replan_tasks_s}
+
+
+def summarize(runs: list[dict], kinds: list[str]) -> list[dict]:
+    rows = []
+    for kind in kinds:
+        for open_loop in (False, True):
+            mine = [r for r in runs if r["kind"] == kind and r["open_loop"] == open_loop]
+            if not mine:
+                continue
+            ok = sum(r["outcome"] == "success" for r in mine)
+            clean = sum(r["outcome"] == "failure" and "unreachable" in r["reason"] for r in mine)
+            motion = [r["replans"]["motion"] for r in mine if "replans" in r]
+            task = [r["replans"]["task"] for r in mine if "replans" in r]
+            recovery = [r["recovery_s"] for r in mine if r.get("recovery_s") is not None]
+            rm = [ms for r in mine for ms in r.get("replan_motion_ms", [])]
+            rt = [s for r in mine for s in r.get("replan_tasks_s", [])]
+            rows.append({
+                "kind": kind, "mode": "open-loop" if open_loop else "trees", "runs": len(mine),
+                "success": ok / len(mine), "clean_failure": clean / len(mine),
+                "crashes": sum(r["outcome"] == "crash" for r in mine),
+                "motion_replans": statistics.mean(motion) if motion else 0.0,
+                "task_replans": statistics.mean(task) if task else 0.0,
+                "recovery_s": statistics.median(recovery) if recovery else None,
+                "replan_motion_ms": statistics.median(rm) if rm else None,
+                "replan_tasks_s": statistics.median(rt) if rt else None,
+                "wall_s": statistics.mean(r["wall_s"] for r in mine),
+            })
+    return rows
+
+
+def plot(rows: list[dict], kinds: list[str], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    x = np.arange(len(kinds))
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for offset, mode, colour in ((-0.2, "trees", "#2a7ab0"), (0.2, "open-loop", "#c8553d")):
+        values = [next((r["success"] for r in rows if r["kind"] == k and r["mode"] == mode), 0)
+                  for k in kinds]
+        ax.bar(x + offset, [100 * v for v in values], width=0.4, label=mode, color=colour)
+    clean = [next((r["clean_failure"] for r in rows if r["kind"] == k and r["mode"] == "trees"),
+                  0) for k in kinds]
+    for i, k in enumerate(kinds):
+        if k in UNRECOVERABLE:
+            ax.text(i - 0.2, 4, f"clean\nfailure\n{100 * clean[i]:.0f}%", ha="center",
+                    fontsize=8, color="white")
+    ax.set_xticks(x, kinds)
+    ax.set_ylabel("success rate (%)")
+    ax.set_ylim(0, 105)
+    ax.set_title("Bartender under perturbation: generated trees vs open-loop playback")
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--kinds", nargs="*", default=list(WINDOWS))
+    parser.add_argument("--scenario", default=str(TASKS / "bartender_tamp.xml"))
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--no-baseline", action="store_true")
+    args = parser.parse_args()
+    jobs = [(args.scenario, kind, seed, open_loop) for kind in args.kinds
+            for seed in range(args.seeds)
+            for open_loop in ((False,) if args.no_baseline else (False, True))]
+    started = time.perf_counter()
+    runs = []
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        for i, run in enumerate(pool.map(one_run, jobs), start=1):
+            runs.append(run)
+            if i % 10 == 0 or i == len(jobs):
+                print(f"  {i}/{len(jobs)} runs ({time.perf_counter() - started:.0f} s)",
+                      file=sys.stderr, flush=True)
+    rows = summarize(runs, args.kinds)
+    header = (f"{'kind':<9}{'mode':<10}{'runs':>5}{'success':>9}{'clean fail':>11}"
+              f"{'motion rp':>10}{'task rp':>8}{'recover s':>10}{'RM ms':>8}{'RT s':>7}"
+              f"{'wall s':>8}")
+    print(header)
+    print("-" * len(header))
+
+    def fmt(v: float | None, spec: str) -> str:
+        return "-" if v is None else format(v, spec)
+
+    for r in rows:
+        print(f"{r['kind']:<9}{r['mode']:<10}{r['runs']:>5}{100 * r['success']:>8.0f}%"
+              f"{100 * r['clean_failure']:>10.0f}%{r['motion_replans']:>10.2f}"
+              f"{r['task_replans']:>8.2f}{fmt(r['recovery_s'], '.2f'):>10}"
+              f"{fmt(r['replan_motion_ms'], '.0f'):>8}{fmt(r['replan_tasks_s'], '.2f'):>7}"
+              f"{r['wall_s']:>8.1f}")
+    trees = [r for r in runs if not r["open_loop"] and r["kind"] not in UNRECOVERABLE]
+    if trees:
+        rate = sum(r["outcome"] == "success" for r in trees) / len(trees)
+        print(f"\nrecoverable kinds, trees: {100 * rate:.1f}% success over {len(trees)} runs")
+    RESULTS.mkdir(exist_ok=True)
+    (RESULTS / "robustness.json").write_text(json.dumps({"rows": rows, "runs": runs}, indent=1))
+    plot(rows, args.kinds, RESULTS / "robustness.png")
+    print(f"wrote {RESULTS / 'robustness.json'} and {RESULTS / 'robustness.png'}")
+
+
+if __name__ == "__main__":
+    main()
