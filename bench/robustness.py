@@ -3,8 +3,10 @@ open-loop baseline (the planned motions played without any checks) side by side.
 
 Each run is the bartender (or --scenario) with one perturbation at a seeded random time.
 Reports per kind: success rate (goal verified in the simulator), clean-failure rate
-where the perturbation is unrecoverable (remove), replans, time to recover, and the
-median ReplanMotion / ReplanTasks times. Writes bench/results/robustness.json and
+where the perturbation is unrecoverable (remove), replans, time to recover (perturbation
+to the end of the first replanning, simulated s; '-' when it recovered without
+replanning), time from the perturbation to the goal, and the median ReplanMotion /
+ReplanTasks times (wall clock). Writes bench/results/robustness.json and
 bench/results/robustness.png.
 
     python bench/robustness.py [--seeds 20] [--kinds nudge relocate ...] [--workers 2]
@@ -50,7 +52,7 @@ def one_run(job: tuple[str, str, int, bool]) -> dict:
                 "outcome": "crash", "reason": repr(error), "wall_s": time.perf_counter() - started}
     return {"kind": kind, "seed": seed, "open_loop": open_loop, "at": at,
             "outcome": result.outcome, "reason": result.reason, "replans": result.replans,
-            "recovery_s": result.recovery_s, "sim_s": result.sim_time_s,
+            "recovery_s": result.recovery_s, "goal_after_s": result.goal_after_s, "sim_s": result.sim_time_s,
             "wall_s": result.wall_time_s, "replan_motion_ms": result.replan_motion_ms,
             "replan_tasks_s": result.replan_tasks_s}
 
@@ -67,6 +69,7 @@ def summarize(runs: list[dict], kinds: list[str]) -> list[dict]:
             motion = [r["replans"]["motion"] for r in mine if "replans" in r]
             task = [r["replans"]["task"] for r in mine if "replans" in r]
             recovery = [r["recovery_s"] for r in mine if r.get("recovery_s") is not None]
+            to_goal = [r["goal_after_s"] for r in mine if r.get("goal_after_s") is not None]
             rm = [ms for r in mine for ms in r.get("replan_motion_ms", [])]
             rt = [s for r in mine for s in r.get("replan_tasks_s", [])]
             rows.append({
@@ -76,6 +79,7 @@ def summarize(runs: list[dict], kinds: list[str]) -> list[dict]:
                 "motion_replans": statistics.mean(motion) if motion else 0.0,
                 "task_replans": statistics.mean(task) if task else 0.0,
                 "recovery_s": statistics.median(recovery) if recovery else None,
+                "goal_after_s": statistics.median(to_goal) if to_goal else None,
                 "replan_motion_ms": statistics.median(rm) if rm else None,
                 "replan_tasks_s": statistics.median(rt) if rt else None,
                 "wall_s": statistics.mean(r["wall_s"] for r in mine),
@@ -132,7 +136,7 @@ def main() -> None:
                       file=sys.stderr, flush=True)
     rows = summarize(runs, args.kinds)
     header = (f"{'kind':<9}{'mode':<10}{'runs':>5}{'success':>9}{'clean fail':>11}"
-              f"{'motion rp':>10}{'task rp':>8}{'recover s':>10}{'RM ms':>8}{'RT s':>7}"
+              f"{'motion rp':>10}{'task rp':>8}{'recover s':>10}{'to goal s':>10}{'RM ms':>8}{'RT s':>7}"
               f"{'wall s':>8}")
     print(header)
     print("-" * len(header))
@@ -144,6 +148,7 @@ def main() -> None:
         print(f"{r['kind']:<9}{r['mode']:<10}{r['runs']:>5}{100 * r['success']:>8.0f}%"
               f"{100 * r['clean_failure']:>10.0f}%{r['motion_replans']:>10.2f}"
               f"{r['task_replans']:>8.2f}{fmt(r['recovery_s'], '.2f'):>10}"
+              f"{fmt(r['goal_after_s'], '.1f'):>10}"
               f"{fmt(r['replan_motion_ms'], '.0f'):>8}{fmt(r['replan_tasks_s'], '.2f'):>7}"
               f"{r['wall_s']:>8.1f}")
     trees = [r for r in runs if not r["open_loop"] and r["kind"] not in UNRECOVERABLE]

@@ -70,13 +70,17 @@ class Injector:
         self.waiting = sorted(perturbations, key=lambda p: p.at)
         self.applied: list[tuple[float, Perturbation, str]] = []
         self.rng = np.random.default_rng(seed)
-        self._held_since: float | None = None
+        self._held_label: str | None = None
+        self._grasp_started = 0.0
 
     def due(self, now: float, ctx: object) -> list[tuple[Perturbation, str]]:
         """Apply every perturbation whose time has come; returns (perturbation, what)."""
         from tampbt.execution.context import ExecutionContext
 
         assert isinstance(ctx, ExecutionContext)
+        held = ctx.backend.held_object()  # type: ignore[attr-defined]
+        if held != self._held_label:  # a new grasp (or a release) starts now
+            self._held_label, self._grasp_started = held, now
         done = []
         for p in list(self.waiting):
             if p.at > now:
@@ -108,15 +112,12 @@ class Injector:
         assert isinstance(ctx, ExecutionContext)
         sim = ctx.backend
         if p.kind == "drop":
-            # just after a grasp, while lifting: the object falls back onto its support
-            held = sim.held_object()  # type: ignore[attr-defined]
-            if held is None or (p.target and held != p.target):
-                self._held_since = None
-                return None
+            # 0.2 s into a grasp made at or after the perturbation's time, while lifting:
+            # the object falls back onto its support
+            held = self._held_label
             now = sim.time  # type: ignore[attr-defined]
-            if self._held_since is None:
-                self._held_since = now
-            if now - self._held_since < 0.2:
+            if (held is None or (p.target and held != p.target)
+                    or self._grasp_started < p.at or now - self._grasp_started < 0.2):
                 return None
             sim.drop_held()  # type: ignore[attr-defined]
             return f"dropped {held}"

@@ -63,7 +63,8 @@ class RunResult:
     replan_motion_ms: list[float] = field(default_factory=list)
     replan_tasks_s: list[float] = field(default_factory=list)
     perturbations: list[str] = field(default_factory=list)
-    recovery_s: float | None = None
+    recovery_s: float | None = None  # perturbation -> first replanning done (sim s)
+    goal_after_s: float | None = None  # perturbation -> goal verified (sim s)
 
     def to_json(self) -> dict:
         """The ``--json`` form."""
@@ -193,8 +194,10 @@ class Runner:
             plan=list(ctx.solution.plan), record_dir=str(self.run_dir),
             events=[_event(e) for e in ctx.events], replan_motion_ms=motion_ms,
             replan_tasks_s=tasks_s, perturbations=[str(p) for p in opts.perturbations],
-            recovery_s=None if perturbed_at is None or not ok else round(
-                (recovered_at or sim_time) - perturbed_at, 3))
+            recovery_s=None if perturbed_at is None or recovered_at is None else round(
+                recovered_at - perturbed_at, 3),
+            goal_after_s=None if perturbed_at is None or not ok else round(
+                sim_time - perturbed_at, 3))
         (self.run_dir / "summary.json").write_text(json.dumps(result.to_json(), indent=1))
         return result
 
