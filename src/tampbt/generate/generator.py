@@ -26,7 +26,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from tampbt.bt import BUILTIN_IDS, Document, Factory, NodeKind, input_port, output_port
 from tampbt.bt.factory import model_name_error
@@ -84,26 +84,6 @@ def pose_string(pose: Pose) -> str:
     return " ".join(repr(float(v)) for v in (*pose.position, *pose.quaternion))
 
 
-def _literals(task: PlanningTask, condition: Any, binding: Mapping[str, str]
-              ) -> list[str] | None:
-    """A Fast Downward condition as ground literal strings, None when not a conjunction."""
-    from fast_downward.translate import pddl
-
-    if isinstance(condition, pddl.Truth):
-        return []
-    if isinstance(condition, pddl.Literal):
-        return [str(task.ground_literal(condition, binding))]
-    if isinstance(condition, pddl.Conjunction):
-        out: list[str] = []
-        for part in condition.parts:
-            inner = _literals(task, part, binding)
-            if inner is None:
-                return None
-            out += inner
-        return out
-    return None
-
-
 def ground_conditions(task: PlanningTask, action: GroundAction) -> tuple[str, str]:
     """``(preconditions, effects)`` of a ground action as ``StateHolds`` literal strings.
 
@@ -112,22 +92,14 @@ def ground_conditions(task: PlanningTask, action: GroundAction) -> tuple[str, st
     action's precondition holds" / "its effects hold" (the executor checks them with the
     task's semantics).
     """
-    schema = task.fd_action(action.name)
-    params = schema.parameters[: schema.num_external_parameters]
+    params = task.action_parameters(action.name)
     if len(params) != len(action.args):
         raise InputError(f"{action}: '{action.name}' takes {len(params)} argument(s)",
                          file=task.domain_file)
-    binding = {p.name: a for p, a in zip(params, action.args, strict=True)}
-    pre = _literals(task, schema.precondition, binding)
-    effects: list[str] | None = []
-    from fast_downward.translate import pddl
-
-    for effect in schema.effects:
-        if effect.parameters or not isinstance(effect.condition, pddl.Truth):
-            effects = None
-            break
-        assert effects is not None
-        effects.append(str(task.ground_literal(effect.literal, binding)))
+    pre_literals = task.conjunctive_precondition(action)
+    effect_literals = task.unconditional_effects(action)
+    pre = None if pre_literals is None else [str(lit) for lit in pre_literals]
+    effects = None if effect_literals is None else [str(lit) for lit in effect_literals]
     whole = str(action)
     pre_text = " ".join(dict.fromkeys(pre)) if pre is not None else whole
     eff_text = " ".join(dict.fromkeys(effects)) if effects is not None else whole

@@ -23,10 +23,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 from tampbt.task.model import Atom, Literal, Plan, State
-from tampbt.task.problem import PlanningTask, _fd
+from tampbt.task.problem import PlanningTask
 
 
 @dataclass(frozen=True)
@@ -112,47 +111,20 @@ def _holds(literal: Literal, state: State) -> bool:
     return literal.holds_in(state)
 
 
-def _conjunctive_literals(task: PlanningTask, condition: Any, binding: dict[str, str]
-                          ) -> list[Literal] | None:
-    """A condition as a list of ground literals, or None when it is not a conjunction."""
-    pddl, _, _ = _fd()
-    if isinstance(condition, pddl.Truth):
-        return []
-    if isinstance(condition, pddl.Literal):
-        return [task.ground_literal(condition, binding)]
-    if isinstance(condition, pddl.Conjunction):
-        literals: list[Literal] = []
-        for part in condition.parts:
-            inner = _conjunctive_literals(task, part, binding)
-            if inner is None:
-                return None
-            literals += inner
-        return literals
-    return None
-
-
 def _regress(task: PlanningTask, plan: Plan) -> list[frozenset[Literal]] | None:
     """Kernels 1..n+1 by regression, or None when some step is not conjunctive STRIPS."""
-    pddl, _, _ = _fd()
-    goal = _conjunctive_literals(task, task.fd_goal, {})
+    goal = task.goal_literals()
     if goal is None:
         return None
     kernels = [frozenset(goal)]
     current: set[Literal] = set(goal)
     for action in reversed(plan.actions):
-        schema = task.fd_action(action.name)
-        params = schema.parameters[: schema.num_external_parameters]
-        binding = {p.name: a for p, a in zip(params, action.args, strict=True)}
-        pre = _conjunctive_literals(task, schema.precondition, binding)
-        if pre is None:
+        pre = task.conjunctive_precondition(action)
+        effects = task.unconditional_effects(action)
+        if pre is None or effects is None:
             return None
-        adds: set[Atom] = set()
-        deletes: set[Atom] = set()
-        for effect in schema.effects:
-            if effect.parameters or not isinstance(effect.condition, pddl.Truth):
-                return None
-            literal = task.ground_literal(effect.literal, binding)
-            (adds if literal.positive else deletes).add(literal.atom)
+        adds = {lit.atom for lit in effects if lit.positive}
+        deletes = {lit.atom for lit in effects if not lit.positive}
         kept = set()
         for literal in current:
             atom = literal.atom

@@ -188,6 +188,44 @@ class PlanningTask:
         args = tuple(binding.get(a, a) for a in literal.args)
         return Literal(Atom(literal.predicate, args), not literal.negated)
 
+    def conjunctive_precondition(self, action: GroundAction) -> list[Literal] | None:
+        """The ground precondition as literals, or None when it is not a conjunction of
+        literals (disjunctions, quantifiers)."""
+        schema, binding = self._binding(action)
+        return self._conjunction(schema.precondition, binding)
+
+    def goal_literals(self) -> list[Literal] | None:
+        """The goal as literals, or None when it is not a conjunction of literals."""
+        return self._conjunction(self._fd_task.goal, {})
+
+    def unconditional_effects(self, action: GroundAction) -> list[Literal] | None:
+        """The ground effects as literals, or None when some effect is conditional or
+        quantified."""
+        pddl, _, _ = _fd()
+        schema, binding = self._binding(action)
+        out = []
+        for effect in schema.effects:
+            if effect.parameters or not isinstance(effect.condition, pddl.Truth):
+                return None
+            out.append(self.ground_literal(effect.literal, binding))
+        return out
+
+    def _conjunction(self, condition: Any, binding: Mapping[str, str]) -> list[Literal] | None:
+        pddl, _, _ = _fd()
+        if isinstance(condition, pddl.Truth):
+            return []
+        if isinstance(condition, pddl.Literal):
+            return [self.ground_literal(condition, binding)]
+        if isinstance(condition, pddl.Conjunction):
+            literals: list[Literal] = []
+            for part in condition.parts:
+                inner = self._conjunction(part, binding)
+                if inner is None:
+                    return None
+                literals += inner
+            return literals
+        return None
+
     def failed_precondition(self, state: State, action: GroundAction) -> str | None:
         """None when ``action`` is applicable in ``state``, else the first failing literal."""
         schema, binding = self._binding(action)
