@@ -6,8 +6,8 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import assert_one_line_error, run_cli
 
+from conftest import assert_one_line_error, run_cli
 from tampbt.bt import read_btlog
 from tampbt.execution.perturb import Perturbation
 from tampbt.execution.runner import RunOptions, run_scenario

@@ -106,8 +106,9 @@ class World:
             "ReplanTasks": replan,
             "ReplanMotion": replan,
             "GoalReached": lambda node: world.task.goal_holds(world.state()),
-            "ObjectAtPose": lambda node: world.where.get(node.get_input("object")) ==
-            world.start.get(node.get_input("object")),
+            # as the real node: at its planned place, or already in the gripper
+            "ObjectAtPose": lambda node: world.held == node.get_input("object") or
+            world.where.get(node.get_input("object")) == world.start.get(node.get_input("object")),
             "IsHolding": lambda node: world.held == node.get_input("object"),
             "ObjectInRegion": lambda node: world.where.get(node.get_input("object")) ==
             node.get_input("region"),

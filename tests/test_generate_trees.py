@@ -203,7 +203,7 @@ def test_pick_action_level_behavior_node_by_node(solved, out) -> None:
     doc = read_file(out / "actions" / f"{step.node_name}.xml")
     assert list(doc.trees) == [step.node_name]
     root = doc.trees[step.node_name].root
-    _check(root, "Sequence", {"name": step.node_name}, 2)
+    _check(root, "ReactiveSequence", {"name": step.node_name}, 2)
     pre, post = root.children
     _check(pre, "Fallback", {"name": "precondition"}, 2)
     pose = pose_string(step.nominal_pose)

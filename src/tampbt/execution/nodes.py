@@ -88,7 +88,8 @@ class GoalReached(ConditionNode, _ContextNode):
 
 
 class ObjectAtPose(ConditionNode, _ContextNode):
-    """The object is perceived within ``tolerance`` (m) of the pose it was planned at."""
+    """The object is perceived within ``tolerance`` (m) of the pose it was planned at, or
+    it is already in the gripper (the pick got it: it is where the plan wants it)."""
 
     def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
         super().__init__(name, config)
@@ -98,7 +99,10 @@ class ObjectAtPose(ConditionNode, _ContextNode):
         label = self.get_input("object")
         nominal = _parse_pose(self.get_input("pose"))
         tolerance = float(self.get_input("tolerance", 0.02))
-        seen = self.context.observe().object_poses.get(label)
+        obs = self.context.observe()
+        if obs.held == label:
+            return SUCCESS
+        seen = obs.object_poses.get(label)
         if seen is None:
             return FAILURE
         return _status(seen.translation_distance(nominal) <= tolerance)

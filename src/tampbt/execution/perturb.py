@@ -1,6 +1,6 @@
 """Perturbations: the world changing under the robot while it executes.
 
-Written ``KIND[:TARGET][@TIME_S]`` on the command line (``nudge@4``,
+Written ``KIND[:TARGET][@TIME_S]`` or ``KIND[:TARGET]#TICK`` on the command line (``nudge@4``,
 ``relocate:drink_juice@2``, ``relocate:cube_red=shelf_left_top@1`` (into that scene
 region), ``remove:drink_cola``) or as entries of a campaign file. When
 no target is given the injector chooses what makes the perturbation bite: the next
@@ -32,19 +32,35 @@ RECOVERABLE = ("nudge", "relocate", "drop", "obstacle", "goal")
 
 @dataclass(frozen=True)
 class Perturbation:
-    """One perturbation: ``kind``, optional ``target`` label, and when (simulated s)."""
+    """One perturbation: ``kind``, optional ``target`` label, and when: at simulated time
+    ``at`` (s), or at tick ``tick`` when that is given."""
 
     kind: str
     target: str | None = None
     at: float = 2.0
+    tick: int | None = None
 
     def __str__(self) -> str:
         text = self.kind + (f":{self.target}" if self.target else "")
-        return f"{text}@{self.at:g}"
+        return f"{text}#{self.tick}" if self.tick is not None else f"{text}@{self.at:g}"
+
+    def is_due(self, now: float, tick: int) -> bool:
+        return tick >= self.tick if self.tick is not None else now >= self.at
 
     @staticmethod
     def parse(text: str) -> Perturbation:
-        """``KIND[:TARGET][@TIME_S]``; UsageError naming the fix on bad input."""
+        """``KIND[:TARGET][@TIME_S|#TICK]``; UsageError naming the fix on bad input."""
+        if "#" in text:
+            spec, _, tick_text = text.partition("#")
+            base = Perturbation.parse(spec)
+            try:
+                tick = int(tick_text)
+            except ValueError:
+                raise UsageError(f"bad tick {tick_text!r} in {text!r}",
+                                 hint="a whole number of ticks, e.g. nudge#20") from None
+            if tick < 0:
+                raise UsageError(f"the tick of {text!r} must be >= 0")
+            return Perturbation(base.kind, base.target, 0.0, tick)
         spec, _, when = text.partition("@")
         kind, _, target = spec.partition(":")
         kind = kind.strip().lower()
@@ -67,10 +83,11 @@ class Injector:
     """Applies perturbations to a simulation when their time comes (see module doc)."""
 
     def __init__(self, perturbations: list[Perturbation], seed: int = 0) -> None:
-        self.waiting = sorted(perturbations, key=lambda p: p.at)
+        self.waiting = list(perturbations)
         self.applied: list[tuple[float, Perturbation, str]] = []
         self.rng = np.random.default_rng(seed)
         self._held_label: str | None = None
+        self._first_due: dict[int, float] = {}
         self._grasp_started = 0.0
 
     def due(self, now: float, ctx: object) -> list[tuple[Perturbation, str]]:
@@ -83,8 +100,8 @@ class Injector:
             self._held_label, self._grasp_started = held, now
         done = []
         for p in list(self.waiting):
-            if p.at > now:
-                break
+            if not p.is_due(now, ctx.tick):
+                continue
             what = self._apply(p, ctx)
             if what is None:
                 continue  # not applicable yet (e.g. drop while nothing is held): retry
@@ -92,6 +109,12 @@ class Injector:
             self.applied.append((now, p, what))
             done.append((p, what))
         return done
+
+    def _due_since(self, p: Perturbation, now: float) -> float:
+        """When ``p`` became due (for a tick-timed one: the first time it was checked)."""
+        if p.tick is None:
+            return p.at
+        return self._first_due.setdefault(id(p), now)
 
     # ------------------------------------------------------------------ choosing targets
     def _next_pick(self, ctx: object) -> str | None:
@@ -117,7 +140,8 @@ class Injector:
             held = self._held_label
             now = sim.time  # type: ignore[attr-defined]
             if (held is None or (p.target and held != p.target)
-                    or self._grasp_started < p.at or now - self._grasp_started < 0.2):
+                    or self._grasp_started < self._due_since(p, now)
+                    or now - self._grasp_started < 0.2):
                 return None
             sim.drop_held()  # type: ignore[attr-defined]
             return f"dropped {held}"

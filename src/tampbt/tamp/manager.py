@@ -208,12 +208,49 @@ class TampManager:
     # ------------------------------------------------------------------ motions
     def _connect(self, action: GroundAction, name: str, start: np.ndarray, goal: np.ndarray,
                  group: str = "arm") -> Motion:
+        escape = None
+        if self.world.in_collision(start):
+            # replanning from where a disturbed robot stopped (a finger touching a nudged
+            # object): first a short straight move to a free configuration nearby
+            escape = self._free_nearby(start, group)
+            if escape is None:
+                contact = self.world.collisions(start)[0]
+                raise ActionInfeasible(action, f"no path for '{name}': the robot is in "
+                                       f"contact ({contact}) and no free configuration is near")
         try:
-            trajectory = self.motion.plan(start, goal, time_limit=self.motion_time_limit_s,
-                                          group=group)
+            trajectory = self.motion.plan(start if escape is None else escape, goal,
+                                          time_limit=self.motion_time_limit_s, group=group)
         except PlanningError as error:
             raise ActionInfeasible(action, f"no path for '{name}': {error.message}") from None
+        if escape is not None:
+            trajectory = self._prepend(start, trajectory, group)
         return Motion(name, group, trajectory)
+
+    def _free_nearby(self, q: np.ndarray, group: str, tries: int = 60) -> np.ndarray | None:
+        """A collision-free configuration within a few centiradians of ``q``."""
+        rng = np.random.default_rng(self.problem.config.seed)
+        idx = self.world.group_indices(group)
+        for k in range(tries):
+            candidate = q.copy()
+            scale = 0.01 * (1 + k // 10)
+            candidate[idx] = q[idx] + rng.normal(0.0, scale, size=len(idx))
+            if self.world.within_limits(candidate) and not self.world.in_collision(candidate):
+                return candidate
+        return None
+
+    def _prepend(self, start: np.ndarray, trajectory: Trajectory, group: str) -> Trajectory:
+        """``trajectory`` preceded by the straight escape segment from ``start``."""
+        from tampbt.motion.timing import time_parameterize
+
+        idx = self.world.group_indices(group)
+        escape = time_parameterize(trajectory.joint_names,
+                                   np.array([start[idx], trajectory.start]),
+                                   self.world.max_velocity[idx] * 0.5,
+                                   self.world.max_acceleration[idx])
+        offset = escape.duration
+        positions = escape.positions + trajectory.positions[1:]
+        times = escape.times + tuple(t + offset for t in trajectory.times[1:])
+        return Trajectory(trajectory.joint_names, positions, times)
 
     def _ik(self, action: GroundAction, target: Pose, q: np.ndarray, what: str,
             seeds: int | None = None) -> np.ndarray:
@@ -237,16 +274,15 @@ class TampManager:
         failures = []
         for grasp in grasps:
             target = object_pose @ grasp.pose
-            pre = target @ Pose((0.0, 0.0, -geometry.approach), (0.0, 0.0, 0.0, 1.0))
             try:
                 q_grasp = self._ik(action, target, g.q, f"grasp '{grasp.name}'", seeds=12)
-                q_pre = self._ik(action, pre, q_grasp, f"pre-grasp of '{grasp.name}'")
+                q_pre = self._pre_grasp(action, target, q_grasp, geometry.approach, grasp.name)
                 reach = self._connect(action, "reach", g.q, q_pre)
                 approach = self._connect(action, "approach", q_pre, q_grasp)
                 self.world.set_configuration(q_grasp)
                 self.world.attach(label, grasp.pose)
                 lifted = Pose((0, 0, geometry.lift), (0, 0, 0, 1)) @ target
-                q_lift = self._ik(action, lifted, q_grasp, "lift")
+                q_lift = self._ik(action, lifted, q_grasp, "lift", seeds=12)
                 lift = self._connect(action, "lift", q_grasp, q_lift)
                 home = q_lift.copy()
                 home[self.world.group_indices("arm")] = self.home[self.world.group_indices("arm")]
@@ -264,6 +300,20 @@ class TampManager:
                 grasp=grasp.name, grasp_pose=grasp.pose, nominal_pose=object_pose,
                 motions=(reach, approach, Motion("close", "gripper", None), lift, retreat))
         raise ActionInfeasible(action, "no reachable grasp (" + "; ".join(failures) + ")")
+
+    def _pre_grasp(self, action: GroundAction, target: Pose, q_grasp: np.ndarray,
+                   approach: float, grasp_name: str) -> np.ndarray:
+        """The pre-grasp configuration ``approach`` back along the gripper axis; a shorter
+        approach is tried when the full one is out of reach (an arm near its limits)."""
+        distances = (approach, approach / 2)
+        for i, distance in enumerate(distances):
+            pre = target @ Pose((0.0, 0.0, -distance), (0.0, 0.0, 0.0, 1.0))
+            try:
+                return self._ik(action, pre, q_grasp, f"pre-grasp of '{grasp_name}'", seeds=12)
+            except ActionInfeasible:
+                if i == len(distances) - 1:
+                    raise
+        raise AssertionError  # pragma: no cover
 
     def _place(self, index: int, action: GroundAction, roles: dict[str, str],
                g: MotionState) -> ActionSolution:
