@@ -10,6 +10,7 @@ ReplanTasks times (wall clock). Writes bench/results/robustness.json and
 bench/results/robustness.png.
 
     python bench/robustness.py [--seeds 20] [--kinds nudge relocate ...] [--workers 2]
+    python bench/robustness.py --campaign bench/campaigns/bartender.json
 """
 
 from __future__ import annotations
@@ -33,16 +34,25 @@ WINDOWS = {  # when (simulated s) each kind strikes, drawn per seed
 UNRECOVERABLE = {"remove"}
 
 
-def one_run(job: tuple[str, str, int, bool]) -> dict:
-    """One execution; returns its summary (runs in a worker process)."""
+def one_run(job: tuple[str, str, int, bool, tuple[str, ...]]) -> dict:
+    """One execution; returns its summary (runs in a worker process).
+
+    ``job`` = (config, label, seed, open_loop, perturbations): with no perturbations the
+    label is a kind and one perturbation of it strikes at a seeded time in its window.
+    """
     from tampbt.execution.perturb import Perturbation
     from tampbt.execution.runner import RunOptions, run_scenario
 
-    config, kind, seed, open_loop = job
-    rng = np.random.default_rng(seed * 101 + list(WINDOWS).index(kind))
-    low, high = WINDOWS[kind]
-    at = round(float(rng.uniform(low, high)), 2)
-    options = RunOptions(perturbations=[Perturbation(kind, None, at)], seed=seed,
+    config, kind, seed, open_loop, given = job
+    if given:
+        perturbations = [Perturbation.parse(text) for text in given]
+        at = perturbations[0].at
+    else:
+        rng = np.random.default_rng(seed * 101 + list(WINDOWS).index(kind))
+        low, high = WINDOWS[kind]
+        at = round(float(rng.uniform(low, high)), 2)
+        perturbations = [Perturbation(kind, None, at)]
+    options = RunOptions(perturbations=perturbations, seed=seed,
                          snapshots=False, open_loop=open_loop, max_wall_s=120)
     started = time.perf_counter()
     try:
@@ -122,10 +132,25 @@ def main() -> None:
     parser.add_argument("--scenario", default=str(TASKS / "bartender_tamp.xml"))
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--no-baseline", action="store_true")
+    parser.add_argument("--campaign", type=Path, metavar="FILE",
+                        help="a campaign file (JSON, see bench/campaigns/bartender.json)")
     args = parser.parse_args()
-    jobs = [(args.scenario, kind, seed, open_loop) for kind in args.kinds
-            for seed in range(args.seeds)
-            for open_loop in ((False,) if args.no_baseline else (False, True))]
+    modes = (False,) if args.no_baseline else (False, True)
+    if args.campaign:
+        campaign = json.loads(args.campaign.read_text())
+        scenario = campaign.get("scenario", args.scenario)
+        if not Path(scenario).exists():
+            scenario = str(TASKS / f"{scenario}_tamp.xml")
+        seeds = int(campaign.get("seeds", args.seeds))
+        if not campaign.get("baseline", True):
+            modes = (False,)
+        entries = campaign["runs"]
+        args.kinds = [entry["name"] for entry in entries]
+        jobs = [(scenario, entry["name"], seed, open_loop, tuple(entry["perturb"]))
+                for entry in entries for seed in range(seeds) for open_loop in modes]
+    else:
+        jobs = [(args.scenario, kind, seed, open_loop, ()) for kind in args.kinds
+                for seed in range(args.seeds) for open_loop in modes]
     started = time.perf_counter()
     runs = []
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
@@ -135,7 +160,8 @@ def main() -> None:
                 print(f"  {i}/{len(jobs)} runs ({time.perf_counter() - started:.0f} s)",
                       file=sys.stderr, flush=True)
     rows = summarize(runs, args.kinds)
-    header = (f"{'kind':<9}{'mode':<10}{'runs':>5}{'success':>9}{'clean fail':>11}"
+    width = max(9, *(len(k) + 1 for k in args.kinds))
+    header = (f"{'kind':<{width}}{'mode':<10}{'runs':>5}{'success':>9}{'clean fail':>11}"
               f"{'motion rp':>10}{'task rp':>8}{'recover s':>10}{'to goal s':>10}{'RM ms':>8}{'RT s':>7}"
               f"{'wall s':>8}")
     print(header)
@@ -145,13 +171,14 @@ def main() -> None:
         return "-" if v is None else format(v, spec)
 
     for r in rows:
-        print(f"{r['kind']:<9}{r['mode']:<10}{r['runs']:>5}{100 * r['success']:>8.0f}%"
+        print(f"{r['kind']:<{width}}{r['mode']:<10}{r['runs']:>5}{100 * r['success']:>8.0f}%"
               f"{100 * r['clean_failure']:>10.0f}%{r['motion_replans']:>10.2f}"
               f"{r['task_replans']:>8.2f}{fmt(r['recovery_s'], '.2f'):>10}"
               f"{fmt(r['goal_after_s'], '.1f'):>10}"
               f"{fmt(r['replan_motion_ms'], '.0f'):>8}{fmt(r['replan_tasks_s'], '.2f'):>7}"
               f"{r['wall_s']:>8.1f}")
-    trees = [r for r in runs if not r["open_loop"] and r["kind"] not in UNRECOVERABLE]
+    trees = [r for r in runs if not r["open_loop"] and r["kind"] not in UNRECOVERABLE
+             and "remove" not in r["kind"]]
     if trees:
         rate = sum(r["outcome"] == "success" for r in trees) / len(trees)
         print(f"\nrecoverable kinds, trees: {100 * rate:.1f}% success over {len(trees)} runs")

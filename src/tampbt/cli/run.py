@@ -18,7 +18,8 @@ simulated geometry; when the world changes the trees replan the motion of one ac
 SCENARIO is a TAMP configuration file (docs/tamp.md) or a built-in example:
   {", ".join(EXAMPLES)}
 
-perturbations (--perturb KIND[:OBJECT][@TIME_S], repeatable; time in simulated seconds):
+perturbations (--perturb KIND[:OBJECT][@TIME_S] or KIND[:OBJECT]#TICK, repeatable;
+time in simulated seconds):
   nudge      the next object to pick slides 3.5 cm             -> ReplanMotion
   relocate   the next object to pick moves to another region   -> ReplanTasks
   remove     the next object to pick disappears                -> clean FAILURE if needed
@@ -45,7 +46,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                                    description=RUN_HELP,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("scenario", metavar="SCENARIO")
-    parser.add_argument("--perturb", action="append", default=[], metavar="KIND[@TIME_S]",
+    parser.add_argument("--perturb", action="append", default=[], metavar="KIND[@T|#TICK]",
                         help="inject a perturbation (" + ", ".join(KINDS) + ")")
     parser.add_argument("--seed", type=int, default=0, help="seed of every random source")
     parser.add_argument("--record", metavar="DIR", default="out/run",
