@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tampbt.errors import UsageError
+from tampbt.execution.context import ExecutionContext
 from tampbt.geometry.pose import Pose
 
 KINDS = ("nudge", "relocate", "remove", "drop", "obstacle", "goal")
@@ -90,11 +91,8 @@ class Injector:
         self._first_due: dict[int, float] = {}
         self._grasp_started = 0.0
 
-    def due(self, now: float, ctx: object) -> list[tuple[Perturbation, str]]:
+    def due(self, now: float, ctx: ExecutionContext) -> list[tuple[Perturbation, str]]:
         """Apply every perturbation whose time has come; returns (perturbation, what)."""
-        from tampbt.execution.context import ExecutionContext
-
-        assert isinstance(ctx, ExecutionContext)
         held = ctx.backend.held_object()  # type: ignore[attr-defined]
         if held != self._held_label:  # a new grasp (or a release) starts now
             self._held_label, self._grasp_started = held, now
@@ -117,10 +115,7 @@ class Injector:
         return self._first_due.setdefault(id(p), now)
 
     # ------------------------------------------------------------------ choosing targets
-    def _next_pick(self, ctx: object) -> str | None:
-        from tampbt.execution.context import ExecutionContext
-
-        assert isinstance(ctx, ExecutionContext)
+    def _next_pick(self, ctx: ExecutionContext) -> str | None:
         check = ctx.monitor.current_step(ctx.symbolic_state())
         first = check.step or 1
         held = ctx.backend.held_object()  # type: ignore[attr-defined]
@@ -129,10 +124,7 @@ class Injector:
                 return step.object
         return None
 
-    def _apply(self, p: Perturbation, ctx: object) -> str | None:
-        from tampbt.execution.context import ExecutionContext
-
-        assert isinstance(ctx, ExecutionContext)
+    def _apply(self, p: Perturbation, ctx: ExecutionContext) -> str | None:
         sim = ctx.backend
         if p.kind == "drop":
             # 0.2 s into a grasp made at or after the perturbation's time, while lifting:
@@ -178,11 +170,8 @@ class Injector:
             return f"relocated {label} to {target[0]}"
         raise AssertionError(p.kind)  # pragma: no cover
 
-    def _other_region(self, ctx: object, label: str, pose: Pose) -> tuple[str, Pose] | None:
+    def _other_region(self, ctx: ExecutionContext, label: str, pose: Pose) -> tuple[str, Pose] | None:
         """A free spot in a region the object is not in, and that is no goal region."""
-        from tampbt.execution.context import ExecutionContext
-
-        assert isinstance(ctx, ExecutionContext)
         goal = ctx.problem.task.goal_text
         for binding in ctx.problem.config.objects.values():
             if binding.kind != "region" or binding.pddl in goal:
@@ -196,10 +185,7 @@ class Injector:
                                        pose.quaternion)
         return None
 
-    def _into(self, ctx: object, region_name: str, pose: Pose) -> tuple[str, Pose]:
-        from tampbt.execution.context import ExecutionContext
-
-        assert isinstance(ctx, ExecutionContext)
+    def _into(self, ctx: ExecutionContext, region_name: str, pose: Pose) -> tuple[str, Pose]:
         try:
             region = ctx.problem.scene.region(region_name)
         except KeyError as error:
@@ -210,20 +196,13 @@ class Injector:
                                  pose.quaternion)
 
     @staticmethod
-    def _support_height(ctx: object, pose: Pose) -> float:
-        from tampbt.execution.context import ExecutionContext
-
-        assert isinstance(ctx, ExecutionContext)
+    def _support_height(ctx: ExecutionContext, pose: Pose) -> float:
         for region in ctx.problem.scene.regions:
             if region.size[2] > 0 and region.contains(pose.position, 0.01):
                 return region.pose.position[2] - region.size[2] / 2
         return pose.position[2]
 
-    def _achieve_goal(self, ctx: object) -> str:
-        from tampbt.execution.context import ExecutionContext
-        from tampbt.task.model import Atom
-
-        assert isinstance(ctx, ExecutionContext)
+    def _achieve_goal(self, ctx: ExecutionContext) -> str:
         sim = ctx.backend
         moved = []
         task = ctx.problem.task
@@ -232,7 +211,6 @@ class Injector:
                 continue
             for obj in sorted(task.objects):
                 for reg in sorted(task.objects):
-                    atom = Atom(pred, (obj, reg))
                     if f"({pred} {obj} {reg})" not in task.goal_text:
                         continue
                     label, region_name = ctx.problem.scene_label(obj), ctx.problem.scene_label(reg)
@@ -246,15 +224,11 @@ class Injector:
                     sim.set_object_pose(label, Pose((region.pose.position[0], y, z),  # type: ignore[attr-defined]
                                                     pose.quaternion))
                     moved.append(label)
-                    del atom
         return "someone served " + (", ".join(moved) if moved else "nothing")
 
-    def _obstacle(self, ctx: object) -> str:
+    def _obstacle(self, ctx: ExecutionContext) -> str:
         """A box on a later base motion's path, away from where the robot is now and from
         that motion's own start and end (it must block the way, not sit on a goal)."""
-        from tampbt.execution.context import ExecutionContext
-
-        assert isinstance(ctx, ExecutionContext)
         check = ctx.monitor.current_step(ctx.symbolic_state())
         first = check.step or 1
         base = ctx.observe().base
