@@ -333,7 +333,9 @@ class TampManager:
                                       geometry.placements, start_q, index)
         candidates = [c for c in candidates if self._footprint_free(label, c[0], g.poses)]
         for position, yaw in candidates:
-            placement = Pose(position, _keep_upright(g.poses[label], yaw))
+            # upright as it rests in the scene (its in-hand pose may be tilted by an arm
+            # stopped mid-motion), turned to the candidate yaw
+            placement = Pose(position, _keep_upright(body.pose, yaw))
             target = placement @ g.grasp
             above = Pose((0, 0, geometry.lift), (0, 0, 0, 1)) @ target
             try:
@@ -446,17 +448,26 @@ class TampManager:
         if region_name is None:
             raise ActionInfeasible(action, f"region {roles['to']} has no base region")
         region = self.problem.scene.region(region_name)
+        motions = []
+        arm = self.world.group_indices("arm")
+        if np.max(np.abs(g.q[arm] - self.home[arm])) > 1e-3:
+            # the base drives with the arm at home (e.g. replanned after the arm stopped
+            # mid-motion): stow it first
+            stowed = g.q.copy()
+            stowed[arm] = self.home[arm]
+            motions.append(self._connect(action, "stow", g.q, stowed))
+            g.q = stowed
         goal = g.q.copy()
         # yaw exactly +-pi sits on the SE2 bound, which OMPL rejects as an invalid goal
         yaw = max(-math.pi + 1e-6, min(math.pi - 1e-6, math.remainder(region.pose.yaw(),
                                                                        2 * math.pi)))
         goal[0:3] = (region.pose.position[0], region.pose.position[1], yaw)
-        drive = self._connect(action, "drive", g.q, goal, group="base")
+        motions.append(self._connect(action, "drive", g.q, goal, group="base"))
         g.q = goal
         self.world.set_configuration(goal)
         return ActionSolution(index=index, action=str(action), kind="move", object=None,
                               region=region_name, grasp=None, grasp_pose=None,
-                              nominal_pose=None, motions=(drive,))
+                              nominal_pose=None, motions=tuple(motions))
 
     def _arm(self, index: int, action: GroundAction, roles: dict[str, str],
              g: MotionState) -> ActionSolution:
