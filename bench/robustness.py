@@ -104,22 +104,23 @@ def plot(rows: list[dict], kinds: list[str], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     x = np.arange(len(kinds))
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig, ax = plt.subplots(figsize=(8, 4.6))
     for offset, mode, colour in ((-0.2, "trees", "#2a7ab0"), (0.2, "open-loop", "#c8553d")):
         values = [next((r["success"] for r in rows if r["kind"] == k and r["mode"] == mode), 0)
                   for k in kinds]
         ax.bar(x + offset, [100 * v for v in values], width=0.4, label=mode, color=colour)
     clean = [next((r["clean_failure"] for r in rows if r["kind"] == k and r["mode"] == "trees"),
                   0) for k in kinds]
-    for i, k in enumerate(kinds):
-        if k in UNRECOVERABLE:
-            ax.text(i - 0.2, 4, f"clean\nfailure\n{100 * clean[i]:.0f}%", ha="center",
-                    fontsize=8, color="white")
+    unrecoverable = [i for i, k in enumerate(kinds) if k in UNRECOVERABLE]
+    if unrecoverable:
+        ax.bar([i - 0.2 for i in unrecoverable], [100 * clean[i] for i in unrecoverable],
+               width=0.4, color="#bbbbbb", hatch="//", edgecolor="#555555",
+               label="trees: clean failure with the reason (unrecoverable)")
     ax.set_xticks(x, kinds)
     ax.set_ylabel("success rate (%)")
     ax.set_ylim(0, 105)
     ax.set_title("Bartender under perturbation: generated trees vs open-loop playback")
-    ax.legend(loc="lower right")
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=3, fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -132,9 +133,16 @@ def main() -> None:
     parser.add_argument("--scenario", default=str(TASKS / "bartender_tamp.xml"))
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--no-baseline", action="store_true")
+    parser.add_argument("--replot", action="store_true",
+                        help="redraw the plot from bench/results/robustness.json")
     parser.add_argument("--campaign", type=Path, metavar="FILE",
                         help="a campaign file (JSON, see bench/campaigns/bartender.json)")
     args = parser.parse_args()
+    if args.replot:
+        saved = json.loads((RESULTS / "robustness.json").read_text())
+        kinds = list(dict.fromkeys(r["kind"] for r in saved["rows"]))
+        plot(saved["rows"], kinds, RESULTS / "robustness.png")
+        return
     modes = (False,) if args.no_baseline else (False, True)
     if args.campaign:
         campaign = json.loads(args.campaign.read_text())
