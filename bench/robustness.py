@@ -191,9 +191,10 @@ def main() -> None:
         rate = sum(r["outcome"] == "success" for r in trees) / len(trees)
         print(f"\nrecoverable kinds, trees: {100 * rate:.1f}% success over {len(trees)} runs")
     RESULTS.mkdir(exist_ok=True)
-    (RESULTS / "robustness.json").write_text(json.dumps({"rows": rows, "runs": runs}, indent=1))
-    plot(rows, args.kinds, RESULTS / "robustness.png")
-    print(f"wrote {RESULTS / 'robustness.json'} and {RESULTS / 'robustness.png'}")
+    stem = f"robustness-{args.campaign.stem}" if args.campaign else "robustness"
+    (RESULTS / f"{stem}.json").write_text(json.dumps({"rows": rows, "runs": runs}, indent=1))
+    plot(rows, args.kinds, RESULTS / f"{stem}.png")
+    print(f"wrote {RESULTS / (stem + '.json')} and {RESULTS / (stem + '.png')}")
 
 
 if __name__ == "__main__":
