@@ -256,12 +256,12 @@ class _SkillNode(StatefulActionNode, _ContextNode):
         self._handle: SkillHandle | None = None
 
     def _step_index(self) -> int | None:
-        # the Action Level Behavior's SubTree instance is named like PICK2
-        for part in self.path.split("/"):
-            digits = "".join(ch for ch in part if ch.isdigit())
-            head = part.rstrip("0123456789")
-            if digits and head.isupper():
-                return int(digits)
+        """The plan step whose Action Level Behavior this node is in (its SubTree instance
+        carries the step's name, e.g. ``.../ExecuteActionPlan/PICK2/reach``)."""
+        steps = {s.node_name: s.index for s in self.context.solution.steps}
+        for part in reversed(self.path.split("/")):
+            if part in steps:
+                return steps[part]
         return None
 
     def _recover(self, why: str) -> NodeStatus:

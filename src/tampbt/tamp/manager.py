@@ -79,8 +79,10 @@ class TampManager:
         self.world.close()
 
     # ------------------------------------------------------------------ the loop
-    def solve(self, task: PlanningTask | None = None) -> TampSolution:
-        """Plan task and motions; raises PlanningError with the chain of reasons."""
+    def solve(self, task: PlanningTask | None = None, start_state: MotionState | None = None
+              ) -> TampSolution:
+        """Plan task and motions from ``start_state`` (default: the scene's initial state);
+        raises PlanningError with the chain of reasons."""
         task = task or self.problem.task
         forbidden: list[GroundAction] = []
         reasons: list[str] = []
@@ -101,7 +103,6 @@ class TampManager:
                           f"({result.time_s:.2f} s)")
             start = time.perf_counter()
             try:
-                start_state = getattr(self, "_start_state", None)
                 steps = self._plan_motions(task, result.plan.actions, _copy(start_state))
             except ActionInfeasible as infeasible:
                 timings["motion_s"] += time.perf_counter() - start
@@ -185,11 +186,7 @@ class TampManager:
 
     def solve_from(self, task: PlanningTask, state: MotionState) -> TampSolution:
         """Plan task and motions from a perceived state (ReplanTasks at run time)."""
-        self._start_state = state
-        try:
-            return self.solve(task)
-        finally:
-            self._start_state = None
+        return self.solve(task, start_state=state)
 
     def _reset_world(self, g: MotionState) -> None:
         for label in list(self.world.attached):

@@ -8,6 +8,7 @@ state whose geometric atoms (object in region, robot at region, ...) contradict 
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -87,7 +88,7 @@ class TampProblem:
         for predicate, test in self.config.predicates.items():
             arg_types = self.task.predicates[predicate]
             domains = [self.task.objects_of_type(t) for t in arg_types]
-            atoms |= {Atom(predicate, args) for args in _product(domains)
+            atoms |= {Atom(predicate, args) for args in itertools.product(*domains)
                       if self._test(test.test, args, geometric)}
         return State(frozenset(atoms))
 
@@ -114,12 +115,6 @@ class TampProblem:
             region = self.scene.region(region_name)
             return region.contains((g.base[0], g.base[1], region.pose.position[2]), 0.05)
         raise AssertionError(test)  # pragma: no cover
-
-
-def _product(domains: list[tuple[str, ...]]) -> list[tuple[str, ...]]:
-    import itertools
-
-    return list(itertools.product(*domains))
 
 
 def check_problem(config: TampConfig, task: PlanningTask, scene: Scene) -> TampProblem:

@@ -352,7 +352,7 @@ def check_domain(expr: SList, file: Path) -> tuple[DomainInfo, SList, list[str]]
                     )
                 declared_requirements.add(req.text)
         elif head == ":types":
-            for type_name, parent, parent_expr in c.typed_list(
+            for type_name, parent, _ in c.typed_list(
                 section.items[1:], variables=False, types=None
             ):
                 if type_name.text == "object":
@@ -362,11 +362,9 @@ def check_domain(expr: SList, file: Path) -> tuple[DomainInfo, SList, list[str]]
                 if type_name.text in info.types:
                     c.warn(f"type '{type_name.raw}' declared twice", type_name)
                 info.types[type_name.text] = parent
-                del parent_expr
-            for type_name, parent in list(info.types.items()):
+            for parent in list(info.types.values()):
                 if parent != "object" and parent not in info.types:
                     info.types[parent] = "object"  # as in FF: a parent needs no own line
-                del type_name
             _check_type_cycles(info.types, c, section)
         elif head == ":constants":
             for const, type_name, _ in c.typed_list(
@@ -403,8 +401,6 @@ def check_domain(expr: SList, file: Path) -> tuple[DomainInfo, SList, list[str]]
             raise c.error(f"unknown domain section '{head}'", section,
                           _did_you_mean(head, (":requirements", ":types", ":constants",
                                                ":predicates", ":functions", ":action")))
-    if ":typing" in declared_requirements or ":adl" in declared_requirements:
-        pass
     features: set[str] = set()
     if info.types:
         features.add(":typing")
