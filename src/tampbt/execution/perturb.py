@@ -172,7 +172,7 @@ class Injector:
 
     def _other_region(self, ctx: ExecutionContext, label: str, pose: Pose) -> tuple[str, Pose] | None:
         """A free spot in a region the object is not in, and that is no goal region."""
-        goal = ctx.problem.task.goal_text
+        goal = ctx.problem.task.goal_objects
         for binding in ctx.problem.config.objects.values():
             if binding.kind != "region" or binding.pddl in goal:
                 continue

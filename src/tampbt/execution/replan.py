@@ -25,7 +25,7 @@ def lost_goal_objects(ctx: ExecutionContext) -> list[str]:
     lost = []
     for obj in sorted(ctx.problem.task.objects):
         binding = ctx.problem.config.binding(obj)
-        if binding is None or binding.kind != "object" or obj not in ctx.problem.task.goal_text:
+        if binding is None or binding.kind != "object" or obj not in ctx.problem.task.goal_objects:
             continue
         pose = obs.object_poses.get(binding.scene)
         if pose is None:

@@ -27,7 +27,8 @@ def forbidden_predicate(action_name: str) -> str:
 
 def forbid_actions(task: PlanningTask, actions: Sequence[GroundAction],
                    folder: Path | None = None) -> PlanningTask:
-    """The same task in which ``actions`` can never be applied."""
+    """The same task in which ``actions`` can never be applied (its files are written
+    into ``folder``, default a temporary one: the task keeps their text in memory)."""
     by_schema: dict[str, list[GroundAction]] = defaultdict(list)
     for action in actions:
         by_schema[action.name].append(action)
@@ -54,7 +55,9 @@ def forbid_actions(task: PlanningTask, actions: Sequence[GroundAction],
         if item.head() == ":requirements" and not any(
                 getattr(x, "text", "") == ":negative-preconditions" for x in item.items):
             item.items.append(_symbol(":negative-preconditions"))
-    folder = folder or Path(tempfile.mkdtemp(prefix="tampbt-forbid-"))
+    if folder is None:
+        with tempfile.TemporaryDirectory(prefix="tampbt-forbid-") as tmp:
+            return forbid_actions(task, actions, Path(tmp))
     folder.mkdir(parents=True, exist_ok=True)
     domain_file = folder / "domain.pddl"
     domain_file.write_text(to_text(domain) + "\n")

@@ -194,6 +194,12 @@ class PlanningTask:
         schema, binding = self._binding(action)
         return self._conjunction(schema.precondition, binding)
 
+    @cached_property
+    def goal_objects(self) -> frozenset[str]:
+        """Objects the goal mentions by name."""
+        tokens = self.goal_text.replace("(", " ").replace(")", " ").lower().split()
+        return frozenset(t for t in tokens if t in self.objects)
+
     def goal_literals(self) -> list[Literal] | None:
         """The goal as literals, or None when it is not a conjunction of literals."""
         return self._conjunction(self._fd_task.goal, {})
