@@ -76,3 +76,20 @@ def test_adl_plan_kernels_by_simulation(tmp_path) -> None:
     assert monitor.current_step(states[0]).step == 1
     cracked = states[0].with_changes(add=[next(iter(State.of(["(cracked vase)"])))])
     assert monitor.current_step(cracked).replan_needed
+
+
+@needs_shared
+def test_running_step_tolerates_its_own_effects_only_after_visible_progress() -> None:
+    task = load_task(KITCHEN / "manipulationdomain.pddl", KITCHEN / "manipulation_problem_redcan")
+    plan = Plan.parse((KITCHEN / "manipulation_problem_redcan.ff").read_text())
+    monitor = PlanMonitor(task, plan)
+    # step 2 (move countera -> counterb) is driving: the robot is at neither counter
+    driving = State.of(["(holding tiago redcan)", "(in redcan countera)"])
+    assert monitor.current_step(driving).replan_needed
+    assert monitor.current_step(driving, executing=2, free_predicates=frozenset({"at"})).step == 2
+    # step 1 (pick) under way, the can gone from the counter but not in the hand: no progress
+    vanished = State.of(["(at tiago countera)", "(handempty)"])
+    assert monitor.current_step(vanished, executing=1).replan_needed
+    # the pick has visibly progressed (held): its deleted literals may be false
+    grasped = State.of(["(at tiago countera)", "(holding tiago redcan)"])
+    assert monitor.current_step(grasped, executing=1).step == 2
