@@ -165,9 +165,8 @@ class TampManager:
         t = 0.0
         while True:
             q[index] = trajectory.sample(min(t, trajectory.duration))
-            contacts = self.world.collisions(q)
-            if contacts:
-                return f"at t={t:.2f} s: {contacts[0]}"
+            if self.world.in_collision(q):  # cheap test first; the contact list once
+                return f"at t={t:.2f} s: {self.world.collisions(q)[0]}"
             if t >= trajectory.duration:
                 return None
             t += step_s
