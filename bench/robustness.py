@@ -34,7 +34,7 @@ WINDOWS = {  # when (simulated s) each kind strikes, drawn per seed
 UNRECOVERABLE = {"remove"}
 
 
-def one_run(job: tuple[str, str, int, bool, tuple[str, ...]]) -> dict:
+def one_run(job: tuple[str, str, int, bool, tuple[str, ...], float]) -> dict:
     """One execution; returns its summary (runs in a worker process).
 
     ``job`` = (config, label, seed, open_loop, perturbations): with no perturbations the
@@ -43,7 +43,7 @@ def one_run(job: tuple[str, str, int, bool, tuple[str, ...]]) -> dict:
     from tampbt.execution.perturb import Perturbation
     from tampbt.execution.runner import RunOptions, run_scenario
 
-    config, kind, seed, open_loop, given = job
+    config, kind, seed, open_loop, given, noise = job
     if given:
         perturbations = [Perturbation.parse(text) for text in given]
         at = perturbations[0].at
@@ -52,7 +52,7 @@ def one_run(job: tuple[str, str, int, bool, tuple[str, ...]]) -> dict:
         low, high = WINDOWS[kind]
         at = round(float(rng.uniform(low, high)), 2)
         perturbations = [Perturbation(kind, None, at)]
-    options = RunOptions(perturbations=perturbations, seed=seed,
+    options = RunOptions(perturbations=perturbations, seed=seed, position_noise=noise,
                          snapshots=False, open_loop=open_loop, max_wall_s=120)
     started = time.perf_counter()
     try:
@@ -133,6 +133,8 @@ def main() -> None:
     parser.add_argument("--scenario", default=str(TASKS / "bartender_tamp.xml"))
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--no-baseline", action="store_true")
+    parser.add_argument("--noise", type=float, default=0.0, metavar="M",
+                        help="perception position noise, std dev in metres (default 0)")
     parser.add_argument("--replot", action="store_true",
                         help="redraw the plot from bench/results/robustness.json")
     parser.add_argument("--campaign", type=Path, metavar="FILE",
@@ -154,10 +156,10 @@ def main() -> None:
             modes = (False,)
         entries = campaign["runs"]
         args.kinds = [entry["name"] for entry in entries]
-        jobs = [(scenario, entry["name"], seed, open_loop, tuple(entry["perturb"]))
+        jobs = [(scenario, entry["name"], seed, open_loop, tuple(entry["perturb"]), args.noise)
                 for entry in entries for seed in range(seeds) for open_loop in modes]
     else:
-        jobs = [(args.scenario, kind, seed, open_loop, ()) for kind in args.kinds
+        jobs = [(args.scenario, kind, seed, open_loop, (), args.noise) for kind in args.kinds
                 for seed in range(args.seeds) for open_loop in modes]
     started = time.perf_counter()
     runs = []
@@ -192,6 +194,8 @@ def main() -> None:
         print(f"\nrecoverable kinds, trees: {100 * rate:.1f}% success over {len(trees)} runs")
     RESULTS.mkdir(exist_ok=True)
     stem = f"robustness-{args.campaign.stem}" if args.campaign else "robustness"
+    if args.noise:
+        stem += f"-noise{args.noise:g}"
     (RESULTS / f"{stem}.json").write_text(json.dumps({"rows": rows, "runs": runs}, indent=1))
     plot(rows, args.kinds, RESULTS / f"{stem}.png")
     print(f"wrote {RESULTS / (stem + '.json')} and {RESULTS / (stem + '.png')}")

@@ -38,6 +38,10 @@ from tampbt.task import GroundAction, PlanningTask, PlanStatus, solve
 
 Progress = Callable[[str], None]
 
+PLACE_CLEARANCE = 0.008
+"""An object is released this far (m) above its support: a grasp that sits a few mm lower
+than perceived must not press the object into the table (the arm would never settle)."""
+
 
 class ActionInfeasible(PlanningError):
     """A plan action with no feasible motion; the manager feeds it back to task planning."""
@@ -379,7 +383,7 @@ class TampManager:
         for attempt in range(count):
             u = rng.uniform(-0.4, 0.4, size=2)
             local = (u[0] * region.size[0], u[1] * region.size[1],
-                     -region.size[2] / 2 + rest_height + 0.002)  # 2 mm clearance
+                     -region.size[2] / 2 + rest_height + PLACE_CLEARANCE)
             position = region.pose.transform_point(local)
             keep = attempt < max(1, count // 2)
             yaw = held_yaw if keep else float(rng.uniform(-math.pi, math.pi))
@@ -392,7 +396,7 @@ class TampManager:
         for i in range(nx):
             for j in range(ny):
                 local = ((i + 0.5) * step - nx * step / 2, (j + 0.5) * step - ny * step / 2,
-                         -region.size[2] / 2 + rest_height + 0.002)
+                         -region.size[2] / 2 + rest_height + PLACE_CLEARANCE)
                 position = region.pose.transform_point(local)
                 distance = float(np.linalg.norm(np.subtract(position, base)))
                 out.append((0, distance, tuple(position), held_yaw))
