@@ -147,9 +147,10 @@ class Runner:
                     t0 = time.perf_counter()
                     status = tree.tick_once()
                     spent = time.perf_counter() - t0
-                    if (replans.motion, replans.task) != before:
-                        (motion_ms.append(spent * 1000) if replans.task == before[1]
-                         else tasks_s.append(spent))
+                    if replans.task != before[1]:
+                        tasks_s.append(spent)  # this tick ran ReplanTasks
+                    elif replans.motion != before[0]:
+                        motion_ms.append(spent * 1000)  # this tick ran ReplanMotion
                     tree = self._apply_edits(ctx, tree)
                     if status in (NodeStatus.SUCCESS, NodeStatus.FAILURE) or ctx.failure:
                         break
