@@ -129,3 +129,15 @@ def test_run_cli_bad_perturbation(tmp_path: Path, flag: str, needle: str) -> Non
     done = run_cli("run", "rearrange", "--perturb", flag, "--record", str(tmp_path / "r"))
     assert_one_line_error(done, needle)
     assert done.returncode == 2
+
+
+def test_run_cli_unwritable_record_folder() -> None:
+    done = run_cli("run", "rearrange", "--record", "/proc/tampbt-cannot-write-here")
+    assert_one_line_error(done, "cannot write the record folder /proc/tampbt-cannot-write-here")
+
+
+def test_unwritable_picture_paths_are_one_line_errors() -> None:
+    for args in (("snapshot", "panda-table", "-o", "/proc/tampbt-x/s.png"),
+                 ("render", "src/tampbt/generate/examples/rearrange.xml", "-o",
+                  "/proc/tampbt-x/t.png")):
+        assert_one_line_error(run_cli(*args), "/proc/tampbt-x")

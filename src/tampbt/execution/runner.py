@@ -17,6 +17,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from tampbt.bt import FileLogger2, JsonLinesLogger, NodeStatus, Tree
+from tampbt.errors import UsageError
 from tampbt.execution.context import ExecutionContext, ReplanCounts, RunEvent, TreeEdit
 from tampbt.execution.nodes import execution_factory
 from tampbt.execution.perturb import Injector, Perturbation
@@ -80,7 +81,15 @@ class Runner:
         self.options = options
         self.say = progress or (lambda message: None)
         self.run_dir = options.record_dir or Path(_tempdir())
-        self.run_dir.mkdir(parents=True, exist_ok=True)
+        try:
+            self.run_dir.mkdir(parents=True, exist_ok=True)
+            probe = self.run_dir / ".tampbt-write-test"
+            probe.write_text("")
+            probe.unlink()
+        except OSError as error:
+            raise UsageError(f"cannot write the record folder {self.run_dir}: "
+                             f"{error.strerror or error}",
+                             hint="pass a writable folder with --record") from None
         self.snapshots: list[str] = []
         self.frames: list[Path] = []
         self._loggers: list = []
