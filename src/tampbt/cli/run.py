@@ -5,8 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from tampbt.cli.common import Progress, print_json
-from tampbt.cli.task import _positive_float
+from tampbt.cli.common import Progress, non_negative_float, positive_float, print_json
 from tampbt.cli.tamp import EXAMPLES, resolve_config
 from tampbt.execution.perturb import KINDS, Perturbation
 
@@ -41,16 +40,6 @@ example:
 """
 
 
-def _non_negative(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not value >= 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
-    return value
-
-
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add ``run``."""
     parser = subparsers.add_parser("run", help="execute the trees in simulation",
@@ -63,9 +52,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--record", metavar="DIR", default="out/run",
                         help="folder for traces and pictures (default out/run)")
     parser.add_argument("--gif", action="store_true", help="also write run.gif")
-    parser.add_argument("--noise", type=_non_negative, default=0.0, metavar="M",
+    parser.add_argument("--noise", type=non_negative_float, default=0.0, metavar="M",
                         help="perception position noise, std dev in metres (default 0)")
-    parser.add_argument("--max-sim-time", type=_positive_float, default=300.0, metavar="S",
+    parser.add_argument("--max-sim-time", type=positive_float, default=300.0, metavar="S",
                         help="end the run after this much simulated time (default 300)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.set_defaults(handler=run)

@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-from tampbt.cli.common import print_json
+from tampbt.cli.common import positive_float, print_json
 from tampbt.task import DEFAULT_PLANNER, PLANNERS, PlanStatus, load_task, solve
 
 PLAN_TASK_HELP = """\
@@ -31,16 +31,6 @@ _EXIT = {PlanStatus.SOLVED: 0, PlanStatus.UNSOLVABLE: 1, PlanStatus.TIMEOUT: 3,
          PlanStatus.ERROR: 3}
 
 
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be positive, got {text}")
-    return value
-
-
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add ``plan-task``."""
     parser = subparsers.add_parser(
@@ -51,7 +41,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("problem", help="PDDL problem file")
     parser.add_argument("--planner", choices=list(PLANNERS), default=DEFAULT_PLANNER,
                         help=f"planner backend (default: {DEFAULT_PLANNER})")
-    parser.add_argument("--timeout", type=_positive_float, default=30.0, metavar="S",
+    parser.add_argument("--timeout", type=positive_float, default=30.0, metavar="S",
                         help="wall-clock limit in seconds (default: 30)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(handler=plan_task)
