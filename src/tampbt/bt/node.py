@@ -657,6 +657,16 @@ class DecoratorNode(TreeNode):
         return st
 
 
+def _call_simple(fn: Callable[[TreeNode], Any], node: TreeNode) -> NodeStatus:
+    """The status a simple node's function returns; a bool maps to SUCCESS/FAILURE."""
+    result = fn(node)
+    if result is True:
+        return SUCCESS
+    if result is False:
+        return FAILURE
+    return result  # type: ignore[no-any-return]
+
+
 class SimpleConditionNode(ConditionNode):
     """Wraps a callable ``fn(node) -> NodeStatus | bool`` as a condition."""
 
@@ -668,12 +678,7 @@ class SimpleConditionNode(ConditionNode):
 
     def tick(self) -> NodeStatus:
         """Call the function; a bool maps to SUCCESS/FAILURE."""
-        result = self._fn(self)
-        if result is True:
-            return SUCCESS
-        if result is False:
-            return FAILURE
-        return result  # type: ignore[no-any-return]
+        return _call_simple(self._fn, self)
 
 
 class SimpleActionNode(SyncActionNode):
@@ -687,12 +692,7 @@ class SimpleActionNode(SyncActionNode):
 
     def tick(self) -> NodeStatus:
         """Call the function; a bool maps to SUCCESS/FAILURE."""
-        result = self._fn(self)
-        if result is True:
-            return SUCCESS
-        if result is False:
-            return FAILURE
-        return result  # type: ignore[no-any-return]
+        return _call_simple(self._fn, self)
 
 
 def iter_tree(root: TreeNode) -> Iterable[TreeNode]:
