@@ -244,6 +244,91 @@ def test_exceptions_name_the_node(factory: Factory) -> None:
     assert info.value.node_path == "b"
 
 
+# --------------------------------------------------- execution protocol, fast and slow path
+# A node without pre/post conditions or pre-tick function takes execute_tick's fast path;
+# leaves and decorators repeat the base body. Each rule is checked on both paths.
+PLAIN = ""
+WITH_POST = ' _onSuccess="post := 1"'
+WITH_PRE = ' _failureIf="false"'
+
+
+@pytest.mark.parametrize("attrs", [PLAIN, WITH_POST, WITH_PRE])
+@pytest.mark.parametrize(("wrap", "returned"), [
+    ("{}", None), ("{}", NodeStatus.IDLE), ("<Inverter>{}</Inverter>", None),
+    ("<Inverter>{}</Inverter>", "SUCCESS"),
+])
+def test_a_tick_must_return_a_status(factory: Factory, attrs: str, wrap: str,
+                                     returned: object) -> None:
+    from tampbt.bt.node import LogicError
+
+    factory.register_simple_action("Odd", lambda n: returned)
+    factory.register_simple_condition("OddCond", lambda n: returned)
+    for leaf in (f"<Odd{attrs}/>", f"<OddCond{attrs}/>"):
+        tree = factory.create_tree_from_text(xml(wrap.format(leaf)))
+        with pytest.raises(LogicError, match="returned"):
+            tree.tick_once()
+
+
+@pytest.mark.parametrize("attrs", [PLAIN, WITH_POST, WITH_PRE])
+def test_sync_action_must_not_return_running(factory: Factory, attrs: str) -> None:
+    from tampbt.bt.node import LogicError
+
+    factory.register_simple_action("Spin", lambda n: RUNNING)
+    tree = factory.create_tree_from_text(xml(f"<Sequence><Spin{attrs}/></Sequence>"))
+    with pytest.raises(LogicError, match="never return RUNNING"):
+        tree.tick_once()
+
+
+def test_post_condition_alone_runs_on_success_and_failure(factory: Factory) -> None:
+    bb = Blackboard()
+    tree = factory.create_tree_from_text(xml(
+        '<Sequence><AlwaysSuccess _onSuccess="ok := 1" _onFailure="bad := 1"/>'
+        '<Inverter _post="inv := 2"><AlwaysSuccess/></Inverter></Sequence>'), bb)
+    assert tree.tick_once() is FAILURE
+    assert bb.get("ok") == 1 and bb.get("inv") == 2 and bb.get("bad", None) is None
+
+
+@pytest.mark.parametrize("body", ["<Echo text='x' out='{o}'/>", "<Inverter><AlwaysFailure/>"
+                                  "</Inverter>", "<Sequence><AlwaysSuccess/></Sequence>"])
+def test_pre_tick_function_overrides_then_can_be_removed(factory: Factory, body: str) -> None:
+    tree = factory.create_tree_from_text(xml(body))
+    root = tree.root
+    root.set_pre_tick_function(lambda n: FAILURE)
+    assert tree.tick_once() is FAILURE
+    root.set_pre_tick_function(lambda n: None)  # not SUCCESS/FAILURE: the node ticks
+    assert tree.tick_once() is SUCCESS
+    root.set_pre_tick_function(None)
+    assert tree.tick_once() is SUCCESS
+
+
+def test_transitions_of_controls_and_leaves_are_logged(factory: Factory) -> None:
+    tree = factory.create_tree_from_text(xml(
+        '<Fallback name="fb"><AlwaysFailure name="f"/>'
+        '<Sequence name="s"><AlwaysSuccess name="a"/></Sequence></Fallback>'))
+    recorder = TransitionRecorder(tree)
+    assert tree.tick_once() is SUCCESS
+    assert [(p, str(a), str(b)) for _, _, p, a, b in recorder.transitions] == [
+        ("fb", "IDLE", "RUNNING"), ("f", "IDLE", "FAILURE"), ("s", "IDLE", "RUNNING"),
+        ("a", "IDLE", "SUCCESS"), ("a", "SUCCESS", "IDLE"), ("s", "RUNNING", "SUCCESS"),
+        ("f", "FAILURE", "IDLE"), ("s", "SUCCESS", "IDLE"), ("fb", "RUNNING", "SUCCESS"),
+        ("fb", "SUCCESS", "IDLE")]
+
+
+@pytest.mark.parametrize(("control", "first_tick"), [
+    ("Sequence", SUCCESS), ("AsyncSequence", RUNNING), ("Fallback", FAILURE),
+    ("AsyncFallback", RUNNING)])
+def test_async_controls_yield_after_each_child(factory: Factory, control: str,
+                                               first_tick: NodeStatus) -> None:
+    leaf = "AlwaysSuccess" if "Sequence" in control else "AlwaysFailure"
+    tree = factory.create_tree_from_text(xml(f"<{control}><{leaf}/><{leaf}/></{control}>"))
+    assert tree.tick_exactly_once() is first_tick
+    if first_tick is RUNNING:
+        assert tree.wake_up.pending
+        assert tree.tick_exactly_once() is (SUCCESS if "Sequence" in control else FAILURE)
+    tree = factory.create_tree_from_text(xml(f"<{control}><{leaf}/><{leaf}/></{control}>"))
+    assert tree.tick_once() is (SUCCESS if "Sequence" in control else FAILURE)
+
+
 # ---------------------------------------------------------------------------- loggers
 def test_no_logger_no_callbacks_then_logger_sees_subtrees(factory: Factory, tmp_path: Path
                                                          ) -> None:

@@ -7,7 +7,7 @@ result, so the logged transition stream matches BT.CPP's.
 
 from __future__ import annotations
 
-from tampbt.bt.node import ControlNode, LogicError, NodeConfig, input_port
+from tampbt.bt.node import ControlNode, LogicError, NodeConfig, TreeNode, input_port
 from tampbt.bt.status import FAILURE, IDLE, RUNNING, SKIPPED, SUCCESS, NodeStatus
 
 
@@ -31,7 +31,37 @@ class Sequence(ControlNode):
         if status is IDLE or status is SKIPPED:
             self._skipped = 0
         if status is not RUNNING:
-            self.set_status(RUNNING)
+            self.status = RUNNING  # set_status(RUNNING) inlined (hot path)
+            if self._obs:
+                self._notify(status, RUNNING)
+        if self._async:
+            return self._tick_async(children, n)
+        idx = self._idx
+        while idx < n:
+            st = children[idx].execute_tick()
+            if st is SUCCESS:
+                idx += 1
+            elif st is RUNNING:
+                self._idx = idx
+                return RUNNING
+            elif st is FAILURE:
+                self.reset_children()
+                self._idx = 0
+                return FAILURE
+            elif st is SKIPPED:
+                idx += 1
+                self._skipped += 1
+            else:
+                self._idx = idx
+                raise self._idle_child()
+        all_skipped = self._skipped == n
+        self.reset_children()
+        self._idx = 0
+        self._skipped = 0
+        return SKIPPED if all_skipped else SUCCESS
+
+    def _tick_async(self, children: list[TreeNode], n: int) -> NodeStatus:
+        # AsyncSequence: the loop above plus a wake-up after a child that succeeded from IDLE
         idx = self._idx
         while idx < n:
             child = children[idx]
@@ -39,7 +69,7 @@ class Sequence(ControlNode):
             st = child.execute_tick()
             if st is SUCCESS:
                 idx += 1
-                if self._async and prev is IDLE and idx < n and self._wake is not None:
+                if prev is IDLE and idx < n and self._wake is not None:
                     self._idx = idx
                     self._wake.emit()
                     return RUNNING
@@ -143,15 +173,18 @@ class Fallback(ControlNode):
         if status is IDLE or status is SKIPPED:
             self._skipped = 0
         if status is not RUNNING:
-            self.set_status(RUNNING)
+            self.status = RUNNING  # set_status(RUNNING) inlined (hot path)
+            if self._obs:
+                self._notify(status, RUNNING)
         idx = self._idx
+        is_async = self._async
         while idx < n:
             child = children[idx]
             prev = child.status
             st = child.execute_tick()
             if st is FAILURE:
                 idx += 1
-                if self._async and prev is IDLE and idx < n and self._wake is not None:
+                if is_async and prev is IDLE and idx < n and self._wake is not None:
                     self._idx = idx
                     self._wake.emit()
                     return RUNNING

@@ -1,9 +1,12 @@
 """Node base classes, ports and the per-node execution protocol of BT.CPP.
 
-Hot path design: ``execute_tick`` takes one branch when the node has no pre/post
-conditions (precomputed ``_pre``/``_post`` are ``None``), status writes compare by identity
-and call logger callbacks only when some are attached (``_obs`` is an empty tuple otherwise).
-Ports resolve once into bindings that cache the blackboard entry they point to.
+Hot path design: ``execute_tick`` reads one flag (``_plain``: no pre/post conditions, no
+pre-tick function; kept by the ``_pre``/``_post``/``_pre_tick`` setters) and takes the
+slow path only when it is false; the sync-action and decorator variants repeat the base body
+instead of calling it (a Python call is the largest cost of a leaf tick). Status checks
+compare by identity (no ``isinstance``) and call logger callbacks only when some are
+attached (``_obs`` is an empty tuple otherwise). Ports resolve once into bindings that cache
+the blackboard entry they point to.
 """
 
 from __future__ import annotations
@@ -167,8 +170,8 @@ class TreeNode:
     KIND: ClassVar[NodeKind] = NodeKind.ACTION
     ports: ClassVar[Sequence[PortInfo]] = ()
 
-    __slots__ = ("__dict__", "_bindings", "_obs", "_post", "_pre", "_pre_tick", "_wake",
-                 "blackboard", "config", "name", "parent", "registration_id", "status")
+    __slots__ = ("__dict__", "_bindings", "_obs", "_plain", "_post_s", "_pre_s", "_pre_tick_s",
+                 "_wake", "blackboard", "config", "name", "parent", "registration_id", "status")
 
     def __init__(self, name: str, config: NodeConfig) -> None:
         self.name = name
@@ -178,11 +181,44 @@ class TreeNode:
         self.registration_id = type(self).__name__
         self.parent: TreeNode | None = None
         self._obs: tuple[Callable[[float, TreeNode, NodeStatus, NodeStatus], None], ...] = ()
-        self._pre: tuple[Script | None, ...] | None = None
-        self._post: tuple[Script | None, ...] | None = None
-        self._pre_tick: Callable[[TreeNode], NodeStatus | None] | None = None
+        self._pre_s: tuple[Script | None, ...] | None = None
+        self._post_s: tuple[Script | None, ...] | None = None
+        self._pre_tick_s: Callable[[TreeNode], NodeStatus | None] | None = None
+        self._plain = True
         self._wake: Any = None
         self._bindings: dict[str, _Binding] = {}
+
+    # Pre/post condition scripts (index order of PRE_CONDITIONS / POST_CONDITIONS) and the
+    # pre-tick function; setting any of them keeps ``_plain`` right for the fast path.
+    @property
+    def _pre(self) -> tuple[Script | None, ...] | None:
+        return self._pre_s
+
+    @_pre.setter
+    def _pre(self, scripts: tuple[Script | None, ...] | None) -> None:
+        self._pre_s = scripts
+        self._update_plain()
+
+    @property
+    def _post(self) -> tuple[Script | None, ...] | None:
+        return self._post_s
+
+    @_post.setter
+    def _post(self, scripts: tuple[Script | None, ...] | None) -> None:
+        self._post_s = scripts
+        self._update_plain()
+
+    @property
+    def _pre_tick(self) -> Callable[[TreeNode], NodeStatus | None] | None:
+        return self._pre_tick_s
+
+    @_pre_tick.setter
+    def _pre_tick(self, callback: Callable[[TreeNode], NodeStatus | None] | None) -> None:
+        self._pre_tick_s = callback
+        self._update_plain()
+
+    def _update_plain(self) -> None:
+        self._plain = self._pre_s is None and self._post_s is None and self._pre_tick_s is None
 
     # -- identity ----------------------------------------------------------------------
     @property
@@ -220,31 +256,34 @@ class TreeNode:
 
     def execute_tick(self) -> NodeStatus:
         """Tick with pre/post conditions and status bookkeeping (BT.CPP ``executeTick``)."""
-        if self._pre is not None or self._pre_tick is not None:
+        if not self._plain:
             return self._execute_tick_slow()
         try:
             st = self.tick()
         except NodeExecutionError:
             raise
         except Exception as error:
-            raise NodeExecutionError(f"{type(error).__name__}: {error}", node_path=self.path,
-                                     registration_id=self.registration_id) from error
-        if self._post is not None and (st is SUCCESS or st is FAILURE):
-            self._run_post(st)
-        if st is not SKIPPED and st is not self.status:
-            if st is IDLE or not isinstance(st, NodeStatus):
-                self._bad_status(st)
+            raise self._wrap(error) from error
+        if st is not SKIPPED:
             prev = self.status
-            self.status = st
-            if self._obs:
-                self._notify(prev, st)
+            if st is not prev:
+                # identity tests: SKIPPED is out, IDLE and non-statuses are errors
+                if st is not SUCCESS and st is not FAILURE and st is not RUNNING:
+                    self._bad_status(st)
+                self.status = st
+                if self._obs:
+                    self._notify(prev, st)
         return st
 
+    def _wrap(self, error: Exception) -> NodeExecutionError:
+        return NodeExecutionError(f"{type(error).__name__}: {error}", node_path=self.path,
+                                  registration_id=self.registration_id)
+
     def _execute_tick_slow(self) -> NodeStatus:
-        st = self._check_pre() if self._pre is not None else None
+        st = self._check_pre() if self._pre_s is not None else None
         if st is None:
             substituted = False
-            pre_tick = self._pre_tick
+            pre_tick = self._pre_tick_s
             if pre_tick is not None and self.status is not SUCCESS and self.status is not FAILURE:
                 override = pre_tick(self)
                 if override is SUCCESS or override is FAILURE:
@@ -255,13 +294,11 @@ class TreeNode:
                 except NodeExecutionError:
                     raise
                 except Exception as error:
-                    raise NodeExecutionError(f"{type(error).__name__}: {error}",
-                                             node_path=self.path,
-                                             registration_id=self.registration_id) from error
-        if self._post is not None and (st is SUCCESS or st is FAILURE):
+                    raise self._wrap(error) from error
+        if self._post_s is not None and (st is SUCCESS or st is FAILURE):
             self._run_post(st)
         if st is not SKIPPED and st is not self.status:
-            if st is IDLE or not isinstance(st, NodeStatus):
+            if st is not SUCCESS and st is not FAILURE and st is not RUNNING:
                 self._bad_status(st)
             prev = self.status
             self.status = st
@@ -278,7 +315,7 @@ class TreeNode:
         return Environment(self.blackboard, self.config.enums)
 
     def _check_pre(self) -> NodeStatus | None:
-        pre = self._pre
+        pre = self._pre_s
         assert pre is not None
         status = self.status
         env = self._env()
@@ -315,7 +352,7 @@ class TreeNode:
                                      registration_id=self.registration_id) from error
 
     def _run_post(self, status: NodeStatus) -> None:
-        post = self._post
+        post = self._post_s
         assert post is not None
         # order: _onHalted, _onFailure, _onSuccess, _post
         script = post[2] if status is SUCCESS else post[1]
@@ -327,7 +364,7 @@ class TreeNode:
     def halt_node(self) -> None:
         """Halt, then run the ``_onHalted`` script (BT.CPP ``haltNode``)."""
         self.halt()
-        post = self._post
+        post = self._post_s
         if post is not None and post[0] is not None:
             self._run_script(post[0])
 
@@ -374,7 +411,7 @@ class TreeNode:
                               ) -> None:
         """Run ``callback(node)`` before each tick; a SUCCESS/FAILURE it returns replaces
         the tick (BT.CPP ``setPreTickFunction``). ``None`` removes it."""
-        self._pre_tick = callback
+        self._pre_tick = callback  # the property keeps _plain
 
     def emit_wake_up_signal(self) -> None:
         """Ask the tree to tick again at once (``tick_once`` re-runs the root)."""
@@ -496,7 +533,24 @@ class SyncActionNode(TreeNode):
 
     def execute_tick(self) -> NodeStatus:
         """As :meth:`TreeNode.execute_tick`, rejecting RUNNING."""
-        st = TreeNode.execute_tick(self)
+        # the base body repeated, not called: most leaves of a tree are sync actions
+        if not self._plain:
+            st = self._execute_tick_slow()
+        else:
+            try:
+                st = self.tick()
+            except NodeExecutionError:
+                raise
+            except Exception as error:
+                raise self._wrap(error) from error
+            if st is not SKIPPED:
+                prev = self.status
+                if st is not prev:
+                    if st is not SUCCESS and st is not FAILURE and st is not RUNNING:
+                        self._bad_status(st)
+                    self.status = st
+                    if self._obs:
+                        self._notify(prev, st)
         if st is RUNNING:
             raise LogicError("SyncActionNode MUST never return RUNNING", node_path=self.path,
                              registration_id=self.registration_id)
@@ -648,7 +702,24 @@ class DecoratorNode(TreeNode):
 
     def execute_tick(self) -> NodeStatus:
         """As :meth:`TreeNode.execute_tick`, then reset a child left SUCCESS/FAILURE."""
-        st = TreeNode.execute_tick(self)
+        # the base body repeated, not called (as SyncActionNode.execute_tick)
+        if not self._plain:
+            st = self._execute_tick_slow()
+        else:
+            try:
+                st = self.tick()
+            except NodeExecutionError:
+                raise
+            except Exception as error:
+                raise self._wrap(error) from error
+            if st is not SKIPPED:
+                prev = self.status
+                if st is not prev:
+                    if st is not SUCCESS and st is not FAILURE and st is not RUNNING:
+                        self._bad_status(st)
+                    self.status = st
+                    if self._obs:
+                        self._notify(prev, st)
         child = self.child
         if child is not None:
             cs = child.status
