@@ -24,6 +24,10 @@ from tampbt.tamp.solution import ActionSolution, TampSolution
 from tampbt.task import Atom, GroundAction, Plan, State
 from tampbt.task.monitor import PlanMonitor
 
+WORLD_CHANGE_M = 0.02
+"""An object perceived this far (m) from where it was counts as a change of the world:
+far above perception noise, below what makes a planned grasp or path wrong."""
+
 
 @dataclass
 class ReplanCounts:
@@ -42,6 +46,7 @@ class TreeEdit:
     kind: str  # "replace_step" or "rebuild"
     step: ActionSolution | None = None
     solution: TampSolution | None = None
+    from_here: bool = False  # the step was replanned from where the robot stands now
 
 
 @dataclass
@@ -70,12 +75,15 @@ class ExecutionContext:
     failure: str | None = None  # an unrecoverable reason, once known
     on_event: Callable[[RunEvent], None] | None = None
     tick: int = 0
-    obstacles_added: int = 0
+    current_step: int | None = None  # the plan step the task level found last tick
+    world_version: int = 0  # +1 each time the perceived world changes (see observe)
+    last_motion_replan: tuple[int, int, bytes] | None = None  # step, world, where the robot was
     decoded: dict[str, Trajectory] = field(default_factory=dict)
     _observed_tick: int = -1
     _observation: Observation | None = None
     _symbolic: State | None = None
     _robot_at: frozenset[Atom] = frozenset()
+    _reference_poses: dict[str, Pose] | None = None
     monitor: PlanMonitor = field(init=False)
 
     def __post_init__(self) -> None:
@@ -121,7 +129,26 @@ class ExecutionContext:
             self._observation = self.perception.observe()
             self._symbolic = None
             self._observed_tick = self.tick
+            self._note_world_change(self._observation)
         return self._observation
+
+    def _note_world_change(self, obs: Observation) -> None:
+        """Count a change when an object that is not held appears, disappears or moves
+        more than WORLD_CHANGE_M from where it was at the last change (held objects move
+        with the robot: that is the plan, not a change)."""
+        reference = self._reference_poses
+        current = dict(obs.object_poses)
+        if reference is None:
+            self._reference_poses = current
+            return
+        changed = set(reference) != set(current) or any(
+            label != obs.held and pose.translation_distance(reference[label]) > WORLD_CHANGE_M
+            for label, pose in current.items())
+        if changed:
+            self.world_version += 1
+            self._reference_poses = current
+        elif obs.held is not None and obs.held in current:
+            reference[obs.held] = current[obs.held]
 
     def geometric_state(self) -> GeometricState:
         obs = self.observe()
@@ -190,14 +217,7 @@ class ExecutionContext:
         progress = self.manager.progress
         self.manager.close()
         self.manager = TampManager(self.problem, progress=progress)
-        self.obstacles_added += 1
-
-    def trajectory_blocked(self, trajectory: Trajectory) -> str | None:
-        """The first collision of ``trajectory`` in the perceived world (checked only once
-        obstacles were added: the plan was collision-free in the world it was made in)."""
-        if not self.obstacles_added:
-            return None
-        return self.manager.trajectory_collision(trajectory, self.motion_state())
+        self.world_version += 1
 
     # ------------------------------------------------------------------ events
     def note(self, kind: str, message: str) -> None:

@@ -20,6 +20,7 @@ import numpy as np
 from tampbt.bt import ConditionNode, Factory, NodeStatus, StatefulActionNode
 from tampbt.errors import PlanningError
 from tampbt.execution.context import ExecutionContext, TreeEdit
+from tampbt.execution.lookahead import remaining_path_blocked, start_blocked
 from tampbt.generate import register_nodes
 from tampbt.geometry.pose import Pose
 from tampbt.motion.trajectory import Trajectory
@@ -71,7 +72,7 @@ class PlanConsistent(ConditionNode, _ContextNode):
             elif check.step < self._last_step:
                 ctx.note("back", f"plan step {self._last_step} -> {check.step}: an earlier "
                          "step was undone and is redone")
-        self._last_step = check.step
+        self._last_step = ctx.current_step = check.step
         self.set_output("plan_step", check.step)
         return SUCCESS
 
@@ -206,6 +207,15 @@ def replan_motion(ctx: ExecutionContext, index: int, why: str) -> NodeStatus:
                        f"{index} ({why})")
         ctx.note("failure", ctx.failure)
         return FAILURE
+    attempt = (index, ctx.world_version, np.round(ctx.observe().configuration, 3).tobytes())
+    if attempt == ctx.last_motion_replan:
+        # the same step, the same world, the robot where it was: replanning again would
+        # give the same motions and fail the same way
+        ctx.failure = (f"ReplanMotion of step {index} made no progress: {why}, again, right "
+                       "after replanning it from the same configuration in the same world")
+        ctx.note("failure", ctx.failure)
+        return FAILURE
+    ctx.last_motion_replan = attempt
     ctx.replans.motion += 1
     action = ctx.action(index)
     try:
@@ -218,7 +228,7 @@ def replan_motion(ctx: ExecutionContext, index: int, why: str) -> NodeStatus:
         return RUNNING
     ctx.note("replan_motion", f"{step.node_name}: {why}; new motions planned in "
              f"{step.plan_time_s * 1000:.0f} ms")
-    ctx.pending.append(TreeEdit("replace_step", step=step))
+    ctx.pending.append(TreeEdit("replace_step", step=step, from_here=True))
     return RUNNING
 
 
@@ -289,7 +299,29 @@ class _SkillNode(StatefulActionNode, _ContextNode):
 
 
 class FollowTrajectory(_SkillNode):
-    """Track the encoded trajectory; replans when it no longer starts at the robot."""
+    """Track the encoded trajectory; replans when it no longer starts at the robot, and
+    when the perceived world changes so that the rest of its path is blocked (the robot
+    stops first, before it reaches what blocks it)."""
+
+    def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
+        super().__init__(name, config, context)
+        self._trajectory: Trajectory | None = None
+        self._checked_world = 0
+
+    def on_running(self) -> NodeStatus:
+        ctx = self.context
+        if (self._handle is not None and self._trajectory is not None
+                and self._checked_world != ctx.world_version):
+            self._checked_world = ctx.world_version
+            state = self._handle.state()
+            if state.status is SkillStatus.RUNNING:
+                blocked = remaining_path_blocked(ctx, self._trajectory, state.progress)
+                if blocked is not None:
+                    self._handle.cancel()
+                    self._handle = None
+                    return self._recover(f"the path ahead is blocked {blocked}: stopped "
+                                         f"at {state.progress:.0%} of the trajectory")
+        return super().on_running()
 
     def on_start(self) -> NodeStatus:
         text = self.get_input("trajectory")
@@ -309,10 +341,11 @@ class FollowTrajectory(_SkillNode):
                 gap = float(np.max(np.abs(_angle_diff(measured, planned))))
                 if gap > START_TOLERANCE:
                     return self._recover(f"the robot is {gap:.3f} from the trajectory's start")
-        blocked = self.context.trajectory_blocked(trajectory)
+        blocked = start_blocked(self.context, trajectory)
         if blocked is not None:
             return self._recover(f"trajectory blocked {blocked}")
         self._handle = self.context.backend.follow_trajectory(trajectory)
+        self._trajectory, self._checked_world = trajectory, self.context.world_version
         return RUNNING
 
 

@@ -18,14 +18,17 @@ from pathlib import Path
 
 from tampbt.bt import FileLogger2, JsonLinesLogger, NodeStatus, Tree
 from tampbt.errors import UsageError
+from tampbt.execution.contacts import ContactLog
 from tampbt.execution.context import ExecutionContext, ReplanCounts, RunEvent, TreeEdit
+from tampbt.execution.lookahead import replan_blocked_later_steps
 from tampbt.execution.nodes import execution_factory
-from tampbt.execution.perturb import Injector, Perturbation
+from tampbt.execution.perturb import Applied, Injector, Perturbation
 from tampbt.generate import action_document, generate_trees
 from tampbt.robot.perception import SimPerception
 from tampbt.robot.sim import SimBackend
 from tampbt.tamp.manager import TampManager
 from tampbt.tamp.problem import GeometricState, TampProblem, load_tamp_problem
+from tampbt.tamp.solution import ActionSolution
 
 
 @dataclass
@@ -63,9 +66,15 @@ class RunResult:
     events: list[dict] = field(default_factory=list)
     replan_motion_ms: list[float] = field(default_factory=list)
     replan_tasks_s: list[float] = field(default_factory=list)
-    perturbations: list[str] = field(default_factory=list)
-    recovery_s: float | None = None  # perturbation -> first replanning done (sim s)
-    goal_after_s: float | None = None  # perturbation -> goal verified (sim s)
+    perturbations: list[dict] = field(default_factory=list)  # one record each, see docs
+    recovery_s: float | None = None  # first applied perturbation -> first replanning (sim s)
+    goal_after_s: float | None = None  # first applied perturbation -> goal verified (sim s)
+    unplanned_contacts: list[dict] = field(default_factory=list)
+
+    @property
+    def perturbed(self) -> bool:
+        """Whether some perturbation changed the world (False: none was applied)."""
+        return any(p["applied"] for p in self.perturbations)
 
     def to_json(self) -> dict:
         """The ``--json`` form."""
@@ -136,22 +145,24 @@ class Runner:
         injector = Injector(list(opts.perturbations), seed=opts.seed)
         motion_ms: list[float] = []
         tasks_s: list[float] = []
-        perturbed_at: float | None = None
-        recovered_at: float | None = None
+        records: list[_PerturbationRecord] = []
+        contacts = ContactLog()
         try:
             self._snapshot(backend, "start")
             if opts.open_loop:
-                status = self._open_loop(ctx, injector)
+                status = self._open_loop(ctx, injector, records, contacts)
             else:
                 tree = self._build_tree(ctx, self.run_dir / "bt")
                 self.say(f"executing {self.run_dir / 'bt' / 'main.xml'}")
                 status = NodeStatus.RUNNING
+                looked_ahead = 0  # the world version the later steps were checked in
                 while True:
                     ctx.tick += 1
-                    for p, what in injector.due(backend.time, ctx):
-                        ctx.note("perturbation", f"{p}: {what}")
-                        perturbed_at = perturbed_at if perturbed_at is not None else backend.time
-                        self._snapshot(backend, f"perturbation_{p.kind}")
+                    for applied in injector.due(backend.time, ctx):
+                        records.append(_PerturbationRecord(applied))
+                        ctx.note("perturbation", f"{applied.perturbation}: {applied.effect}"
+                                 + ("" if applied.changed else " (not applied)"))
+                        self._snapshot(backend, f"perturbation_{applied.perturbation.kind}")
                     before = (replans.motion, replans.task)
                     t0 = time.perf_counter()
                     status = tree.tick_once()
@@ -163,9 +174,18 @@ class Runner:
                     tree = self._apply_edits(ctx, tree)
                     if status in (NodeStatus.SUCCESS, NodeStatus.FAILURE) or ctx.failure:
                         break
-                    if perturbed_at is not None and recovered_at is None and before != (
-                            replans.motion, replans.task):
-                        recovered_at = backend.time
+                    if ctx.world_version != looked_ahead and ctx.current_step is not None:
+                        looked_ahead = ctx.world_version
+                        t0 = time.perf_counter()
+                        if replan_blocked_later_steps(ctx, ctx.current_step):
+                            motion_ms.append((time.perf_counter() - t0) * 1000)
+                            tree = self._apply_edits(ctx, tree)
+                    if before != (replans.motion, replans.task):
+                        for record in records:
+                            if record.applied.changed and record.recovered_at is None:
+                                record.recovered_at = backend.time
+                        if replans.motion != before[0]:
+                            self._snapshot(backend, f"replan_motion_{replans.motion}")
                     if backend.time >= opts.max_sim_s:
                         ctx.failure = f"timed out after {opts.max_sim_s:g} s of simulated time"
                         break
@@ -175,6 +195,10 @@ class Runner:
                     if opts.gif and ctx.tick % 10 == 0:
                         self._frame(backend)
                     backend.advance(opts.tick_s)
+                    for episode in contacts.add(backend.take_contacts(), _executing(ctx),
+                                                opts.tick_s):
+                        ctx.note("contact", f"unplanned contact: {episode.robot_part} with "
+                                 f"{episode.other} ({episode.depth * 1000:.1f} mm deep)")
                 tree.halt_tree()
                 for logger in self._loggers:
                     logger.close()
@@ -186,9 +210,16 @@ class Runner:
             sim_time = backend.time
             backend.close()
             ctx.manager.close()
-        ok = status is NodeStatus.SUCCESS and verified
+        records += [_PerturbationRecord(a) for a in injector.never_applied(sim_time)]
+        safe = not contacts.episodes
+        ok = status is NodeStatus.SUCCESS and verified and safe
         if ok:
             reason = "goal reached and verified in the simulator"
+        elif status is NodeStatus.SUCCESS and verified:
+            first = contacts.episodes[0]
+            reason = (f"goal reached, but unsafe: {len(contacts.episodes)} unplanned "
+                      f"contact(s), first {first.robot_part} with {first.other} at "
+                      f"t={first.start:.2f} s")
         elif ctx.failure:
             reason = ctx.failure
         elif status is NodeStatus.SUCCESS:
@@ -203,11 +234,12 @@ class Runner:
             ticks=ctx.tick, goal_verified=verified, tree_status=status.name,
             plan=list(ctx.solution.plan), record_dir=str(self.run_dir),
             events=[_event(e) for e in ctx.events], replan_motion_ms=motion_ms,
-            replan_tasks_s=tasks_s, perturbations=[str(p) for p in opts.perturbations],
-            recovery_s=None if perturbed_at is None or recovered_at is None else round(
-                recovered_at - perturbed_at, 3),
-            goal_after_s=None if perturbed_at is None or not ok else round(
-                sim_time - perturbed_at, 3))
+            replan_tasks_s=tasks_s,
+            perturbations=[r.to_json(sim_time if ok else None) for r in records],
+            unplanned_contacts=[e.to_json() for e in contacts.episodes])
+        first = next((p for p in result.perturbations if p["applied"]), None)
+        if first is not None:
+            result.recovery_s, result.goal_after_s = first["recovery_s"], first["goal_after_s"]
         (self.run_dir / "summary.json").write_text(json.dumps(result.to_json(), indent=1))
         return result
 
@@ -220,7 +252,11 @@ class Runner:
     def _apply(self, ctx: ExecutionContext, tree: Tree, edit: TreeEdit) -> Tree:
         if edit.kind == "replace_step" and edit.step is not None:
             ctx.replace_step(edit.step)
-            document = action_document(edit.step, ctx.solution, ctx.problem.task)
+            # planned from where the robot stopped (a drive cut short between regions):
+            # its pre-condition is the trajectory's own start check, not the start region
+            overrides = {"from_region": ""} if edit.from_here else None
+            document = action_document(edit.step, ctx.solution, ctx.problem.task,
+                                       overrides=overrides)
             tree.replace_subtree(edit.step.node_name, document)
             return tree
         if edit.kind == "rebuild" and edit.solution is not None:
@@ -231,7 +267,8 @@ class Runner:
             return self._build_tree(ctx, folder)
         raise AssertionError(edit.kind)  # pragma: no cover
 
-    def _open_loop(self, ctx: ExecutionContext, injector: Injector) -> NodeStatus:
+    def _open_loop(self, ctx: ExecutionContext, injector: Injector,
+                   records: list[_PerturbationRecord], contacts: ContactLog) -> NodeStatus:
         """Baseline: play every planned motion and gripper command in order, no checks."""
         backend = ctx.backend
         for step in ctx.solution.steps:
@@ -244,9 +281,11 @@ class Runner:
                     handle = backend.open_gripper()
                 while handle.state().status.value == "running":
                     ctx.tick += 1
-                    for p, what in injector.due(backend.time, ctx):
-                        ctx.note("perturbation", f"{p}: {what}")
+                    for applied in injector.due(backend.time, ctx):
+                        records.append(_PerturbationRecord(applied))
+                        ctx.note("perturbation", f"{applied.perturbation}: {applied.effect}")
                     backend.advance(self.options.tick_s)
+                    contacts.add(backend.take_contacts(), step, self.options.tick_s)
                     if backend.time >= self.options.max_sim_s:
                         handle.cancel()
                         ctx.failure = "timed out"
@@ -275,6 +314,30 @@ class Runner:
         images = [Image.open(p) for p in self.frames]
         images[0].save(self.run_dir / "run.gif", save_all=True, append_images=images[1:],
                        duration=100, loop=0)
+
+
+@dataclass
+class _PerturbationRecord:
+    """A perturbation as the run saw it, and when the first replanning after it came."""
+
+    applied: Applied
+    recovered_at: float | None = None
+
+    def to_json(self, goal_at: float | None) -> dict:
+        a = self.applied
+        return {"spec": str(a.perturbation), "kind": a.perturbation.kind,
+                "t": round(a.time, 3), "effect": a.effect, "applied": a.changed,
+                "recovery_s": None if self.recovered_at is None or not a.changed else round(
+                    self.recovered_at - a.time, 3),
+                "goal_after_s": None if goal_at is None or not a.changed else round(
+                    goal_at - a.time, 3)}
+
+
+def _executing(ctx: ExecutionContext) -> ActionSolution | None:
+    """The plan step being executed (as the task level last found it)."""
+    if ctx.current_step is None or not 1 <= ctx.current_step <= len(ctx.solution.steps):
+        return None
+    return ctx.step(ctx.current_step)
 
 
 def _event(e: RunEvent) -> dict:

@@ -275,9 +275,11 @@ def _expect_trees(doc: Document, expected: list[str], source: str) -> None:
 def action_document(step: ActionSolution, solution: TampSolution,
                     task: PlanningTask | None = None, *,
                     templates_dir: str | Path | None = None,
-                    templates: TemplateSet | None = None) -> Document:
+                    templates: TemplateSet | None = None,
+                    overrides: dict[str, str] | None = None) -> Document:
     """The Action Level Behavior of one step (tree ID ``step.node_name``), e.g. to replace
-    a subtree after ReplanMotion."""
+    a subtree after ReplanMotion; ``overrides`` replaces template values (a step replanned
+    from where the robot stopped has ``from_region=""``: it starts anywhere)."""
     templates = templates or TemplateSet(templates_dir)
     name = template_name_for_kind(step.kind)
     if name is None or not templates.has(name):
@@ -285,7 +287,7 @@ def action_document(step: ActionSolution, solution: TampSolution,
                          f"(step {step.node_name}: {step.action})",
                          hint="add <kind>.xml to the templates folder; built-in kinds: "
                               + ", ".join(KIND_TEMPLATES))
-    values = step_values(step, solution, task)
+    values = step_values(step, solution, task) | (overrides or {})
     known = [*ACTION_PLACEHOLDERS]
     doc = templates.expand(name, values, known, {"Motions": motion_elements(step)},
                            what=f"step {step.node_name} ({step.action})")
