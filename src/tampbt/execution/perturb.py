@@ -12,7 +12,8 @@ object the plan will pick, the object in the gripper, the path of the next base 
 | ``relocate`` | the next object to pick is moved to another region | ReplanTasks |
 | ``remove`` | the next object to pick disappears (drink unavailable) | clean FAILURE when the goal needs it |
 | ``drop`` | the gripper lets go of its object 0.2 s after grasping it (while lifting) | the pick is redone (step goes back) |
-| ``obstacle`` | a box appears on the path of the next base (or arm) motion | ReplanMotion around it |
+| ``obstacle`` | a box appears on the path of a later base motion | later drives replanned at once |
+| ``obstacle:ahead`` | a box appears on the running drive's path, ahead of the robot | stop, ReplanMotion |
 | ``goal`` | someone else achieves the goal | SUCCESS without more motion |
 """
 
@@ -28,6 +29,9 @@ from tampbt.execution.context import ExecutionContext
 from tampbt.geometry.pose import Pose
 
 KINDS = ("nudge", "relocate", "remove", "drop", "obstacle", "goal")
+AHEAD_M = 0.8
+"""``obstacle:ahead`` puts its box this far (m) ahead of the driving robot: out of reach of
+the platform (0.15 m box half-width plus the base's radius), close enough to need a stop."""
 RECOVERABLE = ("nudge", "relocate", "drop", "obstacle", "goal")
 
 
@@ -80,19 +84,31 @@ class Perturbation:
         return Perturbation(kind, target.strip() or None, at)
 
 
+@dataclass(frozen=True)
+class Applied:
+    """A perturbation whose time came: when (simulated s), what it did, and whether it
+    changed the world at all (``changed=False``: it had nothing to act on, e.g. a relocate
+    with no other region; reported apart, never counted as a recovery)."""
+
+    perturbation: Perturbation
+    time: float
+    effect: str
+    changed: bool
+
+
 class Injector:
     """Applies perturbations to a simulation when their time comes (see module doc)."""
 
     def __init__(self, perturbations: list[Perturbation], seed: int = 0) -> None:
         self.waiting = list(perturbations)
-        self.applied: list[tuple[float, Perturbation, str]] = []
+        self.applied: list[Applied] = []
         self.rng = np.random.default_rng(seed)
         self._held_label: str | None = None
         self._first_due: dict[int, float] = {}
         self._grasp_started = 0.0
 
-    def due(self, now: float, ctx: ExecutionContext) -> list[tuple[Perturbation, str]]:
-        """Apply every perturbation whose time has come; returns (perturbation, what)."""
+    def due(self, now: float, ctx: ExecutionContext) -> list[Applied]:
+        """Apply every perturbation whose time has come."""
         held = ctx.backend.held_object()  # type: ignore[attr-defined]
         if held != self._held_label:  # a new grasp (or a release) starts now
             self._held_label, self._grasp_started = held, now
@@ -100,13 +116,21 @@ class Injector:
         for p in list(self.waiting):
             if not p.is_due(now, ctx.tick):
                 continue
-            what = self._apply(p, ctx)
-            if what is None:
+            effect = self._apply(p, ctx)
+            if effect is None:
                 continue  # not applicable yet (e.g. drop while nothing is held): retry
             self.waiting.remove(p)
-            self.applied.append((now, p, what))
-            done.append((p, what))
+            applied = Applied(p, now, effect[1], changed=effect[0])
+            self.applied.append(applied)
+            done.append(applied)
         return done
+
+    def never_applied(self, now: float) -> list[Applied]:
+        """The perturbations still waiting when the run ended, as not applied."""
+        why = {"drop": "nothing was grasped after its time", "obstacle": "no base motion "
+               "with room for a box came after its time"}
+        return [Applied(p, now, f"never applicable: {why.get(p.kind, 'its time never came')}",
+                        changed=False) for p in self.waiting]
 
     def _due_since(self, p: Perturbation, now: float) -> float:
         """When ``p`` became due (for a tick-timed one: the first time it was checked)."""
@@ -124,7 +148,8 @@ class Injector:
                 return step.object
         return None
 
-    def _apply(self, p: Perturbation, ctx: ExecutionContext) -> str | None:
+    def _apply(self, p: Perturbation, ctx: ExecutionContext) -> tuple[bool, str] | None:
+        """(changed the world?, what happened), or None to try again at the next tick."""
         sim = ctx.backend
         if p.kind == "drop":
             # 0.2 s into a grasp made at or after the perturbation's time, while lifting:
@@ -136,38 +161,38 @@ class Injector:
                     or now - self._grasp_started < 0.2):
                 return None
             sim.drop_held()  # type: ignore[attr-defined]
-            return f"dropped {held}"
+            return True, f"dropped {held}"
         if p.kind == "goal":
             return self._achieve_goal(ctx)
         if p.kind == "obstacle":
-            return self._obstacle(ctx)
+            return self._obstacle_ahead(ctx) if p.target == "ahead" else self._obstacle(ctx)
         target_region = None
         if p.target and "=" in p.target:
             label, target_region = p.target.split("=", 1)
         else:
             label = p.target or self._next_pick(ctx)
         if label is None:
-            return f"{p.kind}: nothing left to pick, no effect"
+            return False, f"{p.kind}: nothing left to pick, no effect"
         if label not in sim.object_labels:  # type: ignore[attr-defined]
             raise UsageError(f"perturbation {p}: no object {label!r} in the scene",
                              hint="objects: " + ", ".join(sim.object_labels))  # type: ignore[attr-defined]
         pose = sim.object_pose(label)  # type: ignore[attr-defined]
         if p.kind == "remove":
             sim.remove_object(label)  # type: ignore[attr-defined]
-            return f"removed {label}"
+            return True, f"removed {label}"
         if p.kind == "nudge":
             angle = float(self.rng.uniform(0, 2 * math.pi))
             offset = 0.035 * np.array([math.cos(angle), math.sin(angle), 0.0])
             moved = Pose(tuple(np.add(pose.position, offset)), pose.quaternion)
             sim.set_object_pose(label, moved)  # type: ignore[attr-defined]
-            return f"nudged {label} by 3.5 cm"
+            return True, f"nudged {label} by 3.5 cm"
         if p.kind == "relocate":
             target = (self._into(ctx, target_region, pose) if target_region
                       else self._other_region(ctx, label, pose))
             if target is None:
-                return f"relocate: no other region for {label}, no effect"
+                return False, f"relocate: no other region for {label}, no effect"
             sim.set_object_pose(label, target[1])  # type: ignore[attr-defined]
-            return f"relocated {label} to {target[0]}"
+            return True, f"relocated {label} to {target[0]}"
         raise AssertionError(p.kind)  # pragma: no cover
 
     def _other_region(self, ctx: ExecutionContext, label: str, pose: Pose) -> tuple[str, Pose] | None:
@@ -202,7 +227,7 @@ class Injector:
                 return region.pose.position[2] - region.size[2] / 2
         return pose.position[2]
 
-    def _achieve_goal(self, ctx: ExecutionContext) -> str:
+    def _achieve_goal(self, ctx: ExecutionContext) -> tuple[bool, str]:
         sim = ctx.backend
         moved = []
         task = ctx.problem.task
@@ -224,9 +249,11 @@ class Injector:
                     sim.set_object_pose(label, Pose((region.pose.position[0], y, z),  # type: ignore[attr-defined]
                                                     pose.quaternion))
                     moved.append(label)
-        return "someone served " + (", ".join(moved) if moved else "nothing")
+        if not moved:
+            return False, "goal: nothing left to serve, no effect"
+        return True, "someone served " + ", ".join(moved)
 
-    def _obstacle(self, ctx: ExecutionContext) -> str:
+    def _obstacle(self, ctx: ExecutionContext) -> tuple[bool, str]:
         """A box on a later base motion's path, away from where the robot is now and from
         that motion's own start and end (it must block the way, not sit on a goal)."""
         check = ctx.monitor.current_step(ctx.symbolic_state())
@@ -248,9 +275,35 @@ class Injector:
                         best, clearance = xy, gap
                 if best is None or clearance < 0.7:
                     continue
-                pose = Pose((float(best[0]), float(best[1]), 0.5), (0.0, 0.0, 0.0, 1.0))
-                name = f"obstacle_{len(self.applied) + 1}"
-                ctx.add_obstacle(name, (0.3, 0.3, 1.0), pose)
-                return (f"a box appeared at ({best[0]:.2f}, {best[1]:.2f}) on "
-                        f"{step.node_name}'s path")
-        return "obstacle: no base motion left with room for a box, no effect"
+                return True, self._place_box(ctx, best, f"{step.node_name}'s path")
+        return False, "obstacle: no base motion left with room for a box, no effect"
+
+    def _obstacle_ahead(self, ctx: ExecutionContext) -> tuple[bool, str] | None:
+        """A box on the path ahead of the drive the robot is on now: the first point of
+        the rest of its route at least ``AHEAD_M`` from the robot and from the route's end;
+        waits (None) until a drive with such room is under way."""
+        base = ctx.observe().base
+        if base is None or ctx.current_step is None:
+            return None
+        here = np.asarray(base[:2])
+        for motion in ctx.step(ctx.current_step).motions:
+            traj = motion.trajectory
+            if traj is None or motion.group != "base":
+                continue
+            times = np.linspace(0.0, traj.duration, 200)
+            route = np.array([traj.sample(float(t))[:2] for t in times])
+            if float(np.linalg.norm(route[-1] - here)) < 2 * AHEAD_M:
+                continue  # (almost) there: no room ahead
+            now = int(np.argmin(np.linalg.norm(route - here, axis=1)))
+            for xy in route[now:]:
+                if (float(np.linalg.norm(xy - here)) >= AHEAD_M
+                        and float(np.linalg.norm(xy - route[-1])) >= AHEAD_M):
+                    name = ctx.step(ctx.current_step).node_name
+                    return True, self._place_box(ctx, xy, f"the running {name}'s path, ahead")
+        return None
+
+    def _place_box(self, ctx: ExecutionContext, xy: np.ndarray, where: str) -> str:
+        pose = Pose((float(xy[0]), float(xy[1]), 0.5), (0.0, 0.0, 0.0, 1.0))
+        name = f"obstacle_{len(self.applied) + 1}"
+        ctx.add_obstacle(name, (0.3, 0.3, 1.0), pose)
+        return f"a box appeared at ({xy[0]:.2f}, {xy[1]:.2f}) on {where}"

@@ -91,6 +91,24 @@ class RobotBackend(Protocol):
 
 
 @dataclass(frozen=True)
+class RobotContact:
+    """The robot, or the object it holds, touching another body, as a simulator saw it
+    during one window of time (reported by :meth:`SimBackend.take_contacts`)."""
+
+    time: float  # first physics step of the window with this contact (simulated s)
+    robot_part: str  # robot link name, "platform" for a mobile base, or the held object
+    held: bool  # robot_part is the held object
+    other: str  # the other body's name (an object's label), with ":link" for a robot link
+    other_body: str  # the other body's name only
+    depth: float  # deepest penetration seen (m)
+    resting: bool  # the held object rests on ``other`` (contact normal pointing up)
+
+    def to_json(self) -> dict[str, object]:
+        return {"t": round(self.time, 3), "robot": self.robot_part, "held": self.held,
+                "other": self.other, "depth_mm": round(self.depth * 1000, 2)}
+
+
+@dataclass(frozen=True)
 class Observation:
     """One perception snapshot."""
 

@@ -33,7 +33,7 @@ from tampbt.geometry.pose import Pose
 from tampbt.geometry.scene import Body, Camera, Scene, Shape
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.trajectory import Trajectory
-from tampbt.robot.backend import SkillState, SkillStatus
+from tampbt.robot.backend import RobotContact, SkillState, SkillStatus
 
 _EVERYTHING = 0xFFFF
 
@@ -45,6 +45,10 @@ class _SimWorld(CollisionWorld):
 
     def _set_groups(self, body: int, group: int, mask: int) -> None:
         super()._set_groups(body, group, _EVERYTHING)
+
+    def link_name(self, body: int, link: int) -> str | None:
+        """The name of ``link`` of ``body`` (None for a single-link body)."""
+        return self._link_label(body, link)
 
     def _add_body(self, body: Body, group: int, mask: int) -> int:
         if not body.movable or body.mass <= 0:
@@ -267,6 +271,7 @@ class SimSettings:
     settle_time: float = 1.0  # after the duration, to get within goal_tolerance
     base_start_tolerance: float = 0.05  # m, rad: the kinematic base does not jump
     base_penetration: float = 0.01  # the platform this deep in an obstacle: FAILED
+    contact_depth: float = 0.0005  # a penetration this deep (m) counts as a contact
     position_gain: float = 0.3  # arm POSITION_CONTROL gains
     velocity_gain: float = 1.0
     gripper_force: float = 20.0  # N per finger
@@ -361,6 +366,13 @@ class SimBackend:
         for _ in range(round(self.settings.initial_settle_time * self.physics_hz)):
             self._command()
             p.stepSimulation(physicsClientId=cid)
+        # What the robot touches at rest before anything moves is how it is mounted
+        # (a fixed base on its table, an arm on its platform): not a contact to report.
+        self._contacts: dict[tuple[str, str], RobotContact] = {}
+        self._mounted: set[tuple[str, str]] = set()
+        self._record_contacts()
+        self._mounted = set(self._contacts)
+        self._contacts.clear()
 
     # ------------------------------------------------------------------ properties
 
@@ -484,6 +496,7 @@ class SimBackend:
         self._command()
         self._p.stepSimulation(physicsClientId=self._cid)
         self._steps += 1
+        self._record_contacts()
         if motion is not None:
             self._update_motion(motion)
         if self._gripper is not None:
@@ -516,6 +529,7 @@ class SimBackend:
         if motion.base_columns:
             hit = self._base_collision()
             if hit is not None:
+                self._add_contact("platform", False, hit, hit, self.settings.base_penetration)
                 self._end_motion(motion, SkillStatus.FAILED,
                                  f"base collides with {hit} at t={t:.2f} s")
                 return
@@ -567,6 +581,51 @@ class SimBackend:
                                                             physicsClientId=cid)):
                 return name
         return None
+
+    # ------------------------------------------------------------------ contacts
+
+    def take_contacts(self) -> list[RobotContact]:
+        """Every contact of the robot (links, platform) or of the object it holds with
+        another body since the last call, one per pair with its deepest penetration.
+        The held object touching the robot that holds it is not reported."""
+        out = list(self._contacts.values())
+        self._contacts.clear()
+        return out
+
+    def _record_contacts(self) -> None:
+        p, cid, rid = self._p, self._cid, self.robot_id
+        held = self._grasp.body if self._grasp is not None else None
+        points = list(p.getContactPoints(bodyA=rid, physicsClientId=cid))
+        if held is not None:
+            points += p.getContactPoints(bodyA=held, physicsClientId=cid)
+        if not points:
+            return
+        names = self._world.body_names()
+        threshold = -self.settings.contact_depth
+        for c in points:
+            if c[8] > threshold or (c[2] in (rid, held) and c[1] in (rid, held)):
+                continue
+            a_held = c[1] == held
+            part = self._grasp.label if a_held and self._grasp else self._world.link_name(
+                rid, c[3]) or "base"
+            other_body = names.get(c[2], str(c[2]))
+            link = self._world.link_name(c[2], c[4]) if c[2] == rid else None
+            other = f"{other_body}:{link}" if link else other_body
+            self._add_contact(part, a_held, other, other_body, -float(c[8]),
+                              resting=a_held and float(c[7][2]) > 0.7)
+
+    def _add_contact(self, part: str, held: bool, other: str, other_body: str, depth: float,
+                     resting: bool = False) -> None:
+        key = (part, other)
+        if key in self._mounted:
+            return
+        seen = self._contacts.get(key)
+        if seen is None:
+            self._contacts[key] = RobotContact(self.time, part, held, other, other_body,
+                                               depth, resting)
+        elif depth > seen.depth:
+            self._contacts[key] = RobotContact(seen.time, part, held, other, other_body,
+                                               depth, seen.resting and resting)
 
     def _end_motion(self, motion: _FollowSkill, status: SkillStatus, message: str,
                     progress: float | None = None) -> None:
