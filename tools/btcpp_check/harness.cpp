@@ -2,8 +2,18 @@
 // stand-ins for the node catalogue with its exact ports (src/tampbt/generate/nodes.py; the
 // test tests/test_btcpp_harness.py keeps the two in step), then creates and ticks each tree.
 // Usage: harness tree MAIN.xml...   |   harness file ACTION.xml...   (see check.sh)
+//        harness bench SECONDS TREE.xml...   (bench/bt_tick.py: ns per node tick)
+//        harness case NAME.xml NAME.input.json  (a ../shared/btcpp-conformance case: prints
+//        its trace as JSON, the schema of NAME.trace.json without blackboard snapshots)
 #include <behaviortree_cpp/bt_factory.h>
+#include <behaviortree_cpp/contrib/json.hpp>
+#include <behaviortree_cpp/loggers/abstract_logger.h>
+#include <fstream>
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -86,13 +96,249 @@ static void printTicks()
   std::cout << "\n";
 }
 
+// Best time of one tickOnce() over batches, measured as bench/bt_tick.py measures tampbt:
+// batch size doubled until a batch takes > 20 ms, then batches repeated for `seconds`.
+// Prints "bench PATH nodes=N ns_per_node=X status=S" per tree.
+static int bench(double seconds, int argc, char** argv)
+{
+  using clock = std::chrono::steady_clock;
+  int failures = 0;
+  for(int i = 3; i < argc; i++)
+  {
+    try
+    {
+      BehaviorTreeFactory factory;
+      registerCatalogue(factory);
+      Tree tree = factory.createTreeFromFile(std::filesystem::absolute(argv[i]));
+      const size_t nodes = countNodes(tree);
+      NodeStatus status = tree.tickOnce();
+      auto run = [&](long batch) {
+        auto start = clock::now();
+        for(long k = 0; k < batch; k++) status = tree.tickOnce();
+        return std::chrono::duration<double>(clock::now() - start).count();
+      };
+      long batch = 1;
+      while(run(batch) <= 0.02) batch *= 2;
+      double best = std::numeric_limits<double>::infinity();
+      auto deadline = clock::now() + std::chrono::duration<double>(seconds);
+      do { best = std::min(best, run(batch) / batch); } while(clock::now() < deadline);
+      std::cout << "bench " << argv[i] << " nodes=" << nodes
+                << " ns_per_node=" << best * 1e9 / nodes << " status=" << toStr(status) << "\n";
+    }
+    catch(std::exception& e)
+    {
+      failures++;
+      std::cout << "  ERROR: " << argv[i] << ": " << e.what() << "\n";
+    }
+  }
+  return failures ? 1 : 0;
+}
+
+
+// ---- conformance cases: the three scripted leaves of ../shared/btcpp-conformance/README.md
+using Json = nlohmann::json;
+static Json* g_events = nullptr;                    // where events of the current step go
+static std::map<std::string, std::vector<std::string>> g_scripts;
+static std::map<std::string, int> g_calls;          // call counter per script id
+
+static NodeStatus scriptedCall(TreeNode& self, const char* kind)
+{
+  if(!g_events) return NodeStatus::FAILURE;  // not while recording (cannot happen)
+  Json ev = { { "type", "call" }, { "uid", self.UID() }, { "path", self.fullPath() } };
+  std::string id = self.getInput<std::string>("id").value();
+  ev["id"] = id;
+  ev["kind"] = kind;
+  if(static_cast<const TreeNode&>(self).config().input_ports.count("in"))
+  {
+    auto in = self.getInput<std::string>("in");
+    if(in) ev["in"] = in.value();
+    else { ev["in"] = nullptr; ev["in_error"] = in.error(); }
+  }
+  const auto& script = g_scripts.at(id);
+  int n = g_calls[id];
+  std::string status = script.at(std::min<size_t>(n, script.size() - 1));
+  g_calls[id] = ++n;
+  ev["n"] = n;
+  if(static_cast<const TreeNode&>(self).config().output_ports.count("out"))
+  {
+    auto res = self.setOutput("out", id + ":" + std::to_string(n));
+    ev["out"] = id + ":" + std::to_string(n);
+    if(!res) ev["out_error"] = res.error();
+  }
+  ev["ret"] = status;
+  g_events->push_back(ev);
+  return convertFromString<NodeStatus>(status);
+}
+
+static PortsList scriptedPorts()
+{
+  return { InputPort<std::string>("id"), InputPort<std::string>("in"),
+           OutputPort<std::string>("out") };
+}
+
+class ScriptedAction : public StatefulActionNode
+{
+public:
+  using StatefulActionNode::StatefulActionNode;
+  static PortsList providedPorts() { return scriptedPorts(); }
+  NodeStatus onStart() override { return scriptedCall(*this, "onStart"); }
+  NodeStatus onRunning() override { return scriptedCall(*this, "onRunning"); }
+  void onHalted() override
+  {
+    if(!g_events) return;  // the tree halts its nodes when destroyed, after the trace
+    g_events->push_back({ { "type", "call" }, { "uid", UID() }, { "path", fullPath() },
+                          { "id", getInput<std::string>("id").value() }, { "kind", "onHalted" },
+                          { "n", g_calls[getInput<std::string>("id").value()] } });
+  }
+};
+
+class ScriptedCondition : public ConditionNode
+{
+public:
+  using ConditionNode::ConditionNode;
+  static PortsList providedPorts() { return scriptedPorts(); }
+  NodeStatus tick() override { return scriptedCall(*this, "tick"); }
+};
+
+class ScriptedSyncAction : public SyncActionNode
+{
+public:
+  using SyncActionNode::SyncActionNode;
+  static PortsList providedPorts() { return scriptedPorts(); }
+  NodeStatus tick() override { return scriptedCall(*this, "tick"); }
+};
+
+class EventLogger : public StatusChangeLogger
+{
+public:
+  explicit EventLogger(TreeNode* root) : StatusChangeLogger(root) { enableTransitionToIdle(true); }
+  void callback(Duration, const TreeNode& node, NodeStatus prev, NodeStatus status) override
+  {
+    if(!g_events) return;
+    g_events->push_back({ { "type", "transition" }, { "uid", node.UID() },
+                          { "path", node.fullPath() }, { "node", node.registrationName() },
+                          { "from", toStr(prev) }, { "to", toStr(status) } });
+  }
+  void flush() override {}
+};
+
+static int runCase(const std::string& xml, const std::string& input_path)
+{
+  std::ifstream in(input_path);
+  Json input = Json::parse(in);
+  for(auto& [id, statuses] : input["scripts"].items())
+    g_scripts[id] = statuses.get<std::vector<std::string>>();
+  Json trace = Json::object();
+  trace["format"] = "btcpp-conformance-trace/1";
+  trace["btcpp_version"] = LibraryVersionString();
+  trace["tick_fn"] = input.value("tick_fn", std::string("tickOnce"));
+  trace["ticks"] = Json::array();
+  BehaviorTreeFactory factory;
+  factory.registerNodeType<ScriptedAction>("ScriptedAction");
+  factory.registerNodeType<ScriptedCondition>("ScriptedCondition");
+  factory.registerNodeType<ScriptedSyncAction>("ScriptedSyncAction");
+  auto bb = Blackboard::create();
+  const Json entries = input.value("blackboard", Json::object());  // kept: items() refers to it
+  for(auto& [key, value] : entries.items())
+  {
+    if(value.is_string()) bb->set(key, value.get<std::string>());
+    else if(value.is_boolean()) bb->set(key, value.get<bool>());
+    else if(value.is_number_integer()) bb->set(key, value.get<int>());
+    else bb->set(key, value.get<double>());
+  }
+  Tree tree;
+  try
+  {
+    tree = factory.createTreeFromFile(std::filesystem::absolute(xml), bb);
+  }
+  catch(std::exception& e)
+  {
+    trace["creation_error"] = e.what();
+    trace["end"] = { { "reason", "creation_error" }, { "ticks_run", 0 } };
+    std::cout << trace.dump() << "\n";
+    return 0;
+  }
+  Json events = Json::array();
+  g_events = &events;
+  int executions = 0;
+  tree.rootNode()->setPreTickFunction([&](TreeNode&) {
+    g_events->push_back({ { "type", "root_tick" }, { "n", ++executions } });
+    return NodeStatus::IDLE;  // IDLE: do not substitute the tick
+  });
+  EventLogger logger(tree.rootNode());
+  const int ticks = input.value("ticks", 1);
+  const bool exactly = input.value("tick_fn", std::string("tickOnce")) == "tickExactlyOnce";
+  const bool keep_going = input.value("continue_after_done", false);
+  const int halt_after = input["halt_after"].is_number() ? input["halt_after"].get<int>() : -1;
+  std::string reason = "max_ticks";
+  int run = 0;
+  for(int i = 1; i <= ticks; i++)
+  {
+    events = Json::array();
+    executions = 0;
+    Json tick = { { "tick", i } };
+    run = i;
+    try
+    {
+      NodeStatus s = exactly ? tree.tickExactlyOnce() : tree.tickOnce();
+      tick["root_status"] = toStr(s);
+      tick["root_executions"] = executions;
+      tick["events"] = events;
+      if(i == halt_after)
+      {
+        events = Json::array();
+        tree.haltTree();
+        tick["halt"] = { { "events", events } };
+      }
+      trace["ticks"].push_back(tick);
+      if((s == NodeStatus::SUCCESS || s == NodeStatus::FAILURE) && !keep_going)
+      {
+        reason = "done";
+        break;
+      }
+    }
+    catch(std::exception& e)
+    {
+      tick["exception"] = e.what();
+      tick["root_executions"] = executions;
+      tick["events"] = events;
+      trace["ticks"].push_back(tick);
+      reason = "exception";
+      break;
+    }
+  }
+  trace["end"] = { { "reason", reason }, { "ticks_run", run } };
+  g_events = nullptr;
+  std::cout << trace.dump() << std::endl;
+  return 0;
+}
+
 int main(int argc, char** argv)
 {
   int failures = 0;
   std::string what = argc > 1 ? argv[1] : "";
+  if(what == "case")
+  {
+    if(argc != 4)
+    {
+      std::cerr << "usage: harness case NAME.xml NAME.input.json\n";
+      return 2;
+    }
+    return runCase(argv[2], argv[3]);
+  }
+  if(what == "bench")
+  {
+    if(argc < 4)
+    {
+      std::cerr << "usage: harness bench SECONDS TREE.xml...\n";
+      return 2;
+    }
+    return bench(std::stod(argv[2]), argc, argv);
+  }
   for(int i = 2; i < argc; i++)
   {
-    std::string path = argv[i];
+    // absolute: BT.CPP 4.x cannot load a bare file name (absolute() of an empty parent path)
+    std::string path = std::filesystem::absolute(argv[i]).string();
     if(what == "tree")
     {
       std::cout << "== createTreeFromFile(" << path << ")\n";

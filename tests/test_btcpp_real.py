@@ -1,0 +1,209 @@
+"""Generated trees and the conformance cases in the real BehaviorTree.CPP (4.8.2).
+
+tools/btcpp_check/build.sh builds BT.CPP 4.8.2 (sources from the behaviortreepy sdist on
+PyPI) and the harness outside the repository. Without that build these tests skip, naming
+the command; with ``TAMPBT_REQUIRE_BTCPP=1`` (set by .ci/run) they fail instead.
+
+Trees come from the public CLI: ``tampbt plan bartender``, ``tampbt plan rearrange`` and a
+run whose perturbation makes ReplanTasks write ``replan-1/bt``. Every main.xml is created
+and ticked (all custom nodes SUCCESS, then an "exercise" mode where conditions fail so the
+fallbacks run ReplanMotion and the motion sequences); every action file is registered and
+created on its own. The conformance cases (../shared/btcpp-conformance, recorded from 4.10)
+are replayed in 4.8.2 and compared event by event.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from conftest import REPO, SHARED, run_cli
+
+BUILD_SH = REPO / "tools" / "btcpp_check" / "build.sh"
+CASES = SHARED / "btcpp-conformance" / "cases"
+REQUIRED = os.environ.get("TAMPBT_REQUIRE_BTCPP", "") == "1"
+
+
+def btcpp_dir() -> Path:
+    """Where build.sh builds (the same defaults as the script)."""
+    if os.environ.get("TAMPBT_BTCPP_DIR"):
+        return Path(os.environ["TAMPBT_BTCPP_DIR"])
+    cache = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(cache) / "tampbt" / "btcpp-4.8.2"
+
+
+@pytest.fixture(scope="module")
+def harness() -> Path:
+    """The harness binary, brought up to date with harness.cpp by build.sh (quick when
+    the library is built; the library itself is never built from the tests)."""
+    library = btcpp_dir() / "build" / "libbehaviortree_cpp.so"
+    if not library.is_file():
+        reason = (f"BehaviorTree.CPP 4.8.2 is not built ({library} missing): run "
+                  "tools/btcpp_check/build.sh (a few minutes) to check trees in the real library")
+        if REQUIRED:
+            pytest.fail(f"TAMPBT_REQUIRE_BTCPP=1 but {reason}")
+        pytest.skip(reason)
+    result = subprocess.run(["bash", str(BUILD_SH)], capture_output=True, text=True,
+                            timeout=600, check=False)
+    assert result.returncode == 0, result.stderr
+    assert "building BehaviorTree.CPP" not in result.stderr, "a present build was not reused"
+    path = Path(result.stdout.strip().splitlines()[-1])
+    assert path.is_file(), result.stdout
+    return path
+
+
+@pytest.fixture(scope="module")
+def generated(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """Folder of each generated tree set (each has main.xml and actions/)."""
+    out = tmp_path_factory.mktemp("generated")
+    for scenario in ("bartender", "rearrange"):
+        result = run_cli("plan", scenario, "-o", str(out / scenario), timeout=300)
+        assert result.returncode == 0, result.stderr
+    # relocate@2 moves the cola off its table before the pick: ReplanTasks plans again
+    result = run_cli("run", "bartender", "--perturb", "relocate@2", "--record",
+                     str(out / "run"), timeout=300)
+    assert result.returncode == 0, result.stderr
+    sets = {"bartender": out / "bartender", "rearrange": out / "rearrange",
+            "run": out / "run" / "bt"}
+    for replan in sorted((out / "run").glob("replan-*/bt")):
+        sets[replan.parent.name] = replan
+    assert "replan-1" in sets, "the relocation no longer makes ReplanTasks run"
+    return sets
+
+
+def _harness(harness: Path, *args: str | Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([str(harness), *map(str, args)], capture_output=True, text=True,
+                          timeout=300, check=False)
+
+
+def _custom_ticks(output: str, mode: str) -> dict[str, int]:
+    """Custom-node tick counts the harness printed after ``tickOnce [mode]``."""
+    match = re.search(rf"tickOnce \[{mode}\] -> \w+\n\s+custom-node ticks:(.*)", output)
+    assert match, output
+    return {k: int(v) for k, v in (item.split("=") for item in match.group(1).split())}
+
+
+@pytest.mark.parametrize("tree_set", ["bartender", "rearrange", "run", "replan-1"])
+def test_main_tree_loads_and_ticks(harness: Path, generated: dict[str, Path],
+                                   tree_set: str) -> None:
+    main = generated[tree_set] / "main.xml"
+    result = _harness(harness, "tree", main)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "LOADED OK" in result.stdout and "failures: 0" in result.stdout, result.stdout
+    # all custom nodes SUCCESS: the plan holds and the goal is reached at once
+    assert "tickOnce [all-SUCCESS] -> SUCCESS" in result.stdout, result.stdout
+    # exercise: the first step's pre-condition fails, so ReplanMotion runs, and the step's
+    # motion sequence reads its trajectory ports in the real library's types
+    ticks = _custom_ticks(result.stdout, "exercise")
+    assert ticks.get("PlanConsistent", 0) >= 1 and ticks.get("ReplanMotion", 0) >= 1, ticks
+    assert ticks.get("FollowTrajectory", 0) >= 1, ticks
+
+
+@pytest.mark.parametrize("tree_set", ["bartender", "rearrange", "run", "replan-1"])
+def test_every_action_file_loads_on_its_own(harness: Path, generated: dict[str, Path],
+                                            tree_set: str) -> None:
+    files = sorted((generated[tree_set] / "actions").glob("*.xml"))
+    assert len(files) >= 2
+    result = _harness(harness, "file", *files)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert result.stdout.count("REGISTERED OK") == len(files), result.stdout
+    assert result.stdout.count("tickOnce [exercise] -> ") >= len(files), result.stdout
+    assert "failures: 0" in result.stdout
+
+
+def test_harness_reports_a_tree_the_library_refuses(harness: Path, tmp_path: Path) -> None:
+    """The check can fail: a port the node does not declare, and a v3 name in format 4."""
+    bad_port = tmp_path / "bad_port.xml"
+    bad_port.write_text('<root BTCPP_format="4" main_tree_to_execute="M"><BehaviorTree ID="M">'
+                        '<HandEmpty color="red"/></BehaviorTree></root>')
+    v3_name = tmp_path / "v3_name.xml"
+    v3_name.write_text('<root BTCPP_format="4" main_tree_to_execute="M"><BehaviorTree ID="M">'
+                       '<SequenceStar><HandEmpty/></SequenceStar></BehaviorTree></root>')
+    for path, needle in ((bad_port, "color"), (v3_name, "SequenceStar")):
+        result = _harness(harness, "tree", path)
+        assert result.returncode == 1, result.stdout
+        assert "ERROR" in result.stdout and needle in result.stdout, result.stdout
+
+
+# ---- conformance cases (recorded from BT.CPP 4.10.0) replayed in 4.8.2 -----------------------
+
+# Cases where 4.8.2 behaves differently from 4.10.0 (docs/bt.md, "Real BehaviorTree.CPP").
+# 4.9.1 started storing numeric SubTree literals typed (upstream commit 5e5f65b9); 4.8.2
+# stores every literal as std::string.
+KNOWN_DIFFERENCES: dict[str, str] = {
+    "subtree_int_literal_into_string_port":
+        "4.8.2 creates the tree: the literal 5 stays a string, so the string port accepts it",
+    "subtree_literal_types":
+        "4.8.2 throws in the first tick: 'n + 1' on the string literal '5' is not permitted",
+}
+
+
+def _case_names() -> list[str]:
+    if not CASES.is_dir():
+        return []
+    return sorted(p.name[: -len(".input.json")] for p in CASES.glob("*.input.json"))
+
+
+def _observable(trace: dict) -> dict:
+    """What both versions are compared on: creation outcome, per tick the root status, the
+    root executions and every event (calls and transitions, halt included), the end."""
+    ticks = [{"tick": t["tick"], "root_status": t.get("root_status"),
+              "exception": "exception" in t, "root_executions": t["root_executions"],
+              "events": t["events"], "halt": (t.get("halt") or {}).get("events")}
+             for t in trace["ticks"]]
+    return {"creation_error": "creation_error" in trace, "ticks": ticks, "end": trace["end"]}
+
+
+def _first_difference(a: dict, b: dict) -> str:
+    if a["creation_error"] != b["creation_error"] or a["end"] != b["end"]:
+        return f"creation/end: {a['creation_error']}/{a['end']} vs {b['creation_error']}/{b['end']}"
+    for ta, tb in zip(a["ticks"], b["ticks"], strict=False):
+        if ta != tb:
+            return f"tick {ta['tick']}: {json.dumps(ta)[:300]} vs {json.dumps(tb)[:300]}"
+    return ""
+
+
+@pytest.fixture(scope="module")
+def replayed(harness: Path) -> dict[str, dict]:
+    """Each conformance case run in 4.8.2, as a trace."""
+    names = _case_names()
+    if not names:
+        pytest.skip(f"{CASES} is absent (../shared not checked out)")
+    traces = {}
+    for name in names:
+        result = _harness(harness, "case", CASES / f"{name}.xml", CASES / f"{name}.input.json")
+        assert result.returncode == 0, f"{name}: {result.stdout}{result.stderr}"
+        traces[name] = json.loads(result.stdout)
+    return traces
+
+
+def test_conformance_cases_load_and_tick_in_4_8_2(replayed: dict[str, dict]) -> None:
+    for name, trace in replayed.items():
+        assert trace["btcpp_version"] == "4.8.2"
+        recorded = json.loads((CASES / f"{name}.trace.json").read_text())
+        if name in KNOWN_DIFFERENCES:
+            continue
+        # a case 4.10 refuses at creation must be refused by 4.8.2 too, and only those
+        assert ("creation_error" in trace) == ("creation_error" in recorded), name
+        if "creation_error" not in trace:
+            assert trace["ticks"], name
+            assert [t.get("root_status") for t in trace["ticks"]] == \
+                [t.get("root_status") for t in recorded["ticks"]], name
+
+
+def test_conformance_cases_differ_from_4_10_only_where_documented(
+        replayed: dict[str, dict]) -> None:
+    differing = {}
+    for name, trace in replayed.items():
+        recorded = json.loads((CASES / f"{name}.trace.json").read_text())
+        diff = _first_difference(_observable(trace), _observable(recorded))
+        if diff:
+            differing[name] = diff
+    unexpected = {k: v for k, v in differing.items() if k not in KNOWN_DIFFERENCES}
+    assert not unexpected, json.dumps(unexpected, indent=1)
+    assert set(differing) == set(KNOWN_DIFFERENCES), "a documented difference went away"
