@@ -1,8 +1,13 @@
 """Planner backends behind one interface, each run in its own temporary folder.
 
-* ``ff`` (default): FF's own algorithm run by Fast Downward: enforced hill-climbing with
-  the FF heuristic pruning to helpful actions (preferred operators), and when EHC fails,
-  greedy best-first search with hFF and preferred operators, as FF does.
+* ``ff`` (default): FF's algorithm run by Fast Downward: enforced hill-climbing with the
+  FF heuristic pruning to helpful actions (preferred operators) first. EHC is bounded: it
+  may search for at most ``max(EHC_MIN_BOUND_S, EHC_BOUND_FRACTION x translation time)``
+  (the translation time measures the task's size on this machine); when it fails or hits
+  the bound, lazy greedy best-first search with hFF and preferred operators takes over
+  (FF's own complete fallback is eager greedy search, which stalls for minutes on large
+  random blocksworlds where the lazy one needs a second). So ``ff`` never costs much more
+  than Fast Downward's lazy greedy search alone.
 * ``lama-first``: Fast Downward's LAMA configuration, first solution.
 * ``pyperplan``: pure Python EHC + hFF with helpful actions, then GBFS with hFF; for
   machines where the Fast Downward binary cannot run. STRIPS with typing only.
@@ -85,10 +90,32 @@ def fast_downward_driver() -> Path:
     return _fd_root() / "fast-downward.py"
 
 
-FF_SEARCH = (
+EHC_MIN_BOUND_S = 0.1
+"""EHC always gets at least this long (small tasks: EHC's plan, whatever the machine load)."""
+EHC_BOUND_FRACTION = 0.1
+"""EHC's share of the translation time: keeps ``ff`` within ~1.1x of the fallback alone."""
+
+FF_CLASSIC_SEARCH = (
     "let(h, ff(), iterated([ehc(h, preferred=[h]), eager_greedy([h], preferred=[h])], "
     "continue_on_solve=false))"
 )
+"""FF as published (unbounded EHC, then eager greedy search): the benchmark's reference."""
+LAZY_GREEDY_FF_SEARCH = "let(h, ff(), lazy_greedy([h], preferred=[h]))"
+"""Fast Downward's lazy greedy search with hFF and preferred operators: ``ff``'s fallback."""
+
+
+def ff_search(ehc_bound_s: float) -> str:
+    """The ``ff`` backend's search: EHC for at most ``ehc_bound_s`` s, then lazy greedy.
+
+    ``iterated`` goes on to the next phase when one ends without a plan, whether EHC hit a
+    dead end or its ``max_time``.
+    """
+    return (
+        f"let(h, ff(), iterated([ehc(h, preferred=[h], max_time={ehc_bound_s:.3f}), "
+        "lazy_greedy([h], preferred=[h])], continue_on_solve=false))"
+    )
+
+
 LAMA_FIRST_SEARCH = (
     "let(hlm, eval_modify_costs(landmark_sum(lm_factory=lm_reasonable_orders_hps(lm_rhw()),"
     "pref=false),cost_type=one),let(hff, eval_modify_costs(ff(),cost_type=one),"
@@ -138,7 +165,10 @@ def _last_error_line(output: str) -> str:
     return lines[-1] if lines else "no output"
 
 
-def _fast_downward(name: str, search: str) -> Callable[[PlanningTask, float], PlannerResult]:
+def _fast_downward(name: str, search: str | Callable[[float], str]
+                   ) -> Callable[[PlanningTask, float], PlannerResult]:
+    """A backend that translates once, then runs ``search`` (or ``search(translate_s)``)."""
+
     def solve(task: PlanningTask, timeout: float) -> PlannerResult:
         start = time.perf_counter()
         deadline = start + timeout
@@ -157,12 +187,26 @@ def _fast_downward(name: str, search: str) -> Callable[[PlanningTask, float], Pl
             if translate.returncode != 0:
                 return PlannerResult(PlanStatus.ERROR, name, elapsed,
                                      message="translator: " + _last_error_line(translate.output))
-            searched = _run([str(fast_downward_binary()), "--search", search], folder, deadline,
-                            stdin_path=folder / "output.sas")
+            command = search if isinstance(search, str) else search(elapsed)
+            searched = _run([str(fast_downward_binary()), "--search", command], folder,
+                            deadline, stdin_path=folder / "output.sas")
             elapsed = time.perf_counter() - start
             return _fd_result(name, searched, _plan_file(folder), elapsed, timeout)
 
     return solve
+
+
+def _ff_command(translate_s: float) -> str:
+    return ff_search(max(EHC_MIN_BOUND_S, EHC_BOUND_FRACTION * translate_s))
+
+
+def _phase_note(output: str) -> str:
+    """Which phase of the ``ff`` search found the plan, and why EHC gave up if it did."""
+    if "Starting search: lazy_greedy" not in output:
+        return "enforced hill-climbing"
+    head = output.split("Starting search: lazy_greedy", 1)[0]
+    why = "hit its time bound" if "Time limit reached" in head else "failed"
+    return f"enforced hill-climbing {why}; lazy greedy best-first search took over"
 
 
 def _plan_file(folder: Path) -> Path:
@@ -173,16 +217,18 @@ def _plan_file(folder: Path) -> Path:
 
 def _fd_result(name: str, run: _Run, plan_file: Path, elapsed: float, timeout: float
                ) -> PlannerResult:
-    found = re.search(r"Search time: ([0-9.e+-]+)s", run.output)
-    search_time = float(found.group(1)) if found else None
-    expanded_match = re.search(r"Expanded (\d+) state", run.output)
-    expanded = int(expanded_match.group(1)) if expanded_match else None
+    # The last figures: an iterated search prints each phase's, then the cumulative ones.
+    times = re.findall(r"Search time: ([0-9.e+-]+)s", run.output)
+    search_time = float(times[-1]) if times else None
+    counts = re.findall(r"Expanded (\d+) state", run.output)
+    expanded = int(counts[-1]) if counts else None
     if run.returncode is None:
         return PlannerResult(PlanStatus.TIMEOUT, name, elapsed,
                              message=f"timed out after {timeout:g} s (searching)")
     if run.returncode == 0 and plan_file.exists():
         return PlannerResult(PlanStatus.SOLVED, name, elapsed, Plan.parse(plan_file.read_text()),
-                             search_time, expanded=expanded)
+                             search_time, expanded=expanded,
+                             message=_phase_note(run.output) if name == "ff" else "")
     exhausted = "Completely explored state space" in run.output
     if run.returncode in (10, 11) or (run.returncode == 12 and exhausted):
         return PlannerResult(PlanStatus.UNSOLVABLE, name, elapsed, search_time_s=search_time,
@@ -244,7 +290,7 @@ def _pyperplan(task: PlanningTask, timeout: float) -> PlannerResult:
 
 
 PLANNERS: Mapping[str, Callable[[PlanningTask, float], PlannerResult]] = {
-    "ff": _fast_downward("ff", FF_SEARCH),
+    "ff": _fast_downward("ff", _ff_command),
     "lama-first": _fast_downward("lama-first", LAMA_FIRST_SEARCH),
     "pyperplan": _pyperplan,
 }
