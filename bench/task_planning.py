@@ -1,111 +1,211 @@
-"""Task planning benchmark: every backend side by side, plus the raw Fast Downward driver.
+"""Task planning benchmark: every backend side by side with raw Fast Downward, one run.
 
-For blocksworld (tower reversal, n blocks) and pick-and-place (n objects, 3 regions) it
-times, per backend, the full tampbt path (read + check + plan + validate + shorten) and
-Fast Downward's own driver script run on the same files with the same search, and prints
-a table with the ratio ff / raw. Results go to bench/results/task_planning.json.
+Families: blocksworld (tower reversal, n blocks), pick-and-place (n objects, 3 regions) and
+random blocksworld (n blocks, random towers to random towers, seeded: the same tasks on
+every run). Per task it times the full tampbt path of each backend (read + check + plan +
+validate + shorten) and Fast Downward's own driver script on the same normalised files:
 
-    python bench/task_planning.py [--repeat 3] [--quick]
+* ``raw-lazy``: lazy greedy search with hFF and preferred operators (``ff``'s fallback,
+  and the reference ``ff`` is held to: ``ff / raw-lazy`` is printed);
+* ``raw-ff``: FF as published (unbounded EHC, then eager greedy search);
+* ``raw-lama``: LAMA, first plan.
+
+Cells are measured in rounds (every configuration once per round), so a change in machine
+load hits all columns alike. Every plan, raw ones included, is validated. Results go to
+bench/results/task_planning.json.
+
+    python bench/task_planning.py [--repeat 3] [--quick] [--families random-blocksworld]
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
+import random
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
-from tampbt.task import PlanStatus, load_task, solve
-from tampbt.task.examples import blocksworld, pick_and_place, write_example
-from tampbt.task.planners import FF_SEARCH, LAMA_FIRST_SEARCH, fast_downward_driver
+from tampbt.task import InvalidPlanError, Plan, PlanStatus, load_task, solve, validate_plan
+from tampbt.task.examples import BLOCKSWORLD_DOMAIN, blocksworld, pick_and_place, write_example
+from tampbt.task.planners import (
+    FF_CLASSIC_SEARCH,
+    LAMA_FIRST_SEARCH,
+    LAZY_GREEDY_FF_SEARCH,
+    fast_downward_driver,
+)
 
 RESULTS = Path(__file__).resolve().parent / "results"
 BACKENDS = ("ff", "lama-first", "pyperplan")
-RAW = {"raw-fd-ff": FF_SEARCH, "raw-fd-lama": LAMA_FIRST_SEARCH}
+RAW = {"raw-lazy": LAZY_GREEDY_FF_SEARCH, "raw-ff": FF_CLASSIC_SEARCH,
+       "raw-lama": LAMA_FIRST_SEARCH}
+PYPERPLAN_MAX_BLOCKS = 20  # pure Python: minutes beyond this
+RANDOM_SEEDS = (1, 2, 3)
 
 
-def _tampbt(domain: Path, problem: Path, planner: str) -> dict:
+def _towers(blocks: list[str], rng: random.Random) -> list[list[str]]:
+    """Random towers, bottom block first: each block starts a tower or tops one (70%)."""
+    order = list(blocks)
+    rng.shuffle(order)
+    towers: list[list[str]] = []
+    for block in order:
+        if towers and rng.random() < 0.7:
+            rng.choice(towers).append(block)
+        else:
+            towers.append([block])
+    return towers
+
+
+def random_blocksworld(n: int, seed: int) -> tuple[str, str]:
+    """``n`` blocks from random towers to random towers; the same text for the same seed."""
+    rng = random.Random(seed)
+    blocks = [f"b{i}" for i in range(1, n + 1)]
+    init, goal = [], []
+    for tower in _towers(blocks, rng):
+        init.append(f"(ontable {tower[0]})")
+        init += [f"(on {upper} {lower})" for lower, upper in itertools.pairwise(tower)]
+        init.append(f"(clear {tower[-1]})")
+    init.append("(handempty)")
+    for tower in _towers(blocks, rng):
+        goal.append(f"(ontable {tower[0]})")
+        goal += [f"(on {upper} {lower})" for lower, upper in itertools.pairwise(tower)]
+    problem = (
+        f"(define (problem random-{n}-{seed})\n  (:domain blocksworld)\n"
+        f"  (:objects {' '.join(blocks)})\n"
+        f"  (:init {' '.join(init)})\n  (:goal (and {' '.join(goal)})))\n"
+    )
+    return BLOCKSWORLD_DOMAIN, problem
+
+
+def _tasks(families: list[str], quick: bool) -> list[tuple[str, str, Callable]]:
+    """(family, label, texts()) for every task of the run."""
+    sizes = {"blocksworld": [5, 10] if quick else [5, 10, 20, 30],
+             "pick-and-place": [2, 5] if quick else [2, 5, 10, 20, 30],
+             "random-blocksworld": [20] if quick else [40, 60]}
+    out: list[tuple[str, str, Callable]] = []
+    for family in families:
+        for n in sizes[family]:
+            if family == "blocksworld":
+                out.append((family, str(n), lambda n=n: blocksworld(n)))
+            elif family == "pick-and-place":
+                out.append((family, str(n), lambda n=n: pick_and_place(n)))
+            else:
+                for seed in RANDOM_SEEDS[:1] if quick else RANDOM_SEEDS:
+                    out.append((family, f"{n}/s{seed}",
+                                lambda n=n, seed=seed: random_blocksworld(n, seed)))
+    return out
+
+
+def _tampbt(domain: Path, problem: Path, planner: str, timeout: float) -> dict:
     start = time.perf_counter()
     task = load_task(domain, problem)
-    result = solve(task, planner=planner, timeout_s=60)
+    result = solve(task, planner=planner, timeout_s=timeout)  # validated inside
     wall = time.perf_counter() - start
     return {"wall_s": wall, "search_s": result.search_time_s, "status": str(result.status),
-            "length": len(result.plan) if result.plan else None}
+            "length": len(result.plan) if result.plan else None, "note": result.message}
 
 
-def _raw(domain: Path, problem: Path, search: str) -> dict:
+def _raw(domain: Path, problem: Path, search: str, timeout: float, task) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        run = subprocess.run([sys.executable, str(fast_downward_driver()), str(domain),
-                              str(problem), "--search", search], cwd=tmp,
-                             capture_output=True, text=True, timeout=120)
+        try:
+            run = subprocess.run([sys.executable, str(fast_downward_driver()), str(domain),
+                                  str(problem), "--search", search], cwd=tmp,
+                                 capture_output=True, text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return {"wall_s": timeout, "search_s": None, "status": "timeout", "length": None}
         wall = time.perf_counter() - start
         plans = sorted(Path(tmp).glob("sas_plan*"))
-        length = None
-        if plans:
-            length = sum(1 for line in plans[-1].read_text().splitlines()
-                         if line.startswith("("))
+        plan = Plan.parse(plans[-1].read_text()) if plans else None
     found = [line for line in run.stdout.splitlines() if "Search time:" in line]
-    search = float(found[-1].split("Search time:")[1].strip().rstrip("s")) if found else None
-    return {"wall_s": wall, "search_s": search, "status": "solved" if length else "failed",
-            "length": length}
+    search_s = float(found[-1].split("Search time:")[1].strip().rstrip("s")) if found else None
+    status = "failed"
+    if plan is not None:
+        try:
+            validate_plan(task, plan)
+            status = str(PlanStatus.SOLVED)
+        except InvalidPlanError:
+            status = "invalid"
+    return {"wall_s": wall, "search_s": search_s, "status": status,
+            "length": len(plan) if plan else None}
+
+
+def _cell_text(cell: dict) -> str:
+    if cell is None:
+        return "-"
+    if cell["status"] != str(PlanStatus.SOLVED):
+        return cell["status"]
+    search = f"[{cell['search_s']:.2f}]" if cell["search_s"] is not None else ""
+    return f"{cell['wall_s']:.2f}/{cell['length']}{search}"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=3, help="runs per cell (median kept)")
+    parser.add_argument("--repeat", type=int, default=3, help="rounds (median kept)")
     parser.add_argument("--quick", action="store_true", help="small sizes only (smoke test)")
+    parser.add_argument("--families", nargs="+",
+                        default=["blocksworld", "pick-and-place", "random-blocksworld"],
+                        choices=["blocksworld", "pick-and-place", "random-blocksworld"])
+    parser.add_argument("--timeout", type=float, default=60.0,
+                        help="per run, s (a configuration that times out is not repeated)")
     args = parser.parse_args()
-    sizes = {"blocksworld": [5, 10] if args.quick else [5, 10, 20, 30],
-             "pick-and-place": [2, 5] if args.quick else [2, 5, 10, 20, 30]}
-    generators = {"blocksworld": blocksworld, "pick-and-place": pick_and_place}
+    names = (*BACKENDS, *RAW)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for family, ns in sizes.items():
-            for n in ns:
-                domain, problem = write_example(generators[family](n), Path(tmp), f"{family}{n}")
-                # the raw driver reads the same normalised files tampbt hands the planner
-                task = load_task(domain, problem)
-                norm_d, norm_p = Path(tmp) / "nd.pddl", Path(tmp) / "np.pddl"
-                norm_d.write_text(task.domain_text)
-                norm_p.write_text(task.problem_text)
-                cells = {}
-                for name in (*BACKENDS, *RAW):
-                    runs = []
-                    for _ in range(args.repeat):
-                        if name in RAW:
-                            runs.append(_raw(norm_d, norm_p, RAW[name]))
-                        else:
-                            runs.append(_tampbt(domain, problem, name))
-                    walls = [r["wall_s"] for r in runs]
-                    cell = dict(runs[0])
-                    cell["wall_s"] = statistics.median(walls)
-                    cells[name] = cell
-                rows.append({"family": family, "n": n, "cells": cells})
-                print(f"  {family} n={n} done", file=sys.stderr, flush=True)
-    header = f"{'problem':<18}" + "".join(f"{b:>22}" for b in (*BACKENDS, *RAW)) + \
-        f"{'ff/raw':>8}"
-    print("\nwall time (median) s / plan length; search time in brackets")
+        for family, label, texts in _tasks(args.families, args.quick):
+            stem = f"{family}-{label.replace('/', '-')}"
+            domain, problem = write_example(texts(), Path(tmp), stem)
+            # the raw driver reads the same normalised files tampbt hands the planner
+            task = load_task(domain, problem)
+            norm_d, norm_p = Path(tmp) / f"{stem}-nd.pddl", Path(tmp) / f"{stem}-np.pddl"
+            norm_d.write_text(task.domain_text)
+            norm_p.write_text(task.problem_text)
+            blocks = len(task.objects)
+            runs: dict[str, list[dict]] = {name: [] for name in names}
+            for _ in range(args.repeat):
+                for name in names:
+                    if name == "pyperplan" and "blocksworld" in family and \
+                            blocks > PYPERPLAN_MAX_BLOCKS:
+                        continue
+                    if runs[name] and runs[name][0]["status"] == "timeout":
+                        continue
+                    if name in RAW:
+                        runs[name].append(_raw(norm_d, norm_p, RAW[name], args.timeout, task))
+                    else:
+                        runs[name].append(_tampbt(domain, problem, name, args.timeout))
+            cells = {}
+            for name, done in runs.items():
+                if not done:
+                    cells[name] = None
+                    continue
+                cell = dict(done[0])
+                cell["wall_s"] = statistics.median(r["wall_s"] for r in done)
+                cell["walls_s"] = [round(r["wall_s"], 3) for r in done]
+                cells[name] = cell
+            ff, lazy = cells["ff"], cells["raw-lazy"]
+            ratio = ff["wall_s"] / lazy["wall_s"] if ff and lazy else None
+            rows.append({"family": family, "task": label, "cells": cells,
+                         "ff_over_raw_lazy": ratio})
+            print(f"  {family} {label} done", file=sys.stderr, flush=True)
+    header = f"{'problem':<22}" + "".join(f"{b:>18}" for b in names) + f"{'ff/raw-lazy':>13}"
+    print("\nwall time (median) s / plan length [search time s]; one run, rounds interleaved")
     print(header)
     print("-" * len(header))
     for row in rows:
-        line = f"{row['family'] + ' ' + str(row['n']):<18}"
-        for name in (*BACKENDS, *RAW):
-            c = row["cells"][name]
-            if c["status"] != str(PlanStatus.SOLVED):
-                text = c["status"]
-            else:
-                search = f"[{c['search_s']:.3f}]" if c["search_s"] is not None else ""
-                text = f"{c['wall_s']:.3f}/{c['length']}{search}"
-            line += f"{text:>22}"
-        ratio = row["cells"]["ff"]["wall_s"] / row["cells"]["raw-fd-ff"]["wall_s"]
-        row["ff_over_raw"] = ratio
-        line += f"{ratio:>8.2f}"
+        line = f"{row['family'] + ' ' + row['task']:<22}"
+        line += "".join(f"{_cell_text(row['cells'][name]):>18}" for name in names)
+        ratio = row["ff_over_raw_lazy"]
+        line += f"{ratio:>13.2f}" if ratio is not None else f"{'-':>13}"
         print(line)
+    worst = max((r["ff_over_raw_lazy"] for r in rows
+                 if r["family"] == "random-blocksworld" and r["ff_over_raw_lazy"]), default=None)
+    if worst is not None:
+        print(f"\nworst ff / raw-lazy on random blocksworld: {worst:.2f}")
     RESULTS.mkdir(exist_ok=True)
     out = RESULTS / "task_planning.json"
     out.write_text(json.dumps({"repeat": args.repeat, "rows": rows}, indent=2))
