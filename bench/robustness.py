@@ -1,15 +1,19 @@
 """Robustness campaign: perturbation kinds x seeds, closed loop (the generated trees) and an
 open-loop baseline (the planned motions played without any checks) side by side.
 
-Each run is the bartender (or --scenario) with one perturbation at a seeded random time.
-Reports per kind: success rate (goal verified in the simulator), clean-failure rate
-where the perturbation is unrecoverable (remove), replans, time to recover (perturbation
-to the end of the first replanning, simulated s; '-' when it recovered without
-replanning), time from the perturbation to the goal, and the median ReplanMotion /
-ReplanTasks times (wall clock). Writes bench/results/robustness.json and
+Each run is the bartender (or --scenario) with one perturbation at a seeded random time,
+or a combination (``nudge+drop``: each of its kinds at a seeded time in its own window).
+Reports per kind: success rate over the runs where a perturbation was applied (goal
+verified in the simulator and no unplanned contact), runs with unplanned contacts, runs
+where no perturbation changed anything (shown apart, not counted as recoveries),
+clean-failure rate where the perturbation is unrecoverable (remove), replans, time to
+recover (perturbation to the end of the first replanning, simulated s; '-' when it
+recovered without replanning), time from the perturbation to the goal, and the median
+ReplanMotion / ReplanTasks times (wall clock). Writes bench/results/robustness.json and
 bench/results/robustness.png.
 
     python bench/robustness.py [--seeds 20] [--kinds nudge relocate ...] [--workers 2]
+    python bench/robustness.py --kinds nudge+drop obstacle+obstacle:ahead
     python bench/robustness.py --campaign bench/campaigns/bartender.json
 """
 
@@ -30,8 +34,28 @@ TASKS = Path(__file__).resolve().parents[1] / "src" / "tampbt" / "scenarios" / "
 WINDOWS = {  # when (simulated s) each kind strikes, drawn per seed
     "nudge": (0.5, 2.5), "relocate": (3.0, 12.0), "remove": (0.5, 10.0),
     "drop": (1.0, 15.0), "obstacle": (0.5, 5.0), "goal": (2.0, 25.0),
+    "obstacle:ahead": (6.0, 20.0),  # on the drive under way: the robot must stop
 }
+SINGLE = ["nudge", "relocate", "remove", "drop", "obstacle", "goal"]
+COMBINATIONS = [  # two and three perturbations in one run
+    "obstacle+obstacle:ahead", "nudge+drop", "nudge+obstacle", "relocate+obstacle:ahead",
+    "nudge+obstacle+drop", "obstacle+obstacle:ahead+nudge",
+]
 UNRECOVERABLE = {"remove"}
+
+
+def seeded_perturbations(label: str, seed: int) -> list:
+    """The perturbations of ``label`` (kinds joined by '+'), each at a time drawn from its
+    window with a generator seeded by the seed and the kind."""
+    from tampbt.execution.perturb import Perturbation
+
+    out = []
+    for position, spec in enumerate(label.split("+")):
+        rng = np.random.default_rng(seed * 101 + list(WINDOWS).index(spec) + 7 * position)
+        low, high = WINDOWS[spec]
+        kind, _, target = spec.partition(":")
+        out.append(Perturbation(kind, target or None, round(float(rng.uniform(low, high)), 2)))
+    return out
 
 
 def one_run(job: tuple[str, str, int, bool, tuple[str, ...], float]) -> dict:
@@ -44,14 +68,9 @@ def one_run(job: tuple[str, str, int, bool, tuple[str, ...], float]) -> dict:
     from tampbt.execution.runner import RunOptions, run_scenario
 
     config, kind, seed, open_loop, given, noise = job
-    if given:
-        perturbations = [Perturbation.parse(text) for text in given]
-        at = perturbations[0].at
-    else:
-        rng = np.random.default_rng(seed * 101 + list(WINDOWS).index(kind))
-        low, high = WINDOWS[kind]
-        at = round(float(rng.uniform(low, high)), 2)
-        perturbations = [Perturbation(kind, None, at)]
+    perturbations = ([Perturbation.parse(text) for text in given] if given
+                     else seeded_perturbations(kind, seed))
+    at = perturbations[0].at
     options = RunOptions(perturbations=perturbations, seed=seed, position_noise=noise,
                          snapshots=False, open_loop=open_loop, max_wall_s=120)
     started = time.perf_counter()
@@ -64,16 +83,20 @@ def one_run(job: tuple[str, str, int, bool, tuple[str, ...], float]) -> dict:
             "outcome": result.outcome, "reason": result.reason, "replans": result.replans,
             "recovery_s": result.recovery_s, "goal_after_s": result.goal_after_s, "sim_s": result.sim_time_s,
             "wall_s": result.wall_time_s, "replan_motion_ms": result.replan_motion_ms,
-            "replan_tasks_s": result.replan_tasks_s}
+            "replan_tasks_s": result.replan_tasks_s, "perturbations": result.perturbations,
+            "applied": result.perturbed, "unplanned_contacts": result.unplanned_contacts}
 
 
 def summarize(runs: list[dict], kinds: list[str]) -> list[dict]:
     rows = []
     for kind in kinds:
         for open_loop in (False, True):
-            mine = [r for r in runs if r["kind"] == kind and r["open_loop"] == open_loop]
-            if not mine:
+            every = [r for r in runs if r["kind"] == kind and r["open_loop"] == open_loop]
+            if not every:
                 continue
+            # a run where nothing changed the world says nothing about recovery
+            applied = [r for r in every if r.get("applied", True)]
+            mine = applied or every
             ok = sum(r["outcome"] == "success" for r in mine)
             clean = sum(r["outcome"] == "failure" and "unreachable" in r["reason"] for r in mine)
             motion = [r["replans"]["motion"] for r in mine if "replans" in r]
@@ -84,6 +107,8 @@ def summarize(runs: list[dict], kinds: list[str]) -> list[dict]:
             rt = [s for r in mine for s in r.get("replan_tasks_s", [])]
             rows.append({
                 "kind": kind, "mode": "open-loop" if open_loop else "trees", "runs": len(mine),
+                "not_applied": len(every) - len(applied),
+                "with_contacts": sum(bool(r.get("unplanned_contacts")) for r in mine),
                 "success": ok / len(mine), "clean_failure": clean / len(mine),
                 "crashes": sum(r["outcome"] == "crash" for r in mine),
                 "motion_replans": statistics.mean(motion) if motion else 0.0,
@@ -129,7 +154,9 @@ def plot(rows: list[dict], kinds: list[str], path: Path) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=20)
-    parser.add_argument("--kinds", nargs="*", default=list(WINDOWS))
+    parser.add_argument("--kinds", nargs="*", default=SINGLE + COMBINATIONS,
+                        help="kinds, or combinations joined by '+' (default: the six kinds "
+                             "and " + ", ".join(COMBINATIONS) + ")")
     parser.add_argument("--scenario", default=str(TASKS / "bartender_tamp.xml"))
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--no-baseline", action="store_true")
@@ -171,7 +198,8 @@ def main() -> None:
                       file=sys.stderr, flush=True)
     rows = summarize(runs, args.kinds)
     width = max(9, *(len(k) + 1 for k in args.kinds))
-    header = (f"{'kind':<{width}}{'mode':<10}{'runs':>5}{'success':>9}{'clean fail':>11}"
+    header = (f"{'kind':<{width}}{'mode':<10}{'runs':>5}{'n/a':>5}{'success':>9}{'contact':>8}"
+              f"{'clean fail':>11}"
               f"{'motion rp':>10}{'task rp':>8}{'recover s':>10}{'to goal s':>10}{'RM ms':>8}{'RT s':>7}"
               f"{'wall s':>8}")
     print(header)
@@ -181,17 +209,22 @@ def main() -> None:
         return "-" if v is None else format(v, spec)
 
     for r in rows:
-        print(f"{r['kind']:<{width}}{r['mode']:<10}{r['runs']:>5}{100 * r['success']:>8.0f}%"
+        print(f"{r['kind']:<{width}}{r['mode']:<10}{r['runs']:>5}{r['not_applied']:>5}"
+              f"{100 * r['success']:>8.0f}%{r['with_contacts']:>8}"
               f"{100 * r['clean_failure']:>10.0f}%{r['motion_replans']:>10.2f}"
               f"{r['task_replans']:>8.2f}{fmt(r['recovery_s'], '.2f'):>10}"
               f"{fmt(r['goal_after_s'], '.1f'):>10}"
               f"{fmt(r['replan_motion_ms'], '.0f'):>8}{fmt(r['replan_tasks_s'], '.2f'):>7}"
               f"{r['wall_s']:>8.1f}")
     trees = [r for r in runs if not r["open_loop"] and r["kind"] not in UNRECOVERABLE
-             and "remove" not in r["kind"]]
+             and "remove" not in r["kind"] and r.get("applied", True)]
     if trees:
         rate = sum(r["outcome"] == "success" for r in trees) / len(trees)
-        print(f"\nrecoverable kinds, trees: {100 * rate:.1f}% success over {len(trees)} runs")
+        contacts = sum(bool(r.get("unplanned_contacts")) for r in trees)
+        skipped = sum(not r.get("applied", True) for r in runs if not r["open_loop"])
+        print(f"\nrecoverable kinds, trees: {100 * rate:.1f}% success over {len(trees)} runs "
+              f"with a perturbation applied; {contacts} with unplanned contacts; "
+              f"{skipped} runs where no perturbation changed anything (not counted)")
     RESULTS.mkdir(exist_ok=True)
     stem = f"robustness-{args.campaign.stem}" if args.campaign else "robustness"
     if args.noise:
