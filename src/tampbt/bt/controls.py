@@ -37,8 +37,9 @@ class Sequence(ControlNode):
         if self._async:
             return self._tick_async(children, n)
         idx = self._idx
-        while idx < n:
-            st = children[idx].execute_tick()
+        # a for loop is cheaper than indexing; a copy only when resuming mid-way
+        for child in children[idx:] if idx else children:
+            st = child.execute_tick()
             if st is SUCCESS:
                 idx += 1
             elif st is RUNNING:

@@ -264,10 +264,22 @@ class TreeNode:
             raise
         except Exception as error:
             raise self._wrap(error) from error
+        if st is SUCCESS or st is FAILURE or st is RUNNING:
+            prev = self.status
+            if st is not prev:
+                self.status = st
+                if self._obs:
+                    self._notify(prev, st)
+            return st
+        return self._store_status(st)
+
+    def _store_status(self, st: NodeStatus) -> NodeStatus:
+        """Status bookkeeping after a tick, any value: SKIPPED leaves the status as it is;
+        IDLE or a non-status is an error unless it equals the current status."""
         if st is not SKIPPED:
             prev = self.status
             if st is not prev:
-                # identity tests: SKIPPED is out, IDLE and non-statuses are errors
+                # identity tests: IDLE and non-statuses are errors
                 if st is not SUCCESS and st is not FAILURE and st is not RUNNING:
                     self._bad_status(st)
                 self.status = st
@@ -297,14 +309,7 @@ class TreeNode:
                     raise self._wrap(error) from error
         if self._post_s is not None and (st is SUCCESS or st is FAILURE):
             self._run_post(st)
-        if st is not SKIPPED and st is not self.status:
-            if st is not SUCCESS and st is not FAILURE and st is not RUNNING:
-                self._bad_status(st)
-            prev = self.status
-            self.status = st
-            if self._obs:
-                self._notify(prev, st)
-        return st
+        return self._store_status(st)
 
     def _bad_status(self, st: object) -> None:
         raise LogicError(f"Node [{self.name}] returned {st!r}: tick() must return RUNNING, "
@@ -543,14 +548,14 @@ class SyncActionNode(TreeNode):
                 raise
             except Exception as error:
                 raise self._wrap(error) from error
-            if st is not SKIPPED:
+            if st is SUCCESS or st is FAILURE:
                 prev = self.status
                 if st is not prev:
-                    if st is not SUCCESS and st is not FAILURE and st is not RUNNING:
-                        self._bad_status(st)
                     self.status = st
                     if self._obs:
                         self._notify(prev, st)
+                return st
+            self._store_status(st)  # a RUNNING is stored (and logged) before the error
         if st is RUNNING:
             raise LogicError("SyncActionNode MUST never return RUNNING", node_path=self.path,
                              registration_id=self.registration_id)
@@ -638,10 +643,12 @@ class ControlNode(TreeNode):
         """Halt every RUNNING child and set all children IDLE, in order."""
         for child in self.children:
             status = child.status
-            if status is RUNNING:
-                child.halt_node()
-                status = child.status
-            if status is not IDLE:
+            if status is not IDLE:  # one test for a child never ticked
+                if status is RUNNING:
+                    child.halt_node()
+                    status = child.status
+                    if status is IDLE:
+                        continue
                 child.status = IDLE
                 if child._obs:
                     child._notify(status, IDLE)
@@ -712,14 +719,14 @@ class DecoratorNode(TreeNode):
                 raise
             except Exception as error:
                 raise self._wrap(error) from error
-            if st is not SKIPPED:
+            if st is SUCCESS or st is FAILURE or st is RUNNING:
                 prev = self.status
                 if st is not prev:
-                    if st is not SUCCESS and st is not FAILURE and st is not RUNNING:
-                        self._bad_status(st)
                     self.status = st
                     if self._obs:
                         self._notify(prev, st)
+            else:
+                self._store_status(st)
         child = self.child
         if child is not None:
             cs = child.status
