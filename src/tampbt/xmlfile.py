@@ -115,8 +115,12 @@ class ElementReader:
             raise self.error(node, f"<{node.tag}> takes no text content")
 
     def floats(
-        self, node: XmlNode, name: str, count: int | None = None, default: Sequence[float] | None = None
+        self, node: XmlNode, name: str, count: int | None = None,
+        default: Sequence[float] | None = None, *, bound: float | None = None,
+        unit: str = "",
     ) -> tuple[float, ...]:
+        """The numbers of attribute ``name`` (spaces or commas between them), finite and,
+        with ``bound``, each of magnitude at most ``bound`` (the documented limits)."""
         raw = node.attrib.get(name)
         if raw is None:
             if default is None:
@@ -132,6 +136,15 @@ class ElementReader:
             raise self.error(
                 node, f"attribute {name!r} of <{node.tag}> needs {count} numbers, got {len(values)}"
             )
+        if bound is not None:
+            for value in values:
+                if abs(value) > bound:
+                    suffix = f" {unit}" if unit else ""
+                    raise self.error(
+                        node, f"attribute {name!r} of <{node.tag}> has {value:g}, beyond the "
+                        f"limit |value| <= {bound:g}{suffix}",
+                        "numbers are bounded to a sane workspace (see the limits in the "
+                        "format's documentation); check the units (metres, radians)")
         return values
 
     def number(
@@ -141,8 +154,11 @@ class ElementReader:
         default: float | None = None,
         check: Callable[[float], bool] = lambda v: True,
         what: str = "",
+        bound: float | None = None,
     ) -> float:
-        value = self.floats(node, name, 1, None if default is None else (default,))[0]
+        """One number; ``check`` (described by ``what``) and ``bound`` as in :meth:`floats`."""
+        value = self.floats(node, name, 1, None if default is None else (default,),
+                            bound=bound)[0]
         if not check(value):
             raise self.error(node, f"attribute {name!r} of <{node.tag}> must be {what}, got {value}")
         return value

@@ -5,6 +5,7 @@ collision (naming the bodies)."""
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 
 import numpy as np
@@ -15,6 +16,9 @@ from tampbt.geometry.world import CollisionWorld, Contact
 
 POSITION_TOLERANCE = 1e-3  # m
 ORIENTATION_TOLERANCE = 1e-2  # rad
+MAX_TARGET_M = 1e4
+"""Targets beyond this (or not finite) are refused before pybullet sees them: its IK is one
+C call that does not return for minutes on absurd coordinates (and cannot be interrupted)."""
 
 
 def solve_ik(
@@ -39,9 +43,20 @@ def solve_ik(
 
     Raises :class:`PlanningError` saying why when no seed gives such a configuration.
     """
+    pos_check = np.asarray(target.position, dtype=float)
+    if not np.all(np.isfinite(pos_check)) or float(np.max(np.abs(pos_check))) > MAX_TARGET_M:
+        raise PlanningError(
+            f"IK target at position {' '.join(f'{v:g}' for v in pos_check)} is unreachable: "
+            f"beyond {MAX_TARGET_M:g} m", hint="check the scene's poses and units (metres)")
     p = world._p
     cid, rid, ee = world.client, world.robot_id, world.ee_link
     arm = world.group_indices("arm")
+    too_far = _beyond_reach(world, pos_check)
+    if too_far is not None:
+        raise PlanningError(
+            f"IK target at position {pos_check[0]:.3f} {pos_check[1]:.3f} {pos_check[2]:.3f} "
+            f"is unreachable: {too_far[0]:.3f} m from the arm's first joint, which reaches at "
+            f"most {too_far[1]:.3f} m", hint="move the robot or the target closer")
     lower, upper = world.lower[arm], world.upper[arm]
     current = world.configuration()
     if isinstance(seeds, int):
@@ -121,6 +136,41 @@ def solve_ik(
         f"{best[0] * 1000:.1f} mm, {best[1]:.3f} rad after {len(seed_list)} seeds",
         hint="the target may be out of the arm's reach or outside its joint limits",
     )
+
+
+def _beyond_reach(world: CollisionWorld, target: np.ndarray) -> tuple[float, float] | None:
+    """(distance, reach) when ``target`` is farther from the first arm joint than the arm
+    can stretch, else None. The reach bound is the sum of the (configuration-independent)
+    distances between consecutive joint frames along the chain, plus prismatic travel; it
+    is only used when every movable joint on the chain is an arm joint."""
+    p, cid, rid = world._p, world.client, world.robot_id
+    arm_joints = list(world.arm_joint_indices)
+    chain = []
+    link = world.ee_link
+    while link >= 0:
+        chain.append(link)
+        link = p.getJointInfo(rid, link, physicsClientId=cid)[16]
+    chain.reverse()
+    if not arm_joints or any(j not in chain for j in arm_joints):
+        return None
+    first = chain.index(min(arm_joints, key=chain.index))
+    points = []
+    travel = 0.0
+    for j in chain[first:]:
+        info = p.getJointInfo(rid, j, physicsClientId=cid)
+        if info[2] != p.JOINT_FIXED:
+            if j not in arm_joints:
+                return None  # a joint IK moves but the arm does not plan: no bound
+            if info[2] == p.JOINT_PRISMATIC:
+                travel += abs(float(info[9]) - float(info[8]))
+            points.append(np.asarray(p.getLinkState(rid, j, computeForwardKinematics=True,
+                                                    physicsClientId=cid)[4]))
+    points.append(np.asarray(p.getLinkState(rid, world.ee_link, computeForwardKinematics=True,
+                                            physicsClientId=cid)[4]))
+    reach = travel + sum(float(np.linalg.norm(b - a)) for a, b in itertools.pairwise(points))
+    distance = float(np.linalg.norm(target - points[0]))
+    # Generous margin: this only has to catch targets that are plainly out of reach.
+    return (distance, reach) if distance > 1.05 * reach + 0.05 else None
 
 
 def _rotation_error(current: Pose, target: Pose) -> np.ndarray:

@@ -23,6 +23,22 @@ ShapeKind = Literal["box", "cylinder", "sphere"]
 
 DEFAULT_RGBA = (0.6, 0.6, 0.6, 1.0)
 
+# Limits on scene numbers (docs/scene.md, "Limits"). Absurd but finite values (1e308) make
+# pybullet's C loops (IK, broadphase) run for minutes without returning to Python, and
+# bodies far away silently vanish from pictures; these bounds keep every number sane.
+WORKSPACE_M = 1e3
+"""Largest magnitude of any position coordinate (body, shape, region, base, camera), m."""
+MAX_SIZE_M = 1e2
+"""Largest size, radius or length of a shape or region, m."""
+MAX_JOINT_VALUE = 1e3
+"""Largest magnitude of a joint value in ``home``, ``query`` and gripper values."""
+MAX_SCALE = 1e2
+MAX_MASS_KG = 1e4
+MAX_SPEED = 1e2
+"""Largest velocity (m/s, rad/s) and, times 10, acceleration."""
+MAX_TIME_S = 3600.0
+"""Largest planner time limit or simplification time, s."""
+
 
 # --------------------------------------------------------------------------- dataclasses
 
@@ -260,8 +276,8 @@ class _Reader(ElementReader):
     """The shared element checks plus the scene's own value kinds (poses, URDF paths)."""
 
     def pose(self, node: _Node) -> Pose:
-        xyz = self.floats(node, "xyz", 3, (0.0, 0.0, 0.0))
-        quat = self.floats(node, "quat", 4, (0.0, 0.0, 0.0, 1.0))
+        xyz = self.floats(node, "xyz", 3, (0.0, 0.0, 0.0), bound=WORKSPACE_M, unit="m")
+        quat = self.floats(node, "quat", 4, (0.0, 0.0, 0.0, 1.0), bound=MAX_SIZE_M)
         try:
             q = normalize_quaternion(quat)
         except ValueError:
@@ -289,15 +305,18 @@ _POSE = ("xyz", "quat")
 _SHAPES = ("box", "cylinder", "sphere")
 
 
+_SIZE = (lambda v: 0 < v <= MAX_SIZE_M, f"in (0, {MAX_SIZE_M:g}] m")
+
+
 def _shape(r: _Reader, node: _Node) -> Shape:
-    positive = (lambda v: v > 0, "positive")
+    positive = _SIZE
     rgba = r.floats(node, "rgba", 4, DEFAULT_RGBA)
     if not all(0.0 <= c <= 1.0 for c in rgba):
         raise r.error(node, "rgba values must lie in [0, 1]")
     pose = r.pose(node)
     if node.tag == "box":
         r.check(node, (*_POSE, "size", "rgba"), required=("size",))
-        size = r.floats(node, "size", 3)
+        size = r.floats(node, "size", 3, bound=MAX_SIZE_M, unit="m")
         if min(size) <= 0:
             raise r.error(node, "box size must be positive")
         return Shape("box", size=(size[0], size[1], size[2]), rgba=rgba, pose=pose)  # type: ignore[arg-type]
@@ -361,8 +380,10 @@ def _body(r: _Reader, node: _Node, movable: bool) -> Body:
         pose=r.pose(node),
         urdf=urdf,
         shapes=shapes,
-        scale=r.number(node, "scale", 1.0, lambda v: v > 0, "positive"),
-        mass=r.number(node, "mass", 0.1 if movable else 0.0, lambda v: v >= 0, "non-negative"),
+        scale=r.number(node, "scale", 1.0, lambda v: 0 < v <= MAX_SCALE,
+                       f"in (0, {MAX_SCALE:g}]"),
+        mass=r.number(node, "mass", 0.1 if movable else 0.0, lambda v: 0 <= v <= MAX_MASS_KG,
+                      f"in [0, {MAX_MASS_KG:g}] kg"),
         grasps=tuple(grasps),
         movable=movable,
         line=node.line,
@@ -387,7 +408,7 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
             joints = r.names(child, "names")
         elif child.tag == "home":
             r.check(child, ("values",), required=("values",))
-            home = r.floats(child, "values")
+            home = r.floats(child, "values", bound=MAX_JOINT_VALUE)
             home_node = child
         elif child.tag == "gripper":
             r.check(child, ("joints", "open", "closed", "touch_links"), required=("joints",))
@@ -395,7 +416,7 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
             n = len(gjoints)
 
             def per_joint(attr: str, default: float, child: _Node = child, n: int = n) -> tuple[float, ...]:
-                values = r.floats(child, attr, None, (default,))
+                values = r.floats(child, attr, None, (default,), bound=MAX_JOINT_VALUE)
                 if len(values) == 1:
                     values = values * n
                 if len(values) != n:
@@ -411,14 +432,14 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
                 _SHAPES,
                 required=("x", "y"),
             )
-            x = r.floats(child, "x", 2)
-            y = r.floats(child, "y", 2)
-            yaw = r.floats(child, "yaw", 2, (-math.pi, math.pi))
+            x = r.floats(child, "x", 2, bound=WORKSPACE_M, unit="m")
+            y = r.floats(child, "y", 2, bound=WORKSPACE_M, unit="m")
+            yaw = r.floats(child, "yaw", 2, (-math.pi, math.pi), bound=MAX_JOINT_VALUE)
             for lim, what in ((x, "x"), (y, "y"), (yaw, "yaw")):
                 if lim[0] >= lim[1]:
                     raise r.error(child, f"{what} limits must be 'min max' with min < max")
-            bh = r.floats(child, "home", 3, (0.0, 0.0, 0.0))
-            positive = (lambda v: v > 0, "positive")
+            bh = r.floats(child, "home", 3, (0.0, 0.0, 0.0), bound=WORKSPACE_M)
+            positive = (lambda v: 0 < v <= MAX_SPEED, f"in (0, {MAX_SPEED:g}]")
             mobile = MobileBase(
                 (x[0], x[1]), (y[0], y[1]), (yaw[0], yaw[1]), (bh[0], bh[1], bh[2]),
                 tuple(_shape(r, s) for s in child.children),
@@ -443,7 +464,8 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
         end_effector=node.attrib["end_effector"],
         gripper=gripper,
         mobile_base=mobile,
-        acceleration=r.number(node, "acceleration", 2.0, lambda v: v > 0, "positive"),
+        acceleration=r.number(node, "acceleration", 2.0, lambda v: 0 < v <= 10 * MAX_SPEED,
+                              f"in (0, {10 * MAX_SPEED:g}]"),
         velocity_scale=r.number(node, "velocity_scale", 1.0, lambda v: 0 < v <= 1, "in (0, 1]"),
         line=node.line,
     )
@@ -459,17 +481,19 @@ def _planner(r: _Reader, node: _Node) -> PlannerConfig:
     lines = []
     for p in node.children:
         r.check(p, ("name", "value"), required=("name", "value"))
-        params.append((p.attrib["name"], r.number(p, "value")))
+        params.append((p.attrib["name"], r.number(p, "value", bound=1e9)))
         lines.append(p.line)
-    positive = (lambda v: v > 0, "positive")
     return PlannerConfig(
         name=node.attrib.get("name", "RRTConnect"),
-        time_limit=r.number(node, "time_limit", 5.0, *positive),
+        time_limit=r.number(node, "time_limit", 5.0, lambda v: 0 < v <= MAX_TIME_S,
+                            f"in (0, {MAX_TIME_S:g}] s"),
         simplify=r.boolean(node, "simplify", True),
-        simplify_time=r.number(node, "simplify_time", 0.05, lambda v: v >= 0, "non-negative"),
-        resolution=r.number(node, "resolution", 0.02, *positive),
+        simplify_time=r.number(node, "simplify_time", 0.05, lambda v: 0 <= v <= MAX_TIME_S,
+                               f"in [0, {MAX_TIME_S:g}] s"),
+        resolution=r.number(node, "resolution", 0.02, lambda v: 0 < v <= 1.0, "in (0, 1]"),
         optimize=r.boolean(node, "optimize", False),
-        seed=int(r.number(node, "seed", 0, lambda v: v >= 0 and v == int(v), "a natural number")),
+        seed=int(r.number(node, "seed", 0, lambda v: 0 <= v < 2**31 and v == int(v),
+                          "a natural number below 2^31")),
         params=tuple(params),
         line=node.line,
         param_lines=tuple(lines),
@@ -505,7 +529,7 @@ def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) 
             (objects if body.movable else obstacles).append(body)
         elif child.tag == "region":
             r.check(child, (*_POSE, "name", "size"), required=("name", "size"))
-            size = r.floats(child, "size", 3)
+            size = r.floats(child, "size", 3, bound=MAX_SIZE_M, unit="m")
             if min(size) < 0:
                 raise r.error(child, "region size must be non-negative")
             regions.append(Region(child.attrib["name"], r.pose(child), (size[0], size[1], size[2]), child.line))
@@ -515,28 +539,33 @@ def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) 
         elif child.tag == "collision":
             r.check(child, ("margin", "self_samples"))
             collision = CollisionConfig(
-                r.number(child, "margin", 0.001, lambda v: v >= 0, "non-negative"),
-                int(r.number(child, "self_samples", 1000, lambda v: v >= 0, "non-negative")),
+                r.number(child, "margin", 0.001, lambda v: 0 <= v <= 0.1, "in [0, 0.1] m"),
+                int(r.number(child, "self_samples", 1000, lambda v: 0 <= v <= 1e6,
+                             "in [0, 1e6]")),
             )
         elif child.tag == "camera":
             r.check(child, ("yaw", "pitch", "distance", "target"))
-            target = r.floats(child, "target", 3) if "target" in child.attrib else None
+            target = (r.floats(child, "target", 3, bound=WORKSPACE_M, unit="m")
+                      if "target" in child.attrib else None)
             camera = Camera(
-                r.number(child, "yaw", 135.0),
-                r.number(child, "pitch", -30.0),
-                (r.number(child, "distance", None, lambda v: v > 0, "positive")
+                r.number(child, "yaw", 135.0, bound=360.0),
+                r.number(child, "pitch", -30.0, bound=360.0),
+                (r.number(child, "distance", None, lambda v: 0 < v <= 10 * WORKSPACE_M,
+                          f"in (0, {10 * WORKSPACE_M:g}] m")
                  if "distance" in child.attrib else None),
                 (target[0], target[1], target[2]) if target else None,
             )
         elif child.tag == "query":
             r.check(child, ("name", "start", "goal", "group"), required=("goal",))
             start_raw = child.attrib.get("start", "home").strip()
-            start = None if start_raw == "home" else r.floats(child, "start")
+            start = (None if start_raw == "home"
+                     else r.floats(child, "start", bound=MAX_JOINT_VALUE))
             group = child.attrib.get("group", "arm")
             if group not in ("arm", "base", "all"):
                 raise r.error(child, f"query group must be arm, base or all, got {group!r}")
             queries.append(Query(child.attrib.get("name", f"query{len(queries) + 1}"), start,
-                                 r.floats(child, "goal"), group, child.line))
+                                 r.floats(child, "goal", bound=MAX_JOINT_VALUE), group,
+                                 child.line))
     if not robots:
         raise r.error(root, "a scene needs at least one <robot>")
     return Scene(

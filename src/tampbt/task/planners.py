@@ -148,6 +148,10 @@ def _run(command: list[str], cwd: Path, deadline: float, stdin_path: Path | None
                 os.killpg(proc.pid, signal.SIGKILL)
                 out, _ = proc.communicate()
                 return _Run(None, out.decode("utf-8", "replace"))
+            except BaseException:
+                # Ctrl-C: the planner runs in its own session and would go on orphaned
+                os.killpg(proc.pid, signal.SIGKILL)
+                raise
     finally:
         if stdin_path:
             stdin.close()  # type: ignore[union-attr]
