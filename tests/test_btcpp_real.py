@@ -91,7 +91,12 @@ def _custom_ticks(output: str, mode: str) -> dict[str, int]:
 @pytest.mark.parametrize("tree_set", ["bartender", "rearrange", "run", "replan-1"])
 def test_main_tree_loads_and_ticks(harness: Path, generated: dict[str, Path],
                                    tree_set: str) -> None:
-    main = generated[tree_set] / "main.xml"
+    folder = generated[tree_set]
+    main = folder / "main.xml"
+    # main.xml includes every other tree file of the set, so loading it loads them all
+    included = set(re.findall(r'<include path="([^"]+)"', main.read_text()))
+    written = {str(p.relative_to(folder)) for p in folder.rglob("*.xml")} - {"main.xml"}
+    assert written and included == written, (included, written)
     result = _harness(harness, "tree", main)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "LOADED OK" in result.stdout and "failures: 0" in result.stdout, result.stdout

@@ -24,7 +24,8 @@ if [ ${#missing[@]} -gt 0 ]; then
     log "installing ${missing[*]} with apt-get"
     SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
     $SUDO apt-get install -y -q "${missing[@]}" >/dev/null 2>&1 || {
-        $SUDO apt-get update -q >/dev/null && $SUDO apt-get install -y -q "${missing[@]}" >/dev/null; }
+        $SUDO apt-get update -q >/dev/null && $SUDO apt-get install -y -q "${missing[@]}" >/dev/null; } ||
+        { log "error: could not install ${missing[*]} with apt-get: install them, then re-run"; exit 1; }
 fi
 
 mkdir -p "$dir"

@@ -17,12 +17,13 @@ mkdir -p "$build"
 
 # run a build step quietly; on failure show the end of its log
 quiet() {
-    local log="$build/last-step.log"
+    local log="$build/last-step.$$.log"
     if ! "$@" >"$log" 2>&1; then
         tail -n 40 "$log" >&2
         echo "check.sh: failed: $*" >&2
         exit 1
     fi
+    rm -f "$log"
 }
 
 if [ ! -f "$build/libbehaviortree_cpp.so" ]; then
@@ -36,10 +37,11 @@ fi
 # rebuild the harness when its source or the library changed (stamp: hash of both)
 stamp=$( { sha256sum "$here/harness.cpp"; echo "$src"; } | sha256sum | cut -d' ' -f1)
 if [ ! -x "$harness" ] || [ "$(cat "$harness.stamp" 2>/dev/null)" != "$stamp" ]; then
-    # -O2 as the library: the harness's --bench mode times ticks
+    # optimised (the library is a Release build): the bench mode times ticks
+    # a private temporary name, then rename: concurrent runs never see a half-written binary
     quiet g++ -std=c++17 -O2 "$here/harness.cpp" -I"$src/include" -L"$build" \
-        -lbehaviortree_cpp -Wl,-rpath,"$build" -o "$harness.tmp"
-    mv "$harness.tmp" "$harness"
+        -lbehaviortree_cpp -Wl,-rpath,"$build" -o "$harness.tmp.$$"
+    mv -f "$harness.tmp.$$" "$harness"
     echo "$stamp" >"$harness.stamp"
 fi
 [ "$build_only" = 1 ] && exit 0
