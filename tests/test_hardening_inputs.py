@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from conftest import REPO, assert_one_line_error, run_cli
 from tampbt.errors import InputError, PlanningError
@@ -184,3 +186,103 @@ def test_ctrl_c_during_task_planning_stops_the_planner_too(tmp_path: Path) -> No
     time.sleep(0.5)
     listing = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
     assert str(problem) not in listing
+
+
+# --------------------------------------------------------------------------- encodings
+
+
+def _pddl(tmp_path: Path, problem: str | bytes) -> tuple[str, str]:
+    from tampbt.task.examples import pick_and_place
+
+    domain_text, _ = pick_and_place(2)
+    domain, path = tmp_path / "domain.pddl", tmp_path / "problem.pddl"
+    domain.write_text(domain_text)
+    if isinstance(problem, str):
+        path.write_text(problem, encoding="utf-8")
+    else:
+        path.write_bytes(problem)
+    return str(domain), str(path)
+
+
+def _problem(name: str = "o1", comment: str = "") -> str:
+    from tampbt.task.examples import pick_and_place
+
+    return comment + pick_and_place(2)[1].replace("o1", name)
+
+
+def test_utf8_name_is_refused_with_line_and_column(tmp_path: Path) -> None:
+    domain, problem = _pddl(tmp_path, _problem("cöla"))
+    line = assert_one_line_error(run_cli("plan-task", domain, problem),
+                                 f"{problem}:3:26:", "'cöla'", "ASCII")
+    assert "Ã" not in line  # read as UTF-8, not Latin-1 (no mojibake)
+
+
+def test_utf8_in_comments_is_fine(tmp_path: Path) -> None:
+    domain, problem = _pddl(tmp_path, _problem(comment="; Bebidas: café, cöla — ☕\n"))
+    result = run_cli("plan-task", domain, problem)
+    assert result.returncode == 0, result.stderr
+
+
+def test_non_ascii_space_is_refused(tmp_path: Path) -> None:
+    domain, problem = _pddl(tmp_path, _problem().replace("(:domain", "\u00a0(:domain"))
+    assert_one_line_error(run_cli("plan-task", domain, problem), f"{problem}:2:", "space")
+
+
+def test_latin1_file_is_not_utf8(tmp_path: Path) -> None:
+    domain, problem = _pddl(tmp_path, _problem("cöla").encode("latin-1"))
+    assert_one_line_error(run_cli("plan-task", domain, problem), f"{problem}:3:26:",
+                          "not UTF-8 text", "0xf6")
+
+
+@pytest.mark.parametrize("data", [
+    b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR",
+    bytes(range(256)),
+    b"(define (problem x)\n\x1b[31m(:domain d))",  # a terminal escape is not echoed
+    "(define)".encode("utf-16"),
+])
+def test_binary_pddl_is_not_a_text_file(tmp_path: Path, data: bytes) -> None:
+    domain, problem = _pddl(tmp_path, data)
+    result = run_cli("plan-task", domain, problem)
+    assert_one_line_error(result, f"{problem}:", "not")
+    assert result.stderr.isascii() and "\x1b" not in result.stderr
+    assert all(c.isprintable() or c == "\n" for c in result.stderr)
+
+
+@pytest.mark.parametrize("kind", ["scene", "config", "tree"])
+def test_binary_xml_files_are_not_text_files(tmp_path: Path, kind: str) -> None:
+    path = tmp_path / "file.xml"
+    path.write_bytes(b"<?xml version='1.0'?>\n<root>\x00\x01\x02</root>")
+    args = {"scene": ("snapshot", str(path), "-o", str(tmp_path / "a.png")),
+            "config": ("plan", str(path), "-o", str(tmp_path / "out")),
+            "tree": ("render", str(path), "-o", str(tmp_path / "a.png"))}[kind]
+    assert_one_line_error(run_cli(*args), f"{path}:2:", "not a text file")
+    assert not (tmp_path / "a.png").exists()
+
+
+def test_latin1_scene_is_not_utf8(tmp_path: Path) -> None:
+    text = PANDA_TABLE.replace("<!-- Franka Panda", "<!-- Franka Panda, café")
+    path = tmp_path / "scene.xml"
+    path.write_bytes(text.encode("latin-1"))
+    assert_one_line_error(run_cli("snapshot", str(path), "-o", str(tmp_path / "a.png")),
+                          f"{path}:2:", "not UTF-8")
+
+
+@settings(max_examples=200, deadline=None, derandomize=True)
+@given(st.text(alphabet=st.characters(codec="utf-8"), max_size=60))
+def test_pddl_reader_lets_no_non_ascii_reach_the_planner(text: str) -> None:
+    """Any text: parsed with ASCII-only tokens, or refused with a line (never a crash)."""
+    from tampbt.task.sexpr import Symbol, parse
+
+    try:
+        expr = parse("(define " + text + ")", "f.pddl")
+    except InputError as error:
+        assert error.file == "f.pddl" and error.line is not None
+        return
+    stack = [expr]
+    while stack:
+        node = stack.pop()
+        for item in node.items:
+            if isinstance(item, Symbol):
+                assert item.raw.isascii()
+            else:
+                stack.append(item)

@@ -15,7 +15,7 @@ from defusedxml.ElementTree import DefusedXMLParser
 
 from tampbt.bt.model import Document, NodeModel, NodeTypeModel, PortModel, TreeModel
 from tampbt.bt.status import NodeKind
-from tampbt.errors import InputError
+from tampbt.errors import InputError, decode_text, read_text_file
 
 _KIND_TAGS = {k.value: k for k in NodeKind}
 _PORT_TAGS = {"input_port": "input", "output_port": "output", "inout_port": "inout"}
@@ -70,12 +70,8 @@ def read_text(text: str | bytes, *, file: str | Path | None = None,
 def read_file(path: str | Path) -> Document:
     """Parse a document from a file (includes resolved relative to it)."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as error:
-        raise InputError(f"cannot read behavior tree file: {error.strerror}",
-                         file=str(path)) from None
-    return _Reader({path.resolve()}).read(data, str(path), path.resolve().parent)
+    text = read_text_file(path, "behavior tree file")
+    return _Reader({path.resolve()}).read(text, str(path), path.resolve().parent)
 
 
 class _Reader:
@@ -146,7 +142,8 @@ class _Reader:
         except OSError as error:
             raise InputError(f"cannot read included file '{rel}': {error.strerror}",
                              file=file, line=_line(element)) from None
-        sub = _Reader(self.opened | {target}).read(data, str(target), target.parent)
+        text = decode_text(data, target, "behavior tree file")
+        sub = _Reader(self.opened | {target}).read(text, str(target), target.parent)
         for tree_id in sub.trees:
             if tree_id in doc.trees:
                 raise InputError(f"duplicate BehaviorTree ID '{tree_id}' from include '{rel}'",

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
-from tampbt.errors import InputError
+from tampbt.errors import InputError, read_text_file
 from tampbt.geometry.pose import Pose, normalize_quaternion
 from tampbt.xmlfile import ElementReader, XmlNode, parse_xml
 
@@ -585,13 +585,7 @@ def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) 
 def read_scene(path: str | Path) -> Scene:
     """Parse the scene file at ``path``."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(f"scene file not found: {p}") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"cannot read scene file: {error}", file=str(p)) from None
-    return parse_scene(text, str(p), p.parent)
+    return parse_scene(read_text_file(p, "scene file"), str(p), p.parent)
 
 
 def load_scene(name_or_path: str | Path) -> Scene:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
-from tampbt.errors import InputError
+from tampbt.errors import read_text_file
 from tampbt.xmlfile import ElementReader, XmlNode, parse_xml
 
 ObjectKind = Literal["robot", "object", "region"]
@@ -200,10 +200,4 @@ def _action(r: ElementReader, node: XmlNode) -> ActionGeometry:
 def read_config(path: str | Path) -> TampConfig:
     """Read a TAMP configuration file."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("TAMP configuration not found", file=p, hint="check the path") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"cannot read: {error}", file=p) from None
-    return parse_config(text, str(p), p.parent.resolve())
+    return parse_config(read_text_file(p, "TAMP configuration"), str(p), p.parent.resolve())

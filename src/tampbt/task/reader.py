@@ -17,7 +17,7 @@ from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from tampbt.errors import InputError
+from tampbt.errors import InputError, read_text_file
 from tampbt.task.sexpr import SExpr, SList, Symbol, parse, to_nested, to_text
 
 SUPPORTED_REQUIREMENTS = frozenset(
@@ -579,15 +579,8 @@ def _with_objects(
 
 
 def read_text(path: Path) -> str:
-    """A PDDL file's text, or an InputError saying why it cannot be read."""
-    try:
-        return path.read_text(encoding="latin-1")
-    except FileNotFoundError:
-        raise InputError("file not found", file=path, hint="check the path") from None
-    except IsADirectoryError:
-        raise InputError("is a directory, not a PDDL file", file=path) from None
-    except OSError as error:
-        raise InputError(f"cannot read: {error.strerror}", file=path) from None
+    """A PDDL file's UTF-8 text, or an InputError saying why it cannot be read."""
+    return read_text_file(path, "PDDL file")
 
 
 def read(domain_file: Path, problem_file: Path) -> ReadResult:

@@ -101,16 +101,14 @@ def parse(text: str, file: str | Path) -> SList:
         length = len(line)
         while col < length:
             char = line[col]
-            if char.isspace():
+            if char.isspace() and char.isascii():
                 col += 1
                 continue
-            if not char.isascii():
+            if char.isspace():
                 raise InputError(
-                    f"non-ASCII character {char!r} outside a comment",
-                    file=file,
-                    line=line_no,
-                    column=col + 1,
-                    hint="PDDL names are ASCII; put other text after ';'",
+                    f"non-ASCII space {char!r}: the planner takes ASCII text only outside "
+                    "comments", file=file, line=line_no, column=col + 1,
+                    hint="replace it with a plain space",
                 )
             if char == "(":
                 if result is not None:
@@ -157,6 +155,18 @@ def parse(text: str, file: str | Path) -> SList:
                 if col < length and line[col] == "?":
                     break
             raw = line[start:col]
+            if not raw.isascii():
+                # Fast Downward's tokenizer refuses any non-ASCII character outside comments.
+                bad = next(i for i, c in enumerate(raw) if not c.isascii())
+                raise InputError(
+                    f"non-ASCII character {raw[bad]!r} in '{raw}': the planner takes ASCII "
+                    "names only",
+                    file=file,
+                    line=line_no,
+                    column=start + bad + 1,
+                    hint="rename it with ASCII letters, digits, '-' or '_'; other text may "
+                    "go after ';' (a comment)",
+                )
             symbol = Symbol(raw.lower(), raw, line_no, start + 1)
             if not stack:
                 where = (f", which closed at line {closed_at[0]} column {closed_at[1]}"
