@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from tampbt.bt import FileLogger2, JsonLinesLogger, NodeStatus, Tree
+from tampbt.bt import FileLogger2, JsonLinesLogger, NodeStatus, Tree, TreeNode
 from tampbt.errors import UsageError
 from tampbt.execution.contacts import ContactLog
 from tampbt.execution.context import ExecutionContext, ReplanCounts, RunEvent, TreeEdit
@@ -113,7 +113,7 @@ class Runner:
         tree = execution_factory(ctx).create_tree_from_file(written.main)
 
         self._loggers = [
-            JsonLinesLogger(tree, self.run_dir / f"trace-{self._segment}.jsonl"),
+            RunTraceLogger(tree, self.run_dir / f"trace-{self._segment}.jsonl", ctx),
             FileLogger2(tree, self.run_dir / f"run-{self._segment}.btlog"),
         ]
         return tree
@@ -314,6 +314,24 @@ class Runner:
         images = [Image.open(p) for p in self.frames]
         images[0].save(self.run_dir / "run.gif", save_all=True, append_images=images[1:],
                        duration=100, loop=0)
+
+
+class RunTraceLogger(JsonLinesLogger):
+    """The run's trace: one JSON object per node transition, ``{"t", "sim_t", "tick",
+    "uid", "path", "node", "from", "to"}``: ``t`` wall-clock seconds since the trace
+    began, ``sim_t`` the simulated time, ``tick`` the run's tick number."""
+
+    def __init__(self, tree: Tree, target: Path, ctx: ExecutionContext) -> None:
+        self._ctx = ctx
+        super().__init__(tree, target)
+
+    def callback(self, timestamp: float, node: TreeNode, prev: NodeStatus,
+                 status: NodeStatus) -> None:
+        record = {"t": round(timestamp - self.first_timestamp, 6),
+                  "sim_t": round(self._ctx.backend.time, 4), "tick": self._ctx.tick,
+                  "uid": node.uid, "path": node.path, "node": node.registration_id,
+                  "from": prev.name, "to": status.name}
+        self._stream.write(json.dumps(record) + "\n")
 
 
 @dataclass
