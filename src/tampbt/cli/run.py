@@ -24,8 +24,15 @@ time in simulated seconds):
   relocate   the next object to pick moves to another region   -> ReplanTasks
   remove     the next object to pick disappears                -> clean FAILURE if needed
   drop       the gripper lets go just after grasping           -> the pick is redone
-  obstacle   a box appears on a later base motion's path       -> ReplanMotion around it
+  obstacle   a box appears on a later base motion's path       -> those drives replanned
+  obstacle:ahead   a box on the running drive, ahead of the robot -> stop, ReplanMotion
   goal       someone else achieves the goal                    -> SUCCESS, nothing more to do
+A perturbation with nothing to act on (a relocate with no other region, an obstacle for
+a fixed arm, a drop when nothing is grasped) is reported as not applied.
+
+While a trajectory runs, every change of the perceived world is checked against the rest
+of its path: a blocked path stops the robot before the obstacle and replans the step;
+later steps the change blocks are replanned at once.
 
 recorded in DIR (--record, default out/run): trace-N.jsonl (every status change),
 run-N.btlog (replay in Groot2), snapshots/*.png (start, each perturbation and task
@@ -33,7 +40,9 @@ replanning, end), replan-N/ (rewritten problem.pddl, scene.xml, tamp.xml and the
 trees), bt/ (the first trees), summary.json; --gif adds run.gif.
 
 The outcome is checked in the simulator's final state (objects really at their goals),
-not only by the tree's status. Exit code 0 on success, 1 on failure.
+not only by the tree's status, and a run is a success only if it is safe: any unplanned
+contact (a robot link, the platform or the held object touching anything but the object
+being grasped and its support) makes it a failure. Exit code 0 on success, 1 on failure.
 
 example:
   tampbt run bartender --perturb nudge@1 --perturb relocate:drink_juice@8 --record out/run
@@ -77,6 +86,16 @@ def run(args: argparse.Namespace) -> int:
         print(f"outcome: {result.outcome} ({result.reason})")
         print(f"replans: motion {result.replans['motion']}, task {result.replans['task']}; "
               f"simulated {result.sim_time_s:.1f} s in {result.wall_time_s:.1f} s")
+        for p in result.perturbations:
+            recovered = (f", recovered in {p['recovery_s']:.2f} s"
+                         if p["recovery_s"] is not None else "")
+            state = "applied" if p["applied"] else "NOT APPLIED"
+            print(f"perturbation {p['spec']} at t={p['t']:.2f} s: {state}: "
+                  f"{p['effect']}{recovered}")
+        contacts = result.unplanned_contacts
+        print(f"unplanned contacts: {len(contacts)}" + "".join(
+            f"\n  t={c['t']:.2f} s {c['robot']} with {c['other']} ({c['depth_mm']} mm deep, "
+            f"during {c['step']})" for c in contacts[:5]))
         print(f"recorded in {result.record_dir}/ (snapshots/, trace-1.jsonl, run-1.btlog, "
               "summary.json)")
     return 0 if result.outcome == "success" else 1
