@@ -36,6 +36,10 @@ ACTION_ROLES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
 }
 
 
+DEFAULT_ACTION_BUDGET_S = 20.0
+"""Default ``budget`` (s) of one action's geometric search (grasps, placements, paths)."""
+
+
 @dataclass(frozen=True)
 class ObjectBinding:
     """A PDDL object and the scene thing it stands for."""
@@ -75,6 +79,7 @@ class ActionGeometry:
     lift: float = 0.08
     placements: int = 12
     configuration: str = "home"
+    budget: float = DEFAULT_ACTION_BUDGET_S
     line: int | None = None
 
 
@@ -173,7 +178,7 @@ def _object(r: ElementReader, node: XmlNode, objects: dict[str, ObjectBinding]) 
 def _action(r: ElementReader, node: XmlNode) -> ActionGeometry:
     required, optional = ACTION_ROLES[node.tag]
     extra = {"pick": ["grasps", "approach", "lift"], "place": ["placements", "lift"],
-             "move": [], "arm": ["configuration"]}[node.tag]
+             "move": [], "arm": ["configuration"]}[node.tag] + ["budget"]
     r.check(node, ["name", *required, *optional, *extra], required=["name", *required])
     roles = {}
     for role in (*required, *optional):
@@ -193,6 +198,8 @@ def _action(r: ElementReader, node: XmlNode) -> ActionGeometry:
         placements=int(r.number(node, "placements", 12, lambda v: 1 <= v <= 1000,
                                 "between 1 and 1000")),
         configuration=node.attrib.get("configuration", "home"),
+        budget=r.number(node, "budget", DEFAULT_ACTION_BUDGET_S, lambda v: 0 < v <= 3600,
+                        "in (0, 3600] s"),
         line=node.line,
     )
 

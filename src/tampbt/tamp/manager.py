@@ -13,12 +13,18 @@ Motions per action (the paper's Action Level sequence):
   retreat (-> home)
 * move:  drive the base to the target region's base pose, arm at home
 * arm:   move the arm to a named configuration (user-defined actions)
+
+Every action's geometric search (grasps, placement spots, paths) runs under a wall-clock
+budget (the action's ``budget`` in tamp.xml, or the manager's ``action_budget_s``), says
+what it is doing when it takes long, and when it fails says what it tried, why each try
+failed and which parameter to change.
 """
 
 from __future__ import annotations
 
 import math
 import time
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -31,6 +37,7 @@ from tampbt.geometry.scene import Region
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.planner import MotionPlanner
 from tampbt.motion.trajectory import Trajectory
+from tampbt.tamp.config import ActionGeometry
 from tampbt.tamp.forbid import forbid_actions
 from tampbt.tamp.problem import TampProblem
 from tampbt.tamp.solution import ActionSolution, Motion, TampSolution
@@ -43,13 +50,68 @@ PLACE_CLEARANCE = 0.008
 than perceived must not press the object into the table (the arm would never settle)."""
 
 
-class ActionInfeasible(PlanningError):
-    """A plan action with no feasible motion; the manager feeds it back to task planning."""
+FAILURE_KINDS = ("unreachable", "in collision", "no path", "out of time")
+"""Why one try of a geometric search failed: IK out of reach, reachable only in collision
+(or a start in contact), no collision-free path within the planner's limit, the action's
+budget ran out during the try."""
 
-    def __init__(self, action: GroundAction, reason: str) -> None:
+
+class ActionInfeasible(PlanningError):
+    """A plan action with no feasible motion; the manager feeds it back to task planning.
+
+    ``kind`` is one of :data:`FAILURE_KINDS` for a single failed try, ``None`` for the
+    verdict on the whole action."""
+
+    def __init__(self, action: GroundAction, reason: str, kind: str | None = None) -> None:
         super().__init__(f"{action}: {reason}")
         self.action = action
         self.reason = reason
+        self.kind = kind
+
+
+@dataclass
+class Search:
+    """One action's geometric search: its deadline, what it tried and why tries failed.
+
+    ``progress`` gets a line when the search has run a second without one, so a long
+    search is never silent."""
+
+    what: str
+    budget_s: float
+    progress: Progress
+    started: float = field(default_factory=time.perf_counter)
+    tried: int = 0
+    failures: Counter[str] = field(default_factory=Counter)
+    last: str = ""
+    said: float = 0.0
+    noun: str = "candidate"
+
+    def __post_init__(self) -> None:
+        self.said = self.started
+
+    def elapsed(self) -> float:
+        return time.perf_counter() - self.started
+
+    def remaining(self) -> float:
+        return self.budget_s - self.elapsed()
+
+    def expired(self) -> bool:
+        return self.remaining() <= 0.0
+
+    def fail(self, error: ActionInfeasible, label: str) -> None:
+        """Record a failed try (``label`` says which: a grasp, a spot)."""
+        self.failures[error.kind or "no path"] += 1
+        self.last = f"{label}: {error.reason}"
+        now = time.perf_counter()
+        if now - self.said >= 1.0:
+            self.said = now
+            self.progress(f"       {self.what}: {self.tried} {self.noun}(s) tried in "
+                          f"{self.elapsed():.1f} s ({self.counts()}), still searching")
+
+    def counts(self) -> str:
+        """``3 unreachable, 1 no path`` (``no failure`` when none)."""
+        parts = [f"{self.failures[k]} {k}" for k in FAILURE_KINDS if self.failures[k]]
+        return ", ".join(parts) or "no failure"
 
 
 @dataclass
@@ -67,13 +129,17 @@ class TampManager:
     """Solves a :class:`TampProblem`: see the module docstring."""
 
     def __init__(self, problem: TampProblem, *, planner: str = "ff", task_timeout_s: float = 30,
-                 motion_time_limit_s: float | None = None, progress: Progress | None = None
-                 ) -> None:
+                 motion_time_limit_s: float | None = None, progress: Progress | None = None,
+                 action_budget_s: float | None = None) -> None:
+        """``action_budget_s``, when given, replaces every action's ``budget`` (tamp.xml):
+        the wall-clock seconds one action's geometric search may take."""
         self.problem = problem
         self.planner = planner
         self.task_timeout_s = task_timeout_s
         self.motion_time_limit_s = motion_time_limit_s
+        self.action_budget_s = action_budget_s
         self.progress = progress or (lambda message: None)
+        self._search: Search | None = None
         self.world = CollisionWorld(problem.scene)
         self.motion = MotionPlanner(self.world)
         self.home = np.asarray(self.world.spec.home_configuration, dtype=float)
@@ -103,8 +169,10 @@ class TampManager:
                     f"no TAMP solution: {chain + '; then ' if chain else ''}{what}",
                     file=str(task.problem_file),
                     hint="the chain says which actions had no feasible motion")
-            self.progress(f"task plan {attempt + 1}: {len(result.plan)} actions "
-                          f"({result.time_s:.2f} s)")
+            bound = self.problem.config.max_task_replans + 1
+            forbids = f", {len(forbidden)} action(s) forbidden" if forbidden else ""
+            self.progress(f"task plan {attempt + 1} (of at most {bound}{forbids}): "
+                          f"{len(result.plan)} actions ({result.time_s:.2f} s); planning motions")
             start = time.perf_counter()
             try:
                 steps = self._plan_motions(task, result.plan.actions, _copy(start_state))
@@ -126,7 +194,10 @@ class TampManager:
                 planner=self.planner,
             )
         raise PlanningError("no TAMP solution within the replanning bound "
-                            f"({self.problem.config.max_task_replans}): " + "; ".join(reasons))
+                            f"({self.problem.config.max_task_replans}): " + "; ".join(reasons),
+                            file=self.problem.config.path,
+                            hint="raise max_task_replans on <tamp>, or see why each action "
+                                 "failed")
 
     def initial_state(self) -> MotionState:
         """Home configuration, nothing held, objects where the scene puts them."""
@@ -140,8 +211,9 @@ class TampManager:
         steps = []
         for index, action in enumerate(plan, start=1):
             step = self._plan_action(index, action, g)
+            tries = f", {step.tries} tries" if step.tries > 1 else ""
             self.progress(f"  {index:2d} {action}: {len(step.motions)} motion(s), "
-                          f"{step.plan_time_s * 1000:.0f} ms")
+                          f"{step.plan_time_s * 1000:.0f} ms{tries}")
             steps.append(step)
         return steps
 
@@ -151,8 +223,24 @@ class TampManager:
         roles = self.problem.role_values(action)
         handler = {"pick": self._pick, "place": self._place, "move": self._move,
                    "arm": self._arm}[geometry.kind]
-        step = handler(index, action, roles, g)
-        return step.with_time(time.perf_counter() - started)
+        budget = geometry.budget if self.action_budget_s is None else self.action_budget_s
+        self._search = Search(f"{index} {action}", budget, self.progress, started)
+        try:
+            step = handler(index, action, roles, g)
+        except ActionInfeasible as error:
+            if error.kind is None:
+                raise  # a pick/place verdict: it says what was tried already
+            # a move or arm motion: one path, no alternatives
+            change = {"out of time": f"raise budget= (now {budget:g} s)",
+                      "no path": "raise the scene planner's time_limit or budget=",
+                      "in collision": "the start or goal is in collision: move the obstacle",
+                      }.get(error.kind, "budget=")
+            raise ActionInfeasible(action, f"{error.reason}; change: {change} on "
+                                   f"{self._where(geometry)}") from None
+        finally:
+            tried = self._search.tried if self._search else 0
+            self._search = None
+        return step.with_time(time.perf_counter() - started).with_tries(max(1, tried))
 
     def set_state(self, state: MotionState) -> None:
         """Put the planning world in ``state`` (for checks against the perceived world)."""
@@ -216,12 +304,25 @@ class TampManager:
             if escape is None:
                 contact = self.world.collisions(start)[0]
                 raise ActionInfeasible(action, f"no path for '{name}': the robot is in "
-                                       f"contact ({contact}) and no free configuration is near")
+                                       f"contact ({contact}) and no free configuration is near",
+                                       "in collision")
+        limit = self.motion_time_limit_s or self.motion.config.time_limit
+        cut = False
+        if self._search is not None:
+            remaining = self._search.remaining()
+            if remaining <= 0.01:
+                raise ActionInfeasible(action, f"no time left for '{name}' (budget "
+                                       f"{self._search.budget_s:g} s)", "out of time")
+            cut = remaining < limit
+            limit = min(limit, remaining)
         try:
             trajectory = self.motion.plan(start if escape is None else escape, goal,
-                                          time_limit=self.motion_time_limit_s, group=group)
+                                          time_limit=limit, group=group)
         except PlanningError as error:
-            raise ActionInfeasible(action, f"no path for '{name}': {error.message}") from None
+            kind = "in collision" if "in collision" in error.message else (
+                "out of time" if cut else "no path")
+            raise ActionInfeasible(action, f"no path for '{name}': {error.message}",
+                                   kind) from None
         if escape is not None:
             trajectory = self._prepend(start, trajectory, group)
         return Motion(name, group, trajectory)
@@ -259,7 +360,8 @@ class TampManager:
             return solve_ik(self.world, target, seeds=seeds or self.ik_seeds,
                             rng_seed=self.problem.config.seed)
         except PlanningError as error:
-            raise ActionInfeasible(action, f"{what}: {error.message}") from None
+            kind = "in collision" if "in collision" in error.message else "unreachable"
+            raise ActionInfeasible(action, f"{what}: {error.message}", kind) from None
 
     def _pick(self, index: int, action: GroundAction, roles: dict[str, str],
               g: MotionState) -> ActionSolution:
@@ -271,8 +373,13 @@ class TampManager:
             raise ActionInfeasible(action, f"{label} is not perceived")
         grasps = [body.grasp(n) for n in geometry.grasps] if geometry.grasps else list(
             body.grasps)
+        search = self._current_search()
+        search.noun = "grasp"
         failures = []
         for grasp in grasps:
+            if search.expired():
+                break
+            search.tried += 1
             target = object_pose @ grasp.pose
             try:
                 q_grasp = self._ik(action, target, g.q, f"grasp '{grasp.name}'", seeds=12)
@@ -292,6 +399,7 @@ class TampManager:
                     self.world.detach(label)
                     self.world.set_object_pose(label, object_pose)
                 failures.append(f"{grasp.name}: {error.reason}")
+                search.fail(error, f"grasp {grasp.name}")
                 continue
             g.q, g.held, g.grasp = home, label, grasp.pose
             self.world.set_configuration(home)
@@ -299,7 +407,26 @@ class TampManager:
                 index=index, action=str(action), kind="pick", object=label, region=None,
                 grasp=grasp.name, grasp_pose=grasp.pose, nominal_pose=object_pose,
                 motions=(reach, approach, Motion("close", "gripper", None), lift, retreat))
-        raise ActionInfeasible(action, "no reachable grasp (" + "; ".join(failures) + ")")
+        untried = len(grasps) - search.tried
+        change = (f"raise budget= (now {search.budget_s:g} s)" if untried else
+                  "list other grasps of the object (grasps=, or <grasp> in the scene), "
+                  "change approach= / lift=, or free the object's surroundings")
+        raise ActionInfeasible(
+            action, f"no reachable grasp of {label}: {search.tried} of {len(grasps)} grasp(s) "
+            f"tried in {search.elapsed():.1f} s ({search.counts()}"
+            + (f"; {untried} not tried: budget spent" if untried else "") + ") ("
+            + "; ".join(failures) + f"); change: {change} on {self._where(geometry)}")
+
+    def _current_search(self) -> Search:
+        """The running action's search (a fresh unlimited one outside ``_plan_action``)."""
+        if self._search is None:
+            self._search = Search("geometric search", math.inf, self.progress)
+        return self._search
+
+    def _where(self, geometry: ActionGeometry) -> str:
+        """``<place name="place"> (tamp.xml line 25)``: where to change a parameter."""
+        line = f" line {geometry.line}" if geometry.line else ""
+        return f'<{geometry.kind} name="{geometry.name}"> ({self.problem.config.path}{line})'
 
     def _pre_grasp(self, action: GroundAction, target: Pose, q_grasp: np.ndarray,
                    approach: float, grasp_name: str) -> np.ndarray:
@@ -325,112 +452,109 @@ class TampManager:
         body = self.problem.scene.object(label)
         rest_height = min(s.half_extents()[2] - s.pose.position[2] for s in body.shapes) \
             if body.shapes else 0.0
-        failures: list[str] = []
+        search = self._current_search()
+        search.noun = "spot"
         start_q = g.q.copy()
         self.world.set_configuration(start_q)
         held_yaw = self.world.object_pose(label).yaw()
-        candidates = self._placements(label, region, rest_height, held_yaw,
-                                      geometry.placements, start_q, index)
-        candidates = [c for c in candidates if self._footprint_free(label, c[0], g.poses)]
-        for position, yaw in candidates:
-            # upright as it rests in the scene (its in-hand pose may be tilted by an arm
-            # stopped mid-motion), turned to the candidate yaw
-            placement = Pose(position, _keep_upright(body.pose, yaw))
-            target = placement @ g.grasp
-            above = Pose((0, 0, geometry.lift), (0, 0, 0, 1)) @ target
-            try:
-                self.world.set_configuration(start_q)
-                q_place = self._ik(action, target, start_q, "placement")
-                q_above = self._ik(action, above, q_place, "above placement")
-                transport = self._connect(action, "transport", start_q, q_above)
-                lower = self._connect(action, "lower", q_above, q_place)
-                self.world.set_configuration(q_place)
-                self.world.detach(label)
-                lift = self._connect(action, "lift", q_place, q_above)
-                home = q_above.copy()
-                arm = self.world.group_indices("arm")
-                home[arm] = self.home[arm]
-                retreat = self._connect(action, "retreat", q_above, home)
-            except ActionInfeasible as error:
-                if label not in self.world.attached:
-                    self.world.set_configuration(q_place)
-                    self.world.attach(label, g.grasp)
-                failures.append(error.reason)
-                continue
-            placed = self.world.object_pose(label)
-            g.poses[label], g.held, g.grasp, g.q = placed, None, None, home
-            self.world.set_configuration(home)
-            return ActionSolution(
-                index=index, action=str(action), kind="place", object=label,
-                region=region.name, grasp=None, grasp_pose=None, nominal_pose=placed,
-                motions=(transport, lower, Motion("open", "gripper", None), lift, retreat))
-        last = failures[-1] if failures else "every sample overlaps another object"
-        raise ActionInfeasible(action, f"no feasible placement in {region.name} after "
-                               f"{geometry.placements} samples (last: {last})")
-
-    def _placements(self, label: str, region: Region, rest_height: float, held_yaw: float,
-                    count: int, q: np.ndarray, index: int) -> list[tuple[tuple[float, float, float], float]]:
-        """Placement candidates in ``region``, most promising first.
-
-        First the region's centre and a grid of slots one footprint apart (they pack the
-        region as it fills), then random positions keeping the object's current yaw (so
-        the wrist need not turn: a mobile robot facing the other way still places it
-        naturally), then random positions and yaws; nearer the arm's base first.
-        """
-        rng = np.random.default_rng(self.problem.config.seed + index)
-        base = self._arm_base(q)
-        out = []
-        for attempt in range(count):
-            u = rng.uniform(-0.4, 0.4, size=2)
-            local = (u[0] * region.size[0], u[1] * region.size[1],
-                     -region.size[2] / 2 + rest_height + PLACE_CLEARANCE)
-            position = region.pose.transform_point(local)
-            keep = attempt < max(1, count // 2)
-            yaw = held_yaw if keep else float(rng.uniform(-math.pi, math.pi))
-            distance = float(np.linalg.norm(np.subtract(position, base)))
-            out.append((2 if not keep else 1, distance, tuple(position), yaw))
-        # a grid over the region, so a filling region still offers its free spots
-        step = 2 * self._footprint_radius(label) + self.FINGER_CLEARANCE + 0.005
-        nx = max(1, int(region.size[0] / step))
-        ny = max(1, int(region.size[1] / step))
-        for i in range(nx):
-            for j in range(ny):
-                local = ((i + 0.5) * step - nx * step / 2, (j + 0.5) * step - ny * step / 2,
-                         -region.size[2] / 2 + rest_height + PLACE_CLEARANCE)
-                position = region.pose.transform_point(local)
-                distance = float(np.linalg.norm(np.subtract(position, base)))
-                out.append((0, distance, tuple(position), held_yaw))
-        out.sort(key=lambda c: (c[0], c[1]))
-        # each position also with the object turned a quarter/half turn: the wrist's
-        # range decides which one is reachable there
+        spots = free_spots(region, self._footprint(label), self._neighbours(label, g.poses),
+                           rest_height + PLACE_CLEARANCE, self._arm_base(start_q))
+        chosen = spots.chosen(geometry.placements)
+        if not chosen:
+            blockers = ", ".join(spots.blockers) or "nothing"
+            raise ActionInfeasible(
+                action, f"no free spot for {label} in {region.name}: all {spots.total} spots "
+                f"of the region overlap another object ({blockers}) with the fingers' "
+                f"{FINGER_CLEARANCE * 100:.1f} cm clearance; no IK was tried (the region is "
+                "full: free it, or place in a larger region)")
+        # each spot first with the yaw it has in the hand (the wrist need not turn: a
+        # mobile robot facing the other way still places it naturally), then a quarter
+        # or half turn: the wrist's range decides which one is reachable there
         turns = (0.0, math.pi / 2, -math.pi / 2, math.pi)
-        return [(c[2], math.remainder(c[3] + turn, 2 * math.pi)) for c in out for turn in turns]
+        stages: Counter[str] = Counter()  # where the tries failed
+        for number, position in enumerate(chosen, start=1):
+            if search.expired():
+                break
+            search.tried += 1
+            for turn in turns:
+                if search.expired():
+                    break
+                yaw = math.remainder(held_yaw + turn, 2 * math.pi)
+                # upright as it rests in the scene (its in-hand pose may be tilted by an arm
+                # stopped mid-motion), turned to the candidate yaw
+                placement = Pose(position, _keep_upright(body.pose, yaw))
+                target = placement @ g.grasp
+                above = Pose((0, 0, geometry.lift), (0, 0, 0, 1)) @ target
+                q_place = start_q
+                stage = "placement"
+                try:
+                    self.world.set_configuration(start_q)
+                    q_place = self._ik(action, target, start_q, "placement")
+                    stage = "above"
+                    q_above = self._ik(action, above, q_place, "above placement")
+                    stage = "motion"
+                    transport = self._connect(action, "transport", start_q, q_above)
+                    lower = self._connect(action, "lower", q_above, q_place)
+                    self.world.set_configuration(q_place)
+                    self.world.detach(label)
+                    lift = self._connect(action, "lift", q_place, q_above)
+                    home = q_above.copy()
+                    arm = self.world.group_indices("arm")
+                    home[arm] = self.home[arm]
+                    retreat = self._connect(action, "retreat", q_above, home)
+                except ActionInfeasible as error:
+                    if label not in self.world.attached:
+                        self.world.set_configuration(q_place)
+                        self.world.attach(label, g.grasp)
+                    search.fail(error, f"spot {number} ({position[0]:.3f}, {position[1]:.3f}) "
+                                       f"yaw {math.degrees(yaw):.0f} deg")
+                    stages[stage] += 1
+                    continue
+                placed = self.world.object_pose(label)
+                g.poses[label], g.held, g.grasp, g.q = placed, None, None, home
+                self.world.set_configuration(home)
+                return ActionSolution(
+                    index=index, action=str(action), kind="place", object=label,
+                    region=region.name, grasp=None, grasp_pose=None, nominal_pose=placed,
+                    motions=(transport, lower, Motion("open", "gripper", None), lift, retreat))
+        hints = []
+        if stages and stages["above"] == sum(stages.values()):
+            hints.append(f"lower lift= (now {geometry.lift:g} m): the pose above each spot "
+                         "was out of reach")
+        elif stages and search.failures["unreachable"] == stages["placement"] == sum(
+                stages.values()):
+            hints.append("the arm reached none of the spots tried: place where it reaches "
+                         "(a nearer region, or a base region nearer for a mobile robot)")
+        if search.tried < len(chosen):
+            hints.append(f"raise budget= (now {search.budget_s:g} s) to try all "
+                         f"{len(chosen)} chosen spots")
+        elif len(chosen) < len(spots.free):
+            hints.append(f"raise placements= (now {geometry.placements}) to try more of the "
+                         f"{len(spots.free)} free spots")
+        if not hints:
+            hints.append("every free spot was tried: place where the arm reaches, or free "
+                         "the region")
+        change = "; or ".join(hints)
+        raise ActionInfeasible(
+            action, f"no feasible placement of {label} in {region.name}: {search.tried} of "
+            f"{len(chosen)} chosen spots tried in {search.elapsed():.1f} s "
+            f"({len(spots.free)} of the region's {spots.total} spots are free; "
+            f"{search.counts()}); last: {search.last}; change: {change} on "
+            f"{self._where(geometry)}")
 
-    def _footprint_radius(self, label: str) -> float:
-        """Radius of an object's footprint on a surface."""
+    def _footprint(self, label: str) -> tuple[float, float]:
+        """(half extent, radius) of an object's footprint on a surface."""
         body = self.problem.scene.object(label)
         if not body.shapes:
-            return 0.05
+            return 0.05, 0.05
         hx, hy, _ = body.shapes[0].half_extents()
-        return math.hypot(hx, hy)
+        return max(hx, hy), math.hypot(hx, hy)
 
-    FINGER_CLEARANCE = 0.035
-    """Gap kept between footprints for the open fingers (m); the collision check has the
-    final word, this only keeps hopeless candidates from reaching IK."""
-
-    def _footprint_free(self, label: str, position: tuple[float, float, float],
-                        poses: dict[str, Pose]) -> bool:
-        """No other object stands within the two footprints plus the finger clearance."""
-        mine = self._footprint_radius(label)
-        for other, pose in poses.items():
-            if other == label:
-                continue
-            dx = pose.position[0] - position[0]
-            dy = pose.position[1] - position[1]
-            if abs(pose.position[2] - position[2]) < 0.1 and math.hypot(dx, dy) < (
-                    mine + self._footprint_radius(other) + self.FINGER_CLEARANCE):
-                return False
-        return True
+    def _neighbours(self, label: str, poses: dict[str, Pose]
+                    ) -> list[tuple[str, tuple[float, float, float], float]]:
+        """The other objects: label, position and footprint radius."""
+        return [(other, pose.position, self._footprint(other)[1])
+                for other, pose in sorted(poses.items()) if other != label]
 
     def _arm_base(self, q: np.ndarray) -> tuple[float, float, float]:
         spec = self.world.spec
@@ -486,6 +610,95 @@ class TampManager:
         return ActionSolution(index=index, action=str(action), kind="arm", object=None,
                               region=None, grasp=None, grasp_pose=None, nominal_pose=None,
                               motions=(motion,))
+
+
+FINGER_CLEARANCE = 0.035
+"""Gap kept between footprints for the open fingers (m); the collision check has the
+final word, this only keeps hopeless spots from reaching IK."""
+
+EDGE_MARGIN = FINGER_CLEARANCE / 2
+"""Gap (m) preferred between an object's footprint and its region's border."""
+
+SPOT_SPACING = 0.01
+"""Finest spacing (m) of the grid of spots over a region; coarser for large regions."""
+
+MAX_SPOTS = 4000
+"""At most this many grid spots over one region (the grid coarsens to fit)."""
+
+
+@dataclass(frozen=True)
+class Spots:
+    """The free spots of a region for one object, best first (see :func:`free_spots`)."""
+
+    free: tuple[tuple[float, float, float], ...]
+    spread: float
+    total: int
+    blockers: tuple[str, ...]
+
+    def chosen(self, count: int) -> list[tuple[float, float, float]]:
+        """Up to ``count`` spots, best first, at least ``spread`` apart where possible: the
+        spots that get IK and motion tries (neighbours 1 cm apart tend to fail alike)."""
+        picked: list[tuple[float, float, float]] = []
+        rest = []
+        for spot in self.free:
+            if len(picked) == count:
+                break
+            if all(math.dist(spot[:2], other[:2]) >= self.spread for other in picked):
+                picked.append(spot)
+            else:
+                rest.append(spot)
+        return picked + rest[:count - len(picked)]
+
+
+def free_spots(region: Region, footprint: tuple[float, float],
+               others: list[tuple[str, tuple[float, float, float], float]],
+               height: float, arm_base: tuple[float, float, float]) -> Spots:
+    """Where an object of ``footprint`` (half extent, radius) can rest in ``region``.
+
+    A grid over the region's box, inset by the object's half extent so that it stands
+    wholly inside, at ``height`` above the region's bottom; a spot is free when no other
+    object (label, position, footprint radius) stands within the two footprints plus
+    :data:`FINGER_CLEARANCE` at about the same height (the cheap test, before any IK).
+    Free spots are ordered nearest the arm's base first (reach; a spot hugging the
+    region's border, often a wall or an edge, counts as farther), the roomier first among
+    equals (clearance). Deterministic: no sampling.
+    """
+    half, radius = footprint
+    sx = max(0.0, region.size[0] / 2 - half)
+    sy = max(0.0, region.size[1] / 2 - half)
+    spacing = max(SPOT_SPACING, radius / 2)
+    cells = (2 * sx / spacing + 1) * (2 * sy / spacing + 1)
+    if cells > MAX_SPOTS:
+        spacing *= math.sqrt(cells / MAX_SPOTS)
+    # ceil: the grid is never coarser than the spacing
+    xs = np.linspace(-sx, sx, math.ceil(2 * sx / spacing - 1e-9) + 1)
+    ys = np.linspace(-sy, sy, math.ceil(2 * sy / spacing - 1e-9) + 1)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    local = np.stack([gx.ravel(), gy.ravel(),
+                      np.full(gx.size, -region.size[2] / 2 + height)], axis=1)
+    rotation = region.pose.matrix()[:3, :3]
+    world = local @ rotation.T + np.asarray(region.pose.position)
+    clearance = np.full(len(world), np.inf)
+    blockers = []
+    for label, position, other_radius in others:
+        if abs(position[2] - float(world[0, 2])) >= 0.1:
+            continue  # on another level (a shelf above): not in the way
+        gap = np.hypot(world[:, 0] - position[0], world[:, 1] - position[1]) - (
+            radius + other_radius + FINGER_CLEARANCE)
+        if np.any(gap < 0):
+            blockers.append(label)
+        clearance = np.minimum(clearance, gap)
+    free = clearance >= 0
+    reach = np.linalg.norm(world - np.asarray(arm_base), axis=1)
+    # a region's border is often a wall or an edge (a shelf's post, a counter's edge): a
+    # spot within EDGE_MARGIN of it counts as twice that much farther away
+    border = np.minimum(sx - np.abs(local[:, 0]), sy - np.abs(local[:, 1]))
+    reach = reach + 2.0 * np.maximum(0.0, EDGE_MARGIN - border)
+    # reach in mm decides, clearance (capped: beyond 3 cm all spots are roomy) breaks ties
+    order = np.lexsort((-np.minimum(clearance, 0.03), np.round(reach * 1000)))
+    spots = tuple((float(world[i, 0]), float(world[i, 1]), float(world[i, 2]))
+                  for i in order if free[i])
+    return Spots(spots, radius, len(world), tuple(blockers))
 
 
 def _copy(state: MotionState | None) -> MotionState | None:

@@ -9,20 +9,22 @@ from tampbt.task.monitor import PlanMonitor, kernels_as_text
 
 
 def plan_report(problem: TampProblem, solution: TampSolution) -> str:
-    """Plan, per-action motions and timings, backtracking, and the monitoring kernels."""
+    """Plan, per-action motions, timings and tries (grasps or placement spots tried until
+    one worked), backtracking, and the monitoring kernels."""
     lines = [f"# TAMP plan: {problem.config.path}", "",
              f"Planner `{solution.planner}`; task planning {solution.timings['task_s']:.3f} s, "
              f"motion planning {solution.timings['motion_s']:.3f} s.", ""]
     if solution.backtracking:
         lines += ["## Fed back to task planning", ""]
         lines += [f"- {reason}" for reason in solution.backtracking] + [""]
-    lines += ["## Actions", "", "| # | node | action | motions | duration (s) | plan time (ms) |",
-              "|---|---|---|---|---|---|"]
+    lines += ["## Actions", "",
+              "| # | node | action | motions | duration (s) | plan time (ms) | tries |",
+              "|---|---|---|---|---|---|---|"]
     for step in solution.steps:
         motions = ", ".join(m.name for m in step.motions) or "-"
         duration = sum(t.duration for t in step.trajectories())
         lines.append(f"| {step.index} | {step.node_name} | `{step.action}` | {motions} | "
-                     f"{duration:.2f} | {step.plan_time_s * 1000:.0f} |")
+                     f"{duration:.2f} | {step.plan_time_s * 1000:.0f} | {step.tries} |")
     monitor = PlanMonitor(problem.task, Plan.parse("\n".join(solution.plan)))
     lines += ["", "## Plan monitoring kernels", "",
               "Step *i* may run when kernel *i* holds in the perceived state "

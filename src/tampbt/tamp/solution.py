@@ -55,6 +55,7 @@ class ActionSolution:
     nominal_pose: Pose | None  # pick: object pose planned for; place: where it is put
     motions: tuple[Motion, ...]
     plan_time_s: float = 0.0
+    tries: int = 1  # grasps / placement spots tried until one worked
 
     @property
     def node_name(self) -> str:
@@ -63,6 +64,9 @@ class ActionSolution:
 
     def with_time(self, seconds: float) -> ActionSolution:
         return replace(self, plan_time_s=seconds)
+
+    def with_tries(self, tries: int) -> ActionSolution:
+        return replace(self, tries=tries)
 
     def trajectories(self) -> list[Trajectory]:
         return [m.trajectory for m in self.motions if m.trajectory is not None]
@@ -73,7 +77,7 @@ class ActionSolution:
                 "grasp_pose": _pose_json(self.grasp_pose),
                 "nominal_pose": _pose_json(self.nominal_pose),
                 "motions": [m.to_json() for m in self.motions],
-                "plan_time_s": self.plan_time_s}
+                "plan_time_s": self.plan_time_s, "tries": self.tries}
 
     @staticmethod
     def from_json(data: dict[str, Any]) -> ActionSolution:
@@ -83,7 +87,7 @@ class ActionSolution:
             grasp_pose=_pose_from(data["grasp_pose"]),
             nominal_pose=_pose_from(data["nominal_pose"]),
             motions=tuple(Motion.from_json(m) for m in data["motions"]),
-            plan_time_s=data.get("plan_time_s", 0.0))
+            plan_time_s=data.get("plan_time_s", 0.0), tries=data.get("tries", 1))
 
 
 @dataclass(frozen=True)
