@@ -131,3 +131,31 @@ def test_unknown_element(tmp_path: Path) -> None:
 def test_bad_conf() -> None:
     line = one_error_line(run("plan-motion", "panda-table", "--to", "1,2"))
     assert "needs 7 values" in line
+
+
+@pytest.mark.parametrize("suffix", ["csv", "json"])
+def test_plan_motion_writes_a_readable_trajectory(tmp_path: Path, suffix: str) -> None:
+    out = tmp_path / f"reach.{suffix}"
+    result = run("plan-motion", "panda-table", "--to", "cube_red:top", "-o", str(out),
+                 "--json")
+    assert result.returncode == 0, result.stderr
+    encoded = Trajectory.decode(json.loads(result.stdout)["encoded"])
+    if suffix == "json":
+        written = Trajectory.from_json(out.read_text())
+    else:
+        lines = out.read_text().splitlines()
+        header = lines[0].split(",")
+        assert header == ["t", *encoded.joint_names]
+        rows = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+        written = Trajectory.from_arrays(header[1:], rows[:, 1:], rows[:, 0])
+    assert written.joint_names == encoded.joint_names
+    assert np.allclose(written.array(), encoded.array()) and written.times == encoded.times
+
+
+def test_plan_motion_output_errors_leave_no_file(tmp_path: Path) -> None:
+    line = one_error_line(run("plan-motion", "panda-table", "-o", str(tmp_path / "x.txt")))
+    assert ".csv or .json" in line
+    line = one_error_line(run("plan-motion", "panda-table", "--to", "cube_red:top", "-o",
+                              str(tmp_path / "missing" / "x.csv")))
+    assert "cannot write" in line
+    assert list(tmp_path.iterdir()) == []

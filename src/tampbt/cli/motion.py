@@ -5,10 +5,14 @@ from __future__ import annotations
 import argparse
 import re
 from dataclasses import replace
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from tampbt.cli.common import Progress, print_json
 from tampbt.errors import InputError, UsageError
+
+if TYPE_CHECKING:
+    from tampbt.motion.trajectory import Trajectory
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
@@ -34,6 +38,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     p.add_argument("--time-limit", type=float, metavar="S", help="planning time limit (s)")
     p.add_argument("--seed", type=int, metavar="N", help="random seed (default: the scene's)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("-o", "--output", metavar="FILE.csv|FILE.json",
+                   help="also write the trajectory to a readable file: CSV (a header "
+                   "'t,<joint>,...', one row per sample) or JSON (joint_names, times, "
+                   "positions; what Trajectory.from_json reads)")
     p.add_argument("--verbose", action="store_true", help="progress lines on stderr")
     p.set_defaults(handler=plan_motion)
 
@@ -84,6 +92,9 @@ def plan_motion(args: argparse.Namespace) -> int:
     from tampbt.motion.planner import MotionPlanner, available_planners, planner_parameters
 
     progress = Progress(not args.verbose)
+    if args.output is not None and not args.output.endswith((".csv", ".json")):
+        raise UsageError(f"--output {args.output!r}: the name must end in .csv or .json",
+                         hint="e.g. -o reach.csv")
     scene = load_scene(args.scene)
     config = scene.planner
     if args.planner is not None:
@@ -174,6 +185,9 @@ def plan_motion(args: argparse.Namespace) -> int:
         "trajectory": trajectory.to_dict(),
         "encoded": trajectory.encode(),
     }
+    if args.output is not None:
+        _write_trajectory(trajectory, args.output)
+        result["output"] = args.output
     if args.json:
         print_json(result)
     else:
@@ -183,6 +197,26 @@ def plan_motion(args: argparse.Namespace) -> int:
               f"{len(trajectory.times)} samples over {trajectory.duration:.2f} s")
         print(trajectory.encode())
     return 0
+
+
+def _write_trajectory(trajectory: Trajectory, path: str) -> None:
+    """``trajectory`` as CSV or JSON at ``path``, written whole or not at all."""
+    if path.endswith(".json"):
+        text = trajectory.to_json() + "\n"
+    else:
+        rows = [",".join(("t", *trajectory.joint_names))]
+        rows += [",".join(repr(float(v)) for v in (t, *q))
+                 for t, q in zip(trajectory.times, trajectory.positions, strict=True)]
+        text = "\n".join(rows) + "\n"
+    target = Path(path)
+    partial = target.with_name(f".{target.name}.partial")
+    try:
+        partial.write_text(text, encoding="utf-8")
+        partial.replace(target)
+    except OSError as error:
+        partial.unlink(missing_ok=True)
+        raise UsageError(f"cannot write {path}: {error.strerror or error}",
+                         hint="pass a writable path with -o") from None
 
 
 def snapshot(args: argparse.Namespace) -> int:
