@@ -286,3 +286,115 @@ def test_pddl_reader_lets_no_non_ascii_reach_the_planner(text: str) -> None:
                 assert item.raw.isascii()
             else:
                 stack.append(item)
+
+
+# ------------------------------------------------------------------- (either ...) types
+
+EITHER_DOMAIN = """\
+(define (domain deliver)
+  (:requirements :strips :typing)
+  (:types truck van - vehicle vehicle parcel place - object bike)
+  (:constants depot - place courier - bike)
+  (:predicates (at ?x - (either vehicle parcel bike) ?p - place)
+               (in ?o - parcel ?v - (either truck bike))
+               (free ?v - (either truck bike)))
+  (:action drive
+    :parameters (?v - (either truck bike) ?from ?to - place)
+    :precondition (at ?v ?from)
+    :effect (and (not (at ?v ?from)) (at ?v ?to)))
+  (:action load
+    :parameters (?o - parcel ?v - (either truck bike) ?p - place)
+    :precondition (and (at ?o ?p) (at ?v ?p) (free ?v))
+    :effect (and (not (at ?o ?p)) (in ?o ?v) (not (free ?v))))
+  (:action unload
+    :parameters (?o - parcel ?v - (either bike truck) ?p - place)
+    :precondition (and (in ?o ?v) (at ?v ?p))
+    :effect (and (not (in ?o ?v)) (at ?o ?p) (free ?v))))
+"""
+EITHER_PROBLEM = """\
+(define (problem two)
+  (:domain deliver)
+  (:objects t1 - truck v1 - van pa pb - parcel home shop - place)
+  (:init (at t1 depot) (at v1 shop) (at courier home) (free t1) (free courier) (free v1)
+         (at pa depot) (at pb home))
+  (:goal (and (at pa shop) (at pb shop))))
+"""
+
+
+def _either_files(tmp_path: Path, domain: str = EITHER_DOMAIN,
+                  problem: str = EITHER_PROBLEM) -> tuple[str, str]:
+    d, p = tmp_path / "domain.pddl", tmp_path / "problem.pddl"
+    d.write_text(domain)
+    p.write_text(problem)
+    return str(d), str(p)
+
+
+@pytest.mark.parametrize("planner", ["ff", "lama-first", "pyperplan"])
+def test_either_types_solved_by_every_planner(tmp_path: Path, planner: str) -> None:
+    import json
+
+    d, p = _either_files(tmp_path)
+    result = run_cli("plan-task", d, p, "--planner", planner, "--json")
+    assert result.returncode == 0, result.stderr
+    plan = json.loads(result.stdout)["plan"]
+    assert len(plan) == 6
+    # the constant courier (a bike) carries pb; the van v1 is no (either truck bike)
+    assert "(drive courier home shop)" in plan
+    assert not any(" v1 " in step for step in plan)
+
+
+def test_either_types_semantics_in_tampbt(tmp_path: Path) -> None:
+    from tampbt.task import GroundAction, Plan, load_task
+    from tampbt.task.validate import validate_plan
+
+    task = load_task(*_either_files(tmp_path))
+    assert dict(task.action_parameters("drive"))["?v"] == "(either truck bike)"
+    assert task.objects_of_type("(either truck bike)") == ("courier", "t1")
+    # the guard predicate is a type, not a fact of the state
+    assert all(not a.predicate.startswith("either") for a in task.init.atoms)
+    assert "either" not in task.planner_domain_text.split("(:predicates")[1].split(
+        "(:action")[0].replace("either-", "")
+    drive = GroundAction("drive", ("courier", "home", "shop"))
+    assert task.is_applicable(task.init, drive)
+    assert [str(lit) for lit in task.conjunctive_precondition(drive)] == [
+        "(at courier home)"]
+    with pytest.raises(InputError, match="v1' is a van"):
+        task.check_ground_action(GroundAction("drive", ("v1", "shop", "home")))
+    bad = Plan((GroundAction("drive", ("v1", "shop", "home")),))
+    with pytest.raises(InputError, match="van"):
+        validate_plan(task, bad)
+
+
+def test_either_types_unsolvable_when_only_the_other_type_could(tmp_path: Path) -> None:
+    problem = EITHER_PROBLEM.replace("(:goal (and (at pa shop) (at pb shop)))",
+                                     "(:goal (at v1 home))")
+    d, p = _either_files(tmp_path, problem=problem)
+    for planner in ("ff", "pyperplan"):
+        result = run_cli("plan-task", d, p, "--planner", planner)
+        assert result.returncode == 1, result.stderr
+
+
+def test_either_in_quantifiers(tmp_path: Path) -> None:
+    domain = EITHER_DOMAIN.replace(":requirements :strips :typing", ":requirements :adl")
+    domain = domain.replace(
+        "(:action drive", "(:action park-all\n    :parameters (?p - place)\n"
+        "    :precondition (forall (?v - (either truck bike)) (at ?v ?p))\n"
+        "    :effect (and (parked ?p) (forall (?v - (either bike truck)) (not (free ?v)))))"
+        "\n  (:action drive")
+    domain = domain.replace("(free ?v - (either truck bike))",
+                            "(free ?v - (either truck bike)) (parked ?p - place)")
+    # park-all needs every truck and bike (not the van v1, which cannot drive) at the place
+    problem = EITHER_PROBLEM.replace(
+        "(:goal (and (at pa shop) (at pb shop)))",
+        "(:goal (and (parked depot) (exists (?v - (either truck bike)) (at ?v depot))\n"
+        "            (forall (?v - (either truck bike)) (not (free ?v)))))")
+    d, p = _either_files(tmp_path, domain, problem)
+    result = run_cli("plan-task", d, p, "--planner", "ff")
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.splitlines()[:2] == ["(drive courier home depot)", "(park-all depot)"]
+
+
+def test_either_type_on_an_object_is_refused_with_its_line(tmp_path: Path) -> None:
+    problem = EITHER_PROBLEM.replace("v1 - van", "v1 - (either van truck)")
+    d, p = _either_files(tmp_path, problem=problem)
+    assert_one_line_error(run_cli("plan-task", d, p), f"{p}:3:", "'v1'", "one type")

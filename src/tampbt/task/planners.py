@@ -159,8 +159,8 @@ def _run(command: list[str], cwd: Path, deadline: float, stdin_path: Path | None
 
 def _write_task(task: PlanningTask, folder: Path) -> tuple[Path, Path]:
     domain, problem = folder / "domain.pddl", folder / "problem.pddl"
-    domain.write_text(task.domain_text)
-    problem.write_text(task.problem_text)
+    domain.write_text(task.planner_domain_text)  # (either ...) types compiled away
+    problem.write_text(task.planner_problem_text)
     return domain, problem
 
 

@@ -51,7 +51,23 @@ class PlanningTask:
     problem_text: str
     goal_text: str
     warnings: tuple[str, ...] = ()
+    either_predicates: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    """Static predicates standing for (either ...) types in the planners' text -> members."""
+    parameter_types: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    """Action -> its parameters' types as written (``(either a b)`` kept)."""
+    planner_domain: str = ""
+    planner_problem: str = ""
     _fd_task: Any = field(default=None, repr=False, compare=False)
+
+    @property
+    def planner_domain_text(self) -> str:
+        """The domain as the planners get it: ``domain_text`` without (either ...) types."""
+        return self.planner_domain or self.domain_text
+
+    @property
+    def planner_problem_text(self) -> str:
+        """The problem as the planners get it (with the facts of the either predicates)."""
+        return self.planner_problem or self.problem_text
 
     # -- structure ---------------------------------------------------------------------
     @cached_property
@@ -67,6 +83,9 @@ class PlanningTask:
         """``((variable, type), ...)`` of an action schema."""
         action = self._schema(name)
         params = action.parameters[: action.num_external_parameters]
+        written = self.parameter_types.get(name)
+        if written is not None and len(written) == len(params):
+            return tuple((p.name, t) for p, t in zip(params, written, strict=True))
         return tuple((p.name, _type_str(p.type_name)) for p in params)
 
     @property
@@ -177,6 +196,11 @@ class PlanningTask:
             return None if universal else "no object satisfies the exists-condition"
         if isinstance(cond, pddl.Literal):
             literal = self.ground_literal(cond, binding)
+            members = self.either_predicates.get(literal.atom.predicate)
+            if members is not None:  # a type, not part of the state
+                typed = self.is_of_type(literal.atom.args[0], members)
+                return None if typed == literal.positive else f"{literal.atom.args[0]} is "\
+                    f"not of type (either {' '.join(members)})"
             if literal.atom.predicate == "=":
                 equal = literal.atom.args[0] == literal.atom.args[1]
                 return None if equal == literal.positive else str(literal)
@@ -221,7 +245,11 @@ class PlanningTask:
         if isinstance(condition, pddl.Truth):
             return []
         if isinstance(condition, pddl.Literal):
-            return [self.ground_literal(condition, binding)]
+            literal = self.ground_literal(condition, binding)
+            members = self.either_predicates.get(literal.atom.predicate)
+            if members is not None and self.is_of_type(literal.atom.args[0], members):
+                return []  # a type guard, true for a well-typed action
+            return [literal]
         if isinstance(condition, pddl.Conjunction):
             literals: list[Literal] = []
             for part in condition.parts:
@@ -314,10 +342,11 @@ def load_task(domain_file: str | Path, problem_file: str | Path) -> PlanningTask
     """
     domain_path, problem_path = Path(domain_file), Path(problem_file)
     checked = reader.read(domain_path, problem_path)
+    compiled = reader.compile_either(checked)
     pddl, parsing_functions, parse_error = _fd()
     try:
         fd_task = parsing_functions.parse_task(
-            reader.nested(checked.domain_expr), reader.nested(checked.problem_expr)
+            reader.nested(compiled.domain_expr), reader.nested(compiled.problem_expr)
         )
     except (parse_error.ParseError, SystemExit, ValueError, KeyError, IndexError) as error:
         # Our checks should catch everything first; this is the safety net.
@@ -328,6 +357,7 @@ def load_task(domain_file: str | Path, problem_file: str | Path) -> PlanningTask
         Atom(atom.predicate, tuple(atom.args))
         for atom in fd_task.init
         if isinstance(atom, pddl.Atom) and atom.predicate != "="
+        and atom.predicate not in compiled.either_predicates
     ))
     goal_section = next(
         item for item in checked.problem_expr.items
@@ -348,5 +378,11 @@ def load_task(domain_file: str | Path, problem_file: str | Path) -> PlanningTask
         problem_text=to_text(checked.problem_expr) + "\n",
         goal_text=to_text(goal_section.items[1]),
         warnings=tuple(checked.warnings),
+        either_predicates=compiled.either_predicates,
+        parameter_types=dict(checked.domain.actions),
+        planner_domain=(to_text(compiled.domain_expr) + "\n"
+                        if compiled.either_predicates else ""),
+        planner_problem=(to_text(compiled.problem_expr) + "\n"
+                         if compiled.either_predicates else ""),
         _fd_task=fd_task,
     )

@@ -367,9 +367,10 @@ def check_domain(expr: SList, file: Path) -> tuple[DomainInfo, SList, list[str]]
                     info.types[parent] = "object"  # as in FF: a parent needs no own line
             _check_type_cycles(info.types, c, section)
         elif head == ":constants":
-            for const, type_name, _ in c.typed_list(
+            for const, type_name, type_expr in c.typed_list(
                 section.items[1:], variables=False, types=_with_object(info.types)
             ):
+                _one_type(c, const, type_name, type_expr)
                 info.constants[const.text] = type_name
         elif head == ":predicates":
             for pred in section.items[1:]:
@@ -410,6 +411,13 @@ def check_domain(expr: SList, file: Path) -> tuple[DomainInfo, SList, list[str]]
     info.requirements = declared_requirements | features | {":strips"}
     normalised = _with_requirements(expr, requirement_section, info.requirements)
     return info, normalised, c.warnings
+
+
+def _one_type(c: _Checker, name: Symbol, type_name: str, at: SExpr | None) -> None:
+    if type_name.startswith("(either"):
+        raise c.error(f"'{name.raw}' is declared with an (either ...) type; an object has "
+                      "one type", at or name,
+                      "give it one type; (either ...) belongs in parameters and predicates")
 
 
 def _with_object(types: dict[str, str]) -> dict[str, str]:
@@ -510,9 +518,10 @@ def check_problem(
                     raise c.error(f"requirement '{req.raw}' is not supported", req)
         elif head == ":objects":
             object_section = section
-            for obj, type_name, _ in c.typed_list(
+            for obj, type_name, type_expr in c.typed_list(
                 section.items[1:], variables=False, types=_with_object(domain.types)
             ):
+                _one_type(c, obj, type_name, type_expr)
                 previous = objects.get(obj.text)
                 if previous is None:
                     objects[obj.text] = type_name
@@ -581,6 +590,209 @@ def _with_objects(
 def read_text(path: Path) -> str:
     """A PDDL file's UTF-8 text, or an InputError saying why it cannot be read."""
     return read_text_file(path, "PDDL file")
+
+
+# -- (either ...) types, compiled away for Fast Downward ---------------------------------
+#
+# Fast Downward takes (either ...) only in predicate declarations. Everywhere else a
+# variable typed (either a b) becomes a variable of the nearest common supertype of a and b
+# guarded by a static predicate "either-a-b" that holds for every object of type a or b
+# (or below): added to the precondition for action parameters, as (imply ...) / (and ...)
+# / (when ...) for forall and exists variables. The problem's :init gets the predicate's
+# facts. The compiled text goes only to Fast Downward and the planners; tampbt's own files
+# (rewritten problems, forbidden actions) keep the (either ...) types as written.
+
+
+@dataclass
+class Compiled:
+    """The domain and problem without (either ...) types, and the predicates that stand for
+    them (predicate -> member types)."""
+
+    domain_expr: SList
+    problem_expr: SList
+    either_predicates: dict[str, tuple[str, ...]]
+
+
+def _sym(text: str, at: SExpr) -> Symbol:
+    return Symbol(text, text, at.line, at.column)
+
+
+def _lst(items: list[SExpr], at: SExpr) -> SList:
+    return SList(list(items), at.line, at.column)
+
+
+def _ancestors(types: dict[str, str], name: str) -> list[str]:
+    chain = [name]
+    while chain[-1] != "object":
+        chain.append(types.get(chain[-1], "object"))
+    return chain
+
+
+class _EitherCompiler:
+    def __init__(self, info: DomainInfo) -> None:
+        self.info = info
+        self.predicates: dict[str, tuple[str, ...]] = {}
+        self._by_members: dict[tuple[str, ...], str] = {}
+
+    def members(self, type_expr: SExpr) -> tuple[str, ...] | None:
+        if isinstance(type_expr, SList) and type_expr.head() == "either":
+            return tuple(sorted({item.text for item in type_expr.items[1:]
+                                 if isinstance(item, Symbol)}))
+        return None
+
+    def predicate(self, members: tuple[str, ...]) -> str:
+        name = self._by_members.get(members)
+        if name is None:
+            name = "either-" + "-".join(members)
+            while name in self.info.predicates or name in self.predicates:
+                name += "-tampbt"
+            self._by_members[members] = name
+            self.predicates[name] = members
+        return name
+
+    def common_type(self, members: tuple[str, ...]) -> str:
+        if not members:
+            return "object"
+        chains = [_ancestors(self.info.types, m) for m in members]
+        return next(t for t in chains[0] if all(t in chain for chain in chains[1:]))
+
+    def typed(self, items: list[SExpr], guard: bool = True) -> tuple[list[SExpr], list[SList]]:
+        """A typed variable list without (either ...), and the guard atoms it needs."""
+        out: list[SExpr] = []
+        guards: list[SList] = []
+        pending: list[SExpr] = []
+        index = 0
+        while index < len(items):
+            item = items[index]
+            if isinstance(item, Symbol) and item.text == "-" and index + 1 < len(items):
+                type_expr = items[index + 1]
+                members = self.members(type_expr)
+                if members is None:
+                    out += [*pending, item, type_expr]
+                elif not guard:
+                    out += [*pending, item, _sym(self.common_type(members), type_expr)]
+                else:
+                    pred = self.predicate(members)
+                    out += [*pending, item, _sym(self.common_type(members), type_expr)]
+                    guards += [_lst([_sym(pred, var), var], var) for var in pending]
+                pending = []
+                index += 2
+                continue
+            pending.append(item)
+            index += 1
+        return out + pending, guards
+
+    def formula(self, expr: SExpr, effect: bool) -> SExpr:
+        if not isinstance(expr, SList):
+            return expr
+        head = expr.head()
+        if head in ("forall", "exists") and len(expr.items) == 3 and \
+                isinstance(expr.items[1], SList):
+            variables, guards = self.typed(expr.items[1].items)
+            body = self.formula(expr.items[2], effect)
+            if guards:
+                guard = guards[0] if len(guards) == 1 else _lst([_sym("and", expr), *guards],
+                                                                expr)
+                if effect and isinstance(body, SList) and body.head() == "when":
+                    body = _lst([body.items[0], _lst([_sym("and", expr), guard,
+                                                      body.items[1]], expr),
+                                 *body.items[2:]], body)
+                elif effect:
+                    body = _lst([_sym("when", expr), guard, body], expr)
+                elif head == "forall":
+                    body = _lst([_sym("imply", expr), guard, body], expr)
+                else:
+                    body = _lst([_sym("and", expr), guard, body], expr)
+            return _lst([expr.items[0], _lst(variables, expr.items[1]), body], expr)
+        if head in ("and", "or", "not", "imply", "when"):
+            parts = [self.formula(item, effect and not (head == "when" and i == 1))
+                     for i, item in enumerate(expr.items[1:], 1)]
+            return _lst([expr.items[0], *parts], expr)
+        return expr
+
+    def domain(self, expr: SList) -> SList:
+        items: list[SExpr] = []
+        for item in expr.items:
+            if isinstance(item, SList) and item.head() == ":predicates":
+                decls = []
+                for decl in item.items[1:]:
+                    assert isinstance(decl, SList)
+                    args, _ = self.typed(decl.items[1:], guard=False)
+                    decls.append(_lst([decl.items[0], *args], decl))
+                item = _lst([item.items[0], *decls], item)
+            elif isinstance(item, SList) and item.head() == ":action":
+                item = self.action(item)
+            items.append(item)
+        return _lst(items, expr)
+
+    def declare(self, domain: SList) -> None:
+        """Declare the guard predicates (once the domain and the goal are compiled)."""
+        at = next((i for i in domain.items if isinstance(i, SList) and i.head() == ":predicates"),
+                  None)
+        if at is None:
+            at = _lst([_sym(":predicates", domain)], domain)
+            first_action = next((i for i, item in enumerate(domain.items)
+                                 if isinstance(item, SList) and item.head() == ":action"),
+                                len(domain.items))
+            domain.items.insert(first_action, at)
+        at.items += [_lst([_sym(name, at), _sym("?x", at)], at) for name in self.predicates]
+
+    def action(self, action: SList) -> SList:
+        fields = action.items[2:]
+        out: list[SExpr] = list(action.items[:2])
+        guards: list[SList] = []
+        keys = [getattr(k, "text", "") for k in fields[::2]]
+        for key, value in zip(fields[::2], fields[1::2], strict=True):
+            text = getattr(key, "text", "")
+            if text == ":parameters" and isinstance(value, SList):
+                variables, guards = self.typed(value.items)
+                value = _lst(variables, value)
+            elif text == ":precondition":
+                value = self.formula(value, effect=False)
+                if guards:  # one flat (and ...): pyperplan takes no nested conjunctions
+                    parts = value.items[1:] if isinstance(value, SList) and \
+                        value.head() == "and" else [value]
+                    value = _lst([_sym("and", value), *guards, *parts], value)
+            elif text == ":effect":
+                value = self.formula(value, effect=True)
+            out += [key, value]
+        if guards and ":precondition" not in keys:
+            out[4:4] = [_sym(":precondition", action), _lst([_sym("and", action), *guards],
+                                                            action)]
+        return _lst(out, action)
+
+    def problem(self, expr: SList, objects: dict[str, str]) -> SList:
+        items: list[SExpr] = []
+        for item in expr.items:
+            if isinstance(item, SList) and item.head() == ":goal":
+                item = _lst([item.items[0], *(self.formula(i, False) for i in item.items[1:])],
+                            item)
+            items.append(item)
+        facts: list[SExpr] = []
+        for name, members in self.predicates.items():
+            wanted = set().union(*(_subtypes(self.info.types, m) for m in members))
+            facts += [_lst([_sym(name, expr), _sym(obj, expr)], expr)
+                      for obj, type_name in sorted(objects.items()) if type_name in wanted]
+        init = next((i for i in items if isinstance(i, SList) and i.head() == ":init"), None)
+        if init is None:  # Fast Downward wants :init before :goal
+            goal = next(i for i, item in enumerate(items)
+                        if isinstance(item, SList) and item.head() == ":goal")
+            items.insert(goal, _lst([_sym(":init", expr), *facts], expr))
+        else:
+            items[items.index(init)] = _lst([*init.items, *facts], init)
+        return _lst(items, expr)
+
+
+def compile_either(result: ReadResult) -> Compiled:
+    """The task without (either ...) types (see the comment above); the same expressions
+    when it has none."""
+    compiler = _EitherCompiler(result.domain)
+    domain = compiler.domain(result.domain_expr)
+    problem = compiler.problem(result.problem_expr, result.objects)  # its goal may have some
+    if not compiler.predicates:
+        return Compiled(result.domain_expr, result.problem_expr, {})
+    compiler.declare(domain)
+    return Compiled(domain, problem, dict(compiler.predicates))
 
 
 def read(domain_file: Path, problem_file: Path) -> ReadResult:
