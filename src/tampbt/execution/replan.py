@@ -101,9 +101,21 @@ def _write_scene(ctx: ExecutionContext, path: Path) -> None:
                     text.replace("?>", "?>\n" + header.rstrip("\n"), 1))
 
 
+_START = re.compile(r"\s*<start\b[^>]*/>")
+
+
 def _write_config(ctx: ExecutionContext, path: Path, problem_file: Path) -> None:
+    """The configuration pointing at the rewritten files, with the robot's perceived
+    ``<start>`` (configuration, held object and grasp): planning this folder again on its
+    own starts where the robot was."""
     source = Path(ctx.problem.config.path)
-    text = source.read_text()
+    text = _START.sub("", source.read_text())
+    state = ctx.motion_state()
+    start = '  <start configuration="' + " ".join(f"{v:.6f}" for v in state.q) + '"'
+    if state.held is not None and state.grasp is not None:
+        grasp = (*state.grasp.position, *state.grasp.quaternion)
+        start += f' held="{state.held}" grasp="' + " ".join(f"{v:.6f}" for v in grasp) + '"'
+    text = text.replace("</tamp>", start + "/>\n</tamp>", 1)
     text = re.sub(r'domain="[^"]*"', f'domain="{ctx.problem.task.domain_file.resolve()}"',
                   text, count=1)
     text = re.sub(r'problem="[^"]*"', f'problem="{problem_file.name}"', text, count=1)

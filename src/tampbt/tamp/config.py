@@ -84,6 +84,19 @@ class ActionGeometry:
 
 
 @dataclass(frozen=True)
+class StartState:
+    """Where the robot starts instead of at home with an empty hand (the problems that
+    ReplanTasks writes mid-task): its configuration (all planned values: base x y yaw
+    first when mobile), the scene label of the object it holds, and the grasp (the end
+    effector's pose in the object frame: x y z qx qy qz qw)."""
+
+    configuration: tuple[float, ...] | None = None
+    held: str | None = None
+    grasp: tuple[float, ...] | None = None
+    line: int | None = None
+
+
+@dataclass(frozen=True)
 class TampConfig:
     """A parsed TAMP configuration file (paths resolved relative to it)."""
 
@@ -97,6 +110,7 @@ class TampConfig:
     max_task_replans: int = 5
     seed: int = 0
     lines: dict[str, int] = field(default_factory=dict)
+    start: StartState | None = None
 
     def binding(self, pddl_object: str) -> ObjectBinding | None:
         """The scene binding of a PDDL object (case-insensitive), if any."""
@@ -115,7 +129,7 @@ def parse_config(text: str, file: str, base_dir: Path) -> TampConfig:
     if root.tag != "tamp":
         raise r.error(root, f"the root element must be <tamp>, got <{root.tag}>")
     r.check(root, ["name", "seed", "max_task_replans"],
-            ["files", "objects", "predicates", "actions"])
+            ["files", "objects", "predicates", "actions", "start"])
     files = [c for c in root.children if c.tag == "files"]
     if len(files) != 1:
         raise r.error(root, "<tamp> needs exactly one <files domain=... problem=... scene=.../>")
@@ -157,11 +171,27 @@ def parse_config(text: str, file: str, base_dir: Path) -> TampConfig:
                 if action.name in actions:
                     raise r.error(node, f"action {action.name!r} described twice")
                 actions[action.name] = action
+    starts = [c for c in root.children if c.tag == "start"]
+    if len(starts) > 1:
+        raise r.error(starts[1], "<start> given twice")
+    start = _start(r, starts[0]) if starts else None
     seed = int(r.number(root, "seed", 0, lambda v: v >= 0 and v == int(v), "a whole number"))
     replans = int(r.number(root, "max_task_replans", 5, lambda v: v >= 0 and v == int(v),
                            "a whole number"))
     return TampConfig(file, domain, problem, scene, objects, predicates, actions,
-                      max_task_replans=replans, seed=seed)
+                      max_task_replans=replans, seed=seed, start=start)
+
+
+def _start(r: ElementReader, node: XmlNode) -> StartState:
+    r.check(node, ["configuration", "held", "grasp"])
+    held = node.attrib.get("held") or None
+    if (held is None) != ("grasp" not in node.attrib):
+        raise r.error(node, "<start> gives 'held' and 'grasp' together or neither",
+                      'e.g. held="drink_cola" grasp="0 0 0.1 1 0 0 0"')
+    configuration = (r.floats(node, "configuration", bound=1000.0)
+                     if "configuration" in node.attrib else None)
+    grasp = r.floats(node, "grasp", 7, bound=1000.0) if held is not None else None
+    return StartState(configuration, held, grasp, node.line)
 
 
 def _object(r: ElementReader, node: XmlNode, objects: dict[str, ObjectBinding]) -> None:

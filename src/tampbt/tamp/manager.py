@@ -200,9 +200,17 @@ class TampManager:
                                  "failed")
 
     def initial_state(self) -> MotionState:
-        """Home configuration, nothing held, objects where the scene puts them."""
-        return MotionState(self.home.copy(), None, None,
-                           {o.label: o.pose for o in self.problem.scene.objects})
+        """Objects where the scene puts them; the robot at home with an empty hand, or as
+        the configuration's ``<start>`` says (configuration, held object and grasp)."""
+        poses = {o.label: o.pose for o in self.problem.scene.objects}
+        start = self.problem.config.start
+        if start is None:
+            return MotionState(self.home.copy(), None, None, poses)
+        q = self.home.copy() if start.configuration is None else np.asarray(
+            start.configuration, dtype=float)
+        grasp = None if start.grasp is None else Pose(tuple(start.grasp[:3]),
+                                                       tuple(start.grasp[3:]))
+        return MotionState(q, start.held, grasp, poses)
 
     def _plan_motions(self, task: PlanningTask, plan: tuple[GroundAction, ...],
                       state: MotionState | None = None) -> list[ActionSolution]:

@@ -72,9 +72,15 @@ class TampProblem:
         return binding.base_region or (binding.scene if binding.kind == "region" else None)
 
     def initial_geometric_state(self) -> GeometricState:
-        """Object poses as in the scene file, nothing held, base at home."""
+        """Object poses as in the scene file; nothing held and the base at home, unless the
+        configuration's ``<start>`` says otherwise."""
+        start = self.config.start
         base = self.scene.robot.mobile_base.home if self.scene.robot.mobile_base else None
-        return GeometricState({o.label: o.pose for o in self.scene.objects}, None, base)
+        if base is not None and start is not None and start.configuration is not None:
+            x, y, yaw = start.configuration[:3]
+            base = (x, y, yaw)
+        held = start.held if start is not None else None
+        return GeometricState({o.label: o.pose for o in self.scene.objects}, held, base)
 
     def symbolic_state(self, geometric: GeometricState, previous: State | None = None) -> State:
         """The mapped predicates evaluated on geometry, other atoms kept from ``previous``.
@@ -162,6 +168,17 @@ def check_problem(config: TampConfig, task: PlanningTask, scene: Scene) -> TampP
                     raise error(f"PDDL object {pddl_object!r} can be picked but has no scene "
                                 "label", action.line,
                                 f"add <object pddl=\"{pddl_object}\" scene=\"...\"/>")
+    start = config.start
+    if start is not None:
+        labels = [o.label for o in scene.objects]
+        if start.held is not None and start.held not in labels:
+            raise error(f"<start held={start.held!r}>: the scene has no such object",
+                        start.line, "objects: " + ", ".join(labels))
+        dof = len(scene.robot.joints) + (3 if scene.robot.mobile_base else 0)
+        if start.configuration is not None and len(start.configuration) != dof:
+            raise error(f"<start configuration>: {len(start.configuration)} values, the robot "
+                        f"has {dof} (base x y yaw first when mobile, then the joints)",
+                        start.line)
     problem = TampProblem(config, task, scene)
     derived = problem.symbolic_state(problem.initial_geometric_state())
     mapped = set(config.predicates)
