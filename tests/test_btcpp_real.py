@@ -183,7 +183,8 @@ def replayed(harness: Path) -> dict[str, dict]:
     for name in names:
         result = _harness(harness, "case", CASES / f"{name}.xml", CASES / f"{name}.input.json")
         assert result.returncode == 0, f"{name}: {result.stdout}{result.stderr}"
-        traces[name] = json.loads(result.stdout)
+        # the trace is the last line (the library may print to stdout before it)
+        traces[name] = json.loads(result.stdout.strip().splitlines()[-1])
     return traces
 
 
