@@ -138,3 +138,27 @@ def test_text_output(tmp_path: Path) -> None:
     lines = result.stdout.strip().splitlines()
     assert result.returncode == 0 and lines[0].startswith("(")
     assert lines[-1].startswith("; length ")
+
+
+def test_negated_init_atom_is_warned_with_its_line_and_ignored(tmp_path: Path) -> None:
+    problem = PROBLEM.replace("(hand-empty rob)", "(hand-empty rob)\n    (not (holding rob o1))")
+    d, p = _files(tmp_path, problem=problem)
+    result = run_cli("plan-task", d, p, "--json")
+    assert result.returncode == 0, result.stderr
+    payload = json.loads(result.stdout)
+    assert payload["status"] == "solved"
+    line = next(i for i, text in enumerate(problem.splitlines(), 1) if "(not (holding" in text)
+    assert f"{p}:{line}: warning: (not (holding rob o1)) in :init is ignored" in result.stderr
+    assert payload["warnings"] and "ignored" in payload["warnings"][0]
+
+
+def test_negated_init_atom_is_still_checked(tmp_path: Path) -> None:
+    problem = PROBLEM.replace("(hand-empty rob)", "(hand-empty rob) (not (holdin rob o1))")
+    d, p = _files(tmp_path, problem=problem)
+    assert_one_line_error(run_cli("plan-task", d, p), f"{p}:", "undefined predicate 'holdin'")
+
+
+def test_negated_init_atom_that_contradicts_a_listed_one(tmp_path: Path) -> None:
+    problem = PROBLEM.replace("(hand-empty rob)", "(hand-empty rob) (not (hand-empty rob))")
+    d, p = _files(tmp_path, problem=problem)
+    assert_one_line_error(run_cli("plan-task", d, p), f"{p}:", "both listed and negated")

@@ -551,11 +551,21 @@ def check_problem(
     if goal is None:
         raise c.error("the problem has no (:goal ...)", expr)
     formulas = _FormulaChecker(c, domain, objects, features)
+    negated: list[SList] = []
     if init is not None:
         for fact in init.items[1:]:
             fact = c.expect_list(fact, "an atom", "(predicate objects...)")
             if fact.head() == "=" and len(fact.items) == 3 and isinstance(fact.items[1], SList):
                 continue  # (= (total-cost) 0)
+            if fact.head() == "not" and len(fact.items) == 2 and \
+                    isinstance(fact.items[1], SList) and fact.items[1].head() not in (
+                        None, "not", "and", "or"):
+                # The original framework's problems have some; Fast Downward ignores them.
+                formulas.atom(fact.items[1], {})
+                c.warn(f"{to_text(fact)} in :init is ignored: the initial state lists true "
+                       "atoms only (every atom not listed is false)", fact)
+                negated.append(fact)
+                continue
             if fact.head() in ("not", "and", "or"):
                 raise c.error(f"'{fact.head()}' is not allowed in :init (list true atoms only)",
                               fact, "closed world: every atom not listed is false")
@@ -566,7 +576,18 @@ def check_problem(
     if len(goal.items) != 2:
         raise c.error("expected (:goal CONDITION)", goal)
     formulas.condition(goal.items[1], {})
+    if negated and init is not None:
+        listed = {str(to_nested(f)) for f in init.items[1:] if isinstance(f, SList)}
+        for fact in negated:
+            if str(to_nested(fact.items[1])) in listed:
+                raise c.error(f"{to_text(fact.items[1])} is both listed and negated in :init",
+                              fact, "remove one of them")
     normalised = _with_objects(expr, object_section, objects, domain.constants)
+    if negated and init is not None:
+        kept = SList([item for item in init.items if not any(item is n for n in negated)],
+                     init.line, init.column)
+        normalised = SList([kept if item is init else item for item in normalised.items],
+                           normalised.line, normalised.column)
     return objects, normalised, name.text, c.warnings
 
 
