@@ -398,3 +398,49 @@ def test_either_type_on_an_object_is_refused_with_its_line(tmp_path: Path) -> No
     problem = EITHER_PROBLEM.replace("v1 - van", "v1 - (either van truck)")
     d, p = _either_files(tmp_path, problem=problem)
     assert_one_line_error(run_cli("plan-task", d, p), f"{p}:3:", "'v1'", "one type")
+
+
+# ------------------------------------------------------------- scene next to the config
+
+
+def test_scene_is_found_next_to_the_config_not_in_the_current_directory(tmp_path: Path
+                                                                         ) -> None:
+    from tampbt.tamp.config import read_config
+
+    folder = tmp_path / "task"
+    folder.mkdir()
+    config = _rearrange(folder)
+    other = tmp_path / "elsewhere"
+    other.mkdir()
+    (other / "scene.xml").write_text("<scene/>")  # a decoy in the current directory
+    cwd = os.getcwd()
+    try:
+        os.chdir(other)
+        assert read_config(config).scene == str(folder / "scene.xml")
+        (folder / "scene.xml").unlink()
+        with pytest.raises(InputError) as info:
+            read_config(config)
+    finally:
+        os.chdir(cwd)
+    text = config.read_text()
+    assert info.value.file == str(config)
+    assert info.value.line == _line_of(text, "<files")
+    assert "scene file not found: scene.xml" in info.value.message
+    assert str(folder / "scene.xml") in info.value.message
+
+
+def test_missing_scene_through_the_cli_names_the_config_line(tmp_path: Path) -> None:
+    config = _rearrange(tmp_path)
+    (tmp_path / "scene.xml").unlink()
+    line = _line_of(config.read_text(), "<files")
+    assert_one_line_error(run_cli("plan", str(config), "-o", str(tmp_path / "out")),
+                          f"{config}:{line}:", "scene file not found", "relative to the "
+                          "configuration")
+
+
+def test_builtin_scene_name_still_works(tmp_path: Path) -> None:
+    from tampbt.tamp.config import read_config
+
+    config = _rearrange(tmp_path)
+    config.write_text(config.read_text().replace('scene="scene.xml"', 'scene="panda-table"'))
+    assert read_config(config).scene == "panda-table"

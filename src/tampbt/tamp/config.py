@@ -141,9 +141,7 @@ def parse_config(text: str, file: str, base_dir: Path) -> TampConfig:
         if not path.is_file():
             raise r.error(f, f"{what} file not found: {f.attrib[what]} (looked at {path})",
                           "paths are relative to the configuration file")
-    scene_raw = f.attrib["scene"]
-    scene_path = _resolve(base_dir, scene_raw)
-    scene = str(scene_path) if scene_path.exists() else scene_raw
+    scene = _scene(r, f, base_dir)
     objects: dict[str, ObjectBinding] = {}
     predicates: dict[str, PredicateTest] = {}
     actions: dict[str, ActionGeometry] = {}
@@ -192,6 +190,22 @@ def _start(r: ElementReader, node: XmlNode) -> StartState:
                      if "configuration" in node.attrib else None)
     grasp = r.floats(node, "grasp", 7, bound=1000.0) if held is not None else None
     return StartState(configuration, held, grasp, node.line)
+
+
+def _scene(r: ElementReader, files: XmlNode, base_dir: Path) -> str:
+    """The scene's path, relative to the configuration (never the current directory), or a
+    built-in scene's name; a missing one is an error at the <files> line."""
+    from tampbt.scenarios import builtin_scene_names
+
+    raw = files.attrib["scene"]
+    path = _resolve(base_dir, raw)
+    if path.is_file():
+        return str(path)
+    if raw in builtin_scene_names():
+        return raw
+    raise r.error(files, f"scene file not found: {raw} (looked at {path})",
+                  "paths are relative to the configuration file; built-in scenes: "
+                  + ", ".join(builtin_scene_names()))
 
 
 def _object(r: ElementReader, node: XmlNode, objects: dict[str, ObjectBinding]) -> None:
