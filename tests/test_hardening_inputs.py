@@ -444,3 +444,32 @@ def test_builtin_scene_name_still_works(tmp_path: Path) -> None:
     config = _rearrange(tmp_path)
     config.write_text(config.read_text().replace('scene="scene.xml"', 'scene="panda-table"'))
     assert read_config(config).scene == "panda-table"
+
+
+# --------------------------------------------------------------------- XML entities
+
+_ENTITY_DOCTYPE = '<!DOCTYPE {root} [\n  <!ENTITY big "0.5 0 0.645">\n]>\n'
+
+
+@pytest.mark.parametrize("kind", ["scene", "config", "tree"])
+def test_xml_entities_are_refused_with_the_line(tmp_path: Path, kind: str) -> None:
+    folder = tmp_path / "task"
+    folder.mkdir()
+    config = _rearrange(folder)
+    tree = folder / "tree.xml"
+    tree.write_text('<?xml version="1.0"?>\n<root BTCPP_format="4">\n<BehaviorTree ID="M">'
+                    '<AlwaysSuccess/></BehaviorTree></root>\n')
+    target = {"scene": folder / "scene.xml", "config": config, "tree": tree}[kind]
+    root = {"scene": "scene", "config": "tamp", "tree": "root"}[kind]
+    lines = target.read_text().splitlines(keepends=True)
+    lines.insert(1, _ENTITY_DOCTYPE.format(root=root))  # the ENTITY is on line 3
+    target.write_text("".join(lines))
+    args = {"scene": ("snapshot", str(target), "-o", str(tmp_path / "a.png")),
+            "config": ("plan", str(config), "-o", str(tmp_path / "out")),
+            "tree": ("render", str(tree), "-o", str(tmp_path / "a.png"))}[kind]
+    result = run_cli(*args)
+    if kind == "tree":  # behavior tree files take no DOCTYPE at all (as before)
+        assert_one_line_error(result, f"{target}:2:", "document type declarations are refused")
+    else:
+        assert_one_line_error(result, f"{target}:3:", "XML entities are refused", "big")
+    assert "Forbidden(" not in result.stderr

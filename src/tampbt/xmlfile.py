@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import defusedxml
 import defusedxml.sax
 
 from tampbt.errors import InputError
@@ -59,6 +60,25 @@ class _TreeBuilder(xml.sax.handler.ContentHandler):
             self.stack[-1].text += content
 
 
+def refused_construct(error: Exception, file: str | None, line: int | None) -> InputError:
+    """The error for an XML construct that defusedxml refuses (entities, DTDs, external
+    references), saying what was refused and where."""
+    name = getattr(error, "name", None)
+    system_id = getattr(error, "sysid", None) or getattr(error, "system_id", None)
+    kind = type(error).__name__
+    hint = ("tampbt's XML files take no DTD, entity declarations or external references "
+            "(they can expand without bound or read other files); write the text out")
+    if kind == "EntitiesForbidden":
+        message = f"XML entities are refused: <!ENTITY {name} ...> is declared"
+    elif kind == "DTDForbidden":
+        message = f"XML document type declarations are refused: <!DOCTYPE {name} ...>"
+    elif kind == "ExternalReferenceForbidden":
+        message = f"external XML references are refused: SYSTEM {system_id!r}"
+    else:
+        message = f"refused XML construct: {kind}"
+    return InputError(message, file=file, line=line, hint=hint)
+
+
 def parse_xml(text: str, file: str) -> XmlNode:
     """Parse XML text safely into :class:`XmlNode` (InputError with the line on failure)."""
     builder = _TreeBuilder()
@@ -71,8 +91,9 @@ def parse_xml(text: str, file: str) -> XmlNode:
             line=error.getLineNumber(),
             column=error.getColumnNumber() + 1,
         ) from None
-    except Exception as error:  # defusedxml's forbidden-construct errors
-        raise InputError(f"malformed XML: {error}", file=file) from None
+    except defusedxml.DefusedXmlException as error:
+        line = builder.locator.getLineNumber() if builder.locator else None
+        raise refused_construct(error, file, line) from None
     assert builder.root is not None
     return builder.root
 

@@ -16,6 +16,7 @@ from defusedxml.ElementTree import DefusedXMLParser
 from tampbt.bt.model import Document, NodeModel, NodeTypeModel, PortModel, TreeModel
 from tampbt.bt.status import NodeKind
 from tampbt.errors import InputError, decode_text, read_text_file
+from tampbt.xmlfile import refused_construct
 
 _KIND_TAGS = {k.value: k for k in NodeKind}
 _PORT_TAGS = {"input_port": "input", "output_port": "output", "inout_port": "inout"}
@@ -48,9 +49,7 @@ def parse_xml(text: str | bytes, file: str | None = None) -> ET.Element:
         parser.feed(text)
         return parser.close()
     except defusedxml.DefusedXmlException as error:
-        raise InputError(f"refused unsafe XML ({type(error).__name__}): {error}", file=file,
-                         hint="entity declarations and external references are not "
-                              "allowed in behavior tree files") from None
+        raise refused_construct(error, file, parser.parser.CurrentLineNumber) from None
     except ET.ParseError as error:
         line, column = error.position
         raise InputError(f"malformed XML: {error.msg if hasattr(error, 'msg') else error}",
