@@ -71,7 +71,7 @@ def test_bound_reached_hands_over_to_lazy_greedy(tmp_path: Path) -> None:
 
 
 def test_the_bound_grows_with_the_translation_time() -> None:
-    assert "max_time=0.100" in ff_search(EHC_MIN_BOUND_S)
+    assert f"max_time={EHC_MIN_BOUND_S:.3f}" in ff_search(EHC_MIN_BOUND_S)
     assert f"max_time={EHC_BOUND_FRACTION * 20:.3f}" in ff_search(EHC_BOUND_FRACTION * 20)
     assert ff_search(1.0).index("ehc(") < ff_search(1.0).index("lazy_greedy(")
 

@@ -1,13 +1,13 @@
 """Planner backends behind one interface, each run in its own temporary folder.
 
 * ``ff`` (default): FF's algorithm run by Fast Downward: enforced hill-climbing with the
-  FF heuristic pruning to helpful actions (preferred operators) first. EHC is bounded: it
-  may search for at most ``max(EHC_MIN_BOUND_S, EHC_BOUND_FRACTION x translation time)``
-  (the translation time measures the task's size on this machine); when it fails or hits
-  the bound, lazy greedy best-first search with hFF and preferred operators takes over
-  (FF's own complete fallback is eager greedy search, which stalls for minutes on large
-  random blocksworlds where the lazy one needs a second). So ``ff`` never costs much more
-  than Fast Downward's lazy greedy search alone.
+  FF heuristic pruning to helpful actions (preferred operators) first. EHC is bounded to
+  ``max(EHC_MIN_BOUND_S, EHC_BOUND_FRACTION x the translator's CPU time)`` of CPU time
+  (the translation measures the task's size on this machine, whatever its load); when it
+  fails or hits the bound, lazy greedy best-first search with hFF and preferred operators
+  takes over. (FF's own complete fallback, eager greedy search, stalls for minutes on
+  large random blocksworlds where the lazy one needs a second.) So ``ff`` costs little
+  more than Fast Downward's lazy greedy search alone.
 * ``lama-first``: Fast Downward's LAMA configuration, first solution.
 * ``pyperplan``: pure Python EHC + hFF with helpful actions, then GBFS with hFF; for
   machines where the Fast Downward binary cannot run. STRIPS with typing only.
@@ -22,6 +22,7 @@ import enum
 import importlib.util
 import os
 import re
+import resource
 import signal
 import subprocess
 import sys
@@ -90,10 +91,10 @@ def fast_downward_driver() -> Path:
     return _fd_root() / "fast-downward.py"
 
 
-EHC_MIN_BOUND_S = 0.1
-"""EHC always gets at least this long (small tasks: EHC's plan, whatever the machine load)."""
+EHC_MIN_BOUND_S = 0.05
+"""EHC always gets at least this much CPU time (small tasks: always EHC's plan)."""
 EHC_BOUND_FRACTION = 0.1
-"""EHC's share of the translation time: keeps ``ff`` within ~1.1x of the fallback alone."""
+"""EHC's share of the translation's CPU time: ``ff`` stays within ~1.1x of the fallback."""
 
 FF_CLASSIC_SEARCH = (
     "let(h, ff(), iterated([ehc(h, preferred=[h]), eager_greedy([h], preferred=[h])], "
@@ -127,6 +128,12 @@ LAMA_FIRST_SEARCH = (
 class _Run:
     returncode: int | None  # None: killed at the deadline
     output: str
+    cpu_s: float = 0.0  # CPU time of the finished child (its whole process group)
+
+
+def _children_cpu_s() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def _run(command: list[str], cwd: Path, deadline: float, stdin_path: Path | None = None) -> _Run:
@@ -142,8 +149,10 @@ def _run(command: list[str], cwd: Path, deadline: float, stdin_path: Path | None
             env=env, start_new_session=True,
         ) as proc:
             try:
+                cpu_before = _children_cpu_s()
                 out, _ = proc.communicate(timeout=remaining)
-                return _Run(proc.returncode, out.decode("utf-8", "replace"))
+                return _Run(proc.returncode, out.decode("utf-8", "replace"),
+                            _children_cpu_s() - cpu_before)
             except subprocess.TimeoutExpired:
                 os.killpg(proc.pid, signal.SIGKILL)
                 out, _ = proc.communicate()
@@ -171,7 +180,9 @@ def _last_error_line(output: str) -> str:
 
 def _fast_downward(name: str, search: str | Callable[[float], str]
                    ) -> Callable[[PlanningTask, float], PlannerResult]:
-    """A backend that translates once, then runs ``search`` (or ``search(translate_s)``)."""
+    """A backend that translates once, then runs ``search``, or ``search(cpu_s)`` with the
+    translator's CPU time (Fast Downward's ``max_time`` counts CPU time too, so a bound
+    derived from it does not change with the machine's load)."""
 
     def solve(task: PlanningTask, timeout: float) -> PlannerResult:
         start = time.perf_counter()
@@ -191,7 +202,7 @@ def _fast_downward(name: str, search: str | Callable[[float], str]
             if translate.returncode != 0:
                 return PlannerResult(PlanStatus.ERROR, name, elapsed,
                                      message="translator: " + _last_error_line(translate.output))
-            command = search if isinstance(search, str) else search(elapsed)
+            command = search if isinstance(search, str) else search(translate.cpu_s)
             searched = _run([str(fast_downward_binary()), "--search", command], folder,
                             deadline, stdin_path=folder / "output.sas")
             elapsed = time.perf_counter() - start
@@ -200,8 +211,8 @@ def _fast_downward(name: str, search: str | Callable[[float], str]
     return solve
 
 
-def _ff_command(translate_s: float) -> str:
-    return ff_search(max(EHC_MIN_BOUND_S, EHC_BOUND_FRACTION * translate_s))
+def _ff_command(translate_cpu_s: float) -> str:
+    return ff_search(max(EHC_MIN_BOUND_S, EHC_BOUND_FRACTION * translate_cpu_s))
 
 
 def _phase_note(output: str) -> str:
