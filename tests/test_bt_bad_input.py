@@ -202,3 +202,50 @@ def test_external_dtd_is_refused() -> None:
                "</root>")
     with pytest.raises(InputError):
         read_text(payload)
+
+
+# ------------------------------------------------ BehaviorTree.CPP 4.10 conformance
+
+
+def test_v3_name_in_format_4_is_not_recognized(tmp_path: Path) -> None:
+    error = fails(wrap("<SequenceStar>\n  <Grip force=\"1\"/>\n</SequenceStar>"), tmp_path,
+                  line=4)
+    assert "Node not recognized: SequenceStar" in error.message
+    assert error.hint is not None and "SequenceWithMemory" in error.hint
+
+
+def test_v3_name_in_format_3_loads(tmp_path: Path) -> None:
+    xml = wrap("<SequenceStar>\n  <Grip force=\"1\"/>\n</SequenceStar>").replace(
+        'BTCPP_format="4"', 'BTCPP_format="3"')
+    path = tmp_path / "tree.xml"
+    path.write_text(xml)
+    tree = factory().create_tree_from_file(path)
+    assert tree.root.registration_id == "SequenceWithMemory"
+    assert tree.tick_while_running() is SUCCESS
+
+
+def test_undeclared_port_on_a_multi_line_element_names_its_start_line(tmp_path: Path) -> None:
+    # expat reports where an element starts; that is the line of the element carrying it
+    error = fails(wrap('<Sequence>\n  <Grip force="1"\n        side="left"\n'
+                       '        colour="red"/>\n</Sequence>'), tmp_path, line=5)
+    assert "[colour]" in error.message and "<Grip>" in error.message
+
+
+@pytest.mark.parametrize(("model", "needle"), [
+    ('<Action ID="Move Base"/>', "forbidden character ' '"),
+    ('<Condition ID="Is.Ready"/>', "forbidden character '.'"),
+    ('<Action ID="Root"/>', "reserved"),
+    ('<Action ID="Grab">\n  <input_port name="my port"/>\n</Action>', "my port"),
+])
+def test_bad_model_names_are_refused_at_read_time(tmp_path: Path, model: str,
+                                                  needle: str) -> None:
+    text = wrap('<AlwaysSuccess/>', f"<TreeNodesModel>\n{model}\n</TreeNodesModel>\n")
+    path = tmp_path / "tree.xml"
+    path.write_text(text)
+    from tampbt.bt import read_file
+
+    with pytest.raises(InputError) as info:
+        read_file(path)  # reading alone, before any factory sees it
+    bad_line = 8 if "input_port" in model else 7
+    assert info.value.file == str(path) and info.value.line == bad_line, str(info.value)
+    assert needle in info.value.message

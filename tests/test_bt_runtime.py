@@ -435,7 +435,8 @@ def test_text_and_graphviz_rendering(factory: Factory, tmp_path: Path) -> None:
 def test_cli_render(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     src = tmp_path / "tree.xml"
     src.write_text(xml('<Sequence><SubTree ID="S"/></Sequence>',
-                       '<BehaviorTree ID="S"><Fallback><A/><B/></Fallback></BehaviorTree>'))
+                       '<BehaviorTree ID="S"><Fallback><A/><B/></Fallback></BehaviorTree>'
+                       '<TreeNodesModel><Action ID="A"/><Action ID="B"/></TreeNodesModel>'))
     assert cli_main(["render", str(src), "-o", str(tmp_path / "tree.png")]) == 0
     assert (tmp_path / "tree.png").read_bytes()[:4] == b"\x89PNG"
     assert cli_main(["render", str(src), "-o", str(tmp_path / "tree.svg")]) == 0

@@ -473,3 +473,41 @@ def test_xml_entities_are_refused_with_the_line(tmp_path: Path, kind: str) -> No
     else:
         assert_one_line_error(result, f"{target}:3:", "XML entities are refused", "big")
     assert "Forbidden(" not in result.stderr
+
+
+# ------------------------------------------------------- render refuses unloadable trees
+
+_TREE = ('<?xml version="1.0"?>\n<root BTCPP_format="4" main_tree_to_execute="Main">\n'
+         '<BehaviorTree ID="Main">\n<Sequence>\n{body}\n</Sequence>\n</BehaviorTree>\n'
+         '<TreeNodesModel><Action ID="Grab"><input_port name="force"/></Action>'
+         '</TreeNodesModel>\n</root>\n')
+
+
+@pytest.mark.parametrize(("body", "needle"), [
+    ("<Teleport/>", "Node not recognized: Teleport"),
+    ("<SequenceStar><Grab/></SequenceStar>", "Node not recognized: SequenceStar"),
+    ('<Grab force="1" colour="red"/>', "[colour]"),
+    ("<Inverter/>", "must have exactly 1 child"),
+    ('<SubTree ID="Nowhere"/>', "Can't find a tree with name: Nowhere"),
+    ('<Script code="x := := 1"/>', "script"),
+])
+def test_render_refuses_trees_that_cannot_be_loaded(tmp_path: Path, body: str,
+                                                    needle: str) -> None:
+    tree = tmp_path / "tree.xml"
+    tree.write_text(_TREE.format(body=body))
+    png = tmp_path / "tree.png"
+    line = assert_one_line_error(run_cli("render", str(tree), "-o", str(png)), f"{tree}:5:")
+    assert needle.lower() in line.lower()
+    assert not png.exists()
+
+
+def test_render_draws_loadable_trees(tmp_path: Path) -> None:
+    tree = tmp_path / "tree.xml"
+    tree.write_text(_TREE.format(body='<Grab force="1"/>\n<AlwaysSuccess/>'))
+    png = tmp_path / "tree.png"
+    result = run_cli("render", str(tree), "-o", str(png))
+    assert result.returncode == 0, result.stderr
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    example = REPO / "src" / "tampbt" / "generate" / "examples" / "rearrange.xml"
+    result = run_cli("render", str(example), "-o", str(tmp_path / "ex.svg"))
+    assert result.returncode == 0, result.stderr

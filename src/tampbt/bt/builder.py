@@ -33,6 +33,7 @@ from tampbt.bt.node import (
 from tampbt.bt.script import Script, ScriptError
 from tampbt.bt.status import NodeKind
 from tampbt.bt.tree import SubtreeInstance, Tree
+from tampbt.bt.xml_reader import V3_RENAMES
 from tampbt.errors import InputError
 
 if TYPE_CHECKING:
@@ -87,8 +88,10 @@ def _verify_node(n: NodeModel, factory: Factory, depth: int) -> None:
             raise _error(error, n)
     manifest = manifests.get(n.id)
     if manifest is None:
-        raise _error(f"Node not recognized: {n.id}", n,
-                     hint="register it on the Factory, or check the spelling")
+        renamed = V3_RENAMES.get(n.id)
+        hint = (f"'{n.id}' is the BTCPP_format=\"3\" name: write {renamed} in format 4"
+                if renamed else "register it on the Factory, or check the spelling")
+        raise _error(f"Node not recognized: {n.id}", n, hint=hint)
     kind = manifest.kind
     if kind is NodeKind.DECORATOR and count != 1:
         raise _error(f"The node '{n.id}' must have exactly 1 child (it has {count})", n)

@@ -97,7 +97,6 @@ _BUILTINS: tuple[tuple[str, type[TreeNode]], ...] = (
     ("Sequence", controls.Sequence),
     ("AsyncSequence", controls.AsyncSequence),
     ("SequenceWithMemory", controls.SequenceWithMemory),
-    ("SequenceStar", controls.SequenceWithMemory),
     ("Parallel", controls.Parallel),
     ("ParallelAll", controls.ParallelAll),
     ("ReactiveSequence", controls.ReactiveSequence),

@@ -8,13 +8,25 @@ nodes are coloured by status.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+from tampbt.bt.factory import RegistrationError
 from tampbt.bt.model import Document, NodeModel
-from tampbt.bt.node import TreeNode
+from tampbt.bt.node import (
+    NO_DEFAULT,
+    ConditionNode,
+    ControlNode,
+    DecoratorNode,
+    PortInfo,
+    SyncActionNode,
+    TreeNode,
+)
 from tampbt.bt.status import NodeKind, NodeStatus
 from tampbt.bt.tree import Tree
 from tampbt.errors import InputError, UsageError
+
+if TYPE_CHECKING:
+    from tampbt.bt.factory import Factory
 
 SYMBOLS = {"Sequence": "→", "AsyncSequence": "→", "SequenceWithMemory": "→*",
            "SequenceStar": "→*", "ReactiveSequence": "⟳→", "Fallback": "?",
@@ -135,6 +147,55 @@ def to_graphviz(source: Document | Tree, *, main_tree_id: str | None = None,
 
     add_model(doc.trees[tree_id].root, (tree_id,))
     return graph
+
+
+class _StubAction(SyncActionNode):
+    """Stand-in for a node type known only from a TreeNodesModel (loads, never ticks)."""
+
+    def tick(self) -> NodeStatus:  # pragma: no cover - never ticked
+        raise RuntimeError("a load-check stand-in cannot be ticked")
+
+
+class _StubCondition(ConditionNode):
+    tick = _StubAction.tick
+
+
+class _StubDecorator(DecoratorNode):
+    tick = _StubAction.tick
+
+
+class _StubControl(ControlNode):
+    tick = _StubAction.tick
+
+
+_STUBS: dict[NodeKind, type[TreeNode]] = {
+    NodeKind.ACTION: _StubAction, NodeKind.CONDITION: _StubCondition,
+    NodeKind.DECORATOR: _StubDecorator, NodeKind.CONTROL: _StubControl,
+}
+
+
+def check_loadable(doc: Document, factory: Factory | None = None, *,
+                   main_tree_id: str | None = None) -> None:
+    """Raise :class:`InputError` (file and line) unless ``doc``'s main tree can be created
+    as BehaviorTree.CPP would: every node type known (registered on ``factory``, or declared
+    in the document's TreeNodesModel), child counts, ports declared, SubTrees found,
+    scripts valid. Nothing is ticked."""
+    from tampbt.bt.blackboard import Blackboard
+    from tampbt.bt.builder import build_tree
+    from tampbt.bt.factory import Factory
+
+    factory = factory if factory is not None else Factory()
+    for model in doc.node_models.values():
+        if model.id in factory.manifests or model.kind not in _STUBS:
+            continue
+        ports = [PortInfo(p.name, p.direction,
+                          default=p.default if p.default is not None else NO_DEFAULT)
+                 for p in model.ports]
+        try:
+            factory.register(_STUBS[model.kind], model.id, ports=ports)
+        except RegistrationError as error:
+            raise InputError(str(error), file=doc.file, line=model.line) from None
+    build_tree(factory, doc, Blackboard(), main_tree_id)
 
 
 def render(source: Document | Tree, output: str | Path, *, main_tree_id: str | None = None

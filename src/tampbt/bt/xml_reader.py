@@ -13,6 +13,7 @@ from pathlib import Path
 import defusedxml
 from defusedxml.ElementTree import DefusedXMLParser
 
+from tampbt.bt.factory import model_name_error, port_name_error
 from tampbt.bt.model import Document, NodeModel, NodeTypeModel, PortModel, TreeModel
 from tampbt.bt.status import NodeKind
 from tampbt.errors import InputError, decode_text, read_text_file
@@ -22,8 +23,9 @@ _KIND_TAGS = {k.value: k for k in NodeKind}
 _PORT_TAGS = {"input_port": "input", "output_port": "output", "inout_port": "inout"}
 MAX_DEPTH = 256
 
-# Format 3 spellings that format 4 renamed.
-_V3_RENAMES = {"SequenceStar": "SequenceWithMemory"}
+# Format 3 spellings that format 4 renamed (accepted only in BTCPP_format="3" files:
+# BT.CPP 4 refuses them with "Node not recognized").
+V3_RENAMES = {"SequenceStar": "SequenceWithMemory"}
 
 
 class _LineParser(DefusedXMLParser):
@@ -191,7 +193,7 @@ class _Reader:
                 raise InputError(f"Attribute [ID] is not allowed in <{tag}>", file=file,
                                  line=line)
         if fmt == 3:
-            node_id = _V3_RENAMES.get(node_id, node_id)
+            node_id = V3_RENAMES.get(node_id, node_id)
         children = [self._node(child, file, fmt, depth + 1) for child in element]
         return NodeModel(node_id, attributes, children, None, explicit, line, file)
 
@@ -205,6 +207,12 @@ class _Reader:
             if not model_id:
                 raise InputError(f"The attribute [ID] is mandatory in <{entry.tag}>",
                                  file=file, line=_line(entry))
+            # BT.CPP refuses these names when the model is registered; say so at read time
+            error = model_name_error(model_id)
+            if error is not None:
+                raise InputError(error, file=file, line=_line(entry),
+                                 hint="node type IDs take no spaces or any of "
+                                 "<>&\"'/\\:*?|. and are not 'Root'")
             ports = []
             for port in entry:
                 direction = _PORT_TAGS.get(port.tag)
@@ -213,6 +221,10 @@ class _Reader:
                 name = port.get("name")
                 if not name:
                     raise InputError("Missing attribute [name] in port", file=file,
+                                     line=_line(port))
+                error = None if kind is NodeKind.SUBTREE else port_name_error(name)
+                if error is not None:
+                    raise InputError(f"<{entry.tag} ID=\"{model_id}\">: {error}", file=file,
                                      line=_line(port))
                 ports.append(PortModel(name, direction, port.get("type"), port.get("default"),
                                        (port.text or "").strip()))

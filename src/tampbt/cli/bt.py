@@ -20,10 +20,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 
 def _render(args: argparse.Namespace) -> int:
-    from tampbt.bt.render import render
+    from tampbt.bt.render import check_loadable, render
     from tampbt.bt.xml_reader import read_file
+    from tampbt.generate.nodes import declaration_factory
 
     doc = read_file(args.tree)
+    # Draw only what BehaviorTree.CPP could load: the node catalogue plus the file's models.
+    check_loadable(doc, declaration_factory(), main_tree_id=args.main_tree)
     out = render(doc, args.output, main_tree_id=args.main_tree)
     print(f"wrote {out}")
     return 0
