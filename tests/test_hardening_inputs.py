@@ -511,3 +511,43 @@ def test_render_draws_loadable_trees(tmp_path: Path) -> None:
     example = REPO / "src" / "tampbt" / "generate" / "examples" / "rearrange.xml"
     result = run_cli("render", str(example), "-o", str(tmp_path / "ex.svg"))
     assert result.returncode == 0, result.stderr
+
+
+# ------------------------------------------------------------------ --json on bad input
+
+
+def _json_error(result: subprocess.CompletedProcess[str]) -> dict:
+    import json
+
+    assert_one_line_error(result)
+    payload = json.loads(result.stdout)
+    assert payload["status"] == "error"
+    assert set(payload) >= {"status", "message", "file", "line", "hint"}
+    assert payload["message"] in result.stderr
+    return payload
+
+
+def test_json_error_object_for_every_command_with_json(tmp_path: Path) -> None:
+    domain, problem = _pddl(tmp_path, _problem("cöla"))
+    payload = _json_error(run_cli("plan-task", domain, problem, "--json"))
+    assert (payload["file"], payload["line"], payload["column"]) == (problem, 3, 26)
+
+    text = PANDA_TABLE.replace('mass="0.05"', 'mass="-1"', 1)
+    scene = tmp_path / "scene.xml"
+    scene.write_text(text)
+    payload = _json_error(run_cli("plan-motion", str(scene), "--json"))
+    assert payload["file"] == str(scene) and payload["line"] == _line_of(text, 'mass="-1"')
+
+    config = _rearrange(tmp_path, text)
+    for command in (("plan", str(config), "-o", str(tmp_path / "out")),
+                    ("run", str(config), "--record", str(tmp_path / "rec"))):
+        payload = _json_error(run_cli(*command, "--json"))
+        assert payload["file"] == str(scene) and payload["line"] == _line_of(text, 'mass="-1"')
+        assert "mass" in payload["message"]
+
+
+def test_json_error_object_for_a_bad_flag() -> None:
+    payload = _json_error(run_cli("plan-task", "d.pddl", "p.pddl", "--timeout", "-3",
+                                  "--json"))
+    assert "--timeout" in payload["message"] and payload["file"] is None
+    assert run_cli("plan-task", "d.pddl", "p.pddl", "--timeout", "-3").stdout == ""

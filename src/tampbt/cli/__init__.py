@@ -40,10 +40,24 @@ _COMMAND_MODULES = ("task", "motion", "tamp", "run", "bt", "demo")
 class _Parser(argparse.ArgumentParser):
     """argparse that reports a bad flag as one line and exit code 2 (its default, kept)."""
 
+    json_errors = False  # set by main() when --json is on the command line
+
     def error(self, message: str) -> None:  # type: ignore[override]
         self.print_usage(sys.stderr)
-        print(f"error: {message} (see `{self.prog} --help`)", file=sys.stderr)
+        hint = f"see `{self.prog} --help`"
+        print(f"error: {message} ({hint})", file=sys.stderr)
+        if _Parser.json_errors:
+            _print_error_json(message, None, None, None, hint)
         raise SystemExit(2)
+
+
+def _print_error_json(message: str, file: str | None, line: int | None, column: int | None,
+                      hint: str | None) -> None:
+    """The ``--json`` form of an error, on stdout (the one-line form still goes to stderr)."""
+    from tampbt.cli.common import print_json
+
+    print_json({"status": "error", "message": message, "file": file, "line": line,
+                "column": column, "hint": hint})
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -69,8 +83,11 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``tampbt`` console script; returns the exit code."""
     os.environ.setdefault("PYTHONHASHSEED", "0")
+    words = list(sys.argv[1:] if argv is None else argv)
+    _Parser.json_errors = "--json" in words
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(words)
+    as_json = bool(getattr(args, "json", False))
     if args.command is None:
         parser.print_help()
         return 2
@@ -80,14 +97,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.debug:
             raise
         print(f"error: {error}", file=sys.stderr)
+        if as_json:
+            _print_error_json(error.message, error.file, error.line, error.column, error.hint)
         return error.exit_code
     except OSError as error:
         # a path the user gave cannot be read or written: their fix, not a tampbt bug
         if args.debug:
             raise
         where = f"{error.filename}: " if error.filename else ""
-        print(f"error: {where}{error.strerror or error} (hint: check the path and its "
-              "permissions)", file=sys.stderr)
+        hint = "check the path and its permissions"
+        print(f"error: {where}{error.strerror or error} (hint: {hint})", file=sys.stderr)
+        if as_json:
+            _print_error_json(str(error.strerror or error),
+                              str(error.filename) if error.filename else None, None, None, hint)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
