@@ -2,15 +2,25 @@
 
 Stages: loading (config + PDDL + scene checks), task planning, motion planning, BT
 generation. Rearrangement n: n cubes in the left half of the Panda's table go to the
-right half. Prints a table and writes bench/results/tamp.json.
+right half. Also the placement cases of issue #12: a third cube onto a tray that holds
+two (tests/data/tray) and the bartender serving all three drinks with the documented
+defaults. Prints a table and writes bench/results/tamp.json.
 
-    python bench/tamp.py [--sizes 1 2 5 10 20 30] [--no-bartender]
+``--baseline SRC`` runs every problem also with another checkout's ``src`` folder (e.g.
+``git archive HEAD~3 src | tar -x -C /tmp/base``), alternating the two ``--repeat``
+times in this one run, and prints the medians side by side with the ratios: wall time
+of motion planning and in all, the process's CPU time (steadier on a busy machine) and
+the motion planners' collision checks (the work, independent of the machine).
+
+    python bench/tamp.py [--sizes 1 2 5 10 20 30] [--no-bartender] [--baseline SRC --repeat 3]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -23,6 +33,22 @@ from tampbt.tamp.problem import load_tamp_problem
 
 RESULTS = Path(__file__).resolve().parent / "results"
 TASKS = Path(__file__).resolve().parents[1] / "src" / "tampbt" / "scenarios" / "tasks"
+TRAY = Path(__file__).resolve().parents[1] / "tests" / "data" / "tray" / "third_tamp.xml"
+
+
+def three_drinks(folder: Path) -> Path:
+    """The bartender serving all three drinks, pick and place with the documented
+    defaults (no approach, lift or placements attributes); return the config path."""
+    (folder / "bartender_domain.pddl").write_text((TASKS / "bartender_domain.pddl").read_text())
+    problem = (TASKS / "bartender_problem.pddl").read_text().replace(
+        "(:goal (and (on cola counter) (on juice counter)))",
+        "(:goal (and (on cola counter) (on water counter) (on juice counter)))")
+    (folder / "bartender_problem.pddl").write_text(problem)
+    config = (TASKS / "bartender_tamp.xml").read_text()
+    for attributes in (' approach="0.08" lift="0.06"', ' placements="16" lift="0.06"'):
+        config = config.replace(attributes, "")
+    (folder / "bartender_tamp.xml").write_text(config)
+    return folder / "bartender_tamp.xml"
 
 
 def rearrangement(n: int, folder: Path) -> Path:
@@ -69,6 +95,7 @@ def rearrangement(n: int, folder: Path) -> Path:
 
 
 def run(config: Path, label: str) -> dict:
+    cpu = time.process_time()
     start = time.perf_counter()
     problem = load_tamp_problem(str(config))
     loaded = time.perf_counter()
@@ -76,6 +103,8 @@ def run(config: Path, label: str) -> dict:
     world_ready = time.perf_counter()
     try:
         solution = manager.solve()
+        # machine-independent work: the motion planners' collision checks
+        checks = manager.world.collision_checks
     finally:
         manager.close()
     solved = time.perf_counter()
@@ -89,52 +118,118 @@ def run(config: Path, label: str) -> dict:
     except ImportError:
         pass
     total = time.perf_counter() - start
-    return {"problem": label, "actions": len(solution.plan),
+    # (a checkout from before placement tries were counted has no such field)
+    tries = sum(s.tries for s in solution.steps) if all(
+        hasattr(s, "tries") for s in solution.steps) else None
+    return {"problem": label, "actions": len(solution.plan), "tries": tries, "checks": checks,
             "load_s": loaded - start, "world_s": world_ready - loaded,
             "task_s": solution.timings["task_s"], "motion_s": solution.timings["motion_s"],
-            "generate_s": generation, "total_s": total,
+            "generate_s": generation, "total_s": total, "cpu_s": time.process_time() - cpu,
             "per_action_motion_ms": 1000 * solution.timings["motion_s"] / len(solution.plan)}
 
 
-def run_fresh(config: Path, label: str) -> dict:
+def run_fresh(config: Path, label: str, src: str | None = None) -> dict:
     """``run`` in a new process: every problem starts from the same clean state (OMPL
-    honours only the first seed of a process)."""
+    honours only the first seed of a process). ``src``: import tampbt from there."""
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    if src:
+        env["PYTHONPATH"] = src
     done = subprocess.run([sys.executable, __file__, "--one", str(config), label],
-                          capture_output=True, text=True, timeout=900)
+                          capture_output=True, text=True, timeout=900, env=env)
     if done.returncode != 0:
         last = done.stderr.strip().splitlines()[-1] if done.stderr.strip() else "?"
-        return {"problem": label, "error": last}
+        return {"problem": label, "error": last[:160]}
     return json.loads(done.stdout)
+
+
+def side_by_side(config: Path, label: str, baseline: str, repeat: int) -> dict:
+    """This checkout and ``baseline`` alternately, ``repeat`` times each: medians."""
+    runs: dict[str, list[dict]] = {"new": [], "base": []}
+    for _ in range(repeat):
+        runs["new"].append(run_fresh(config, label))
+        runs["base"].append(run_fresh(config, label, baseline))
+    row: dict = {"problem": label}
+    for key, results in runs.items():
+        good = [r for r in results if "error" not in r]
+        if len(good) < len(results):
+            row[f"{key}_error"] = next(r["error"] for r in results if "error" in r)
+            continue
+        for stage in ("motion_s", "total_s", "cpu_s"):
+            row[f"{key}_{stage}"] = statistics.median(r[stage] for r in good)
+        row[f"{key}_tries"] = good[0]["tries"]
+        row[f"{key}_checks"] = statistics.median(r["checks"] for r in good)
+    if "new_total_s" in row and "base_total_s" in row:
+        for stage in ("motion", "total", "cpu"):
+            row[f"{stage}_ratio"] = row[f"new_{stage}_s"] / row[f"base_{stage}_s"]
+        row["checks_ratio"] = row["new_checks"] / row["base_checks"]
+    return row
+
+
+def print_side_by_side(rows: list[dict]) -> None:
+    print(f"{'problem':<22}{'motion_s':>10}{'base':>9}{'ratio':>7}{'total_s':>10}{'base':>9}"
+          f"{'ratio':>7}{'cpu_s':>9}{'base':>9}{'ratio':>7}{'checks':>9}{'base':>9}{'ratio':>7}"
+          f"{'tries':>7}")
+    for row in rows:
+        def cell(key: str, width: int, fmt: str = ".3f", row: dict = row) -> str:
+            value = row.get(key)
+            return f"{'-' if value is None else format(value, fmt):>{width}}"
+        print(f"{row['problem']:<22}" + cell("new_motion_s", 10) + cell("base_motion_s", 9)
+              + cell("motion_ratio", 7, ".2f") + cell("new_total_s", 10)
+              + cell("base_total_s", 9) + cell("total_ratio", 7, ".2f")
+              + cell("new_cpu_s", 9) + cell("base_cpu_s", 9) + cell("cpu_ratio", 7, ".2f")
+              + cell("new_checks", 9, ".0f") + cell("base_checks", 9, ".0f")
+              + cell("checks_ratio", 7, ".2f") + cell("new_tries", 7, "d"))
+        for key in ("new_error", "base_error"):
+            if key in row:
+                print(f"{'':<22}{key.split('_')[0]} failed: {row[key]}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="*", default=[1, 2, 5, 10, 20, 30])
     parser.add_argument("--no-bartender", action="store_true")
+    parser.add_argument("--no-placement-cases", action="store_true",
+                        help="skip the tray and three-drink bartender")
+    parser.add_argument("--baseline", metavar="SRC",
+                        help="another checkout's src folder, run side by side")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per side (--baseline)")
     parser.add_argument("--one", nargs=2, metavar=("CONFIG", "LABEL"), help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one:
         print(json.dumps(run(Path(args.one[0]), args.one[1])))
         return
-    rows = []
-    if not args.no_bartender:
-        rows.append(run_fresh(TASKS / "bartender_tamp.xml", "bartender"))
-        print("  bartender done", file=sys.stderr)
-    for n in args.sizes:
-        with tempfile.TemporaryDirectory() as tmp:
-            rows.append(run_fresh(rearrangement(n, Path(tmp)), f"rearrange {n}"))
-        print(f"  rearrange {n} done", file=sys.stderr)
-    cols = ["actions", "load_s", "world_s", "task_s", "motion_s", "generate_s", "total_s",
-            "per_action_motion_ms"]
-    print(f"{'problem':<14}" + "".join(f"{c:>21}" for c in cols))
+    with tempfile.TemporaryDirectory() as tmp:
+        problems: list[tuple[Path, str]] = []
+        if not args.no_bartender:
+            problems.append((TASKS / "bartender_tamp.xml", "bartender"))
+        if not args.no_placement_cases:
+            problems.append((TRAY, "tray third cube"))
+            (Path(tmp) / "drinks").mkdir()
+            problems.append((three_drinks(Path(tmp) / "drinks"), "bartender 3 drinks"))
+        for n in args.sizes:
+            (Path(tmp) / f"r{n}").mkdir()
+            problems.append((rearrangement(n, Path(tmp) / f"r{n}"), f"rearrange {n}"))
+        rows = []
+        for config, label in problems:
+            rows.append(side_by_side(config, label, args.baseline, args.repeat)
+                        if args.baseline else run_fresh(config, label))
+            print(f"  {label} done", file=sys.stderr)
+    RESULTS.mkdir(exist_ok=True)
+    if args.baseline:
+        print_side_by_side(rows)
+        (RESULTS / "tamp_side_by_side.json").write_text(json.dumps(rows, indent=2))
+        print(f"wrote {RESULTS / 'tamp_side_by_side.json'}")
+        return
+    cols = ["actions", "tries", "checks", "load_s", "world_s", "task_s", "motion_s",
+            "generate_s", "total_s", "per_action_motion_ms"]
+    print(f"{'problem':<20}" + "".join(f"{c:>21}" for c in cols))
     for row in rows:
         if "error" in row:
-            print(f"{row['problem']:<14}  failed: {row['error']}")
+            print(f"{row['problem']:<20}  failed: {row['error']}")
             continue
         cells = "".join(f"{'-' if row[c] is None else format(row[c], '.3f') if isinstance(row[c], float) else row[c]:>21}"
                         for c in cols)
-        print(f"{row['problem']:<14}{cells}")
-    RESULTS.mkdir(exist_ok=True)
+        print(f"{row['problem']:<20}{cells}")
     (RESULTS / "tamp.json").write_text(json.dumps(rows, indent=2))
     print(f"wrote {RESULTS / 'tamp.json'}")
 

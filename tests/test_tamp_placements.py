@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
 import pytest
@@ -317,3 +318,41 @@ def test_a_pocket_of_room_among_crowding_objects_is_found(size, yaw, probe, ring
               for i, (angle, extra) in enumerate(ring)]
     spots = free_spots(region, CUBE, placed, 0.02, (0.0, 0.0, 0.6))
     assert spots.free
+
+
+# ------------------------------------------------------- budgets of picks and moves
+def _bartender_with(tmp_path: Path, old: str, new: str) -> Path:
+    for name in ("bartender_domain.pddl", "bartender_problem.pddl"):
+        (tmp_path / name).write_text((TASKS / name).read_text())
+    config = (TASKS / "bartender_tamp.xml").read_text()
+    assert old in config
+    (tmp_path / "bartender_tamp.xml").write_text(config.replace(old, new))
+    return tmp_path / "bartender_tamp.xml"
+
+
+def test_a_spent_move_budget_names_the_move_and_the_parameter(tmp_path: Path) -> None:
+    config = _bartender_with(tmp_path, '<move name="move" robot="?r" from="?from" to="?to"/>',
+                             '<move name="move" robot="?r" from="?from" to="?to" '
+                             'budget="0.001"/>')
+    lines: list[str] = []
+    with pytest.raises(PlanningError) as raised:
+        solve_tamp(load_tamp_problem(str(config)), progress=lines.append)
+    message = str(raised.value)
+    assert "(move rob start shelf) infeasible: no time left for 'drive'" in message
+    assert 'change: raise budget= (now 0.001 s) on <move name="move">' in message
+    # every attempt of the replanning loop says so while it runs
+    attempts = [line for line in lines if line.startswith("task plan ")]
+    assert len(attempts) >= 2 and "1 action(s) forbidden" in attempts[1]
+
+
+def test_a_spent_pick_budget_says_which_grasps_were_left_untried(tmp_path: Path) -> None:
+    config = _bartender_with(tmp_path, '<pick name="pick" robot="?r" object="?d" region="?p"',
+                             '<pick name="pick" robot="?r" object="?d" region="?p" '
+                             'budget="0.001"')
+    with pytest.raises(PlanningError) as raised:
+        solve_tamp(load_tamp_problem(str(config)))
+    message = str(raised.value)
+    # the first grasp may start before the clock runs out, not the second
+    assert re.search(r"no reachable grasp of drink_cola: [01] of 2 grasp\(s\) tried", message)
+    assert re.search(r"[12] not tried: budget spent", message)
+    assert 'raise budget= (now 0.001 s) on <pick name="pick">' in message

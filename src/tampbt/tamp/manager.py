@@ -419,11 +419,12 @@ class TampManager:
         change = (f"raise budget= (now {search.budget_s:g} s)" if untried else
                   "list other grasps of the object (grasps=, or <grasp> in the scene), "
                   "change approach= / lift=, or free the object's surroundings")
+        details = f" ({'; '.join(failures)})" if failures else ""
         raise ActionInfeasible(
             action, f"no reachable grasp of {label}: {search.tried} of {len(grasps)} grasp(s) "
             f"tried in {search.elapsed():.1f} s ({search.counts()}"
-            + (f"; {untried} not tried: budget spent" if untried else "") + ") ("
-            + "; ".join(failures) + f"); change: {change} on {self._where(geometry)}")
+            + (f"; {untried} not tried: budget spent" if untried else "") + f"){details}; "
+            f"change: {change} on {self._where(geometry)}")
 
     def _current_search(self) -> Search:
         """The running action's search (a fresh unlimited one outside ``_plan_action``)."""
