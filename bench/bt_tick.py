@@ -6,9 +6,11 @@ of Sequence groups (1 Sequence + 9 AlwaysSuccess leaves each), plus leaves direc
 the root to reach the exact node count. Logging is off. BT.CPP (4.8.2, built by
 tools/btcpp_check/build.sh, reused when built) loads the very XML tampbt writes for each
 tree and ticks it with ``tickOnce()`` in the harness's bench mode, timed the same way (best
-batch). Prints a table and writes bench/results/bt_tick.json.
+batch). BT.CPP and tampbt are measured alternately ``--rounds`` times and the best of each
+is kept, so a load change on a shared machine hits both alike. Prints a table and writes
+bench/results/bt_tick.json.
 
-Usage: python bench/bt_tick.py [--seconds S] [--sizes 50,200,1000] [--no-btcpp]
+Usage: python bench/bt_tick.py [--seconds S] [--rounds R] [--sizes 50,200,1000] [--no-btcpp]
 """
 
 from __future__ import annotations
@@ -144,7 +146,7 @@ def measure(tick: Callable[[], object], n_nodes: int, seconds: float) -> float:
         for _ in range(batch):
             tick()
         elapsed = time.perf_counter() - start
-        if elapsed > 0.02:
+        if elapsed > 0.002:  # short batches: some run unpreempted on a busy machine
             break
         batch *= 2
     best = float("inf")
@@ -166,6 +168,8 @@ def measure(tick: Callable[[], object], n_nodes: int, seconds: float) -> float:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=1.0, help="time per measurement")
+    parser.add_argument("--rounds", type=int, default=3,
+                        help="alternate BT.CPP and tampbt measurements this many times")
     parser.add_argument("--sizes", default="50,200,1000")
     parser.add_argument("--no-btcpp", action="store_true",
                         help="skip BehaviorTree.CPP (no build, no column)")
@@ -179,9 +183,14 @@ def main(argv: list[str] | None = None) -> int:
     print(header)
     print("-" * len(header))
     for n in sizes:
-        # one size at a time, BT.CPP right before the Python engines: same machine state
-        cpp = measure_btcpp(harness, [n], args.seconds)[n] if harness else None
-        ours = measure(build_tampbt(n), n, args.seconds)
+        # one size at a time, BT.CPP and tampbt alternately: the same machine state
+        cpp, ours = None, float("inf")
+        tick = build_tampbt(n)
+        for _ in range(max(args.rounds, 1)):
+            if harness:
+                ns = measure_btcpp(harness, [n], args.seconds)[n]
+                cpp = ns if cpp is None else min(cpp, ns)
+            ours = min(ours, measure(tick, n, args.seconds))
         theirs = measure(build_py_trees(n), n, args.seconds)
         bare = measure(build_bare(n), n, args.seconds)
         row = {"nodes": n, "btcpp_ns_per_node": None if cpp is None else round(cpp, 1),
@@ -195,6 +204,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{n:>6} {cpp_text:>10} {ours:>10.0f} {theirs:>12.0f} {bare:>8.0f} "
               f"{ratio:>14} {row['speedup_vs_py_trees']:>15.1f}x")
     result = {"benchmark": "bt_tick", "unit": "ns per node tick (best batch)",
+              "rounds": args.rounds, "seconds": args.seconds,
               "btcpp": None if harness is None else "4.8.2 (tools/btcpp_check, tickOnce)",
               "python": sys.version.split()[0], "machine": platform.machine(),
               "processor": platform.processor(), "rows": rows}

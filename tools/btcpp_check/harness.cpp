@@ -97,7 +97,8 @@ static void printTicks()
 }
 
 // Best time of one tickOnce() over batches, measured as bench/bt_tick.py measures tampbt:
-// batch size doubled until a batch takes > 20 ms, then batches repeated for `seconds`.
+// batch size doubled until a batch takes > 2 ms (short batches: some run unpreempted on a
+// busy machine), then batches repeated for `seconds`.
 // Prints "bench PATH nodes=N ns_per_node=X status=S" per tree.
 static int bench(double seconds, int argc, char** argv)
 {
@@ -118,7 +119,7 @@ static int bench(double seconds, int argc, char** argv)
         return std::chrono::duration<double>(clock::now() - start).count();
       };
       long batch = 1;
-      while(run(batch) <= 0.02) batch *= 2;
+      while(run(batch) <= 0.002) batch *= 2;
       double best = std::numeric_limits<double>::infinity();
       auto deadline = clock::now() + std::chrono::duration<double>(seconds);
       do { best = std::min(best, run(batch) / batch); } while(clock::now() < deadline);
