@@ -551,3 +551,12 @@ def test_json_error_object_for_a_bad_flag() -> None:
                                   "--json"))
     assert "--timeout" in payload["message"] and payload["file"] is None
     assert run_cli("plan-task", "d.pddl", "p.pddl", "--timeout", "-3").stdout == ""
+
+
+def test_configuration_flags_are_bounded_too(tmp_path: Path) -> None:
+    png = tmp_path / "x.png"
+    assert_one_line_error(run_cli("snapshot", "panda-table", "--at", "1e308,0,0,0,0,0,0",
+                                  "-o", str(png)), "--at", "finite")
+    assert not png.exists()
+    assert_one_line_error(run_cli("plan-motion", "panda-table", "--to", "nan,0,0,0,0,0,0"),
+                          "--to", "finite")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import re
 from dataclasses import replace
 from pathlib import Path
@@ -68,6 +69,12 @@ def _conf(text: str, n: int, what: str, names: tuple[str, ...]) -> list[float]:
         raise UsageError(f"{what} {text!r} is not a comma-separated list of numbers") from None
     if len(values) != n:
         raise UsageError(f"{what} needs {n} values ({', '.join(names)}), got {len(values)}")
+    from tampbt.geometry.scene import MAX_JOINT_VALUE
+
+    # the same bound as the scene's joint values: absurd numbers stall pybullet's C code
+    if not all(math.isfinite(v) and abs(v) <= MAX_JOINT_VALUE for v in values):
+        raise UsageError(f"{what} {text!r}: every value must be finite and within "
+                         f"+-{MAX_JOINT_VALUE:g}", hint="values are metres and radians")
     return values
 
 
