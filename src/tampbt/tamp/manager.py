@@ -664,10 +664,11 @@ def free_spots(region: Region, footprint: tuple[float, float],
                height: float, arm_base: tuple[float, float, float]) -> Spots:
     """Where an object of ``footprint`` (half extent, radius) can rest in ``region``.
 
-    A grid over the region's box, inset by the object's half extent so that it stands
-    wholly inside, at ``height`` above the region's bottom; a spot is free when no other
-    object (label, position, footprint radius) stands within the two footprints plus
-    :data:`FINGER_CLEARANCE` at about the same height (the cheap test, before any IK).
+    A grid over the region's box, inset by the object's half extent (square to the
+    region it stands wholly inside), at ``height`` above the region's bottom; a spot is
+    free when no other object (label, position, footprint radius) stands within the two
+    footprints plus :data:`FINGER_CLEARANCE` at about the same height (the cheap test,
+    before any IK).
     Free spots are ordered nearest the arm's base first (reach; a spot hugging the
     region's border, often a wall or an edge, counts as farther), the roomier first among
     equals (clearance). Deterministic: no sampling.
