@@ -29,12 +29,13 @@ pipeline:
   snapshot      scene -> PNG picture
   plan          TAMP config -> BehaviorTree.CPP XML with encoded motions
   run           execute the trees in simulation, with perturbations
+  campaign      robustness campaign: strategies x perturbations x seeds, local or Ray
   render        BehaviorTree.CPP XML -> PNG/SVG diagram
   demo          the bartender, perturbed, with pictures
 """
 
 # Registration order is the order in `tampbt --help`.
-_COMMAND_MODULES = ("task", "motion", "tamp", "run", "bt", "demo")
+_COMMAND_MODULES = ("task", "motion", "tamp", "run", "campaign", "bt", "demo")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,0 +1,238 @@
+"""Running a campaign: the jobs on local worker processes or a Ray cluster, kept as they
+finish, resumable.
+
+Every finished run is appended at once to ``OUT/runs.jsonl`` (one JSON record a line), so
+an interrupted campaign keeps what it did; ``resume=True`` reads that file and runs only
+the missing jobs (the campaign must be the same: ``OUT/campaign-spec.json`` holds its
+fingerprint). Results do not depend on where or in what order runs execute: each job
+carries its seed and its perturbations with their times, and the records are reported in
+the campaign's own order.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from pathlib import Path
+
+from tampbt.errors import UsageError
+from tampbt.evaluation.runs import Bundle, bundle_scenario, run_job
+from tampbt.evaluation.spec import Campaign, Job
+
+OnRecord = Callable[[dict, int, int], None]  # record, runs done, runs in all
+
+
+@dataclass(frozen=True)
+class Where:
+    """Where the runs execute: ``workers`` local processes, or a Ray cluster at
+    ``ray_address`` (``"auto"``: the cluster this machine belongs to)."""
+
+    workers: int = 1
+    ray_address: str | None = None
+
+
+class CampaignStore:
+    """The campaign's output folder: its spec, the runs file, the results."""
+
+    def __init__(self, folder: Path, campaign: Campaign, resume: bool) -> None:
+        self.folder = folder
+        self.runs_file = folder / "runs.jsonl"
+        spec_file = folder / "campaign-spec.json"
+        fingerprint = campaign.fingerprint()
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise UsageError(f"cannot create the output folder {folder}: "
+                             f"{error.strerror or error}", hint="pass a writable -o DIR") from None
+        if self.runs_file.exists() and not resume:
+            raise UsageError(f"{folder} already holds a campaign's runs",
+                             hint="add --resume to complete it, or give another -o DIR")
+        if resume and spec_file.exists():
+            saved = json.loads(spec_file.read_text())
+            if saved.get("fingerprint") != fingerprint:
+                raise UsageError(f"the campaign in {folder} is not this one (other runs, "
+                                 "seeds, strategies or times)",
+                                 hint="resume with the same file and flags, or give another -o")
+        spec_file.write_text(json.dumps({"fingerprint": fingerprint,
+                                         "campaign": campaign.to_json()}, indent=1))
+
+    def finished(self) -> dict[str, dict]:
+        """Records already in the runs file, by job id (a torn last line is dropped)."""
+        done: dict[str, dict] = {}
+        if not self.runs_file.exists():
+            return done
+        for line in self.runs_file.read_text(encoding="utf-8").splitlines():
+            try:
+                record = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # the line being written when the campaign was killed
+            done[record["id"]] = record
+        return done
+
+    def append(self, record: dict) -> None:
+        with open(self.runs_file, "a", encoding="utf-8") as stream:
+            stream.write(json.dumps(record) + "\n")
+            stream.flush()
+            os.fsync(stream.fileno())
+
+
+def execute(campaign: Campaign, store: CampaignStore, where: Where,
+            on_record: OnRecord | None = None, records: bool = False) -> list[dict]:
+    """Run the campaign's missing jobs; returns every record in the campaign's order."""
+    jobs = campaign.jobs()
+    done = store.finished()
+    pending = [j for j in jobs if j.id not in done]
+    bundle = _bundle(campaign.scenario)
+    total, count = len(jobs), len(jobs) - len(pending)
+
+    def keep(record: dict) -> None:
+        nonlocal count
+        done[record["id"]] = record
+        store.append(record)
+        count += 1
+        if on_record is not None:
+            on_record(record, count, total)
+
+    record_root = store.folder / "records" if records else None
+    if pending:
+        runner = _ray_runs if where.ray_address else _local_runs
+        for record in runner(pending, bundle, where, record_root):
+            keep(record)
+    return [done[j.id] for j in jobs]
+
+
+def _bundle(scenario: str) -> Bundle | None:
+    """Ship the scenario's files with each job unless it is a built-in example."""
+    from tampbt.cli.tamp import EXAMPLES
+
+    return None if scenario in EXAMPLES else bundle_scenario(scenario)
+
+
+def _record_dir(root: Path | None, job: Job) -> str | None:
+    return None if root is None else str(root / job.group / job.strategy / f"seed-{job.seed}")
+
+
+def _local_runs(jobs: list[Job], bundle: Bundle | None, where: Where,
+                record_root: Path | None) -> Iterator[dict]:
+    """Jobs on ``where.workers`` processes, as they finish. A worker that dies takes its
+    pool down: its jobs are retried once in a fresh pool, then recorded as crashes."""
+    if where.workers <= 1 and os.environ.get("TAMPBT_CAMPAIGN_INPROCESS") == "1":
+        for job in jobs:  # debugging aid: no subprocess at all
+            yield run_job(job, bundle, _record_dir(record_root, job))
+        return
+    queue = list(jobs)
+    tries: dict[str, int] = {}
+    while queue:
+        pool = ProcessPoolExecutor(max_workers=max(1, where.workers))
+        running: dict[Future, Job] = {}
+        broken = False
+        try:
+            while queue or running:
+                while queue and len(running) < max(1, where.workers) * 2 and not broken:
+                    job = queue.pop(0)
+                    running[pool.submit(run_job, job, bundle,
+                                        _record_dir(record_root, job))] = job
+                if not running:
+                    break
+                finished, _ = wait(running, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    job = running.pop(future)
+                    try:
+                        yield future.result()
+                    except BrokenProcessPool:
+                        broken = True
+                        tries[job.id] = tries.get(job.id, 0) + 1
+                        if tries[job.id] >= 2:
+                            yield _crash(job, "the worker process died (twice)")
+                        else:
+                            queue.insert(0, job)
+                if broken and not running:
+                    break
+        finally:
+            pool.shutdown(wait=False, cancel_futures=True)
+        if not broken:
+            return
+
+
+def _crash(job: Job, reason: str) -> dict:
+    return {"id": job.id, "group": job.group, "strategy": job.strategy, "seed": job.seed,
+            "perturbations": list(job.perturbations), "outcome": "crash", "reason": reason}
+
+
+def _ray_runs(jobs: list[Job], bundle: Bundle | None, where: Where,
+              record_root: Path | None) -> Iterator[dict]:
+    """Each job a Ray task (one CPU each) on the cluster at ``where.ray_address``; the
+    worker nodes need only the installed tampbt. A task whose worker dies is a crash."""
+    try:
+        import ray
+    except ImportError:
+        raise UsageError("--ray needs Ray installed", hint="pip install 'tampbt[ray]'") from None
+    started_here = not ray.is_initialized()
+    if started_here:
+        try:
+            ray.init(address=where.ray_address, logging_level="ERROR", log_to_driver=False)
+        except (ConnectionError, ValueError, RuntimeError) as error:
+            raise UsageError(f"cannot connect to the Ray cluster at {where.ray_address}: "
+                             f"{error}", hint="start one with `ray start --head`, or use "
+                             "--ray auto on a cluster node") from None
+    remote = ray.remote(num_cpus=1, max_retries=0)(run_job)
+    shipped = ray.put(bundle)
+    refs: dict = {}
+    try:
+        refs = {remote.remote(job, shipped, _record_dir(record_root, job)): job for job in jobs}
+        while refs:
+            ready, _ = ray.wait(list(refs), num_returns=1)
+            for ref in ready:
+                job = refs.pop(ref)
+                try:
+                    yield ray.get(ref)
+                except Exception as error:  # the task's worker died, or the node went away
+                    yield _crash(job, f"Ray: {type(error).__name__}: {error}"[:500])
+    finally:
+        for ref in refs:  # interrupted: the unfinished tasks go too
+            ray.cancel(ref, force=True)
+        if started_here:
+            ray.shutdown()
+
+
+class ProgressBar:
+    """``[#####.....] 37/120 runs  2 crashed  1m10s, about 2m left`` on stderr: one line
+    redrawn on a terminal, a line every 10 runs otherwise."""
+
+    def __init__(self, quiet: bool = False, stream=sys.stderr) -> None:  # type: ignore[no-untyped-def]
+        self.quiet = quiet
+        self.stream = stream
+        self.start = time.perf_counter()
+        self.crashed = 0
+        self.tty = bool(getattr(stream, "isatty", lambda: False)())
+        self.first_done: int | None = None
+
+    def __call__(self, record: dict, done: int, total: int) -> None:
+        if self.quiet:
+            return
+        if self.first_done is None:
+            self.first_done = done - 1  # resumed runs do not count for the rate
+        self.crashed += record.get("outcome") == "crash"
+        elapsed = time.perf_counter() - self.start
+        new = done - self.first_done
+        left = (total - done) * elapsed / new if new else 0.0
+        width = 30
+        bar = "#" * round(width * done / total) + "." * (width - round(width * done / total))
+        text = (f"[{bar}] {done}/{total} runs  {self.crashed} crashed  "
+                f"{_minutes(elapsed)}, about {_minutes(left)} left")
+        if self.tty:
+            self.stream.write("\r" + text + ("\n" if done == total else ""))
+            self.stream.flush()
+        elif done % 10 == 0 or done == total:
+            print(text, file=self.stream, flush=True)
+
+
+def _minutes(seconds: float) -> str:
+    minutes, rest = divmod(int(seconds), 60)
+    return f"{minutes}m{rest:02d}s" if minutes else f"{rest}s"

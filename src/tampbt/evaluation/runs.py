@@ -1,0 +1,139 @@
+"""One campaign run, as a worker executes it, and its record.
+
+:func:`run_job` is what a worker process (local or a Ray worker on another machine)
+calls: it needs only the installed package and the :class:`Job`. A scenario that is not
+built in travels with the job as a :class:`Bundle` of its files (configuration, PDDL,
+scene and the URDF files the scene names by relative path), written to a temporary
+folder on the worker: nothing is read from a shared disk. A run that raises is a
+result (``outcome: "crash"``), never a lost run.
+"""
+
+from __future__ import annotations
+
+import re
+import tempfile
+import time
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+
+from tampbt.evaluation.spec import Job
+
+DETERMINISTIC = ("id", "group", "strategy", "seed", "perturbations", "outcome", "reason",
+                 "replans", "sim_s", "ticks", "goal_verified", "applied", "contacts",
+                 "recovery_s", "goal_after_s", "events")
+"""The fields of a run record that do not depend on where or when it ran (wall-clock
+times do): two executions of the same job agree on all of them."""
+
+
+@dataclass(frozen=True)
+class Bundle:
+    """The files of a scenario that is not built in, by path relative to the
+    configuration's folder (``..`` allowed), as text."""
+
+    config: str  # relative path of the TAMP configuration
+    files: tuple[tuple[str, str], ...]
+
+    def materialize(self, folder: Path) -> Path:
+        """Write the files under ``folder``; returns the configuration's path."""
+        root = folder / "scenario"
+        for relative, text in self.files:
+            target = (root / relative).resolve()
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_text(text, encoding="utf-8")
+        return (root / self.config).resolve()
+
+
+_REFERENCE = re.compile(r'\b(?:urdf|filename)="([^":]+\.(?:urdf|xml|obj|stl|dae))"')
+
+
+def bundle_scenario(config_path: str) -> Bundle:
+    """The files ``config_path`` needs, read now (on the machine that submits)."""
+    from tampbt.tamp.config import read_config
+
+    config = read_config(config_path)
+    base = Path(config_path).resolve().parent
+    paths = [Path(config_path).resolve(), config.domain.resolve(), config.problem.resolve()]
+    scene = Path(config.scene)
+    if scene.is_file():
+        paths.append(scene.resolve())
+        text = scene.read_text(encoding="utf-8")
+        for ref in _REFERENCE.findall(text):
+            candidate = (scene.parent / ref).resolve()
+            if candidate.is_file():
+                paths.append(candidate)
+    files = []
+    for path in dict.fromkeys(paths):
+        relative = Path(_relative(path, base))
+        files.append((str(relative), path.read_text(encoding="utf-8")))
+    return Bundle(str(Path(config_path).resolve().relative_to(base)), tuple(files))
+
+
+def _relative(path: Path, base: Path) -> str:
+    import os
+
+    return os.path.relpath(path, base)
+
+
+def run_job(job: Job, bundle: Bundle | None = None, record_dir: str | None = None) -> dict:
+    """Execute one job and return its record (see docs/campaign.md); never raises for a
+    failed or crashed run."""
+    started = time.perf_counter()
+    try:
+        with tempfile.TemporaryDirectory(prefix="tampbt-job-") as tmp:
+            config = str(bundle.materialize(Path(tmp))) if bundle else _builtin(job.scenario)
+            result = _execute(job, config, record_dir)
+    except Exception as error:  # a crash is a result, with what it said
+        return {**_head(job), "outcome": "crash", "reason": f"{type(error).__name__}: {error}",
+                "traceback": traceback.format_exc(limit=6),
+                "wall_s": round(time.perf_counter() - started, 3)}
+    return {**_head(job), **result}
+
+
+def _head(job: Job) -> dict:
+    return {"id": job.id, "group": job.group, "strategy": job.strategy, "seed": job.seed,
+            "perturbations": list(job.perturbations)}
+
+
+def _builtin(scenario: str) -> str:
+    from tampbt.cli.tamp import resolve_config
+
+    return resolve_config(scenario)
+
+
+def _execute(job: Job, config: str, record_dir: str | None) -> dict:
+    from tampbt.execution.perturb import Perturbation
+    from tampbt.execution.runner import RunOptions, run_scenario
+
+    options = RunOptions(
+        perturbations=[Perturbation.parse(p) for p in job.perturbations], seed=job.seed,
+        position_noise=job.noise, max_wall_s=job.max_wall_s, max_sim_s=job.max_sim_s,
+        record_dir=Path(record_dir) if record_dir else None, snapshots=record_dir is not None,
+        **_strategy_option(job.strategy))
+    result = run_scenario(config, options)
+    timed_out = "timed out" in result.reason
+    return {
+        "outcome": "timeout" if timed_out and result.outcome != "success" else result.outcome,
+        "reason": result.reason, "replans": result.replans, "sim_s": result.sim_time_s,
+        "wall_s": result.wall_time_s, "ticks": result.ticks,
+        "goal_verified": result.goal_verified, "applied": result.perturbed,
+        "contacts": len(result.unplanned_contacts), "recovery_s": result.recovery_s,
+        "goal_after_s": result.goal_after_s,
+        "replanning_s": round(sum(result.replan_motion_ms) / 1000
+                              + sum(result.replan_tasks_s), 4),
+        "events": [e["kind"] for e in result.events],  # messages (with ms) in the summary
+        "summary": result.to_json(),
+        "record_dir": record_dir,
+    }
+
+
+def _strategy_option(strategy: str) -> dict:
+    from tampbt.execution.runner import RunOptions
+
+    if "strategy" in RunOptions.__dataclass_fields__:
+        return {"strategy": strategy}
+    if strategy == "open-loop":
+        return {"open_loop": True}
+    if strategy != "trees":
+        raise ValueError(f"strategy {strategy!r} is not available in this build")
+    return {}

@@ -1,0 +1,279 @@
+"""Campaign files: which perturbed runs a robustness campaign makes.
+
+A campaign is a scenario, seeds, strategies and groups of runs. A group either names
+perturbation kinds (``"kinds": ["nudge", "drop"]``: each strikes at a time drawn per seed
+from its window) or gives the perturbations as written on the command line
+(``"perturb": ["nudge@1", "relocate:drink_juice@8"]``). Every group runs once per seed
+and strategy; the jobs are fixed by the file alone, so a campaign gives the same runs
+wherever and in whatever order they are executed. Reference: ``docs/campaign.md``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from tampbt.errors import InputError, UsageError
+from tampbt.execution.perturb import Perturbation
+
+FORMAT = "tampbt-campaign/1"
+
+STRATEGIES = ("trees", "literal", "replan-always", "open-loop")
+"""Execution strategies a campaign compares (``docs/execution.md``, Strategies)."""
+
+WINDOWS: dict[str, tuple[float, float]] = {
+    # when (simulated s) each kind strikes, drawn per seed; fitted to the bartender's
+    # timeline (a campaign file can give its own "windows")
+    "nudge": (0.5, 2.5), "relocate": (3.0, 12.0), "remove": (0.5, 10.0),
+    "drop": (1.0, 15.0), "obstacle": (0.5, 5.0), "goal": (2.0, 25.0),
+    "obstacle:ahead": (6.0, 20.0),
+}
+SINGLE_KINDS = ("nudge", "relocate", "remove", "drop", "obstacle", "goal")
+COMBINATIONS = (
+    "obstacle+obstacle:ahead", "nudge+drop", "nudge+obstacle", "relocate+obstacle:ahead",
+    "nudge+obstacle+drop", "obstacle+obstacle:ahead+nudge",
+)
+UNRECOVERABLE = frozenset({"remove"})
+
+
+@dataclass(frozen=True)
+class Group:
+    """Runs that share their perturbations (up to the seeded times)."""
+
+    name: str
+    kinds: tuple[str, ...] = ()  # drawn per seed in their windows
+    perturb: tuple[str, ...] = ()  # as given
+
+    @property
+    def recoverable(self) -> bool:
+        """Whether the goal can still be reached (a removed drink cannot be served)."""
+        specs = self.kinds or tuple(p.split("@")[0].split("#")[0] for p in self.perturb)
+        return not any(s.split(":")[0] in UNRECOVERABLE for s in specs)
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run of a campaign: everything a worker needs, nothing it must look up."""
+
+    group: str
+    strategy: str
+    seed: int
+    scenario: str  # the TAMP configuration's path, or a built-in example name
+    perturbations: tuple[str, ...]  # as on the command line, times resolved
+    noise: float = 0.0
+    max_wall_s: float = 120.0
+    max_sim_s: float = 300.0
+
+    @property
+    def id(self) -> str:
+        """Unique within a campaign: ``group/strategy/seed``."""
+        return f"{self.group}/{self.strategy}/{self.seed}"
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """A parsed campaign (see the module docstring)."""
+
+    scenario: str
+    seeds: tuple[int, ...]
+    strategies: tuple[str, ...]
+    groups: tuple[Group, ...]
+    noise: float = 0.0
+    max_wall_s: float = 120.0
+    windows: dict[str, tuple[float, float]] = field(default_factory=lambda: dict(WINDOWS))
+    source: str | None = None
+
+    def jobs(self) -> list[Job]:
+        """Every run, in the campaign's order (group, strategy, seed)."""
+        return [Job(g.name, strategy, seed, self.scenario, self.perturbations(g, seed),
+                    self.noise, self.max_wall_s)
+                for g in self.groups for strategy in self.strategies for seed in self.seeds]
+
+    def perturbations(self, group: Group, seed: int) -> tuple[str, ...]:
+        """The group's perturbations for ``seed``: given ones as they are, kinds each at a
+        time drawn in its window from a generator seeded by the seed and the kind (the same
+        kind strikes at the same time in every group and strategy of that seed)."""
+        if group.perturb:
+            return group.perturb
+        out = []
+        for position, spec in enumerate(group.kinds):
+            index = sorted(self.windows).index(spec)
+            rng = np.random.default_rng([seed, index, position])
+            low, high = self.windows[spec]
+            out.append(f"{spec}@{round(float(rng.uniform(low, high)), 2):g}")
+        return tuple(out)
+
+    def fingerprint(self) -> str:
+        """What makes two campaigns the same runs (for --resume)."""
+        text = json.dumps([[j.id, j.scenario, list(j.perturbations), j.noise, j.max_wall_s]
+                           for j in self.jobs()])
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def to_json(self) -> dict:
+        return {"format": FORMAT, "scenario": self.scenario, "seeds": list(self.seeds),
+                "strategies": list(self.strategies), "noise": self.noise,
+                "max_wall_s": self.max_wall_s,
+                "windows": {k: list(v) for k, v in sorted(self.windows.items())},
+                "runs": [{"name": g.name, **({"kinds": list(g.kinds)} if g.kinds else
+                                             {"perturb": list(g.perturb)})}
+                         for g in self.groups]}
+
+
+def check_strategies(names: list[str] | tuple[str, ...], where: str = "--strategies"
+                     ) -> tuple[str, ...]:
+    """The names, each one a known strategy (UsageError naming the known ones)."""
+    for name in names:
+        if name not in STRATEGIES:
+            raise UsageError(f"{where}: unknown strategy {name!r}",
+                             hint="strategies: " + ", ".join(STRATEGIES))
+    if not names:
+        raise UsageError(f"{where}: give at least one strategy")
+    return tuple(dict.fromkeys(names))
+
+
+def kind_group(label: str, windows: dict[str, tuple[float, float]] | None = None) -> Group:
+    """A group from ``nudge`` or ``nudge+drop`` (UsageError for an unknown kind)."""
+    known = windows or WINDOWS
+    kinds = tuple(label.split("+"))
+    for kind in kinds:
+        if kind not in known:
+            raise UsageError(f"unknown perturbation kind {kind!r} in {label!r}",
+                             hint="kinds: " + ", ".join(sorted(known))
+                             + "; join several with '+', e.g. nudge+drop")
+    return Group(label, kinds=kinds)
+
+
+def campaign_from_args(scenario: str, kinds: list[str], seeds: int,
+                       strategies: list[str], noise: float = 0.0,
+                       max_wall_s: float = 120.0) -> Campaign:
+    """The common case: ``tampbt campaign SCENARIO --kinds ... --seeds N``."""
+    if seeds < 1:
+        raise UsageError("--seeds must be at least 1")
+    groups = tuple(kind_group(k) for k in dict.fromkeys(kinds))
+    return Campaign(scenario, tuple(range(seeds)), check_strategies(strategies), groups,
+                    noise, max_wall_s)
+
+
+def read_campaign(path: str | Path, warn=print) -> Campaign:  # type: ignore[no-untyped-def]
+    """Read a campaign file. A file without ``"format"`` (the first bench files) is read
+    as this format, with a warning saying what to add; errors name the file and line."""
+    file = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("campaign file not found", file=file,
+                         hint="give a campaign JSON file or a scenario name") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(f"cannot read the campaign file: {error}", file=file) from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise InputError(f"not valid JSON: {error.msg}", file=file, line=error.lineno,
+                         column=error.colno) from None
+
+    def fail(message: str, key: str | None = None, hint: str | None = None) -> InputError:
+        return InputError(message, file=file, line=_line_of(text, key), hint=hint)
+
+    if not isinstance(data, dict):
+        raise fail("a campaign is a JSON object", hint='{"scenario": ..., "runs": [...]}')
+    known = {"format", "scenario", "seeds", "strategies", "baseline", "noise", "max_wall_s",
+             "windows", "runs"}
+    for key in data:
+        if key not in known:
+            raise fail(f"unknown key {key!r}", key, "keys: " + ", ".join(sorted(known)))
+    version = data.get("format")
+    if version is None:
+        strategies = ["trees", "open-loop"] if data.get("baseline", True) else ["trees"]
+        warn(f"warning: {file}: no \"format\": read as {FORMAT}; add "
+             f"\"format\": \"{FORMAT}\" and replace \"baseline\" by "
+             f"\"strategies\": {json.dumps(strategies)}")
+    elif version != FORMAT:
+        raise fail(f"unknown campaign format {version!r}", "format", f"this tampbt reads {FORMAT}")
+    else:
+        if "baseline" in data:
+            raise fail("\"baseline\" is the unversioned files' key", "baseline",
+                       'use "strategies": ["trees", "open-loop"]')
+        strategies = data.get("strategies", list(STRATEGIES))
+    if "scenario" not in data or not isinstance(data["scenario"], str):
+        raise fail("\"scenario\" is required: a TAMP configuration or a built-in example",
+                   "scenario")
+    scenario = data["scenario"]
+    candidate = Path(file).parent / scenario
+    if candidate.is_file():
+        scenario = str(candidate.resolve())  # relative to the campaign file
+    seeds_raw = data.get("seeds", 20)
+    if isinstance(seeds_raw, int) and not isinstance(seeds_raw, bool) and seeds_raw >= 1:
+        seeds = tuple(range(seeds_raw))
+    elif (isinstance(seeds_raw, list) and seeds_raw
+          and all(isinstance(s, int) and s >= 0 for s in seeds_raw)):
+        seeds = tuple(dict.fromkeys(seeds_raw))
+    else:
+        raise fail("\"seeds\" is a count >= 1 or a list of seeds >= 0", "seeds")
+    if not isinstance(strategies, list):
+        raise fail("\"strategies\" is a list of names", "strategies")
+    try:
+        strategies_t = check_strategies(strategies, f"{file}: \"strategies\"")
+    except UsageError as error:
+        raise fail(error.message, "strategies", error.hint) from None
+    windows = dict(WINDOWS)
+    for kind, window in (data.get("windows") or {}).items():
+        if (not isinstance(window, list) or len(window) != 2
+                or not all(isinstance(v, int | float) for v in window)
+                or not 0 <= window[0] <= window[1]):
+            raise fail(f"window of {kind!r} must be [from_s, to_s] with 0 <= from <= to",
+                       "windows")
+        windows[kind] = (float(window[0]), float(window[1]))
+    runs = data.get("runs")
+    groups: list[Group] = []
+    if runs is None:
+        groups = [Group(k, kinds=(k,)) for k in SINGLE_KINDS]
+    elif not isinstance(runs, list) or not runs:
+        raise fail("\"runs\" is a non-empty list of {\"name\", \"kinds\" or \"perturb\"}",
+                   "runs")
+    for entry in runs or []:
+        if not isinstance(entry, dict) or not isinstance(entry.get("name"), str):
+            raise fail("each run needs a \"name\"", "runs")
+        name = entry["name"]
+        if any(g.name == name for g in groups):
+            raise fail(f"run name {name!r} given twice", name)
+        if ("kinds" in entry) == ("perturb" in entry):
+            raise fail(f"run {name!r}: give \"kinds\" or \"perturb\" (one of them)", name)
+        if "perturb" in entry:
+            specs = entry["perturb"]
+            if not isinstance(specs, list) or not all(isinstance(p, str) for p in specs):
+                raise fail(f"run {name!r}: \"perturb\" is a list of strings", name)
+            for spec in specs:
+                try:
+                    Perturbation.parse(spec)
+                except UsageError as error:
+                    raise fail(f"run {name!r}: {error.message}", name, error.hint) from None
+            groups.append(Group(name, perturb=tuple(specs)))
+        else:
+            kinds = entry["kinds"]
+            if not isinstance(kinds, list) or not kinds or not all(
+                    isinstance(k, str) and k in windows for k in kinds):
+                raise fail(f"run {name!r}: \"kinds\" is a list of kinds with a window",
+                           name, "kinds: " + ", ".join(sorted(windows)))
+            groups.append(Group(name, kinds=tuple(kinds)))
+    noise = data.get("noise", 0.0)
+    max_wall = data.get("max_wall_s", 120.0)
+    for key, value in (("noise", noise), ("max_wall_s", max_wall)):
+        if not isinstance(value, int | float) or isinstance(value, bool) or value < 0:
+            raise fail(f"\"{key}\" must be a number >= 0", key)
+    return Campaign(scenario, seeds, strategies_t, tuple(groups), float(noise),
+                    float(max_wall), windows, source=file)
+
+
+def _line_of(text: str, key: str | None) -> int | None:
+    """The line where ``"key"`` first appears (JSON keeps no positions)."""
+    if key is None:
+        return None
+    needle = json.dumps(key)
+    for number, line in enumerate(text.splitlines(), start=1):
+        if needle in line:
+            return number
+    return None
