@@ -106,7 +106,7 @@ LAZY_GREEDY_FF_SEARCH = "let(h, ff(), lazy_greedy([h], preferred=[h]))"
 
 
 def ff_search(ehc_bound_s: float) -> str:
-    """The ``ff`` backend's search: EHC for at most ``ehc_bound_s`` s, then lazy greedy.
+    """The ``ff`` backend's search: EHC for at most ``ehc_bound_s`` CPU s, then lazy greedy.
 
     ``iterated`` goes on to the next phase when one ends without a plan, whether EHC hit a
     dead end or its ``max_time``.
@@ -128,7 +128,7 @@ LAMA_FIRST_SEARCH = (
 class _Run:
     returncode: int | None  # None: killed at the deadline
     output: str
-    cpu_s: float = 0.0  # CPU time of the finished child (its whole process group)
+    cpu_s: float = 0.0  # user + system CPU time of the child, when it finished
 
 
 def _children_cpu_s() -> float:
