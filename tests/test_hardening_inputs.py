@@ -130,7 +130,22 @@ def test_ik_refuses_absurd_and_unreachable_targets_at_once() -> None:
 # --------------------------------------------------------------------------- Ctrl-C
 
 
-def _interrupt(args: list[str], wait_for: str, cwd: Path) -> tuple[int, str, float]:
+def _children(pid: int) -> list[int]:
+    listing = subprocess.run(["ps", "-eo", "pid=,ppid="], capture_output=True, text=True).stdout
+    pairs = [line.split() for line in listing.splitlines() if line.strip()]
+    return [int(child) for child, parent in pairs if int(parent) == pid]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return False
+    return state != "Z"  # a zombie has ended; nobody may have reaped it yet
+
+
+def _interrupt(args: list[str], wait_for: str, cwd: Path,
+               children: list[int] | None = None) -> tuple[int, str, float]:
     """Start ``tampbt ARGS``, send SIGINT once ``wait_for`` is on stderr (plus 1 s); return
     the exit code, stderr and the seconds from the signal to the exit."""
     env = {**os.environ, "PYTHONHASHSEED": "0"}
@@ -142,6 +157,13 @@ def _interrupt(args: list[str], wait_for: str, cwd: Path) -> tuple[int, str, flo
         line = proc.stderr.readline()
         assert line, f"ended before {wait_for!r}: {seen}"
         seen += line
+    for _ in range(300):  # wait (at most 30 s) until the planner process has started
+        if children is None:
+            break
+        children += _children(proc.pid)
+        if children:
+            break
+        time.sleep(0.1)
     time.sleep(1.0)
     assert proc.poll() is None, "the command must still be working when interrupted"
     sent = time.monotonic()
@@ -180,12 +202,12 @@ def test_ctrl_c_during_task_planning_stops_the_planner_too(tmp_path: Path) -> No
     domain, problem = write_example(blocksworld(60), tmp_path, "bw")
     code, stderr, seconds = _interrupt(
         ["plan-task", str(domain), str(problem), "--planner", "pyperplan", "--timeout", "300"],
-        "", tmp_path)
+        "", tmp_path, children=(planner := []))
     _assert_interrupted(code, stderr, seconds)
+    assert planner, "the planner process had started"
     # the planner's own process (its own session) was killed, not left running orphaned
     time.sleep(0.5)
-    listing = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
-    assert str(problem) not in listing
+    assert not any(_alive(pid) for pid in planner)
 
 
 # --------------------------------------------------------------------------- encodings
