@@ -224,11 +224,24 @@ def test_v3_name_in_format_3_loads(tmp_path: Path) -> None:
     assert tree.tick_while_running() is SUCCESS
 
 
-def test_undeclared_port_on_a_multi_line_element_names_its_start_line(tmp_path: Path) -> None:
-    # expat reports where an element starts; that is the line of the element carrying it
-    error = fails(wrap('<Sequence>\n  <Grip force="1"\n        side="left"\n'
-                       '        colour="red"/>\n</Sequence>'), tmp_path, line=5)
-    assert "[colour]" in error.message and "<Grip>" in error.message
+def test_undeclared_port_on_a_multi_line_element_names_the_attribute_line(tmp_path: Path
+                                                                         ) -> None:
+    # expat reports where an element starts; the attribute's own line is found in its tag
+    error = fails(wrap('<Sequence>\n  <Grip force="1"\n        side="a > b"\n'
+                       "        colour='red'/>\n</Sequence>"), tmp_path, line=7)
+    assert "[colour]" in error.message and "<Grip> at line 5" in error.message
+
+
+def test_bad_port_value_on_a_later_line_names_that_line(tmp_path: Path) -> None:
+    error = fails(wrap('<Grip name="g"\n      side="x"\n      force="strong"/>'), tmp_path,
+                  line=6)
+    assert "force" in error.message
+
+
+def test_single_line_elements_keep_their_line(tmp_path: Path) -> None:
+    error = fails(wrap('<Sequence>\n  <Grip force="1" colour="red"/>\n</Sequence>'), tmp_path,
+                  line=5)
+    assert "at line" not in error.message
 
 
 @pytest.mark.parametrize(("model", "needle"), [

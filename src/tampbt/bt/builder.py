@@ -43,9 +43,14 @@ MAX_DEPTH = 256
 _SIMPLE_DEFAULTS = (str, int, float, bool)
 
 
-def _error(message: str, n: NodeModel | None, hint: str | None = None) -> InputError:
-    return InputError(message, file=n.file if n else None, line=n.line if n else None,
-                      hint=hint)
+def _error(message: str, n: NodeModel | None, hint: str | None = None,
+           attribute: str | None = None) -> InputError:
+    """An error at ``n``'s line, or at the line of its ``attribute`` when the start tag
+    spreads over several lines."""
+    line = n.line if n else None
+    if n is not None and attribute is not None:
+        line = n.attribute_lines.get(attribute, line)
+    return InputError(message, file=n.file if n else None, line=line, hint=hint)
 
 
 def verify_document(doc: Document, factory: Factory) -> None:
@@ -243,10 +248,11 @@ class Builder:
                     port = manifest.ports.get(name)
                     if port is None:
                         declared = ", ".join(sorted(manifest.ports)) or "none"
+                        at = f" at line {element.line}" if element.attribute_lines else ""
                         raise _error(f"a port with name [{name}] is found in the XML "
-                                     f"(<{element.id}>) but not in the ports of its registered "
-                                     f"node type '{type_id}'", element,
-                                     hint=f"declared ports: {declared}")
+                                     f"(<{element.id}>{at}) but not in the ports of its "
+                                     f"registered node type '{type_id}'", element,
+                                     hint=f"declared ports: {declared}", attribute=name)
                     if not is_blackboard_pointer(value) and value not in ("=", "{=}") and \
                             port.type is not None and T.can_convert_from_string(port.type):
                         try:
@@ -254,7 +260,7 @@ class Builder:
                         except T.ConversionError:
                             raise _error(f'The port with name "{name}" and value "{value}" can '
                                          f"not be converted to {port.type_name}",
-                                         element) from None
+                                         element, attribute=name) from None
                 port_remap[name] = value
             elif name not in RESERVED_ATTRIBUTES:
                 other[name] = value

@@ -30,6 +30,8 @@ class NodeModel:
     explicit: str | None = None
     line: int | None = None
     file: str | None = None
+    attribute_lines: dict[str, int] = field(default_factory=dict, compare=False, repr=False)
+    """Line of each attribute of a start tag spread over several lines (else empty)."""
 
     @property
     def name(self) -> str | None:

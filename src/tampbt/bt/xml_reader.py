@@ -7,6 +7,7 @@ Every element remembers its line, and every error names file and line.
 
 from __future__ import annotations
 
+import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -28,15 +29,28 @@ MAX_DEPTH = 256
 V3_RENAMES = {"SequenceStar": "SequenceWithMemory"}
 
 
-class _LineParser(DefusedXMLParser):
-    """defusedxml's parser, recording the source line of every element."""
+_START_TAG = re.compile(rb"""<[^\s/>]+((?:\s+[^\s=/>]+\s*=\s*(?:"[^"]*"|'[^']*'))*)""")
+_ATTRIBUTE = re.compile(rb"""([^\s=/>]+)\s*=\s*(?:"[^"]*"|'[^']*')""")
 
-    def __init__(self) -> None:
+
+class _LineParser(DefusedXMLParser):
+    """defusedxml's parser, recording the source line of every element and, for a start tag
+    spread over several lines, of each attribute (expat reports element start lines only)."""
+
+    def __init__(self, source: bytes) -> None:
         super().__init__(forbid_dtd=True, forbid_entities=True, forbid_external=True)
+        self.source = source  # what expat reads (a str is fed to it as UTF-8)
 
     def _start(self, tag, attr_list):  # type: ignore[no-untyped-def]
         element = super()._start(tag, attr_list)
-        element.sourceline = self.parser.CurrentLineNumber  # type: ignore[attr-defined]
+        line = self.parser.CurrentLineNumber
+        element.sourceline = line  # type: ignore[attr-defined]
+        found = _START_TAG.match(self.source, self.parser.CurrentByteIndex)
+        if found is not None and b"\n" in found.group(1):
+            attributes = found.group(1)
+            element.attribute_lines = {  # type: ignore[attr-defined]
+                m.group(1).decode("utf-8", "replace"): line + attributes.count(b"\n", 0, m.start())
+                for m in _ATTRIBUTE.finditer(attributes)}
         return element
 
 
@@ -46,7 +60,7 @@ def _line(element: ET.Element) -> int | None:
 
 def parse_xml(text: str | bytes, file: str | None = None) -> ET.Element:
     """Safely parse XML text into an element tree with line numbers."""
-    parser = _LineParser()
+    parser = _LineParser(text.encode("utf-8") if isinstance(text, str) else text)
     try:
         parser.feed(text)
         return parser.close()
@@ -195,7 +209,8 @@ class _Reader:
         if fmt == 3:
             node_id = V3_RENAMES.get(node_id, node_id)
         children = [self._node(child, file, fmt, depth + 1) for child in element]
-        return NodeModel(node_id, attributes, children, None, explicit, line, file)
+        return NodeModel(node_id, attributes, children, None, explicit, line, file,
+                         dict(getattr(element, "attribute_lines", {})))
 
     def _models(self, doc: Document, element: ET.Element, file: str | None) -> None:
         for entry in element:
