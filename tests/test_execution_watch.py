@@ -198,3 +198,13 @@ def test_trace_has_simulated_and_wall_time(tmp_path: Path) -> None:
     assert {"t", "sim_t", "tick"} <= set(lines[0])
     sim = [r["sim_t"] for r in lines]
     assert sim == sorted(sim) and sim[-1] == pytest.approx(result.sim_time_s, abs=0.1)
+
+
+def test_goal_perturbation_serves_every_object_on_a_free_spot() -> None:
+    """Three cubes onto a tray that just holds them, before the robot has any: each on a
+    free spot, all inside the tray, so the run ends at once as a success."""
+    result = _run(str(Path(__file__).parent / "data" / "tray" / "fill_tamp.xml"), "goal@0.5")
+    assert result.outcome == "success", result.reason
+    [record] = result.perturbations
+    assert record["applied"] and record["effect"].count("cube") == 3
+    assert result.replans == {"motion": 0, "task": 0}

@@ -228,9 +228,12 @@ class Injector:
         return pose.position[2]
 
     def _achieve_goal(self, ctx: ExecutionContext) -> tuple[bool, str]:
+        """Someone else puts every goal object that is not in the hand into its goal
+        region, each on a free spot (the footprint test the planner uses)."""
         sim = ctx.backend
-        moved = []
+        moved, full = [], []
         task = ctx.problem.task
+        poses = {label: sim.object_pose(label) for label in sim.object_labels}  # type: ignore[attr-defined]
         for pred, test in ctx.problem.config.predicates.items():
             if test.test != "object-in-region":
                 continue
@@ -239,18 +242,23 @@ class Injector:
                     if f"({pred} {obj} {reg})" not in task.goal_text:
                         continue
                     label, region_name = ctx.problem.scene_label(obj), ctx.problem.scene_label(reg)
-                    if label not in sim.object_labels or sim.held_object() == label:  # type: ignore[attr-defined]
+                    if label not in poses or sim.held_object() == label:  # type: ignore[attr-defined]
                         continue
                     region = ctx.problem.scene.region(region_name)
-                    pose = sim.object_pose(label)  # type: ignore[attr-defined]
-                    z = pose.position[2] - self._support_height(ctx, pose) + (
-                        region.pose.position[2] - region.size[2] / 2)
-                    y = region.pose.position[1] + 0.12 * (len(moved) - 0.5)
-                    sim.set_object_pose(label, Pose((region.pose.position[0], y, z),  # type: ignore[attr-defined]
-                                                    pose.quaternion))
+                    pose = poses[label]
+                    if region.contains(pose.position, 0.01):
+                        continue  # already there
+                    height = pose.position[2] - self._support_height(ctx, pose)
+                    spots = ctx.manager.spots(label, region, poses, height).free
+                    if not spots:
+                        full.append(label)
+                        continue
+                    poses[label] = Pose(spots[0], pose.quaternion)
+                    sim.set_object_pose(label, poses[label])  # type: ignore[attr-defined]
                     moved.append(label)
         if not moved:
-            return False, "goal: nothing left to serve, no effect"
+            why = f"no free spot for {', '.join(full)}" if full else "nothing left to serve"
+            return False, f"goal: {why}, no effect"
         return True, "someone served " + ", ".join(moved)
 
     def _obstacle(self, ctx: ExecutionContext) -> tuple[bool, str]:

@@ -551,6 +551,13 @@ class TampManager:
             f"{search.counts()}); last: {search.last}; change: {change} on "
             f"{self._where(geometry)}")
 
+    def spots(self, label: str, region: Region, poses: dict[str, Pose], height: float
+              ) -> Spots:
+        """Where ``label`` could rest in ``region``, ``height`` above its bottom, among the
+        other objects at ``poses`` (the cheap footprint test only, no IK)."""
+        return free_spots(region, self._footprint(label), self._neighbours(label, poses),
+                          height, self._arm_base(self.home))
+
     def _footprint(self, label: str) -> tuple[float, float]:
         """(half extent, radius) of an object's footprint on a surface."""
         body = self.problem.scene.object(label)
