@@ -72,7 +72,8 @@ def one_run(job: tuple[str, str, int, bool, tuple[str, ...], float]) -> dict:
                      else seeded_perturbations(kind, seed))
     at = perturbations[0].at
     options = RunOptions(perturbations=perturbations, seed=seed, position_noise=noise,
-                         snapshots=False, open_loop=open_loop, max_wall_s=120)
+                         snapshots=False, max_wall_s=120,
+                         strategy="open-loop" if open_loop else "trees")
     started = time.perf_counter()
     try:
         result = run_scenario(config, options)

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from tampbt.cli.common import Progress, non_negative_float, positive_float, print_json
 from tampbt.cli.tamp import EXAMPLES, resolve_config
+from tampbt.execution.context import STRATEGIES
 from tampbt.execution.perturb import KINDS, Perturbation
 
 RUN_HELP = f"""\
@@ -34,6 +35,19 @@ While a trajectory runs, every change of the perceived world is checked against 
 of its path: a blocked path stops the robot before the obstacle and replans the step;
 later steps the change blocks are replanned at once.
 
+strategies (--strategy NAME, default trees; recorded in summary.json as "strategy"):
+  trees          the generated trees; the Task Level pre-condition is the plan-suffix
+                 monitor (triangle-table kernels): a step done by someone else is
+                 skipped, an undone step redone, ReplanTasks only when no suffix fits
+  literal        the same trees; the perceived state must EQUAL the state the plan
+                 expects at its current step (or the next one), else ReplanTasks
+  replan-always  the same trees; every change of the world not in the plan (an object
+                 moved, appeared, vanished; a step undone or done by someone else; a
+                 motion node asking for ReplanMotion) replans the whole task, once the
+                 world has come to rest (the robot waits standing still)
+  open-loop      no trees: the planned motions and gripper commands played in order,
+                 no checks, no replanning (the baseline)
+
 recorded in DIR (--record, default out/run): trace-N.jsonl (every status change),
 run-N.btlog (replay in Groot2), snapshots/*.png (start, each perturbation and task
 replanning, end), replan-N/ (rewritten problem.pddl, scene.xml, tamp.xml and the new
@@ -57,6 +71,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("scenario", metavar="SCENARIO")
     parser.add_argument("--perturb", action="append", default=[], metavar="KIND[@T|#TICK]",
                         help="inject a perturbation (" + ", ".join(KINDS) + ")")
+    parser.add_argument("--strategy", choices=STRATEGIES, default="trees", metavar="NAME",
+                        help="how execution reacts to the world: " + ", ".join(STRATEGIES)
+                        + " (default trees; see above)")
     parser.add_argument("--seed", type=int, default=0, help="seed of every random source")
     parser.add_argument("--record", metavar="DIR", default="out/run",
                         help="folder for traces and pictures (default out/run)")
@@ -78,12 +95,13 @@ def run(args: argparse.Namespace) -> int:
     progress = Progress(quiet=args.json)
     options = RunOptions(perturbations=perturbations, seed=args.seed,
                          record_dir=Path(args.record), gif=args.gif,
-                         position_noise=args.noise, max_sim_s=args.max_sim_time)
+                         position_noise=args.noise, max_sim_s=args.max_sim_time,
+                         strategy=args.strategy)
     result = run_scenario(config, options, progress=progress)
     if args.json:
         print_json(result.to_json())
     else:
-        print(f"outcome: {result.outcome} ({result.reason})")
+        print(f"outcome: {result.outcome} ({result.reason}); strategy {result.strategy}")
         print(f"replans: motion {result.replans['motion']}, task {result.replans['task']}; "
               f"simulated {result.sim_time_s:.1f} s in {result.wall_time_s:.1f} s")
         for p in result.perturbations:

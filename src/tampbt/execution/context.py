@@ -22,11 +22,24 @@ from tampbt.tamp.manager import MotionState, TampManager
 from tampbt.tamp.problem import GeometricState, TampProblem
 from tampbt.tamp.solution import ActionSolution, TampSolution
 from tampbt.task import Atom, GroundAction, Plan, State
-from tampbt.task.monitor import PlanMonitor
+from tampbt.task.monitor import LiteralMonitor, PlanMonitor, StepMonitor
 
 WORLD_CHANGE_M = 0.02
 """An object perceived this far (m) from where it was counts as a change of the world:
 far above perception noise, below what makes a planned grasp or path wrong."""
+
+STRATEGIES = ("trees", "literal", "replan-always", "open-loop")
+"""Execution strategies (docs/execution.md, "Strategies"): the generated trees with the
+plan-suffix monitor; the same trees with the literal Task Level pre-condition; the same
+trees replanning the whole task on every change of the world; open-loop playback."""
+
+SETTLE_M = 0.005
+"""replan-always: the world has settled once no object that is not held moves more than
+this (m) from one tick to the next (a falling object moves ~1 cm in its first 50 ms)."""
+SETTLE_TICKS = 2
+"""... for this many ticks in a row."""
+SETTLE_MAX_TICKS = 40
+"""... or, for a world that keeps moving, this many ticks after the first change."""
 
 
 @dataclass
@@ -79,15 +92,33 @@ class ExecutionContext:
     world_version: int = 0  # +1 each time the perceived world changes (see observe)
     last_motion_replan: tuple[int, int, bytes] | None = None  # step, world, where the robot was
     decoded: dict[str, Trajectory] = field(default_factory=dict)
+    strategy: str = "trees"  # one of STRATEGIES (open-loop runs never build a context's tree)
+    planned_world: int = 0  # the world version the plan being executed was made in
+    still_ticks: int = 0  # ticks in a row in which no object that is not held moved
+    changed_at_tick: int | None = None  # replan-always: first tick of an unplanned change
     _observed_tick: int = -1
     _observation: Observation | None = None
     _symbolic: State | None = None
     _robot_at: frozenset[Atom] = frozenset()
     _reference_poses: dict[str, Pose] | None = None
+    _previous_poses: dict[str, Pose] | None = None
     monitor: PlanMonitor = field(init=False)
+    step_monitor: StepMonitor = field(init=False)
 
     def __post_init__(self) -> None:
+        self._make_monitors()
+
+    def _make_monitors(self) -> None:
+        """``monitor``: the plan's kernels (where the plan is: perturbations aim with it,
+        whatever the strategy, so every strategy meets the same perturbation);
+        ``step_monitor``: what the Task Level pre-condition checks, by strategy."""
         self.monitor = PlanMonitor(self.problem.task, self.plan)
+        if self.strategy == "literal":
+            init = State.of(self.solution.initial_state)
+            self.step_monitor = LiteralMonitor(self.problem.task, self.plan, init,
+                                               frozenset(self.problem.config.predicates))
+        else:
+            self.step_monitor = self.monitor
 
     # ------------------------------------------------------------------ plan
     @property
@@ -103,8 +134,9 @@ class ExecutionContext:
     def adopt(self, solution: TampSolution) -> None:
         """Make ``solution`` the plan being executed (after ReplanTasks)."""
         self.solution = solution
-        self.monitor = PlanMonitor(self.problem.task, self.plan)
+        self._make_monitors()
         self.escalation = None
+        self.planned_world, self.changed_at_tick = self.world_version, None
 
     def replace_step(self, step: ActionSolution) -> None:
         """Record a replanned step in the solution (after ReplanMotion)."""
@@ -130,7 +162,37 @@ class ExecutionContext:
             self._symbolic = None
             self._observed_tick = self.tick
             self._note_world_change(self._observation)
+            self._note_stillness(self._observation)
         return self._observation
+
+    def _note_stillness(self, obs: Observation) -> None:
+        previous, current = self._previous_poses, dict(obs.object_poses)
+        self._previous_poses = current
+        moving = previous is None or set(previous) != set(current) or any(
+            label != obs.held and pose.translation_distance(previous[label]) > SETTLE_M
+            for label, pose in current.items())
+        self.still_ticks = 0 if moving else self.still_ticks + 1
+
+    def world_settled(self) -> bool:
+        """replan-always, once a change is pending: whether the world has come to rest
+        (no object that is not held moved for SETTLE_TICKS ticks, or SETTLE_MAX_TICKS
+        since the change was first seen), so that one falling object is one replanning,
+        not one per tick."""
+        self.observe()
+        if self.changed_at_tick is None:
+            self.changed_at_tick = self.tick
+        return (self.still_ticks >= SETTLE_TICKS
+                or self.tick - self.changed_at_tick >= SETTLE_MAX_TICKS)
+
+    def world_change(self) -> str | None:
+        """Why the world is not the one the plan was made in (its version moved on since
+        the plan was adopted), or None."""
+        self.observe()
+        if self.world_version == self.planned_world:
+            return None
+        return (f"the perceived world changed since the plan was made (world version "
+                f"{self.planned_world} -> {self.world_version}); strategy replan-always "
+                "replans the task")
 
     def _note_world_change(self, obs: Observation) -> None:
         """Count a change when an object that is not held appears, disappears or moves

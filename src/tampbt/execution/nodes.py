@@ -47,7 +47,14 @@ class _ContextNode:
 
 # ---------------------------------------------------------------------- conditions
 class PlanConsistent(ConditionNode, _ContextNode):
-    """The perceived state fits some suffix of the plan; writes the current step."""
+    """The perceived state fits the plan; writes the current step.
+
+    What "fits" means is the run's strategy (docs/execution.md, "Strategies"): some suffix
+    of the plan can run (``trees``, the kernels), the state equals the one the plan expects
+    now (``literal``), or additionally nothing changed in the world since the plan was
+    made (``replan-always``: a change fails this condition, so the task is replanned,
+    once the world has settled).
+    """
 
     def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
         super().__init__(name, config)
@@ -56,10 +63,12 @@ class PlanConsistent(ConditionNode, _ContextNode):
 
     def tick(self) -> NodeStatus:
         ctx = self.context
+        if ctx.strategy == "replan-always":
+            return self._replan_always(ctx)
         if ctx.escalation is not None:
             self.set_output("reason", ctx.escalation)
             return FAILURE
-        check = ctx.monitor.current_step(ctx.symbolic_state(), executing=self._last_step,
+        check = ctx.step_monitor.current_step(ctx.symbolic_state(), executing=self._last_step,
                                          free_predicates=ctx.robot_predicates)
         if check.step is None:
             self.set_output("reason", check.reason)
@@ -75,6 +84,28 @@ class PlanConsistent(ConditionNode, _ContextNode):
         self._last_step = ctx.current_step = check.step
         self.set_output("plan_step", check.step)
         return SUCCESS
+
+    def _replan_always(self, ctx: ExecutionContext) -> NodeStatus:
+        """replan-always: the plan advances one step at a time as the world moves as
+        planned; any other change (an object moved, appeared or vanished; a step undone or
+        done by someone else; a motion node asking for ReplanMotion) fails at once, so
+        ReplanTasks stops the robot (and waits for the world to come to rest)."""
+        last = self._last_step
+        changed = ctx.world_change()
+        if ctx.escalation is None and changed is None:
+            check = ctx.step_monitor.current_step(ctx.symbolic_state(), executing=last,
+                                                  free_predicates=ctx.robot_predicates)
+            if check.step is not None and (last is None or 0 <= check.step - last <= 1):
+                self._last_step = ctx.current_step = check.step
+                self.set_output("plan_step", check.step)
+                return SUCCESS
+            if check.step is not None:
+                ctx.current_step = check.step  # the step the world is at (a drop: the pick)
+            ctx.escalation = (f"plan step {last} -> {check.step}" if check.step is not None
+                              else check.reason) + "; strategy replan-always replans the task"
+            ctx.note("escalate", ctx.escalation)
+        self.set_output("reason", changed or ctx.escalation)
+        return FAILURE
 
 
 class GoalReached(ConditionNode, _ContextNode):
@@ -201,7 +232,13 @@ class ReplanMotion(StatefulActionNode, _ContextNode):
 
 def replan_motion(ctx: ExecutionContext, index: int, why: str) -> NodeStatus:
     """Plan step ``index`` again and request its subtree's replacement (RUNNING), or
-    escalate/fail (FAILURE)."""
+    escalate/fail (FAILURE). Under the replan-always strategy every such request is handed
+    to the task level instead (RUNNING: the next tick replans the task)."""
+    if ctx.strategy == "replan-always":
+        if ctx.escalation is None:
+            ctx.escalation = f"step {index}: {why}; strategy replan-always replans the task"
+            ctx.note("escalate", ctx.escalation)
+        return RUNNING
     if ctx.replans.motion >= ctx.replans.max_motion:
         ctx.failure = (f"motion replanning bound ({ctx.replans.max_motion}) exceeded at step "
                        f"{index} ({why})")
@@ -233,27 +270,47 @@ def replan_motion(ctx: ExecutionContext, index: int, why: str) -> NodeStatus:
 
 
 class ReplanTasks(StatefulActionNode, _ContextNode):
-    """Rewrite the problem from perception, plan task and motions, rebuild the tree."""
+    """Rewrite the problem from perception, plan task and motions, rebuild the tree.
+
+    Under replan-always it first waits (RUNNING: the rest of the tree is halted, the robot
+    stands still) until the world has come to rest, then plans once from there. When the
+    goal already holds (someone else finished) there is nothing to plan: SUCCESS.
+    """
 
     def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
         super().__init__(name, config)
         self._bind(context)
+        self._waiting = False
 
     def on_start(self) -> NodeStatus:
+        if self.context.strategy == "replan-always" and not self.context.world_settled():
+            self._waiting = True
+            return RUNNING
+        return self._replan()
+
+    def _replan(self) -> NodeStatus:
         from tampbt.execution.replan import replan_tasks
 
+        self._waiting = False
+        ctx = self.context
         reason = self.get_input("reason", "") or "the world no longer fits the plan"
-        solution = replan_tasks(self.context, reason)
+        if ctx.strategy == "replan-always":
+            reason = ctx.world_change() or ctx.escalation or reason  # as it is now, at rest
+        solution = replan_tasks(ctx, reason)
         if solution is None:
             return FAILURE
-        self.context.pending.append(TreeEdit("rebuild", solution=solution))
+        if not solution.plan:
+            return SUCCESS  # the goal holds: nothing to rebuild
+        ctx.pending.append(TreeEdit("rebuild", solution=solution))
         return RUNNING
 
     def on_running(self) -> NodeStatus:
+        if self._waiting and self.context.world_settled():
+            return self._replan()
         return RUNNING
 
     def on_halted(self) -> None:
-        pass
+        self._waiting = False
 
 
 # ---------------------------------------------------------------------- motions

@@ -9,6 +9,7 @@ behavior trees under ``bt/``.
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from pathlib import Path
 
 from tampbt.errors import PlanningError, TampbtError
@@ -38,7 +39,8 @@ def lost_goal_objects(ctx: ExecutionContext) -> list[str]:
 
 
 def replan_tasks(ctx: ExecutionContext, reason: str) -> TampSolution | None:
-    """A new TAMP solution from the perceived world, or None (``ctx.failure`` says why)."""
+    """A new TAMP solution from the perceived world, or None (``ctx.failure`` says why).
+    The solution has an empty plan when the goal already holds."""
     if ctx.replans.task >= ctx.replans.max_task:
         ctx.failure = f"task replanning bound ({ctx.replans.max_task}) exceeded ({reason})"
         ctx.note("failure", ctx.failure)
@@ -53,6 +55,13 @@ def replan_tasks(ctx: ExecutionContext, reason: str) -> TampSolution | None:
                                  comment=f"perceived at t={ctx.backend.time:.2f} s: {reason}")
     _write_scene(ctx, folder / "scene.xml")
     _write_config(ctx, folder / "tamp.xml", problem_file)
+    if task.goal_holds(state):
+        # someone else finished the task (the literal pre-condition replans on any state
+        # but the expected one): the empty plan, no planner needed
+        ctx.note("replan_tasks", "the goal already holds in the perceived state: "
+                 "nothing left to plan")
+        return replace(ctx.solution, plan=(), steps=(),
+                       initial_state=tuple(str(a) for a in sorted(state.atoms)))
     lost = lost_goal_objects(ctx)
     try:
         new_task = load_task(task.domain_file, problem_file)

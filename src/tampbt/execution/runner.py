@@ -6,6 +6,10 @@ ReplanTasks: regenerate and re-initialise the whole tree), then let ``tick_s`` o
 simulated time pass. The run ends when the tree succeeds or fails, or at the time bounds.
 Its outcome is checked against the simulator's own state: success means the tree
 succeeded *and* the goal holds for the objects where they really are.
+
+``RunOptions.strategy`` (one of :data:`STRATEGIES`) picks how execution reacts to the
+world; the trees and nodes are the same for all but ``open-loop`` (docs/execution.md,
+"Strategies").
 """
 
 from __future__ import annotations
@@ -19,7 +23,13 @@ from pathlib import Path
 from tampbt.bt import FileLogger2, JsonLinesLogger, NodeStatus, Tree, TreeNode
 from tampbt.errors import UsageError
 from tampbt.execution.contacts import ContactLog
-from tampbt.execution.context import ExecutionContext, ReplanCounts, RunEvent, TreeEdit
+from tampbt.execution.context import (
+    STRATEGIES,
+    ExecutionContext,
+    ReplanCounts,
+    RunEvent,
+    TreeEdit,
+)
 from tampbt.execution.lookahead import replan_blocked_later_steps
 from tampbt.execution.nodes import execution_factory
 from tampbt.execution.perturb import Applied, Injector, Perturbation
@@ -30,10 +40,19 @@ from tampbt.tamp.manager import TampManager
 from tampbt.tamp.problem import GeometricState, TampProblem, load_tamp_problem
 from tampbt.tamp.solution import ActionSolution
 
+__all__ = ["STRATEGIES", "RunOptions", "RunResult", "Runner", "run_scenario"]
+
 
 @dataclass
 class RunOptions:
-    """How to run: perturbations, seed, recording, bounds."""
+    """How to run: strategy, perturbations, seed, recording, bounds.
+
+    ``strategy``: ``trees`` (default: the generated trees, plan-suffix monitor),
+    ``literal`` (the perceived state must equal the one the plan expects),
+    ``replan-always`` (ReplanTasks on every settled change of the world), ``open-loop``
+    (the planned motions played without checks). ``open_loop=True`` is an alias of
+    ``strategy="open-loop"``.
+    """
 
     perturbations: list[Perturbation] = field(default_factory=list)
     seed: int = 0
@@ -46,7 +65,19 @@ class RunOptions:
     max_task_replans: int = 4
     snapshots: bool = True
     gif: bool = False
-    open_loop: bool = False  # baseline: play the planned motions, no checks, no replanning
+    strategy: str = "trees"
+    open_loop: bool = False  # alias of strategy="open-loop" (kept equal to it)
+
+    def __post_init__(self) -> None:
+        if self.strategy not in STRATEGIES:
+            raise UsageError(f"unknown strategy {self.strategy!r}",
+                             hint="one of " + ", ".join(STRATEGIES))
+        if self.open_loop and self.strategy not in ("trees", "open-loop"):
+            raise UsageError(f"open_loop=True contradicts strategy {self.strategy!r}",
+                             hint='open_loop=True is strategy="open-loop"; pass one of them')
+        if self.open_loop:
+            self.strategy = "open-loop"
+        self.open_loop = self.strategy == "open-loop"
 
 
 @dataclass
@@ -70,6 +101,7 @@ class RunResult:
     recovery_s: float | None = None  # first applied perturbation -> first replanning (sim s)
     goal_after_s: float | None = None  # first applied perturbation -> goal verified (sim s)
     unplanned_contacts: list[dict] = field(default_factory=list)
+    strategy: str = "trees"  # the execution strategy of the run (RunOptions.strategy)
 
     @property
     def perturbed(self) -> bool:
@@ -140,7 +172,7 @@ class Runner:
         replans = ReplanCounts(max_motion=opts.max_motion_replans,
                                max_task=opts.max_task_replans)
         ctx = ExecutionContext(self.problem, solution, backend, perception, manager,
-                               self.run_dir, replans=replans)
+                               self.run_dir, replans=replans, strategy=opts.strategy)
         ctx.on_event = lambda e: self.say(f"t={e.time:6.2f}s {e.kind}: {e.message}")
         injector = Injector(list(opts.perturbations), seed=opts.seed)
         motion_ms: list[float] = []
@@ -149,7 +181,7 @@ class Runner:
         contacts = ContactLog()
         try:
             self._snapshot(backend, "start")
-            if opts.open_loop:
+            if opts.strategy == "open-loop":
                 status = self._open_loop(ctx, injector, records, contacts)
             else:
                 tree = self._build_tree(ctx, self.run_dir / "bt")
@@ -174,7 +206,9 @@ class Runner:
                     tree = self._apply_edits(ctx, tree)
                     if status in (NodeStatus.SUCCESS, NodeStatus.FAILURE) or ctx.failure:
                         break
-                    if ctx.world_version != looked_ahead and ctx.current_step is not None:
+                    # replan-always: a change replans the whole task, motions included
+                    if (ctx.world_version != looked_ahead and ctx.current_step is not None
+                            and opts.strategy != "replan-always"):
                         looked_ahead = ctx.world_version
                         t0 = time.perf_counter()
                         if replan_blocked_later_steps(ctx, ctx.current_step):
@@ -223,7 +257,8 @@ class Runner:
         elif ctx.failure:
             reason = ctx.failure
         elif status is NodeStatus.SUCCESS:
-            reason = "the tree succeeded but the simulator's state does not satisfy the goal"
+            reason = ("the playback ended" if opts.strategy == "open-loop" else
+                      "the tree succeeded") + " but the simulator's state does not satisfy the goal"
         else:
             reason = f"tree ended {status.name}" + (
                 f" after: {ctx.events[-1].message}" if ctx.events else "")
@@ -236,7 +271,8 @@ class Runner:
             events=[_event(e) for e in ctx.events], replan_motion_ms=motion_ms,
             replan_tasks_s=tasks_s,
             perturbations=[r.to_json(sim_time if ok else None) for r in records],
-            unplanned_contacts=[e.to_json() for e in contacts.episodes])
+            unplanned_contacts=[e.to_json() for e in contacts.episodes],
+            strategy=opts.strategy)
         first = next((p for p in result.perturbations if p["applied"]), None)
         if first is not None:
             result.recovery_s, result.goal_after_s = first["recovery_s"], first["goal_after_s"]

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 from tampbt.task.model import Atom, Literal, Plan, State
 from tampbt.task.problem import PlanningTask
@@ -38,6 +39,20 @@ class StepCheck:
     @property
     def replan_needed(self) -> bool:
         return self.step is None
+
+
+class StepMonitor(Protocol):
+    """What the Task Level pre-condition asks of a monitor (:class:`PlanMonitor`,
+    :class:`LiteralMonitor`)."""
+
+    def current_step(self, state: State, executing: int | None = None,
+                     free_predicates: frozenset[str] = frozenset()) -> StepCheck:
+        """The step the perceived state corresponds to, or None (replan the task)."""
+        ...
+
+    def goal_reached(self, state: State) -> bool:
+        """Whether the goal holds."""
+        ...
 
 
 class PlanMonitor:
@@ -103,6 +118,76 @@ class PlanMonitor:
 
     def goal_reached(self, state: State) -> bool:
         return self.task.goal_holds(state)
+
+
+class LiteralMonitor:
+    """The paper's Task Level pre-condition taken literally: the perceived state must
+    *equal* the state the plan expects at this point (same interface as
+    :class:`PlanMonitor`).
+
+    The plan's states ``s0..sn`` are progressed from the initial state. At step ``i``
+    (``executing``; ``None`` = the plan has not started, step 1) the perceived state must
+    equal ``s(i-1)`` (step ``i`` not done yet: ``i``) or ``s(i)`` (step ``i`` done:
+    ``i + 1``, so a pick is done at the grasp, as its effects hold). Anything else needs
+    ReplanTasks: no step done by someone else is skipped, no undone step redone. Only the
+    ``compared`` predicates (the perceivable ones) are compared; the others are
+    bookkeeping nobody can see. While a step that moves the robot runs (its effects change
+    atoms of ``free_predicates``), those atoms are not compared against ``s(i-1)``: a base
+    between regions, or passing through another one, is in the middle of its own step.
+    """
+
+    def __init__(self, task: PlanningTask, plan: Plan, init: State | None = None,
+                 compared: frozenset[str] | None = None) -> None:
+        self.task = task
+        self.plan = plan
+        self.compared = compared
+        state = init if init is not None else task.init
+        states = [state]
+        for action in plan.actions:
+            state = task.apply(state, action)
+            states.append(state)
+        self.states: list[frozenset[Atom]] = [self._seen(s) for s in states]
+        self._moved: list[frozenset[str]] = []  # predicates each step changes
+        for before, after in zip(self.states, self.states[1:], strict=False):
+            self._moved.append(frozenset(a.predicate for a in before ^ after))
+
+    def _seen(self, state: State) -> frozenset[Atom]:
+        if self.compared is None:
+            return state.atoms
+        return frozenset(a for a in state.atoms if a.predicate in self.compared)
+
+    def expected(self, step: int) -> frozenset[Atom]:
+        """The compared atoms of ``s(step - 1)``: the state in which step ``step`` starts."""
+        return self.states[step - 1]
+
+    def current_step(self, state: State, executing: int | None = None,
+                     free_predicates: frozenset[str] = frozenset()) -> StepCheck:
+        """``executing`` (the step the plan is at) when the state equals ``s(i-1)``,
+        ``executing + 1`` when it equals ``s(i)``, else None with the difference."""
+        n = len(self.plan)
+        at = min(max(executing or 1, 1), n + 1)
+        seen = self._seen(state)
+        if at <= n and seen == self.states[at]:
+            return StepCheck(at + 1)
+        expected = self.states[at - 1]
+        if seen == expected:
+            return StepCheck(at)
+        free = free_predicates & self._moved[at - 1] if at <= n else frozenset()
+        if free and _without(seen, free) == _without(expected, free):
+            return StepCheck(at)
+        extra = sorted(str(a) for a in _without(seen - expected, free))
+        missing = sorted(str(a) for a in _without(expected - seen, free))
+        parts = ([f"missing {' '.join(missing)}"] if missing else []) + (
+            [f"unexpected {' '.join(extra)}"] if extra else [])
+        return StepCheck(None, f"the perceived state is not the one the plan expects at step "
+                         f"{at}: " + "; ".join(parts))
+
+    def goal_reached(self, state: State) -> bool:
+        return self.task.goal_holds(state)
+
+
+def _without(atoms: frozenset[Atom], predicates: frozenset[str]) -> frozenset[Atom]:
+    return frozenset(a for a in atoms if a.predicate not in predicates)
 
 
 def _holds(literal: Literal, state: State) -> bool:
