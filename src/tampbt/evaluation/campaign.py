@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import socket
 import sys
 import time
 from collections.abc import Callable, Iterator
@@ -61,6 +62,19 @@ class CampaignStore:
                                  hint="resume with the same file and flags, or give another -o")
         spec_file.write_text(json.dumps({"fingerprint": fingerprint,
                                          "campaign": campaign.to_json()}, indent=1))
+        if resume and self.runs_file.exists():
+            self._drop_torn()
+
+    def _drop_torn(self) -> None:
+        """Rewrite the runs file without the line a killed campaign left half written
+        (else the next record would be appended to it and lost with it)."""
+        text = self.runs_file.read_text(encoding="utf-8")
+        whole = [line for line in text.splitlines() if _is_record(line)]
+        kept = "".join(line + "\n" for line in whole)
+        if kept != text:
+            partial = self.runs_file.with_suffix(".jsonl.tmp")
+            partial.write_text(kept, encoding="utf-8")
+            os.replace(partial, self.runs_file)
 
     def finished(self) -> dict[str, dict]:
         """Records already in the runs file, by job id (a torn last line is dropped)."""
@@ -68,11 +82,9 @@ class CampaignStore:
         if not self.runs_file.exists():
             return done
         for line in self.runs_file.read_text(encoding="utf-8").splitlines():
-            try:
+            if _is_record(line):  # not: the line being written when it was killed
                 record = json.loads(line)
-            except json.JSONDecodeError:
-                continue  # the line being written when the campaign was killed
-            done[record["id"]] = record
+                done[record["id"]] = record
         return done
 
     def append(self, record: dict) -> None:
@@ -80,6 +92,14 @@ class CampaignStore:
             stream.write(json.dumps(record) + "\n")
             stream.flush()
             os.fsync(stream.fileno())
+
+
+def _is_record(line: str) -> bool:
+    try:
+        record = json.loads(line)
+    except json.JSONDecodeError:
+        return False
+    return isinstance(record, dict) and isinstance(record.get("id"), str)
 
 
 def execute(campaign: Campaign, store: CampaignStore, where: Where,
@@ -129,7 +149,8 @@ def _local_runs(jobs: list[Job], bundle: Bundle | None, where: Where,
     queue = list(jobs)
     tries: dict[str, int] = {}
     while queue:
-        pool = ProcessPoolExecutor(max_workers=max(1, where.workers))
+        pool = ProcessPoolExecutor(max_workers=max(1, where.workers),
+                                   initializer=_die_with_parent)
         running: dict[Future, Job] = {}
         broken = False
         try:
@@ -160,6 +181,21 @@ def _local_runs(jobs: list[Job], bundle: Bundle | None, where: Where,
             return
 
 
+def _die_with_parent() -> None:
+    """In a worker process: end when the campaign process dies, even by SIGKILL (a
+    worker would otherwise wait for work forever). Linux only; elsewhere a no-op."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import signal
+
+    pr_set_pdeathsig = 1
+    libc = ctypes.CDLL(None, use_errno=True)
+    libc.prctl(pr_set_pdeathsig, signal.SIGKILL)
+    if os.getppid() == 1:  # the parent died before the call
+        os._exit(1)
+
+
 def _crash(job: Job, reason: str) -> dict:
     return {"id": job.id, "group": job.group, "strategy": job.strategy, "seed": job.seed,
             "perturbations": list(job.perturbations), "outcome": "crash", "reason": reason}
@@ -175,6 +211,7 @@ def _ray_runs(jobs: list[Job], bundle: Bundle | None, where: Where,
         raise UsageError("--ray needs Ray installed", hint="pip install 'tampbt[ray]'") from None
     started_here = not ray.is_initialized()
     if started_here:
+        _check_reachable(where.ray_address)
         try:
             ray.init(address=where.ray_address, logging_level="ERROR", log_to_driver=False)
         except (ConnectionError, ValueError, RuntimeError) as error:
@@ -199,6 +236,21 @@ def _ray_runs(jobs: list[Job], bundle: Bundle | None, where: Where,
             ray.cancel(ref, force=True)
         if started_here:
             ray.shutdown()
+
+
+def _check_reachable(address: str) -> None:
+    """A ``HOST:PORT`` that nothing answers on is an error at once (``ray.init`` would
+    retry for minutes); ``auto`` and ``ray://`` addresses are left to Ray."""
+    host, sep, port = address.rpartition(":")
+    if address == "auto" or "://" in address or not sep or not port.isdigit():
+        return
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=5).close()
+    except OSError as error:
+        raise UsageError(f"cannot connect to the Ray cluster at {address}: "
+                         f"{error.strerror or error}",
+                         hint="give the head's HOST:PORT (`ray start --head --port PORT` "
+                         "prints it), or --ray auto on a cluster node") from None
 
 
 class ProgressBar:

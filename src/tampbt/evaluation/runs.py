@@ -10,7 +10,10 @@ result (``outcome: "crash"``), never a lost run.
 
 from __future__ import annotations
 
+import os
 import re
+import socket
+import sys
 import tempfile
 import time
 import traceback
@@ -23,7 +26,7 @@ DETERMINISTIC = ("id", "group", "strategy", "seed", "perturbations", "outcome", 
                  "replans", "sim_s", "ticks", "goal_verified", "applied", "contacts",
                  "recovery_s", "goal_after_s", "events")
 """The fields of a run record that do not depend on where or when it ran (wall-clock
-times do): two executions of the same job agree on all of them."""
+times and ``node`` do): two executions of the same job agree on all of them."""
 
 
 @dataclass(frozen=True)
@@ -79,6 +82,7 @@ def run_job(job: Job, bundle: Bundle | None = None, record_dir: str | None = Non
     """Execute one job and return its record (see docs/campaign.md); never raises for a
     failed or crashed run."""
     started = time.perf_counter()
+    node = where_running()
     try:
         with tempfile.TemporaryDirectory(prefix="tampbt-job-") as tmp:
             config = str(bundle.materialize(Path(tmp))) if bundle else _builtin(job.scenario)
@@ -86,8 +90,24 @@ def run_job(job: Job, bundle: Bundle | None = None, record_dir: str | None = Non
     except Exception as error:  # a crash is a result, with what it said
         return {**_head(job), "outcome": "crash", "reason": f"{type(error).__name__}: {error}",
                 "traceback": traceback.format_exc(limit=6),
-                "wall_s": round(time.perf_counter() - started, 3)}
-    return {**_head(job), **result}
+                "wall_s": round(time.perf_counter() - started, 3), "node": node}
+    return {**_head(job), **result, "node": node}
+
+
+def where_running() -> dict:
+    """The machine and process that executes a job: host name and process id, and on a
+    Ray worker the Ray node's id and address (in the record's ``node``, for the reader:
+    results never depend on it)."""
+    node: dict = {"host": socket.gethostname(), "pid": os.getpid()}
+    ray = sys.modules.get("ray")  # imported by the Ray worker itself, never here
+    if ray is not None and ray.is_initialized():
+        try:
+            context = ray.get_runtime_context()
+            node["ray_node_id"] = context.get_node_id()
+            node["ray_node_ip"] = ray.util.get_node_ip_address()
+        except Exception:  # the record matters more than where it ran
+            pass
+    return node
 
 
 def _head(job: Job) -> dict:
