@@ -10,6 +10,11 @@ validate + shorten) and Fast Downward's own driver script on the same normalised
 * ``raw-ff``: FF as published (unbounded EHC, then eager greedy search);
 * ``raw-lama``: LAMA, first plan.
 
+Besides the backends, ``tb-lazy`` is tampbt's own path (same translation, validation and
+shortening as ``ff``) with the lazy greedy search alone: ``ff / tb-lazy`` is what running
+EHC first costs, free of the driver's own start-up (two more Python processes, which a
+loaded machine makes slow).
+
 Cells are measured in rounds (every configuration once per round), so a change in machine
 load hits all columns alike. Every plan, raw ones included, is validated. Results go to
 bench/results/task_planning.json.
@@ -37,11 +42,14 @@ from tampbt.task.planners import (
     FF_CLASSIC_SEARCH,
     LAMA_FIRST_SEARCH,
     LAZY_GREEDY_FF_SEARCH,
+    _fast_downward,
     fast_downward_driver,
 )
+from tampbt.task.shorten import shorten_plan
 
 RESULTS = Path(__file__).resolve().parent / "results"
 BACKENDS = ("ff", "lama-first", "pyperplan")
+TB_LAZY = _fast_downward("tb-lazy", LAZY_GREEDY_FF_SEARCH)
 RAW = {"raw-lazy": LAZY_GREEDY_FF_SEARCH, "raw-ff": FF_CLASSIC_SEARCH,
        "raw-lama": LAMA_FIRST_SEARCH}
 PYPERPLAN_MAX_BLOCKS = 20  # pure Python: minutes beyond this
@@ -104,7 +112,13 @@ def _tasks(families: list[str], quick: bool) -> list[tuple[str, str, Callable]]:
 def _tampbt(domain: Path, problem: Path, planner: str, timeout: float) -> dict:
     start = time.perf_counter()
     task = load_task(domain, problem)
-    result = solve(task, planner=planner, timeout_s=timeout)  # validated inside
+    if planner == "tb-lazy":  # solve()'s steps with the lazy-only search
+        result = TB_LAZY(task, timeout)
+        if result.plan is not None:
+            validate_plan(task, result.plan)
+            validate_plan(task, shorten_plan(task, result.plan))
+    else:
+        result = solve(task, planner=planner, timeout_s=timeout)  # validated inside
     wall = time.perf_counter() - start
     return {"wall_s": wall, "search_s": result.search_time_s, "status": str(result.status),
             "length": len(result.plan) if result.plan else None, "note": result.message}
@@ -154,7 +168,7 @@ def main() -> None:
     parser.add_argument("--timeout", type=float, default=60.0,
                         help="per run, s (a configuration that times out is not repeated)")
     args = parser.parse_args()
-    names = (*BACKENDS, *RAW)
+    names = (*BACKENDS, "tb-lazy", *RAW)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for family, label, texts in _tasks(args.families, args.quick):
@@ -187,25 +201,29 @@ def main() -> None:
                 cell["wall_s"] = statistics.median(r["wall_s"] for r in done)
                 cell["walls_s"] = [round(r["wall_s"], 3) for r in done]
                 cells[name] = cell
-            ff, lazy = cells["ff"], cells["raw-lazy"]
+            ff, lazy, own = cells["ff"], cells["raw-lazy"], cells["tb-lazy"]
             ratio = ff["wall_s"] / lazy["wall_s"] if ff and lazy else None
+            own_ratio = ff["wall_s"] / own["wall_s"] if ff and own else None
             rows.append({"family": family, "task": label, "cells": cells,
-                         "ff_over_raw_lazy": ratio})
+                         "ff_over_raw_lazy": ratio, "ff_over_tb_lazy": own_ratio})
             print(f"  {family} {label} done", file=sys.stderr, flush=True)
-    header = f"{'problem':<22}" + "".join(f"{b:>18}" for b in names) + f"{'ff/raw-lazy':>13}"
+    header = (f"{'problem':<22}" + "".join(f"{b:>16}" for b in names)
+              + f"{'ff/raw-lazy':>12}{'ff/tb-lazy':>11}")
     print("\nwall time (median) s / plan length [search time s]; one run, rounds interleaved")
     print(header)
     print("-" * len(header))
     for row in rows:
         line = f"{row['family'] + ' ' + row['task']:<22}"
-        line += "".join(f"{_cell_text(row['cells'][name]):>18}" for name in names)
-        ratio = row["ff_over_raw_lazy"]
-        line += f"{ratio:>13.2f}" if ratio is not None else f"{'-':>13}"
+        line += "".join(f"{_cell_text(row['cells'][name]):>16}" for name in names)
+        for key, width in (("ff_over_raw_lazy", 12), ("ff_over_tb_lazy", 11)):
+            ratio = row[key]
+            line += f"{ratio:>{width}.2f}" if ratio is not None else f"{'-':>{width}}"
         print(line)
-    worst = max((r["ff_over_raw_lazy"] for r in rows
-                 if r["family"] == "random-blocksworld" and r["ff_over_raw_lazy"]), default=None)
-    if worst is not None:
-        print(f"\nworst ff / raw-lazy on random blocksworld: {worst:.2f}")
+    for key, what in (("ff_over_raw_lazy", "ff / raw-lazy"), ("ff_over_tb_lazy", "ff / tb-lazy")):
+        worst = max((r[key] for r in rows if r["family"] == "random-blocksworld" and r[key]),
+                    default=None)
+        if worst is not None:
+            print(f"worst {what} on random blocksworld: {worst:.2f}")
     RESULTS.mkdir(exist_ok=True)
     out = RESULTS / "task_planning.json"
     out.write_text(json.dumps({"repeat": args.repeat, "rows": rows}, indent=2))
