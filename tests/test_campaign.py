@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 
 from conftest import REPO, assert_one_line_error, run_cli
 from tampbt.errors import InputError
-from tampbt.evaluation.runs import DETERMINISTIC, bundle_scenario, run_job
+from tampbt.evaluation.runs import DETERMINISTIC, Bundle, bundle_scenario, run_job
 from tampbt.evaluation.spec import FORMAT, STRATEGIES, WINDOWS, Campaign, Group, read_campaign
 
 SMALL = {"format": FORMAT, "scenario": "bartender", "seeds": 2, "strategies": ["trees"],
@@ -229,6 +229,20 @@ def test_bundled_scenario_runs_without_its_files(tmp_path: Path) -> None:
     assert record["applied"] is True
 
 
+def test_bundle_stays_inside_its_folder(tmp_path: Path) -> None:
+    """Files above the configuration's folder keep their relative places, and no bundle
+    writes outside the worker's folder."""
+    bundle = Bundle("tasks/t.xml", (("tasks/t.xml", "config"), ("../scenes/s.xml", "scene"),
+                                    ("../../../../../../../../tmp/evil", "x")))
+    config = bundle.materialize(tmp_path / "job")
+    assert config.read_text() == "config"
+    assert (config.parent / "../../scenes/s.xml").resolve().read_text() == "scene"
+    written = [p for p in tmp_path.rglob("*") if p.is_file()]
+    assert len(written) == 3 and all(p.is_relative_to(tmp_path / "job") for p in written)
+    with pytest.raises(ValueError, match="outside"):
+        Bundle("t.xml", (("t.xml", ""), ("/etc/evil", ""))).materialize(tmp_path / "abs")
+
+
 # -- campaign files -----------------------------------------------------------------------
 
 BAD_FILES = [
@@ -247,6 +261,8 @@ BAD_FILES = [
      "\"seeds\""),
     ('{\n "format": "tampbt-campaign/1",\n "scenario": "bartender",\n'
      ' "windows": {"nudge": [3, 1]}\n}', 4, "window of 'nudge'"),
+    ('{\n "format": "tampbt-campaign/1",\n "scenario": "bartender",\n'
+     ' "windows": {"wobble": [1, 2]}\n}', 4, "unknown perturbation 'wobble'"),
     ('{\n "format": "tampbt-campaign/9",\n "scenario": "bartender"\n}', 2,
      "unknown campaign format"),
     ('{\n "format": "tampbt-campaign/1",\n "scenario": "bartender",\n "noise": -1\n}', 4,

@@ -38,13 +38,29 @@ class Bundle:
     files: tuple[tuple[str, str], ...]
 
     def materialize(self, folder: Path) -> Path:
-        """Write the files under ``folder``; returns the configuration's path."""
-        root = folder / "scenario"
+        """Write the files under ``folder`` (never outside it); returns the
+        configuration's path."""
+        # files above the configuration's folder ("../scenes/x.xml") keep their relative
+        # places: the configuration goes as many folders deep as the longest climb
+        climb = max((_climb(relative) for relative, _ in self.files), default=0)
+        top = folder.resolve() / "scenario"
+        root = top.joinpath(*["in"] * climb)
         for relative, text in self.files:
             target = (root / relative).resolve()
+            if Path(relative).is_absolute() or not target.is_relative_to(top):
+                raise ValueError(f"bundle file {relative!r} lies outside the scenario")
             target.parent.mkdir(parents=True, exist_ok=True)
             target.write_text(text, encoding="utf-8")
         return (root / self.config).resolve()
+
+
+def _climb(relative: str) -> int:
+    """How many folders above its start ``relative`` reaches at most."""
+    depth = deepest = 0
+    for part in Path(relative).parts:
+        depth += -1 if part == ".." else 0 if part == "." else 1
+        deepest = min(deepest, depth)
+    return -deepest
 
 
 _REFERENCE = re.compile(r'\b(?:urdf|filename)="([^":]+\.(?:urdf|xml|obj|stl|dae))"')

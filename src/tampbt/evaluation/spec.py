@@ -226,6 +226,10 @@ def read_campaign(path: str | Path, warn=print) -> Campaign:  # type: ignore[no-
                 or not 0 <= window[0] <= window[1]):
             raise fail(f"window of {kind!r} must be [from_s, to_s] with 0 <= from <= to",
                        "windows")
+        try:  # a kind that no run could perform would crash every run at its time
+            Perturbation.parse(str(kind))
+        except UsageError as error:
+            raise fail(f"window of {kind!r}: {error.message}", "windows", error.hint) from None
         windows[kind] = (float(window[0]), float(window[1]))
     runs = data.get("runs")
     groups: list[Group] = []
