@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -121,7 +120,7 @@ def campaign(args: argparse.Namespace) -> int:
     """Handler of ``tampbt campaign``."""
     from tampbt.errors import UsageError
     from tampbt.evaluation.campaign import CampaignStore, ProgressBar, Where, execute
-    from tampbt.evaluation.report import overall, plot, summarize, table
+    from tampbt.evaluation.report import text_report, write_results
 
     if args.workers < 1:
         raise UsageError("--workers must be at least 1")
@@ -142,22 +141,11 @@ def campaign(args: argparse.Namespace) -> int:
         print(f"\ninterrupted: {kept} of {len(jobs)} runs kept in {store.runs_file}; "
               "the same command with --resume completes the campaign", file=sys.stderr)
         return 130
-    rows = summarize(spec, records)
-    totals = overall(rows, records)
-    result = {"campaign": spec.to_json(), "groups": rows, "strategies": totals,
-              "runs": records}
-    (out / "campaign.json").write_text(json.dumps(result, indent=1))
-    pictures = plot(spec, rows, records, out)
+    result, pictures = write_results(spec, records, out)
     if args.json:
         print_json(result)
         return 0
-    print(table(rows))
-    print()
-    for strategy, figures in totals.items():
-        print(f"{strategy:>14}: {100 * figures['success']:.1f}% success "
-              f"({100 * figures['success_low']:.0f}-{100 * figures['success_high']:.0f}% "
-              f"95% CI) over {figures['runs']} recoverable runs with a perturbation applied; "
-              f"{figures['with_contacts']} with unplanned contacts")
+    print(text_report(result))
     print(f"\nwrote {out / 'campaign.json'}, {out / 'runs.jsonl'}, "
           + ", ".join(str(p) for p in pictures))
     return 0

@@ -173,3 +173,30 @@ def plot(campaign: Campaign, rows: list[dict], records: list[dict], folder: Path
     fig.savefig(distributions, dpi=120)
     plt.close(fig)
     return [success, distributions]
+
+
+def write_results(campaign: Campaign, records: list[dict], folder: Path
+                  ) -> tuple[dict, list[Path]]:
+    """``campaign.json`` (the campaign, per-group and per-strategy figures, every run) and
+    the plots in ``folder``; returns that JSON and the pictures' paths."""
+    import json
+
+    rows = summarize(campaign, records)
+    result = {"campaign": campaign.to_json(), "groups": rows,
+              "strategies": overall(rows, records), "runs": records}
+    (folder / "campaign.json").write_text(json.dumps(result, indent=1))
+    return result, plot(campaign, rows, records, folder)
+
+
+def text_report(result: dict) -> str:
+    """The table, a line per strategy, and how many runs changed nothing."""
+    lines = [table(result["groups"]), ""]
+    for strategy, f in result["strategies"].items():
+        lines.append(f"{strategy:>14}: {100 * f['success']:.1f}% success "
+                     f"({100 * f['success_low']:.1f}-{100 * f['success_high']:.1f}% 95% CI) "
+                     f"over {f['runs']} recoverable runs with a perturbation applied; "
+                     f"{f['with_contacts']} with unplanned contacts")
+    not_applied = sum(not r.get("applied", True) for r in result["runs"])
+    lines.append(f"{not_applied} run(s) where no perturbation changed anything (n/a, not "
+                 "counted)")
+    return "\n".join(lines)
