@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import secrets
 import shutil
 import sys
 import tempfile
@@ -45,6 +46,10 @@ def main() -> int:
     parser.add_argument("--strategies", nargs="+", default=["trees", "open-loop"])
     args = parser.parse_args()
 
+    # a token of this run's own: a local ray.init() would otherwise write
+    # ~/.ray/auth_token, which every Ray cluster started later on this machine picks up
+    os.environ.setdefault("RAY_AUTH_MODE", "token")
+    os.environ.setdefault("RAY_AUTH_TOKEN", secrets.token_hex(32))
     import ray
 
     from tampbt.evaluation.runs import DETERMINISTIC

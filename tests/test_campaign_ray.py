@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import secrets
 import shutil
 import signal
 import subprocess
@@ -79,10 +80,14 @@ class Cluster:
     head: str  # namespace names
     worker: str
     temp: Path
+    token: str
 
     def run(self, namespace: str, *args: str, timeout: float = 240
             ) -> subprocess.CompletedProcess:
-        env = {**os.environ, "PYTHONHASHSEED": "0", "RAY_USAGE_STATS_ENABLED": "0"}
+        # the cluster's own token: never ~/.ray/auth_token, which any local ray.init()
+        # on this machine writes and a cluster started meanwhile would pick up
+        env = {**os.environ, "PYTHONHASHSEED": "0", "RAY_USAGE_STATS_ENABLED": "0",
+               "RAY_AUTH_MODE": "token", "RAY_AUTH_TOKEN": self.token}
         return subprocess.run(["ip", "netns", "exec", namespace, *args], capture_output=True,
                               text=True, timeout=timeout, env=env, cwd=REPO)
 
@@ -109,7 +114,7 @@ def cluster(netns_ok: None) -> Iterator[Cluster]:
     head, worker = f"{tag}h", f"{tag}w"
     # short: Ray's unix sockets live under it (a socket path has at most 107 bytes)
     temp = Path(tempfile.mkdtemp(prefix="tbray-", dir="/tmp"))
-    made = Cluster(head, worker, temp)
+    made = Cluster(head, worker, temp, secrets.token_hex(32))
     try:
         _sh("ip", "netns", "add", head)
         _sh("ip", "netns", "add", worker)
