@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -101,8 +102,8 @@ class Campaign:
             return group.perturb
         out = []
         for position, spec in enumerate(group.kinds):
-            index = sorted(self.windows).index(spec)
-            rng = np.random.default_rng([seed, index, position])
+            # seeded by the kind's name: other windows in the file do not move its times
+            rng = np.random.default_rng([seed, zlib.crc32(spec.encode()), position])
             low, high = self.windows[spec]
             out.append(f"{spec}@{round(float(rng.uniform(low, high)), 2):g}")
         return tuple(out)
