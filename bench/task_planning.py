@@ -28,6 +28,7 @@ import argparse
 import itertools
 import json
 import random
+import resource
 import statistics
 import subprocess
 import sys
@@ -109,8 +110,15 @@ def _tasks(families: list[str], quick: bool) -> list[tuple[str, str, Callable]]:
     return out
 
 
+def _cpu_s() -> float:
+    """CPU time of this process and its finished children (planner processes)."""
+    own, kids = (resource.getrusage(who) for who in (resource.RUSAGE_SELF,
+                                                     resource.RUSAGE_CHILDREN))
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def _tampbt(domain: Path, problem: Path, planner: str, timeout: float) -> dict:
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), _cpu_s()
     task = load_task(domain, problem)
     if planner == "tb-lazy":  # solve()'s steps with the lazy-only search
         result = TB_LAZY(task, timeout)
@@ -120,20 +128,22 @@ def _tampbt(domain: Path, problem: Path, planner: str, timeout: float) -> dict:
     else:
         result = solve(task, planner=planner, timeout_s=timeout)  # validated inside
     wall = time.perf_counter() - start
-    return {"wall_s": wall, "search_s": result.search_time_s, "status": str(result.status),
-            "length": len(result.plan) if result.plan else None, "note": result.message}
+    return {"wall_s": wall, "cpu_s": _cpu_s() - cpu, "search_s": result.search_time_s,
+            "status": str(result.status), "length": len(result.plan) if result.plan else None,
+            "note": result.message}
 
 
 def _raw(domain: Path, problem: Path, search: str, timeout: float, task) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), _cpu_s()
         try:
             run = subprocess.run([sys.executable, str(fast_downward_driver()), str(domain),
                                   str(problem), "--search", search], cwd=tmp,
                                  capture_output=True, text=True, timeout=timeout)
         except subprocess.TimeoutExpired:
-            return {"wall_s": timeout, "search_s": None, "status": "timeout", "length": None}
-        wall = time.perf_counter() - start
+            return {"wall_s": timeout, "cpu_s": None, "search_s": None, "status": "timeout",
+                    "length": None}
+        wall, cpu = time.perf_counter() - start, _cpu_s() - cpu
         plans = sorted(Path(tmp).glob("sas_plan*"))
         plan = Plan.parse(plans[-1].read_text()) if plans else None
     found = [line for line in run.stdout.splitlines() if "Search time:" in line]
@@ -145,7 +155,7 @@ def _raw(domain: Path, problem: Path, search: str, timeout: float, task) -> dict
             status = str(PlanStatus.SOLVED)
         except InvalidPlanError:
             status = "invalid"
-    return {"wall_s": wall, "search_s": search_s, "status": status,
+    return {"wall_s": wall, "cpu_s": cpu, "search_s": search_s, "status": status,
             "length": len(plan) if plan else None}
 
 
@@ -199,13 +209,17 @@ def main() -> None:
                     continue
                 cell = dict(done[0])
                 cell["wall_s"] = statistics.median(r["wall_s"] for r in done)
+                if all(r["cpu_s"] is not None for r in done):
+                    cell["cpu_s"] = statistics.median(r["cpu_s"] for r in done)
                 cell["walls_s"] = [round(r["wall_s"], 3) for r in done]
                 cells[name] = cell
             ff, lazy, own = cells["ff"], cells["raw-lazy"], cells["tb-lazy"]
             ratio = ff["wall_s"] / lazy["wall_s"] if ff and lazy else None
             own_ratio = ff["wall_s"] / own["wall_s"] if ff and own else None
+            cpu_ratio = ff["cpu_s"] / lazy["cpu_s"] if ff and lazy and lazy["cpu_s"] else None
             rows.append({"family": family, "task": label, "cells": cells,
-                         "ff_over_raw_lazy": ratio, "ff_over_tb_lazy": own_ratio})
+                         "ff_over_raw_lazy": ratio, "ff_over_tb_lazy": own_ratio,
+                         "ff_over_raw_lazy_cpu": cpu_ratio})
             print(f"  {family} {label} done", file=sys.stderr, flush=True)
     header = (f"{'problem':<22}" + "".join(f"{b:>16}" for b in names)
               + f"{'ff/raw-lazy':>12}{'ff/tb-lazy':>11}")
@@ -219,7 +233,19 @@ def main() -> None:
             ratio = row[key]
             line += f"{ratio:>{width}.2f}" if ratio is not None else f"{'-':>{width}}"
         print(line)
-    for key, what in (("ff_over_raw_lazy", "ff / raw-lazy"), ("ff_over_tb_lazy", "ff / tb-lazy")):
+    print("\nCPU time (median) s, planner processes included; does not depend on the load")
+    cpu_names = ("ff", "tb-lazy", "raw-lazy")
+    print(f"{'problem':<22}" + "".join(f"{b:>12}" for b in cpu_names) + f"{'ff/raw-lazy':>13}")
+    for row in rows:
+        cpu_cells = [row["cells"][name] for name in cpu_names]
+        line = f"{row['family'] + ' ' + row['task']:<22}"
+        line += "".join(f"{c['cpu_s']:>12.2f}" if c and c.get("cpu_s") is not None
+                        else f"{'-':>12}" for c in cpu_cells)
+        ratio = row["ff_over_raw_lazy_cpu"]
+        line += f"{ratio:>13.2f}" if ratio is not None else f"{'-':>13}"
+        print(line)
+    for key, what in (("ff_over_raw_lazy", "ff / raw-lazy"), ("ff_over_tb_lazy", "ff / tb-lazy"),
+                      ("ff_over_raw_lazy_cpu", "ff / raw-lazy (CPU)")):
         worst = max((r[key] for r in rows if r["family"] == "random-blocksworld" and r[key]),
                     default=None)
         if worst is not None:
