@@ -137,6 +137,9 @@ class ExecutionContext:
         self._make_monitors()
         self.escalation = None
         self.planned_world, self.changed_at_tick = self.world_version, None
+        # the new plan starts at its first step (a stale index of the old plan would
+        # judge this tick's contacts against the wrong step)
+        self.current_step = 1 if solution.steps else None
 
     def replace_step(self, step: ActionSolution) -> None:
         """Record a replanned step in the solution (after ReplanMotion)."""
