@@ -145,7 +145,7 @@ def _execute(job: Job, config: str, record_dir: str | None) -> dict:
         perturbations=[Perturbation.parse(p) for p in job.perturbations], seed=job.seed,
         position_noise=job.noise, max_wall_s=job.max_wall_s, max_sim_s=job.max_sim_s,
         record_dir=Path(record_dir) if record_dir else None, snapshots=record_dir is not None,
-        **_strategy_option(job.strategy))
+        strategy=job.strategy)
     result = run_scenario(config, options)
     timed_out = "timed out" in result.reason
     return {
@@ -161,15 +161,3 @@ def _execute(job: Job, config: str, record_dir: str | None) -> dict:
         "summary": result.to_json(),
         "record_dir": record_dir,
     }
-
-
-def _strategy_option(strategy: str) -> dict:
-    from tampbt.execution.runner import RunOptions
-
-    if "strategy" in RunOptions.__dataclass_fields__:
-        return {"strategy": strategy}
-    if strategy == "open-loop":
-        return {"open_loop": True}
-    if strategy != "trees":
-        raise ValueError(f"strategy {strategy!r} is not available in this build")
-    return {}

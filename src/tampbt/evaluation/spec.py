@@ -20,11 +20,10 @@ import numpy as np
 
 from tampbt.errors import InputError, UsageError
 from tampbt.execution.perturb import Perturbation
+from tampbt.execution.runner import STRATEGIES
 
 FORMAT = "tampbt-campaign/1"
 
-STRATEGIES = ("trees", "literal", "replan-always", "open-loop")
-"""Execution strategies a campaign compares (``docs/execution.md``, Strategies)."""
 
 WINDOWS: dict[str, tuple[float, float]] = {
     # when (simulated s) each kind strikes, drawn per seed; fitted to the bartender's
