@@ -126,7 +126,8 @@ def plot(campaign: Campaign, rows: list[dict], records: list[dict], folder: Path
 
     groups = [g.name for g in campaign.groups]
     strategies = list(campaign.strategies)
-    fig, ax = plt.subplots(figsize=(max(8.0, 0.9 * len(groups) * len(strategies) / 2 + 3), 5))
+    fig, ax = plt.subplots(figsize=(min(16.0, max(8.0, 0.3 * len(groups) * len(strategies) + 3)),
+                                    5))
     width = 0.8 / len(strategies)
     x = np.arange(len(groups))
     for i, strategy in enumerate(strategies):
@@ -165,7 +166,8 @@ def plot(campaign: Campaign, rows: list[dict], records: list[dict], folder: Path
                 data.append([r["replans"][key] for r in mine])
             else:
                 data.append([r["recovery_s"] for r in mine if r.get("recovery_s") is not None])
-        ax.boxplot([d if d else [0.0] for d in data], tick_labels=strategies)
+        # a strategy without values (open loop never replans) gets an empty slot, not a 0
+        ax.boxplot([d if d else [float("nan")] for d in data], tick_labels=strategies)
         ax.set_title(title, fontsize=10)
         ax.tick_params(axis="x", labelsize=8, rotation=20)
     fig.tight_layout()
