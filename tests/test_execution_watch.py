@@ -208,3 +208,29 @@ def test_goal_perturbation_serves_every_object_on_a_free_spot() -> None:
     [record] = result.perturbations
     assert record["applied"] and record["effect"].count("cube") == 3
     assert result.replans == {"motion": 0, "task": 0}
+
+
+def test_each_btlog_segment_embeds_the_tree_as_it_runs(tmp_path: Path) -> None:
+    """A .btlog carries the tree once, in its header: after the nudge's ReplanMotion a new
+    segment begins whose header has PICK2's new trajectory, which the first one lacks."""
+    from tampbt.bt import read_btlog
+
+    result = _run(BARTENDER, "nudge@1", tmp=tmp_path)
+    assert result.outcome == "success" and result.replans["motion"] == 1, result.reason
+    first, second = read_btlog(tmp_path / "run-1.btlog"), read_btlog(tmp_path / "run-2.btlog")
+    assert not (tmp_path / "run-3.btlog").exists()
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    replanned = [e for e in summary["events"] if e["kind"] == "replan_motion"]
+    assert len(replanned) == 1 and "PICK2" in replanned[0]["message"]
+    import re
+
+    def trajectories(text: str) -> set[str]:
+        return set(re.findall(r'trajectory="(tj1:[^"]+)"', text))
+
+    planned = trajectories((tmp_path / "bt" / "actions" / "PICK2.xml").read_text())
+    assert planned <= trajectories(first.xml)  # the first header: PICK2 as planned
+    assert not planned <= trajectories(second.xml)  # the second: PICK2 replanned
+    assert (tmp_path / "trace-2.jsonl").exists() and len(second.transitions) > 10
+    sim = [json.loads(line)["sim_t"] for line in (tmp_path / "trace-2.jsonl").read_text(
+        ).splitlines()]
+    assert sim[0] >= 1.0  # the second segment begins after the nudge

@@ -35,5 +35,6 @@ def demo(args: argparse.Namespace) -> int:
     code = run(run_args)
     print(f"look at: {args.output}/snapshots/*.png (start, perturbations, replanning, end); "
           f"trees: {args.output}/bt/main.xml (render: tampbt render "
-          f"{args.output}/bt/main.xml -o tree.png); Groot2 replay: {args.output}/run-1.btlog")
+          f"{args.output}/bt/main.xml -o tree.png); Groot2 replay: {args.output}/run-N.btlog "
+          "(one per tree edit, in order)")
     return code

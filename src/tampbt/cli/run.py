@@ -49,7 +49,8 @@ strategies (--strategy NAME, default trees; recorded in summary.json as "strateg
                  no checks, no replanning (the baseline)
 
 recorded in DIR (--record, default out/run): trace-N.jsonl (every status change),
-run-N.btlog (replay in Groot2), snapshots/*.png (start, each perturbation and task
+run-N.btlog (replay in Groot2; a new segment N begins at each ReplanMotion and ReplanTasks,
+so each file shows the tree as it ran), snapshots/*.png (start, each perturbation and
 replanning, end), replan-N/ (rewritten problem.pddl, scene.xml, tamp.xml and the new
 trees), bt/ (the first trees), summary.json; --gif adds run.gif.
 
@@ -114,6 +115,6 @@ def run(args: argparse.Namespace) -> int:
         print(f"unplanned contacts: {len(contacts)}" + "".join(
             f"\n  t={c['t']:.2f} s {c['robot']} with {c['other']} ({c['depth_mm']} mm deep, "
             f"during {c['step']})" for c in contacts[:5]))
-        print(f"recorded in {result.record_dir}/ (snapshots/, trace-1.jsonl, run-1.btlog, "
+        print(f"recorded in {result.record_dir}/ (snapshots/, trace-N.jsonl, run-N.btlog, "
               "summary.json)")
     return 0 if result.outcome == "success" else 1

@@ -139,16 +139,20 @@ class Runner:
     # ------------------------------------------------------------------ setup
     def _build_tree(self, ctx: ExecutionContext, folder: Path) -> Tree:
         written = generate_trees(ctx.solution, ctx.problem.task, folder)
+        tree = execution_factory(ctx).create_tree_from_file(written.main)
+        self._new_segment(ctx, tree)
+        return tree
+
+    def _new_segment(self, ctx: ExecutionContext, tree: Tree) -> None:
+        """Log ``tree`` into the next trace-N.jsonl / run-N.btlog: each file's header
+        describes the tree it logs (a .btlog embeds the tree XML once, at its start)."""
         for logger in self._loggers:
             logger.close()
         self._segment += 1
-        tree = execution_factory(ctx).create_tree_from_file(written.main)
-
         self._loggers = [
             RunTraceLogger(tree, self.run_dir / f"trace-{self._segment}.jsonl", ctx),
             FileLogger2(tree, self.run_dir / f"run-{self._segment}.btlog"),
         ]
-        return tree
 
     def _snapshot(self, backend: SimBackend, name: str) -> None:
         if not self.options.snapshots:
@@ -283,6 +287,11 @@ class Runner:
         edits, ctx.pending = ctx.pending, []
         for edit in edits:
             tree = self._apply(ctx, tree, edit)
+        if any(edit.kind == "replace_step" for edit in edits) and not any(
+                edit.kind == "rebuild" for edit in edits):
+            # the replaced steps carry new trajectories and new node uids: a new log
+            # segment whose header is the tree as it runs now
+            self._new_segment(ctx, tree)
         return tree
 
     def _apply(self, ctx: ExecutionContext, tree: Tree, edit: TreeEdit) -> Tree:
