@@ -141,3 +141,15 @@ def test_unwritable_picture_paths_are_one_line_errors() -> None:
                  ("render", "src/tampbt/generate/examples/rearrange.xml", "-o",
                   "/proc/tampbt-x/t.png")):
         assert_one_line_error(run_cli(*args), "/proc/tampbt-x")
+
+
+def test_demo_command_runs_as_the_readme_says(tmp_path: Path) -> None:
+    """`make demo` is `tampbt demo`: the bartender with a nudge and a relocation."""
+    out = tmp_path / "demo"
+    result = run_cli("demo", "-o", str(out), timeout=300)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "outcome: success" in result.stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["replans"] == {"motion": 1, "task": 1}
+    assert (out / "replan-1" / "bt" / "main.xml").exists()
+    assert (out / "run-1.btlog").exists() and (out / "snapshots").is_dir()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from tampbt.cli.run import register as register_run
 from tampbt.cli.run import run
 
 DEMO_HELP = """\
@@ -29,9 +30,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 def demo(args: argparse.Namespace) -> int:
     """Handler of ``tampbt demo``."""
-    run_args = argparse.Namespace(
-        scenario="bartender", perturb=["nudge@1", "relocate:drink_juice@8"], seed=0,
-        record=args.output, gif=args.gif, noise=0.0, max_sim_time=300.0, json=False)
+    # through `run`'s own parser, so the demo gets every option's default
+    parser = argparse.ArgumentParser(prog="tampbt")
+    register_run(parser.add_subparsers())
+    run_args = parser.parse_args(["run", "bartender", "--perturb", "nudge@1", "--perturb",
+                                  "relocate:drink_juice@8", "--record", args.output,
+                                  *(["--gif"] if args.gif else [])])
     code = run(run_args)
     print(f"look at: {args.output}/snapshots/*.png (start, perturbations, replanning, end); "
           f"trees: {args.output}/bt/main.xml (render: tampbt render "
