@@ -60,7 +60,7 @@ def test_nudge_is_recovered_by_replan_motion() -> None:
     result = _run(BARTENDER, "nudge@1")
     assert result.outcome == "success", result.reason
     assert result.replans == {"motion": 1, "task": 0}
-    assert result.replan_motion_ms  # timed (its speed is bench/robustness.py's business)
+    assert result.replan_motion_ms  # it ran; its speed is measured by bench/robustness.py
 
 
 def test_relocation_is_recovered_by_replan_tasks(tmp_path: Path) -> None:
