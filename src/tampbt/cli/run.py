@@ -8,6 +8,7 @@ from pathlib import Path
 from tampbt.cli.common import Progress, non_negative_float, positive_float, print_json
 from tampbt.cli.tamp import EXAMPLES, resolve_config
 from tampbt.execution.context import STRATEGIES
+from tampbt.execution.observe import RunObserver
 from tampbt.execution.perturb import KINDS, Perturbation
 
 RUN_HELP = f"""\
@@ -54,6 +55,16 @@ so each file shows the tree as it ran), snapshots/*.png (start, each perturbatio
 replanning, end), replan-N/ (rewritten problem.pddl, scene.xml, tamp.xml and the new
 trees), bt/ (the first trees), summary.json; --gif adds run.gif.
 
+watching a run live:
+  --view [PORT]   serve a browser page (default port 8080) with the 3D scene as it
+                  runs, the running step's planned path, the tree with live node
+                  statuses, the event log and buttons that inject each perturbation
+                  kind on the spot; the run is paced to wall-clock time
+  --groot [PORT]  publish the tree to Groot2 (or btview) with BehaviorTree.CPP's Groot2
+                  protocol on PORT and PORT+1 (default 1667/1668)
+  --gui           open pybullet's own window on the simulation (needs a display)
+  a recorded run replays with `tampbt view DIR`
+
 The outcome is checked in the simulator's final state (objects really at their goals),
 not only by the tree's status, and a run is a success only if it is safe: any unplanned
 contact (a robot link, the platform or the held object touching anything but the object
@@ -83,8 +94,25 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         help="perception position noise, std dev in metres (default 0)")
     parser.add_argument("--max-sim-time", type=positive_float, default=300.0, metavar="S",
                         help="end the run after this much simulated time (default 300)")
+    parser.add_argument("--view", type=_port, nargs="?", const=8080, default=None,
+                        metavar="PORT", help="serve a live browser view (default port 8080)")
+    parser.add_argument("--groot", type=_port, nargs="?", const=1667, default=None,
+                        metavar="PORT", help="publish to Groot2 on PORT and PORT+1 "
+                        "(default 1667)")
+    parser.add_argument("--gui", action="store_true",
+                        help="open pybullet's window on the simulation (needs a display)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.set_defaults(handler=run)
+
+
+def _port(text: str) -> int:
+    try:
+        port = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a port number") from None
+    if not 1 <= port <= 65534:
+        raise argparse.ArgumentTypeError(f"port {port} is outside 1..65534")
+    return port
 
 
 def run(args: argparse.Namespace) -> int:
@@ -97,8 +125,17 @@ def run(args: argparse.Namespace) -> int:
     options = RunOptions(perturbations=perturbations, seed=args.seed,
                          record_dir=Path(args.record), gif=args.gif,
                          position_noise=args.noise, max_sim_s=args.max_sim_time,
-                         strategy=args.strategy)
-    result = run_scenario(config, options, progress=progress)
+                         strategy=args.strategy, gui=args.gui)
+    observers: list[RunObserver] = []
+    if args.groot is not None:
+        from tampbt.execution.groot import GrootObserver
+
+        observers.append(GrootObserver(port=args.groot, say=progress))
+    if args.view is not None:
+        from tampbt.view.live import LiveView
+
+        observers.append(LiveView(port=args.view, say=progress))
+    result = run_scenario(config, options, progress=progress, observers=observers)
     if args.json:
         print_json(result.to_json())
     else:

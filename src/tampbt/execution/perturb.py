@@ -107,6 +107,11 @@ class Injector:
         self._first_due: dict[int, float] = {}
         self._grasp_started = 0.0
 
+    def add(self, perturbations: list[Perturbation], now: float) -> None:
+        """Queue ``perturbations`` to apply from ``now`` on (asked for during the run)."""
+        for p in perturbations:
+            self.waiting.append(Perturbation(p.kind, p.target, max(p.at, now)))
+
     def due(self, now: float, ctx: ExecutionContext) -> list[Applied]:
         """Apply every perturbation whose time has come."""
         held = ctx.backend.held_object()  # type: ignore[attr-defined]

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -32,6 +32,7 @@ from tampbt.execution.context import (
 )
 from tampbt.execution.lookahead import replan_blocked_later_steps
 from tampbt.execution.nodes import execution_factory
+from tampbt.execution.observe import RunObserver
 from tampbt.execution.perturb import Applied, Injector, Perturbation
 from tampbt.generate import action_document, generate_trees
 from tampbt.robot.perception import SimPerception
@@ -40,7 +41,7 @@ from tampbt.tamp.manager import TampManager
 from tampbt.tamp.problem import GeometricState, TampProblem, load_tamp_problem
 from tampbt.tamp.solution import ActionSolution
 
-__all__ = ["STRATEGIES", "RunOptions", "RunResult", "Runner", "run_scenario"]
+__all__ = ["STRATEGIES", "RunObserver", "RunOptions", "RunResult", "Runner", "run_scenario"]
 
 
 @dataclass
@@ -67,6 +68,7 @@ class RunOptions:
     gif: bool = False
     strategy: str = "trees"
     open_loop: bool = False  # alias of strategy="open-loop" (kept equal to it)
+    gui: bool = False  # open pybullet's own window on the simulation (needs a display)
 
     def __post_init__(self) -> None:
         if self.strategy not in STRATEGIES:
@@ -117,9 +119,11 @@ class Runner:
     """One execution of a TAMP problem in simulation (see module docstring)."""
 
     def __init__(self, problem: TampProblem, options: RunOptions,
-                 progress: Callable[[str], None] | None = None) -> None:
+                 progress: Callable[[str], None] | None = None,
+                 observers: Sequence[RunObserver] = ()) -> None:
         self.problem = problem
         self.options = options
+        self.observers = list(observers)
         self.say = progress or (lambda message: None)
         self.run_dir = options.record_dir or Path(_tempdir())
         try:
@@ -153,6 +157,8 @@ class Runner:
             RunTraceLogger(tree, self.run_dir / f"trace-{self._segment}.jsonl", ctx),
             FileLogger2(tree, self.run_dir / f"run-{self._segment}.btlog"),
         ]
+        for observer in self.observers:
+            observer.tree_changed(tree, ctx)
 
     def _snapshot(self, backend: SimBackend, name: str) -> None:
         if not self.options.snapshots:
@@ -171,19 +177,21 @@ class Runner:
         self.say("planning task and motions")
         solution = manager.solve()
         self.say(f"plan of {len(solution.plan)} actions: " + " ".join(solution.plan))
-        backend = SimBackend(self.problem.scene, seed=opts.seed)
+        backend = SimBackend(self.problem.scene, seed=opts.seed, gui=opts.gui)
         perception = SimPerception(backend, position_noise=opts.position_noise, seed=opts.seed)
         replans = ReplanCounts(max_motion=opts.max_motion_replans,
                                max_task=opts.max_task_replans)
         ctx = ExecutionContext(self.problem, solution, backend, perception, manager,
                                self.run_dir, replans=replans, strategy=opts.strategy)
-        ctx.on_event = lambda e: self.say(f"t={e.time:6.2f}s {e.kind}: {e.message}")
+        ctx.on_event = self._on_event
         injector = Injector(list(opts.perturbations), seed=opts.seed)
         motion_ms: list[float] = []
         tasks_s: list[float] = []
         records: list[_PerturbationRecord] = []
         contacts = ContactLog()
         try:
+            for observer in self.observers:
+                observer.started(ctx, backend)
             self._snapshot(backend, "start")
             if opts.strategy == "open-loop":
                 status = self._open_loop(ctx, injector, records, contacts)
@@ -194,6 +202,8 @@ class Runner:
                 looked_ahead = 0  # the world version the later steps were checked in
                 while True:
                     ctx.tick += 1
+                    for observer in self.observers:
+                        injector.add(observer.requested(), backend.time)
                     for applied in injector.due(backend.time, ctx):
                         records.append(_PerturbationRecord(applied))
                         ctx.note("perturbation", f"{applied.perturbation}: {applied.effect}"
@@ -208,6 +218,8 @@ class Runner:
                     elif replans.motion != before[0]:
                         motion_ms.append(spent * 1000)  # this tick ran ReplanMotion
                     tree = self._apply_edits(ctx, tree)
+                    for observer in self.observers:
+                        observer.ticked(tree, status, ctx)
                     if status in (NodeStatus.SUCCESS, NodeStatus.FAILURE) or ctx.failure:
                         break
                     # replan-always: a change replans the whole task, motions included
@@ -281,7 +293,14 @@ class Runner:
         if first is not None:
             result.recovery_s, result.goal_after_s = first["recovery_s"], first["goal_after_s"]
         (self.run_dir / "summary.json").write_text(json.dumps(result.to_json(), indent=1))
+        for observer in self.observers:
+            observer.finished(result)
         return result
+
+    def _on_event(self, event: RunEvent) -> None:
+        self.say(f"t={event.time:6.2f}s {event.kind}: {event.message}")
+        for observer in self.observers:
+            observer.event(event)
 
     def _apply_edits(self, ctx: ExecutionContext, tree: Tree) -> Tree:
         edits, ctx.pending = ctx.pending, []
@@ -326,6 +345,8 @@ class Runner:
                     handle = backend.open_gripper()
                 while handle.state().status.value == "running":
                     ctx.tick += 1
+                    for observer in self.observers:
+                        injector.add(observer.requested(), backend.time)
                     for applied in injector.due(backend.time, ctx):
                         records.append(_PerturbationRecord(applied))
                         ctx.note("perturbation", f"{applied.perturbation}: {applied.effect}")
@@ -414,7 +435,9 @@ def _tempdir() -> str:
 
 
 def run_scenario(config: str, options: RunOptions | None = None,
-                 progress: Callable[[str], None] | None = None) -> RunResult:
-    """Load a TAMP configuration and run it (see :class:`Runner`)."""
+                 progress: Callable[[str], None] | None = None,
+                 observers: Sequence[RunObserver] = ()) -> RunResult:
+    """Load a TAMP configuration and run it (see :class:`Runner`; ``observers`` watch
+    it, :mod:`tampbt.execution.observe`)."""
     problem = load_tamp_problem(config)
-    return Runner(problem, options or RunOptions(), progress).run()
+    return Runner(problem, options or RunOptions(), progress, observers).run()

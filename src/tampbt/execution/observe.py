@@ -1,0 +1,48 @@
+"""Watching a run from outside: the hooks a live view, a Groot2 publisher or a state
+recorder attach to (``Runner(..., observers=[...])``).
+
+The runner calls every observer on its own thread, in this order: :meth:`started` once
+the simulation is up, :meth:`tree_changed` whenever the tree being ticked is built or
+edited (first tree, ReplanMotion, ReplanTasks), :meth:`ticked` after every tick,
+:meth:`event` for each run event (perturbation, replan, contact), :meth:`finished` with
+the result. :meth:`requested` is how an observer asks for perturbations now (a button in
+a browser view): the runner drains it at the start of each tick, so an observer that
+serves other threads only has to hand its requests over through a thread-safe queue.
+An observer may block in :meth:`ticked` (pacing a live view to wall-clock time).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from tampbt.bt import NodeStatus, Tree
+    from tampbt.execution.context import ExecutionContext, RunEvent
+    from tampbt.execution.perturb import Perturbation
+    from tampbt.execution.runner import RunResult
+    from tampbt.robot.sim import SimBackend
+
+__all__ = ["RunObserver"]
+
+
+class RunObserver:
+    """Base class: every hook does nothing; override the ones you need."""
+
+    def started(self, ctx: ExecutionContext, backend: SimBackend) -> None:
+        """The simulation is set up and the plan is known (``ctx.solution``)."""
+
+    def tree_changed(self, tree: Tree, ctx: ExecutionContext) -> None:
+        """``tree`` is now the tree being ticked (built, or edited in place)."""
+
+    def ticked(self, tree: Tree, status: NodeStatus, ctx: ExecutionContext) -> None:
+        """One tick of ``tree`` ended with ``status`` (before simulated time advances)."""
+
+    def event(self, event: RunEvent) -> None:
+        """A run event: perturbation, replan, contact, ..."""
+
+    def requested(self) -> list[Perturbation]:
+        """Perturbations to apply at once (drained each tick); none by default."""
+        return []
+
+    def finished(self, result: RunResult) -> None:
+        """The run is over; ``result`` is what ``Runner.run`` returns."""
