@@ -4,11 +4,20 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-if ! command -v dot >/dev/null 2>&1; then
-    echo "setup: installing graphviz (the 'dot' binary renders behavior tree diagrams)"
+# Debian packages: graphviz's `dot` renders behavior tree diagrams; chromium + chromium-driver
+# take headless screenshots of the browser view (tampbt view --screenshot); xvfb + xauth give
+# pybullet's window (tampbt run --gui) a display on a machine without one.
+need=()
+command -v dot >/dev/null 2>&1 || need+=(graphviz)
+command -v chromium >/dev/null 2>&1 || need+=(chromium)
+command -v chromedriver >/dev/null 2>&1 || need+=(chromium-driver)
+command -v xvfb-run >/dev/null 2>&1 || need+=(xvfb)
+command -v xauth >/dev/null 2>&1 || need+=(xauth)
+if [ ${#need[@]} -gt 0 ]; then
+    echo "setup: installing ${need[*]} with apt-get"
     SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-    $SUDO apt-get install -y -q graphviz >/dev/null 2>&1 || {
-        $SUDO apt-get update -q >/dev/null && $SUDO apt-get install -y -q graphviz >/dev/null; }
+    $SUDO apt-get install -y -q "${need[@]}" >/dev/null 2>&1 || {
+        $SUDO apt-get update -q >/dev/null && $SUDO apt-get install -y -q "${need[@]}" >/dev/null; }
 fi
 
 PYTHON="${PYTHON:-python3}"
