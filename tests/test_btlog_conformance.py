@@ -1,0 +1,413 @@
+""".btlog files: tampbt's FileLogger2 against BehaviorTree.CPP 4.8.2's own FileLogger2.
+
+The same tree is created and ticked the same number of times in both engines, with the
+same scripted leaves; each engine's FileLogger2 writes a .btlog; both are parsed with
+``read_btlog`` and must agree on the header (magic, protocol, the embedded tree with its
+``_uid`` / ``_fullpath`` attributes, the TreeNodesModel) and on the (uid, status)
+transitions, IDLE ones included. BT.CPP is driven through the ``behaviortreepy`` wheel
+(bindings of BT.CPP 4.8.2; its ``FileLogger`` is FileLogger2); without it these tests
+skip, and with ``TAMPBT_REQUIRE_BTCPP=1`` they fail instead.
+
+Scripted leaves: ``Check`` (a condition) and ``Work`` (a stateful action) return the
+statuses of the script named after the node's ``name``, one per call (onStart/onRunning
+for ``Work``), the last one repeating; one cursor per name.
+"""
+
+from __future__ import annotations
+
+import gc
+import os
+import struct
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+from xml.etree.ElementTree import Element
+
+import pytest
+from defusedxml.ElementTree import fromstring
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from tampbt.bt import (
+    ConditionNode,
+    Factory,
+    FileLogger2,
+    NodeStatus,
+    StatefulActionNode,
+    read_btlog,
+)
+from tampbt.bt.btlog import MAGIC, RECORD_SIZE, BtLog, encode_header, encode_transition
+from tampbt.errors import InputError
+
+REQUIRED = os.environ.get("TAMPBT_REQUIRE_BTCPP", "") == "1"
+
+try:
+    import behaviortreepy as bp
+except ImportError:  # pragma: no cover - depends on the environment
+    bp = None
+
+needs_btcpp = pytest.mark.skipif(
+    bp is None and not REQUIRED,
+    reason="behaviortreepy (BT.CPP 4.8.2 bindings, a dev dependency) is not installed")
+
+# Built-in nodes of BT.CPP 4.8.2 tampbt does not implement (docs/bt.md, "Not supported"):
+# BT.CPP lists them in every TreeNodesModel, tampbt cannot.
+UNSUPPORTED_BUILTINS = {
+    "LoopBool", "LoopDouble", "LoopInt", "LoopString", "SkipUnlessUpdated", "Switch2",
+    "Switch3", "Switch4", "Switch5", "Switch6", "WaitValueUpdate", "WasEntryUpdated",
+}
+# Port types tampbt spells differently (it has no unsigned type; its enum type is named
+# without the namespace): (model ID, port) -> (BT.CPP's spelling, tampbt's).
+TYPE_SPELLINGS = {
+    ("Delay", "delay_msec"): ("unsigned int", "int"),
+    ("Sleep", "msec"): ("unsigned int", "int"),
+    ("Timeout", "msec"): ("unsigned int", "int"),
+    ("Precondition", "else"): ("BT::NodeStatus", "NodeStatus"),
+}
+
+S, F, R = "SUCCESS", "FAILURE", "RUNNING"
+
+
+def _doc(*trees: str) -> str:
+    return ('<root BTCPP_format="4" main_tree_to_execute="MainTree">'
+            + "".join(trees) + "</root>")
+
+
+CASES: dict[str, dict[str, Any]] = {
+    "sequence_fallback": {
+        "xml": _doc('<BehaviorTree ID="MainTree"><Sequence name="root">'
+                    '<Check name="ready"/>'
+                    '<Fallback name="get"><Check name="have"/><Work name="fetch"/></Fallback>'
+                    '<SequenceWithMemory name="mem"><Work name="w1"/><Work name="w2"/>'
+                    "</SequenceWithMemory></Sequence></BehaviorTree>"),
+        "scripts": {"ready": [S], "have": [F, F, S], "fetch": [R, S], "w1": [R, S],
+                    "w2": [F, R, S]},
+        "ticks": 10,
+    },
+    "reactive_with_halt": {
+        "xml": _doc('<BehaviorTree ID="MainTree"><ReactiveFallback name="top">'
+                    '<ReactiveSequence name="guarded"><Check name="guard"/>'
+                    '<Work name="long"/></ReactiveSequence>'
+                    '<Work name="recover"/></ReactiveFallback></BehaviorTree>'),
+        "scripts": {"guard": [S, S, S, F, F, S], "long": [R], "recover": [R, R, S]},
+        "ticks": 9, "halt_after": 2, "continue_after_done": True,
+    },
+    "decorators": {
+        "xml": _doc('<BehaviorTree ID="MainTree"><Sequence>'
+                    '<Inverter><Check name="inv"/></Inverter>'
+                    '<ForceSuccess><Check name="fs"/></ForceSuccess>'
+                    '<Fallback><ForceFailure><Work name="ff"/></ForceFailure>'
+                    '<AlwaysSuccess/></Fallback>'
+                    '<RetryUntilSuccessful num_attempts="3"><Check name="retry"/>'
+                    "</RetryUntilSuccessful>"
+                    '<Repeat num_cycles="2"><Work name="rep"/></Repeat>'
+                    '<RunOnce><Check name="once"/></RunOnce>'
+                    '<Script code="x:=1"/>'
+                    '<Precondition if="x == 1" else="FAILURE"><Work name="pre"/></Precondition>'
+                    '<ForceSuccess><KeepRunningUntilFailure><Check name="krf"/>'
+                    "</KeepRunningUntilFailure></ForceSuccess>"
+                    "</Sequence></BehaviorTree>"),
+        "scripts": {"inv": [F], "fs": [F], "ff": [R, S], "retry": [F, F, S], "rep": [R, S],
+                    "once": [S], "pre": [R, S], "krf": [S, S, F]},
+        "ticks": 12,
+    },
+    "pre_post_conditions": {
+        "xml": _doc('<BehaviorTree ID="MainTree"><Sequence name="steps">'
+                    '<Script code="step:=0"/>'
+                    '<Work name="a" _skipIf="step &gt; 0" _onSuccess="step:=1"/>'
+                    '<Work name="b" _while="step == 1" _post="step:=2"/>'
+                    '<Check name="c" _successIf="step == 2"/>'
+                    '<Check name="d" _failureIf="step != 2"/>'
+                    '<Check name="e" _skipIf="step == 2"/>'
+                    "</Sequence></BehaviorTree>"),
+        "scripts": {"a": [R, S], "b": [R, R, S], "c": [F], "d": [S], "e": [F]},
+        "ticks": 8,
+    },
+    "subtrees": {
+        "xml": _doc('<BehaviorTree ID="MainTree"><Sequence name="main">'
+                    "<Script code=\"target:='kitchen'\"/>"
+                    '<SubTree ID="Go" name="go1" place="{target}"/>'
+                    '<SubTree ID="Go" name="go2" place="hall"/>'
+                    '<SubTree ID="Leaf" name="direct" _autoremap="true"/>'
+                    "</Sequence></BehaviorTree>",
+                    '<BehaviorTree ID="Go"><Fallback name="go">'
+                    "<ScriptCondition code=\"place == 'kitchen'\"/>"
+                    '<SubTree ID="Leaf" name="inner"/></Fallback></BehaviorTree>',
+                    '<BehaviorTree ID="Leaf"><Work name="walk"/></BehaviorTree>'),
+        "scripts": {"walk": [R, S]},
+        "ticks": 8,
+    },
+    "parallel_and_branches": {
+        "xml": _doc('<BehaviorTree ID="MainTree"><Sequence>'
+                    '<Parallel success_count="2" failure_count="1">'
+                    '<Work name="p1"/><Work name="p2"/><Work name="p3"/></Parallel>'
+                    '<IfThenElse><Check name="if"/><Work name="then"/><Work name="else"/>'
+                    "</IfThenElse>"
+                    '<WhileDoElse><Check name="while"/><Work name="do"/>'
+                    '<Work name="otherwise"/></WhileDoElse>'
+                    "</Sequence></BehaviorTree>"),
+        "scripts": {"p1": [R, R, S], "p2": [R, S], "p3": [R], "if": [F], "then": [S],
+                    "else": [R, S], "while": [S, S, F], "do": [R], "otherwise": [S]},
+        "ticks": 12,
+    },
+}
+
+
+class _Scripts:
+    """One cursor per node name; a call returns the next status name (the last repeats)."""
+
+    def __init__(self, scripts: dict[str, list[str]]) -> None:
+        self.scripts = scripts
+        self.calls: dict[str, int] = {}
+
+    def next(self, name: str) -> str:
+        script = self.scripts[name]
+        n = self.calls.get(name, 0)
+        self.calls[name] = n + 1
+        return script[min(n, len(script) - 1)]
+
+
+def _drive(tick: Callable[[], Any], halt: Callable[[], None], case: dict[str, Any]) -> list[str]:
+    """Tick as the case says; the root status names of every tick."""
+    statuses = []
+    for i in range(1, case["ticks"] + 1):
+        status = tick().name
+        statuses.append(status)
+        if case.get("halt_after") == i:
+            halt()
+        if status in (S, F) and not case.get("continue_after_done", False):
+            break
+    return statuses
+
+
+def _run_tampbt(case: dict[str, Any], path: Path) -> list[str]:
+    scripts = _Scripts(case["scripts"])
+
+    class Work(StatefulActionNode):
+        def on_start(self) -> NodeStatus:
+            return NodeStatus[scripts.next(self.name)]
+
+        def on_running(self) -> NodeStatus:
+            return NodeStatus[scripts.next(self.name)]
+
+        def on_halted(self) -> None:
+            pass
+
+    class Check(ConditionNode):
+        def tick(self) -> NodeStatus:
+            return NodeStatus[scripts.next(self.name)]
+
+    factory = Factory()
+    factory.register(Work)
+    factory.register(Check)
+    tree = factory.create_tree_from_text(case["xml"])
+    logger = FileLogger2(tree, path)
+    try:
+        return _drive(tree.tick_exactly_once, tree.halt_tree, case)
+    finally:
+        logger.close()
+
+
+def _run_btcpp(case: dict[str, Any], path: Path, records: int) -> list[str]:
+    """The same in BT.CPP; waits until its writer thread has written ``records`` records
+    (it writes every 10 ms, and its destructor may drop the last batch)."""
+    assert bp is not None
+    scripts = _Scripts(case["scripts"])
+
+    def step(node: Any) -> Any:
+        return getattr(bp.NodeStatus, scripts.next(node.name()))
+
+    factory = bp.BehaviorTreeFactory()
+    factory.register_simple_condition("Check", step)
+    factory.register_simple_stateful_action("Work", step, step, lambda node: None)
+    tree = factory.create_tree_from_text(case["xml"])
+    logger = bp.FileLogger(tree, str(path))
+    statuses = _drive(tree.tick_exactly_once, tree.halt_tree, case)
+    deadline = time.monotonic() + 20  # a bound for a stuck writer, not a speed check
+
+    def expected_size() -> int:
+        data = path.read_bytes()
+        if len(data) < len(MAGIC) + 5:
+            return len(MAGIC) + 5
+        (length,) = struct.unpack_from("<i", data, len(MAGIC) + 1)
+        return len(MAGIC) + 5 + length + 8 + RECORD_SIZE * records
+
+    while path.stat().st_size < expected_size() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    time.sleep(0.05)  # a few writer periods more: any extra record BT.CPP logs shows up
+    del logger
+    gc.collect()
+    return statuses
+
+
+def _norm(element: Element) -> tuple[Any, ...]:
+    """An element as a comparable value: whitespace and attribute order do not matter."""
+    return (element.tag, tuple(sorted(element.attrib.items())), (element.text or "").strip(),
+            tuple(_norm(child) for child in element))
+
+
+def _models(root: Element) -> dict[str, tuple[Any, ...]]:
+    """TreeNodesModel by ID; ports sorted by name (BT.CPP's order is a hash map's)."""
+    [section] = root.findall("TreeNodesModel")
+    models = {}
+    for model in section:
+        ports = sorted((_norm(p) for p in model), key=lambda p: dict(p[1])["name"])
+        models[model.attrib["ID"]] = (model.tag, tuple(sorted(model.attrib.items())),
+                                      tuple(ports))
+    return models
+
+
+def _respell(models: dict[str, tuple[Any, ...]], which: int) -> dict[str, tuple[Any, ...]]:
+    """Known type spellings replaced by BT.CPP's (``which``: 0 BT.CPP's file, 1 ours)."""
+    out = {}
+    for model_id, (tag, attrs, ports) in models.items():
+        fixed = []
+        for port in ports:
+            attributes = dict(port[1])
+            known = TYPE_SPELLINGS.get((model_id, attributes["name"]))
+            if known is not None:
+                assert attributes.get("type") in (known[0], known[which]), (model_id, port)
+                attributes["type"] = known[0]
+            fixed.append((port[0], tuple(sorted(attributes.items())), *port[2:]))
+        out[model_id] = (tag, attrs, tuple(fixed))
+    return out
+
+
+def _check_timestamps(log: BtLog, before_us: int, after_us: int) -> None:
+    assert before_us <= log.first_timestamp_us <= after_us  # microseconds since the epoch
+    deltas = [delta for delta, _, _ in log.transitions]
+    assert deltas == sorted(deltas)
+    assert all(0 <= d <= after_us - log.first_timestamp_us for d in deltas)
+
+
+@needs_btcpp
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_btlog_agrees_with_btcpp(name: str, tmp_path: Path) -> None:
+    if bp is None:
+        pytest.fail("TAMPBT_REQUIRE_BTCPP=1 but behaviortreepy is not installed")
+    case = CASES[name]
+    before = int(time.time() * 1e6)
+    ours_statuses = _run_tampbt(case, tmp_path / "tampbt.btlog")
+    ours = read_btlog(tmp_path / "tampbt.btlog")
+    theirs_statuses = _run_btcpp(case, tmp_path / "btcpp.btlog", len(ours.transitions))
+    after = int(time.time() * 1e6)
+    theirs = read_btlog(tmp_path / "btcpp.btlog")
+    assert ours_statuses == theirs_statuses
+
+    # header: magic, protocol and the XML length field are the same bytes
+    head = len(MAGIC) + 1
+    assert (tmp_path / "tampbt.btlog").read_bytes()[:head] == \
+        (tmp_path / "btcpp.btlog").read_bytes()[:head] == MAGIC + b"\x01"
+    assert ours.xml.startswith('<root BTCPP_format="4">') and ours.xml.endswith("</root>\n")
+    assert theirs.xml.startswith('<root BTCPP_format="4">') and theirs.xml.endswith("</root>\n")
+
+    ours_root, theirs_root = fromstring(ours.xml), fromstring(theirs.xml)
+    assert ours_root.attrib == theirs_root.attrib
+    assert [_norm(t) for t in ours_root.findall("BehaviorTree")] == \
+        [_norm(t) for t in theirs_root.findall("BehaviorTree")]
+    assert [c.tag for c in ours_root] == [c.tag for c in theirs_root if c.tag != "TreeNodesModel"
+                                          ] + ["TreeNodesModel"]
+    ours_models, theirs_models = _models(ours_root), _models(theirs_root)
+    assert set(theirs_models) - set(ours_models) == UNSUPPORTED_BUILTINS
+    assert set(ours_models) <= set(theirs_models)
+    assert {"Check", "Work"} <= set(ours_models)
+    assert _respell(ours_models, 1) == {k: v for k, v in _respell(theirs_models, 0).items()
+                                        if k not in UNSUPPORTED_BUILTINS}
+
+    # the same transitions, IDLE ones included, in the same order
+    assert [(uid, status) for _, uid, status in ours.transitions] == \
+        [(uid, status) for _, uid, status in theirs.transitions]
+    assert any(status is NodeStatus.IDLE for _, _, status in ours.transitions)
+    for log in (ours, theirs):
+        _check_timestamps(log, before, after)
+
+
+def test_close_writes_everything_and_flush_is_live(tmp_path: Path) -> None:
+    """flush() puts queued records in the file while the logger is open; the writer
+    thread does so by itself within a few ms; close() writes the last ones."""
+    factory = Factory()
+    tree = factory.create_tree_from_text(_doc(
+        '<BehaviorTree ID="MainTree"><Sequence><AlwaysSuccess/><AlwaysSuccess/></Sequence>'
+        "</BehaviorTree>"))
+    path = tmp_path / "live.btlog"
+    logger = FileLogger2(tree, path)
+    assert read_btlog(path).transitions == []  # the header is written at once
+    tree.tick_exactly_once()
+    logger.flush()
+    first = read_btlog(path).transitions
+    assert [status for _, _, status in first][:2] == [NodeStatus.RUNNING, NodeStatus.SUCCESS]
+    tree.tick_exactly_once()
+    deadline = time.monotonic() + 20  # a bound for a stuck writer, not a speed check
+    while len(read_btlog(path).transitions) == len(first) and time.monotonic() < deadline:
+        time.sleep(0.005)
+    assert len(read_btlog(path).transitions) > len(first)
+    tree.tick_exactly_once()
+    logger.close()
+    assert len(read_btlog(path).transitions) == 3 * len(first)
+
+
+# ------------------------------------------------------------------ reader
+def _file(xml: str, first: int, records: list[tuple[int, int, NodeStatus]]) -> bytes:
+    return encode_header(xml, first) + b"".join(encode_transition(*r) for r in records)
+
+
+_records = st.lists(st.tuples(st.integers(0, (1 << 48) - 1), st.integers(0, 0xFFFF),
+                              st.sampled_from(list(NodeStatus))), max_size=40)
+
+
+@settings(max_examples=200, deadline=None)
+@given(xml=st.text(max_size=300), first=st.integers(-(1 << 63), (1 << 63) - 1),
+       records=_records)
+def test_read_btlog_round_trip(tmp_path_factory: pytest.TempPathFactory, xml: str,
+                               first: int, records: list[tuple[int, int, NodeStatus]]) -> None:
+    path = tmp_path_factory.mktemp("rt") / "x.btlog"
+    path.write_bytes(_file(xml, first, records))
+    log = read_btlog(path)
+    assert tuple(log) == (xml, first, records)
+
+
+@settings(max_examples=200, deadline=None)
+@given(records=_records, cut=st.integers(0, 10_000))
+def test_read_btlog_truncated_files(tmp_path_factory: pytest.TempPathFactory,
+                                    records: list[tuple[int, int, NodeStatus]],
+                                    cut: int) -> None:
+    """A file cut anywhere: inside the header an InputError, after it a prefix of the
+    records (a partial last record is one still being written)."""
+    xml = '<root BTCPP_format="4"/>\n'
+    data = _file(xml, 1_700_000_000_000_000, records)
+    cut = min(cut, len(data))
+    path = tmp_path_factory.mktemp("cut") / "x.btlog"
+    path.write_bytes(data[:cut])
+    header = len(encode_header(xml, 0))
+    if cut < header:
+        with pytest.raises(InputError):
+            read_btlog(path)
+    else:
+        assert read_btlog(path).transitions == records[:(cut - header) // RECORD_SIZE]
+
+
+@settings(max_examples=300, deadline=None)
+@given(data=st.binary(max_size=200) | st.builds(lambda tail: MAGIC + tail,
+                                                   st.binary(max_size=200)))
+def test_read_btlog_garbage_is_an_input_error(tmp_path_factory: pytest.TempPathFactory,
+                                              data: bytes) -> None:
+    path = tmp_path_factory.mktemp("junk") / "x.btlog"
+    path.write_bytes(data)
+    try:
+        read_btlog(path)
+    except InputError as error:
+        assert str(path) in str(error)
+
+
+def test_read_btlog_messages(tmp_path: Path) -> None:
+    path = tmp_path / "x.btlog"
+    path.write_bytes(b"<root/>")
+    with pytest.raises(InputError, match="not a BTCPP4-FileLogger2 file"):
+        read_btlog(path)
+    path.write_bytes(MAGIC + b"\x02" + struct.pack("<i", 0) + struct.pack("<q", 0))
+    with pytest.raises(InputError, match="protocol 2 is not supported"):
+        read_btlog(path)
+    path.write_bytes(_file("<root/>", 0, []) + b"\0" * 8 + b"\x07")
+    with pytest.raises(InputError, match="status 7"):
+        read_btlog(path)
