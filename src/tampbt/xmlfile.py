@@ -44,7 +44,7 @@ class _TreeBuilder(xml.sax.handler.ContentHandler):
         self.locator = locator
 
     def startElement(self, name: str, attrs: xml.sax.xmlreader.AttributesImpl) -> None:
-        line = self.locator.getLineNumber() if self.locator else 0
+        line = (self.locator.getLineNumber() or 0) if self.locator else 0
         node = XmlNode(name, dict(attrs.items()), line)
         if self.stack:
             self.stack[-1].children.append(node)
@@ -89,7 +89,7 @@ def parse_xml(text: str, file: str) -> XmlNode:
             f"malformed XML: {error.getMessage()}",
             file=file,
             line=error.getLineNumber(),
-            column=error.getColumnNumber() + 1,
+            column=(error.getColumnNumber() or 0) + 1,
         ) from None
     except defusedxml.DefusedXmlException as error:
         line = builder.locator.getLineNumber() if builder.locator else None

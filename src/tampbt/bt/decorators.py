@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import threading
+from typing import TYPE_CHECKING
 
 from tampbt.bt.node import DecoratorNode, LogicError, NodeConfig, input_port
 from tampbt.bt.script import Script, ScriptError
 from tampbt.bt.status import FAILURE, IDLE, RUNNING, SKIPPED, SUCCESS, NodeKind, NodeStatus
+
+if TYPE_CHECKING:
+    from tampbt.bt.tree import SubtreeInstance
 
 
 def _child(node: DecoratorNode):
@@ -371,7 +375,7 @@ class SubTreeNode(DecoratorNode):
     def __init__(self, name: str, config: NodeConfig) -> None:
         super().__init__(name, config)
         self.subtree_id = ""
-        self.instance = None  # the Tree's SubtreeInstance record
+        self.instance: SubtreeInstance | None = None  # the Tree's record of this call
 
     def tick(self) -> NodeStatus:
         """Tick the subtree root; reset it when it completes."""

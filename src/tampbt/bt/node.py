@@ -292,8 +292,11 @@ class TreeNode:
                                   registration_id=self.registration_id)
 
     def _execute_tick_slow(self) -> NodeStatus:
-        st = self._check_pre() if self._pre_s is not None else None
-        if st is None:
+        checked = self._check_pre() if self._pre_s is not None else None
+        st: NodeStatus
+        if checked is not None:
+            st = checked
+        else:
             substituted = False
             pre_tick = self._pre_tick_s
             if pre_tick is not None and self.status is not SUCCESS and self.status is not FAILURE:

@@ -21,8 +21,11 @@ _V3_RENAMES = {"SequenceWithMemory": "SequenceStar"}
 
 
 class _Manifest(Protocol):
-    kind: NodeKind
-    ports: Mapping[str, Any]
+    @property
+    def kind(self) -> NodeKind: ...
+
+    @property
+    def ports(self) -> Mapping[str, Any]: ...
 
 
 def escape(text: str) -> str:

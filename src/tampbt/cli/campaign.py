@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 from tampbt.cli.common import non_negative_float, positive_float, print_json
 
@@ -90,7 +91,7 @@ def _campaign(args: argparse.Namespace):  # type: ignore[no-untyped-def]
             raise UsageError("--kinds goes with a scenario, not a campaign file",
                              hint="list the runs in the file's \"runs\"")
         found = read_campaign(args.target, warn=lambda m: print(m, file=sys.stderr))
-        changes = {}
+        changes: dict[str, Any] = {}
         if args.seeds is not None:
             changes["seeds"] = tuple(range(args.seeds))
         if args.strategies:

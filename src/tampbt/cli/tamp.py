@@ -6,6 +6,7 @@ import argparse
 import os
 import tempfile
 from pathlib import Path
+from typing import Any
 
 from tampbt.cli.common import Progress, print_json
 from tampbt.errors import UsageError
@@ -98,7 +99,7 @@ def plan(args: argparse.Namespace) -> int:
                 handle.write(png)
             os.replace(tmp, target)
             pictures.append(str(target))
-    summary = {
+    summary: dict[str, Any] = {
         "status": "solved", "config": config, "plan": list(solution.plan),
         "length": len(solution.plan), "main": str(written.main),
         "files": [str(p) for p in written.files] + pictures,

@@ -12,6 +12,7 @@ the campaign's own order.
 from __future__ import annotations
 
 import json
+import logging
 import os
 import socket
 import sys
@@ -211,9 +212,10 @@ def _ray_runs(jobs: list[Job], bundle: Bundle | None, where: Where,
         raise UsageError("--ray needs Ray installed", hint="pip install 'tampbt[ray]'") from None
     started_here = not ray.is_initialized()
     if started_here:
-        _check_reachable(where.ray_address)
+        address = where.ray_address or "auto"
+        _check_reachable(address)
         try:
-            ray.init(address=where.ray_address, logging_level="ERROR", log_to_driver=False)
+            ray.init(address=address, logging_level=logging.ERROR, log_to_driver=False)
         except (ConnectionError, ValueError, RuntimeError) as error:
             raise UsageError(f"cannot connect to the Ray cluster at {where.ray_address}: "
                              f"{error}", hint="start one with `ray start --head`, or use "

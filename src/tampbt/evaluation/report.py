@@ -161,11 +161,11 @@ def plot(campaign: Campaign, rows: list[dict], records: list[dict], folder: Path
                                 strict=True):
         data = []
         for strategy in strategies:
-            mine = [r for r in records if r["strategy"] == strategy and "replans" in r]
+            theirs = [r for r in records if r["strategy"] == strategy and "replans" in r]
             if key in ("motion", "task"):
-                data.append([r["replans"][key] for r in mine])
+                data.append([r["replans"][key] for r in theirs])
             else:
-                data.append([r["recovery_s"] for r in mine if r.get("recovery_s") is not None])
+                data.append([r["recovery_s"] for r in theirs if r.get("recovery_s") is not None])
         # a strategy without values (open loop never replans) gets an empty slot, not a 0
         ax.boxplot([d if d else [float("nan")] for d in data], tick_labels=strategies)
         ax.set_title(title, fontsize=10)

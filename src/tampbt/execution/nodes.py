@@ -444,7 +444,7 @@ def _parse_pose(text: str) -> Pose:
     values = [float(v) for v in str(text).replace(",", " ").split()]
     if len(values) != 7:
         raise ValueError(f"a pose needs 7 numbers (x y z qx qy qz qw), got {text!r}")
-    return Pose(tuple(values[:3]), tuple(values[3:]))
+    return Pose.of(values[:3], values[3:])
 
 
 def _parse_literals(text: str) -> list[Literal]:

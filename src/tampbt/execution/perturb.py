@@ -172,6 +172,7 @@ class Injector:
         if p.kind == "obstacle":
             return self._obstacle_ahead(ctx) if p.target == "ahead" else self._obstacle(ctx)
         target_region = None
+        label: str | None
         if p.target and "=" in p.target:
             label, target_region = p.target.split("=", 1)
         else:

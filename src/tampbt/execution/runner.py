@@ -34,6 +34,7 @@ from tampbt.execution.lookahead import replan_blocked_later_steps
 from tampbt.execution.nodes import execution_factory
 from tampbt.execution.observe import RunObserver
 from tampbt.execution.perturb import Applied, Injector, Perturbation
+from tampbt.execution.record import StateRecorder
 from tampbt.generate import action_document, generate_trees
 from tampbt.robot.perception import SimPerception
 from tampbt.robot.sim import SimBackend
@@ -123,7 +124,8 @@ class Runner:
                  observers: Sequence[RunObserver] = ()) -> None:
         self.problem = problem
         self.options = options
-        self.observers = list(observers)
+        # states.jsonl for replays (tampbt view) is recorded for every run
+        self.observers = [StateRecorder(), *observers]
         self.say = progress or (lambda message: None)
         self.run_dir = options.record_dir or Path(_tempdir())
         try:
@@ -194,7 +196,7 @@ class Runner:
                 observer.started(ctx, backend)
             self._snapshot(backend, "start")
             if opts.strategy == "open-loop":
-                status = self._open_loop(ctx, injector, records, contacts)
+                status = self._open_loop(ctx, backend, injector, records, contacts)
             else:
                 tree = self._build_tree(ctx, self.run_dir / "bt")
                 self.say(f"executing {self.run_dir / 'bt' / 'main.xml'}")
@@ -289,9 +291,9 @@ class Runner:
             perturbations=[r.to_json(sim_time if ok else None) for r in records],
             unplanned_contacts=[e.to_json() for e in contacts.episodes],
             strategy=opts.strategy)
-        first = next((p for p in result.perturbations if p["applied"]), None)
-        if first is not None:
-            result.recovery_s, result.goal_after_s = first["recovery_s"], first["goal_after_s"]
+        bit = next((p for p in result.perturbations if p["applied"]), None)
+        if bit is not None:
+            result.recovery_s, result.goal_after_s = bit["recovery_s"], bit["goal_after_s"]
         (self.run_dir / "summary.json").write_text(json.dumps(result.to_json(), indent=1))
         for observer in self.observers:
             observer.finished(result)
@@ -331,10 +333,9 @@ class Runner:
             return self._build_tree(ctx, folder)
         raise AssertionError(edit.kind)  # pragma: no cover
 
-    def _open_loop(self, ctx: ExecutionContext, injector: Injector,
+    def _open_loop(self, ctx: ExecutionContext, backend: SimBackend, injector: Injector,
                    records: list[_PerturbationRecord], contacts: ContactLog) -> NodeStatus:
         """Baseline: play every planned motion and gripper command in order, no checks."""
-        backend = ctx.backend
         for step in ctx.solution.steps:
             for motion in step.motions:
                 if motion.trajectory is not None:

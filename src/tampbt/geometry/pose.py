@@ -13,6 +13,9 @@ import numpy as np
 
 Vec3 = tuple[float, float, float]
 Quat = tuple[float, float, float, float]
+Floats = Sequence[float] | np.ndarray
+"""Numbers as the code passes them around: a list, tuple or numpy array (a configuration,
+a position)."""
 
 
 def _quat_mul(a: Sequence[float], b: Sequence[float]) -> Quat:
@@ -61,10 +64,12 @@ class Pose:
     def __post_init__(self) -> None:
         # Accept lists/arrays but store plain float tuples, so poses hash and compare.
         object.__setattr__(self, "position", _vec3(self.position))
-        q = self.quaternion
-        if len(q) != 4:
-            raise ValueError(f"expected 4 quaternion values, got {len(q)}")
-        object.__setattr__(self, "quaternion", (float(q[0]), float(q[1]), float(q[2]), float(q[3])))
+        object.__setattr__(self, "quaternion", _quat4(self.quaternion))
+
+    @staticmethod
+    def of(position: Floats, quaternion: Floats = (0.0, 0.0, 0.0, 1.0)) -> Pose:
+        """Pose from any sequences (lists, arrays) of 3 and 4 numbers (checked)."""
+        return Pose(_vec3(position), _quat4(quaternion))
 
     @staticmethod
     def identity() -> Pose:
@@ -167,7 +172,13 @@ class Pose:
         return list(self.position), list(self.quaternion)
 
 
-def _vec3(v: Sequence[float]) -> Vec3:
+def _vec3(v: Floats) -> Vec3:
     if len(v) != 3:
         raise ValueError(f"expected 3 values, got {len(v)}")
     return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def _quat4(q: Floats) -> Quat:
+    if len(q) != 4:
+        raise ValueError(f"expected 4 quaternion values, got {len(q)}")
+    return (float(q[0]), float(q[1]), float(q[2]), float(q[3]))

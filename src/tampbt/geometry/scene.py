@@ -282,7 +282,7 @@ class _Reader(ElementReader):
             q = normalize_quaternion(quat)
         except ValueError:
             raise self.error(node, f"quaternion of <{node.tag}> has zero length") from None
-        return Pose(xyz, q)
+        return Pose.of(xyz, q)
 
     def urdf(self, node: _Node, attribute: str = "urdf") -> str:
         raw = node.attrib[attribute]
@@ -508,7 +508,11 @@ def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) 
         raise r.error(root, f"the root element must be <scene>, not <{root.tag}>")
     r.check(root, ("name",), ("robot", "obstacle", "object", "region", "planner", "query", "collision",
                           "camera"))
-    robots, obstacles, objects, regions, queries = [], [], [], [], []
+    robots: list[RobotSpec] = []
+    obstacles: list[Body] = []
+    objects: list[Body] = []
+    regions: list[Region] = []
+    queries: list[Query] = []
     planner = PlannerConfig()
     collision = CollisionConfig()
     camera = Camera()

@@ -26,7 +26,7 @@ import numpy as np
 
 from tampbt.errors import InputError
 from tampbt.geometry.bullet import connect, pybullet, quiet_fds
-from tampbt.geometry.pose import Pose
+from tampbt.geometry.pose import Floats, Pose
 from tampbt.geometry.scene import BASE_JOINTS, Body, RobotSpec, Scene, Shape
 
 ROBOT_GROUP = 1
@@ -34,7 +34,7 @@ OBSTACLE_GROUP = 2
 OBJECT_GROUP = 4
 _ALL = ROBOT_GROUP | OBSTACLE_GROUP | OBJECT_GROUP
 
-Checker = Callable[[Sequence[float]], bool]
+Checker = Callable[[Floats], bool]
 
 
 @dataclass(frozen=True)
@@ -77,7 +77,7 @@ class CollisionWorld:
         self.scene = scene
         self.spec: RobotSpec = self._pick_robot(scene, robot)
         self._p = pybullet()
-        self.client = connect()
+        self.client = self._connect()
         self.collision_checks = 0
         self.margin = scene.collision.margin
         self._body_names: dict[int, str] = {}
@@ -93,6 +93,11 @@ class CollisionWorld:
             raise
 
     # ------------------------------------------------------------------ loading
+
+    def _connect(self) -> int:
+        """The pybullet client this world loads into: a new DIRECT one (the simulation
+        overrides this to open pybullet's window)."""
+        return connect()
 
     @staticmethod
     def _pick_robot(scene: Scene, robot: str | None) -> RobotSpec:
@@ -125,10 +130,10 @@ class CollisionWorld:
         if spec.mobile_base is None:
             # A fixed base never moves: its contact with what it stands on is by design.
             # (Pair filters, not a group change: Bullet keeps pairs found before a change.)
-            for other in self._body_names:
-                if other != rid:
-                    for link in self._links(other):
-                        p.setCollisionFilterPair(rid, other, -1, link, 0, physicsClientId=cid)
+            for body_id in self._body_names:
+                if body_id != rid:
+                    for link in self._links(body_id):
+                        p.setCollisionFilterPair(rid, body_id, -1, link, 0, physicsClientId=cid)
         joints: dict[str, int] = {}
         links: dict[str, int] = {p.getBodyInfo(rid, physicsClientId=cid)[0].decode(): -1}
         self._joint_info = []
@@ -409,7 +414,7 @@ class CollisionWorld:
             p.resetBasePositionAndOrientation(self.platform, pc.position, pc.quaternion,
                                               physicsClientId=cid)
 
-    def set_configuration(self, q: Sequence[float]) -> None:
+    def set_configuration(self, q: Floats) -> None:
         """Put the robot (base and planned joints) at configuration ``q``."""
         if len(q) != self.dof:
             raise ValueError(f"configuration needs {self.dof} values ({', '.join(self.names)}), "
@@ -427,7 +432,7 @@ class CollisionWorld:
         """The configuration last set."""
         return self._q.copy()
 
-    def set_gripper(self, value: str | Sequence[float]) -> None:
+    def set_gripper(self, value: str | Floats) -> None:
         """Set the gripper joints to ``"open"``, ``"closed"`` or explicit values."""
         g = self.spec.gripper
         if g is None:
@@ -436,7 +441,7 @@ class CollisionWorld:
         for j, v in zip(self.gripper_joint_indices, values, strict=True):
             self._p.resetJointState(self.robot_id, j, float(v), physicsClientId=self.client)
 
-    def within_limits(self, q: Sequence[float], tolerance: float = 1e-9) -> bool:
+    def within_limits(self, q: Floats, tolerance: float = 1e-9) -> bool:
         """Whether every value of ``q`` lies within its joint limits."""
         a = np.asarray(q, dtype=float)
         return bool(np.all(a >= self.lower - tolerance) and np.all(a <= self.upper + tolerance))
@@ -460,7 +465,7 @@ class CollisionWorld:
         update = self._update_attached
         place = self._place_base
 
-        def free_arm(values: Sequence[float]) -> bool:
+        def free_arm(values: Floats) -> bool:
             self.collision_checks += 1
             reset(rid, joint_ids, [[v] for v in values], physicsClientId=cid)
             if attached:
@@ -468,7 +473,7 @@ class CollisionWorld:
             detect(physicsClientId=cid)
             return all(c[8] >= limit for c in contacts(physicsClientId=cid))
 
-        def free_any(values: Sequence[float]) -> bool:
+        def free_any(values: Floats) -> bool:
             self.collision_checks += 1
             for i, v in zip(idx, values, strict=True):
                 q[i] = v
@@ -513,14 +518,14 @@ class CollisionWorld:
             return None  # single-link body: its name is enough
         return names.get(link, str(link))
 
-    def collisions(self, q: Sequence[float] | None = None) -> list[Contact]:
+    def collisions(self, q: Floats | None = None) -> list[Contact]:
         """Contacts deeper than the margin at ``q`` (or as currently set), deepest first."""
         if q is not None:
             self.set_configuration(q)
         self.collision_checks += 1
         return self._contacts()
 
-    def in_collision(self, q: Sequence[float] | None = None) -> bool:
+    def in_collision(self, q: Floats | None = None) -> bool:
         """Whether configuration ``q`` (or the current one) is in collision."""
         return bool(self.collisions(q))
 
@@ -556,7 +561,7 @@ class CollisionWorld:
             raise ValueError(f"object {label!r} is attached; detach it first")
         self._set_body_pose(self._object(label), pose)
 
-    def end_effector_pose(self, q: Sequence[float] | None = None) -> Pose:
+    def end_effector_pose(self, q: Floats | None = None) -> Pose:
         """World pose of the end-effector link frame at ``q`` (or as currently set)."""
         if q is not None:
             self.set_configuration(q)

@@ -11,13 +11,14 @@ from __future__ import annotations
 import math
 import re
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from tampbt.errors import InputError, PlanningError
+from tampbt.geometry.pose import Floats
 from tampbt.geometry.scene import PlannerConfig
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.timing import time_parameterize
@@ -145,8 +146,8 @@ class MotionPlanner:
 
     def plan(
         self,
-        start: Sequence[float],
-        goal: Sequence[float],
+        start: Floats,
+        goal: Floats,
         time_limit: float | None = None,
         group: str = "arm",
         seed: int | None = None,
@@ -192,14 +193,17 @@ class MotionPlanner:
             space.setBounds(bounds)
         n = len(idx)
         free = world.make_checker(idx)
+        valid: Callable[[Any], bool]
         if se2:
-            def valid(s: Any) -> bool:
+            def valid_se2(s: Any) -> bool:
                 return free([s.getX(), s.getY(), s.getYaw()])
+
+            valid = valid_se2
 
             def to_list(s: Any) -> list[float]:
                 return [s.getX(), s.getY(), s.getYaw()]
 
-            def set_state(s: Any, v: Sequence[float]) -> None:
+            def set_state(s: Any, v: Floats) -> None:
                 s.setX(float(v[0]))
                 s.setY(float(v[1]))
                 s.setYaw(float(v[2]))
@@ -210,7 +214,7 @@ class MotionPlanner:
             def to_list(s: Any) -> list[float]:
                 return [s[i] for i in rng_n]
 
-            def set_state(s: Any, v: Sequence[float]) -> None:
+            def set_state(s: Any, v: Floats) -> None:
                 for i in rng_n:
                     s[i] = float(v[i])
 
@@ -316,7 +320,7 @@ def _is_int_param(method: Callable[..., Any], value: float) -> bool:
     return value == int(value) and ("int" in sig or "unsigned" in sig) and "float" not in sig
 
 
-def _fast_validity(free: Callable[[Sequence[float]], bool], n: int) -> Callable[[Any], bool]:
+def _fast_validity(free: Callable[[Floats], bool], n: int) -> Callable[[Any], bool]:
     """An OMPL validity callback reading ``n`` values with no loop (the hot path)."""
     items = ", ".join(f"s[{i}]" for i in range(n))
     namespace: dict[str, Any] = {"free": free}

@@ -15,6 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from tampbt.geometry.pose import Floats
 from tampbt.motion.trajectory import Trajectory
 
 DEFAULT_ACCELERATION = 2.0  # rad/s^2 (or m/s^2) when none is given
@@ -48,8 +49,8 @@ def _s_at(t: float, duration: float, v: float, a: float) -> float:
 def time_parameterize(
     joint_names: Sequence[str],
     waypoints: np.ndarray,
-    max_velocity: Sequence[float],
-    max_acceleration: Sequence[float] | None = None,
+    max_velocity: Floats,
+    max_acceleration: Floats | None = None,
     sample_period: float = DEFAULT_SAMPLE_PERIOD,
 ) -> Trajectory:
     """Timed trajectory through ``waypoints`` (points x joints), stopping at each one,

@@ -215,8 +215,10 @@ def _object(r: ElementReader, node: XmlNode, objects: dict[str, ObjectBinding]) 
     if pddl in objects:
         raise r.error(node, f"PDDL object {node.attrib['pddl']!r} mapped twice",
                       f"first at line {objects[pddl].line}")
-    objects[pddl] = ObjectBinding(pddl, node.tag, node.attrib.get("scene", node.attrib["pddl"]),
-                                  node.attrib.get("base"), node.line)  # type: ignore[arg-type]
+    kind: ObjectKind = "robot" if node.tag == "robot" else (
+        "object" if node.tag == "object" else "region")
+    objects[pddl] = ObjectBinding(pddl, kind, node.attrib.get("scene", node.attrib["pddl"]),
+                                  node.attrib.get("base"), node.line)
 
 
 def _action(r: ElementReader, node: XmlNode) -> ActionGeometry:

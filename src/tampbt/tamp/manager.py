@@ -208,8 +208,7 @@ class TampManager:
             return MotionState(self.home.copy(), None, None, poses)
         q = self.home.copy() if start.configuration is None else np.asarray(
             start.configuration, dtype=float)
-        grasp = None if start.grasp is None else Pose(tuple(start.grasp[:3]),
-                                                       tuple(start.grasp[3:]))
+        grasp = None if start.grasp is None else Pose.of(start.grasp[:3], start.grasp[3:])
         return MotionState(q, start.held, grasp, poses)
 
     def _plan_motions(self, task: PlanningTask, plan: tuple[GroundAction, ...],

@@ -170,10 +170,9 @@ def check_problem(config: TampConfig, task: PlanningTask, scene: Scene) -> TampP
                                 f"add <object pddl=\"{pddl_object}\" scene=\"...\"/>")
     start = config.start
     if start is not None:
-        labels = [o.label for o in scene.objects]
         if start.held is not None and start.held not in labels:
             raise error(f"<start held={start.held!r}>: the scene has no such object",
-                        start.line, "objects: " + ", ".join(labels))
+                        start.line, "objects: " + ", ".join(sorted(labels)))
         dof = len(scene.robot.joints) + (3 if scene.robot.mobile_base else 0)
         if start.configuration is not None and len(start.configuration) != dof:
             raise error(f"<start configuration>: {len(start.configuration)} values, the robot "

@@ -38,7 +38,7 @@ def _pose_json(pose: Pose | None) -> list[list[float]] | None:
 
 
 def _pose_from(data: list[list[float]] | None) -> Pose | None:
-    return None if data is None else Pose(tuple(data[0]), tuple(data[1]))
+    return None if data is None else Pose.of(data[0], data[1])
 
 
 @dataclass(frozen=True)

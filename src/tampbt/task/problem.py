@@ -18,7 +18,7 @@ from typing import Any
 from tampbt.errors import InputError
 from tampbt.task import reader
 from tampbt.task.model import Atom, GroundAction, Literal, State
-from tampbt.task.sexpr import to_text
+from tampbt.task.sexpr import SList, to_text
 
 
 def _fd() -> Any:
@@ -361,7 +361,7 @@ def load_task(domain_file: str | Path, problem_file: str | Path) -> PlanningTask
     ))
     goal_section = next(
         item for item in checked.problem_expr.items
-        if hasattr(item, "head") and item.head() == ":goal"
+        if isinstance(item, SList) and item.head() == ":goal"
     )
     return PlanningTask(
         domain_file=domain_path,

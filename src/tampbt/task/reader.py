@@ -352,16 +352,16 @@ def check_domain(expr: SList, file: Path) -> tuple[DomainInfo, SList, list[str]]
                     )
                 declared_requirements.add(req.text)
         elif head == ":types":
-            for type_name, parent, _ in c.typed_list(
+            for type_sym, parent, _ in c.typed_list(
                 section.items[1:], variables=False, types=None
             ):
-                if type_name.text == "object":
+                if type_sym.text == "object":
                     continue
                 if parent.startswith("(either"):
-                    raise c.error("a type cannot have an (either ...) parent", type_name)
-                if type_name.text in info.types:
-                    c.warn(f"type '{type_name.raw}' declared twice", type_name)
-                info.types[type_name.text] = parent
+                    raise c.error("a type cannot have an (either ...) parent", type_sym)
+                if type_sym.text in info.types:
+                    c.warn(f"type '{type_sym.raw}' declared twice", type_sym)
+                info.types[type_sym.text] = parent
             for parent in list(info.types.values()):
                 if parent != "object" and parent not in info.types:
                     info.types[parent] = "object"  # as in FF: a parent needs no own line
@@ -477,8 +477,8 @@ def _with_requirements(expr: SList, section: SList | None, requirements: set[str
     if ":adl" in reqs:
         reqs = sorted(set(reqs) | set(_ADL_PARTS))
     line = section.line if section else expr.line
-    new_section = SList([Symbol(":requirements", ":requirements", line, 0)]
-                        + [Symbol(r, r, line, 0) for r in reqs], line, 0)
+    header: list[SList | Symbol] = [Symbol(":requirements", ":requirements", line, 0)]
+    new_section = SList(header + [Symbol(r, r, line, 0) for r in reqs], line, 0)
     items = [item for item in expr.items if item is not section]
     items.insert(2, new_section)
     return SList(items, expr.line, expr.column)
