@@ -18,6 +18,7 @@ from __future__ import annotations
 import gc
 import os
 import struct
+import subprocess
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -29,16 +30,19 @@ from defusedxml.ElementTree import fromstring
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import REPO, run_cli
 from tampbt.bt import (
     ConditionNode,
     Factory,
     FileLogger2,
     NodeStatus,
     StatefulActionNode,
+    TransitionRecorder,
     read_btlog,
 )
 from tampbt.bt.btlog import MAGIC, RECORD_SIZE, BtLog, encode_header, encode_transition
 from tampbt.errors import InputError
+from tampbt.generate.nodes import NODES, register_nodes
 
 REQUIRED = os.environ.get("TAMPBT_REQUIRE_BTCPP", "") == "1"
 
@@ -57,13 +61,15 @@ UNSUPPORTED_BUILTINS = {
     "LoopBool", "LoopDouble", "LoopInt", "LoopString", "SkipUnlessUpdated", "Switch2",
     "Switch3", "Switch4", "Switch5", "Switch6", "WaitValueUpdate", "WasEntryUpdated",
 }
-# Port types tampbt spells differently (it has no unsigned type; its enum type is named
-# without the namespace): (model ID, port) -> (BT.CPP's spelling, tampbt's).
-TYPE_SPELLINGS = {
-    ("Delay", "delay_msec"): ("unsigned int", "int"),
-    ("Sleep", "msec"): ("unsigned int", "int"),
-    ("Timeout", "msec"): ("unsigned int", "int"),
-    ("Precondition", "else"): ("BT::NodeStatus", "NodeStatus"),
+# Port attributes tampbt writes differently: it has no unsigned type, names its enum type
+# without the namespace and writes a double default as Python does, where BT.CPP uses
+# std::to_string. (model ID, port, attribute) -> (BT.CPP's spelling, tampbt's).
+SPELLINGS = {
+    ("Delay", "delay_msec", "type"): ("unsigned int", "int"),
+    ("Sleep", "msec", "type"): ("unsigned int", "int"),
+    ("Timeout", "msec", "type"): ("unsigned int", "int"),
+    ("Precondition", "else", "type"): ("BT::NodeStatus", "NodeStatus"),
+    ("ObjectAtPose", "tolerance", "default"): ("0.020000", "0.02"),
 }
 
 S, F, R = "SUCCESS", "FAILURE", "RUNNING"
@@ -209,9 +215,26 @@ def _run_tampbt(case: dict[str, Any], path: Path) -> list[str]:
         logger.close()
 
 
+def _wait_for_records(path: Path, records: int) -> None:
+    """Wait until BT.CPP's writer thread (it appends every 10 ms; its destructor may drop
+    the last batch) has put the header and ``records`` records in ``path``, then a few
+    periods more, so that any extra record shows up too."""
+    deadline = time.monotonic() + 20  # a bound for a stuck writer, not a speed check
+
+    def expected_size() -> int:
+        data = path.read_bytes()
+        if len(data) < len(MAGIC) + 5:
+            return len(MAGIC) + 5
+        (length,) = struct.unpack_from("<i", data, len(MAGIC) + 1)
+        return len(MAGIC) + 5 + length + 8 + RECORD_SIZE * records
+
+    while path.stat().st_size < expected_size() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    time.sleep(0.05)
+
+
 def _run_btcpp(case: dict[str, Any], path: Path, records: int) -> list[str]:
-    """The same in BT.CPP; waits until its writer thread has written ``records`` records
-    (it writes every 10 ms, and its destructor may drop the last batch)."""
+    """The same in BT.CPP, whose file has at least ``records`` records on return."""
     assert bp is not None
     scripts = _Scripts(case["scripts"])
 
@@ -224,18 +247,7 @@ def _run_btcpp(case: dict[str, Any], path: Path, records: int) -> list[str]:
     tree = factory.create_tree_from_text(case["xml"])
     logger = bp.FileLogger(tree, str(path))
     statuses = _drive(tree.tick_exactly_once, tree.halt_tree, case)
-    deadline = time.monotonic() + 20  # a bound for a stuck writer, not a speed check
-
-    def expected_size() -> int:
-        data = path.read_bytes()
-        if len(data) < len(MAGIC) + 5:
-            return len(MAGIC) + 5
-        (length,) = struct.unpack_from("<i", data, len(MAGIC) + 1)
-        return len(MAGIC) + 5 + length + 8 + RECORD_SIZE * records
-
-    while path.stat().st_size < expected_size() and time.monotonic() < deadline:
-        time.sleep(0.01)
-    time.sleep(0.05)  # a few writer periods more: any extra record BT.CPP logs shows up
+    _wait_for_records(path, records)
     del logger
     gc.collect()
     return statuses
@@ -258,20 +270,45 @@ def _models(root: Element) -> dict[str, tuple[Any, ...]]:
     return models
 
 
-def _respell(models: dict[str, tuple[Any, ...]], which: int) -> dict[str, tuple[Any, ...]]:
-    """Known type spellings replaced by BT.CPP's (``which``: 0 BT.CPP's file, 1 ours)."""
+def _respell(models: dict[str, tuple[Any, ...]], which: int,
+             no_text: frozenset[str]) -> dict[str, tuple[Any, ...]]:
+    """Known spellings replaced by BT.CPP's (``which``: 0 BT.CPP's file, 1 ours); port
+    descriptions dropped for the models in ``no_text``."""
     out = {}
     for model_id, (tag, attrs, ports) in models.items():
         fixed = []
-        for port in ports:
-            attributes = dict(port[1])
-            known = TYPE_SPELLINGS.get((model_id, attributes["name"]))
-            if known is not None:
-                assert attributes.get("type") in (known[0], known[which]), (model_id, port)
-                attributes["type"] = known[0]
-            fixed.append((port[0], tuple(sorted(attributes.items())), *port[2:]))
+        for port_tag, port_attrs, text, children in ports:
+            attributes = dict(port_attrs)
+            for (model, port, attribute), known in SPELLINGS.items():
+                if (model, port) == (model_id, attributes["name"]):
+                    assert attributes.get(attribute) in (known[0], known[which]), \
+                        (model_id, attributes)
+                    attributes[attribute] = known[0]
+            fixed.append((port_tag, tuple(sorted(attributes.items())),
+                          "" if model_id in no_text else text, children))
         out[model_id] = (tag, attrs, tuple(fixed))
     return out
+
+
+def _assert_same_header(ours: BtLog, theirs: BtLog, custom: set[str],
+                        no_text: frozenset[str] = frozenset()) -> None:
+    """The embedded XML: the same trees (uids, paths, ports, pre/post conditions), the
+    same TreeNodesModel but for the built-ins tampbt lacks and the listed spellings."""
+    for log in (ours, theirs):
+        assert log.xml.startswith('<root BTCPP_format="4">') and log.xml.endswith("</root>\n")
+    ours_root, theirs_root = fromstring(ours.xml), fromstring(theirs.xml)
+    assert ours_root.attrib == theirs_root.attrib
+    assert [_norm(t) for t in ours_root.findall("BehaviorTree")] == \
+        [_norm(t) for t in theirs_root.findall("BehaviorTree")]
+    assert [c.tag for c in ours_root] == [c.tag for c in theirs_root]
+    assert ours_root[-1].tag == "TreeNodesModel"
+    ours_models, theirs_models = _models(ours_root), _models(theirs_root)
+    assert set(theirs_models) - set(ours_models) == UNSUPPORTED_BUILTINS
+    assert set(ours_models) <= set(theirs_models)
+    assert custom <= set(ours_models)
+    assert _respell(ours_models, 1, no_text) == {
+        k: v for k, v in _respell(theirs_models, 0, no_text).items()
+        if k not in UNSUPPORTED_BUILTINS}
 
 
 def _check_timestamps(log: BtLog, before_us: int, after_us: int) -> None:
@@ -295,25 +332,11 @@ def test_btlog_agrees_with_btcpp(name: str, tmp_path: Path) -> None:
     theirs = read_btlog(tmp_path / "btcpp.btlog")
     assert ours_statuses == theirs_statuses
 
-    # header: magic, protocol and the XML length field are the same bytes
+    # the same first bytes: magic and protocol
     head = len(MAGIC) + 1
     assert (tmp_path / "tampbt.btlog").read_bytes()[:head] == \
         (tmp_path / "btcpp.btlog").read_bytes()[:head] == MAGIC + b"\x01"
-    assert ours.xml.startswith('<root BTCPP_format="4">') and ours.xml.endswith("</root>\n")
-    assert theirs.xml.startswith('<root BTCPP_format="4">') and theirs.xml.endswith("</root>\n")
-
-    ours_root, theirs_root = fromstring(ours.xml), fromstring(theirs.xml)
-    assert ours_root.attrib == theirs_root.attrib
-    assert [_norm(t) for t in ours_root.findall("BehaviorTree")] == \
-        [_norm(t) for t in theirs_root.findall("BehaviorTree")]
-    assert [c.tag for c in ours_root] == [c.tag for c in theirs_root if c.tag != "TreeNodesModel"
-                                          ] + ["TreeNodesModel"]
-    ours_models, theirs_models = _models(ours_root), _models(theirs_root)
-    assert set(theirs_models) - set(ours_models) == UNSUPPORTED_BUILTINS
-    assert set(ours_models) <= set(theirs_models)
-    assert {"Check", "Work"} <= set(ours_models)
-    assert _respell(ours_models, 1) == {k: v for k, v in _respell(theirs_models, 0).items()
-                                        if k not in UNSUPPORTED_BUILTINS}
+    _assert_same_header(ours, theirs, {"Check", "Work"})
 
     # the same transitions, IDLE ones included, in the same order
     assert [(uid, status) for _, uid, status in ours.transitions] == \
@@ -321,6 +344,96 @@ def test_btlog_agrees_with_btcpp(name: str, tmp_path: Path) -> None:
     assert any(status is NodeStatus.IDLE for _, _, status in ours.transitions)
     for log in (ours, theirs):
         _check_timestamps(log, before, after)
+
+
+def _btcpp_dir() -> Path:
+    """Where tools/btcpp_check/build.sh builds (its defaults)."""
+    if os.environ.get("TAMPBT_BTCPP_DIR"):
+        return Path(os.environ["TAMPBT_BTCPP_DIR"])
+    cache = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(cache) / "tampbt" / "btcpp-4.8.2"
+
+
+@pytest.fixture(scope="module")
+def harness() -> Path:
+    """The C++ harness (tools/btcpp_check), brought up to date by build.sh; the library
+    itself is never built from the tests."""
+    library = _btcpp_dir() / "build" / "libbehaviortree_cpp.so"
+    if not library.is_file():
+        reason = (f"BehaviorTree.CPP 4.8.2 is not built ({library} missing): run "
+                  "tools/btcpp_check/build.sh")
+        if REQUIRED:
+            pytest.fail(f"TAMPBT_REQUIRE_BTCPP=1 but {reason}")
+        pytest.skip(reason)
+    result = subprocess.run(["bash", str(REPO / "tools" / "btcpp_check" / "build.sh")],
+                            capture_output=True, text=True, timeout=600, check=False)
+    assert result.returncode == 0, result.stderr
+    path = Path(result.stdout.strip().splitlines()[-1])
+    assert path.is_file(), result.stdout
+    return path
+
+
+def test_generated_tree_btlog_agrees_with_btcpp(harness: Path, tmp_path: Path) -> None:
+    """The bartender's generated main.xml (pre-conditions, SubTrees, trajectories in
+    ports, the node catalogue's models), ticked once with every custom node SUCCESS and
+    halted: the harness's FileLogger2 and tampbt's write the same header and transitions.
+    (The wheel cannot load these trees: it registers nodes without ports.)"""
+    result = run_cli("plan", "bartender", "-o", str(tmp_path / "plan"), timeout=300)
+    assert result.returncode == 0, result.stderr
+    main = tmp_path / "plan" / "main.xml"
+    before = int(time.time() * 1e6)
+    run = subprocess.run([str(harness), "btlog", str(main), str(tmp_path / "btcpp.btlog")],
+                         capture_output=True, text=True, timeout=120, check=False)
+    assert run.returncode == 0 and "-> SUCCESS" in run.stdout, run.stdout + run.stderr
+
+    factory = Factory()
+    register_nodes(factory, {node_id: (lambda node: NodeStatus.SUCCESS) for node_id in NODES})
+    tree = factory.create_tree_from_file(main)
+    logger = FileLogger2(tree, tmp_path / "tampbt.btlog")
+    assert tree.tick_exactly_once() is NodeStatus.SUCCESS
+    tree.halt_tree()
+    logger.close()
+    after = int(time.time() * 1e6)
+
+    ours, theirs = read_btlog(tmp_path / "tampbt.btlog"), read_btlog(tmp_path / "btcpp.btlog")
+    # the harness words some port descriptions its own way; ports themselves must agree
+    _assert_same_header(ours, theirs, set(NODES), no_text=frozenset(NODES))
+    assert "_successIf" in ours.xml and "_while" in ours.xml and "tj1:" in ours.xml
+    assert [(uid, status) for _, uid, status in ours.transitions] == \
+        [(uid, status) for _, uid, status in theirs.transitions]
+    assert len(ours.transitions) > 10
+    for log in (ours, theirs):
+        _check_timestamps(log, before, after)
+
+
+@needs_btcpp
+@pytest.mark.xfail(strict=True, reason="tampbt's SimpleActionNode returns without the "
+                   "IDLE->RUNNING transition BT.CPP's SimpleActionNode::tick() sets first "
+                   "(src/tampbt/bt/node.py); not a .btlog matter, reported to the lead")
+def test_simple_action_transitions_agree_with_btcpp(tmp_path: Path) -> None:
+    if bp is None:
+        pytest.fail("TAMPBT_REQUIRE_BTCPP=1 but behaviortreepy is not installed")
+    xml = _doc('<BehaviorTree ID="MainTree"><Sequence><Act name="a"/><Act name="b"/>'
+               "</Sequence></BehaviorTree>")
+    factory = Factory()
+    factory.register_simple_action("Act", lambda node: NodeStatus.SUCCESS)
+    tree = factory.create_tree_from_text(xml)
+    recorder = TransitionRecorder(tree)
+    tree.tick_exactly_once()
+    ours = [(uid, status.name) for _, uid, _, _, status in recorder.transitions]
+    recorder.close()
+    assert bp is not None
+    cpp_factory = bp.BehaviorTreeFactory()
+    cpp_factory.register_simple_action("Act", lambda node: bp.NodeStatus.SUCCESS)
+    cpp_tree = cpp_factory.create_tree_from_text(xml)
+    logger = bp.FileLogger(cpp_tree, str(tmp_path / "btcpp.btlog"))
+    cpp_tree.tick_exactly_once()
+    _wait_for_records(tmp_path / "btcpp.btlog", len(ours))
+    del logger
+    gc.collect()
+    theirs = [(uid, status.name) for _, uid, status in
+              read_btlog(tmp_path / "btcpp.btlog").transitions]
+    assert ours == theirs
 
 
 def test_close_writes_everything_and_flush_is_live(tmp_path: Path) -> None:

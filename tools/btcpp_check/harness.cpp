@@ -5,9 +5,13 @@
 //        harness bench SECONDS TREE.xml...   (bench/bt_tick.py: ns per node tick)
 //        harness case NAME.xml NAME.input.json  (a ../shared/btcpp-conformance case: prints
 //        its trace as JSON, the schema of NAME.trace.json without blackboard snapshots)
+//        harness btlog MAIN.xml OUT.btlog  (BT.CPP's own FileLogger2 while MAIN.xml is
+//        ticked once all-SUCCESS and halted: tests/test_btlog_conformance.py)
 #include <behaviortree_cpp/bt_factory.h>
 #include <behaviortree_cpp/contrib/json.hpp>
 #include <behaviortree_cpp/loggers/abstract_logger.h>
+#include <behaviortree_cpp/loggers/bt_file_logger_v2.h>
+#include <behaviortree_cpp/xml_parsing.h>
 #include <fstream>
 #include <algorithm>
 #include <chrono>
@@ -16,6 +20,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <thread>
 
 using namespace BT;
 
@@ -314,6 +319,57 @@ static int runCase(const std::string& xml, const std::string& input_path)
   return 0;
 }
 
+// "btlog" mode: the .btlog BT.CPP writes for a tree ticked once with every custom node
+// SUCCESS (mode 0), then halted. FileLogger2's writer thread appends every <= 10 ms and its
+// destructor can drop the last batch, so the logger is kept until the file holds every
+// transition a second logger counted (bounded wait: 20 s).
+struct CountingLogger : public StatusChangeLogger
+{
+  explicit CountingLogger(TreeNode* root) : StatusChangeLogger(root)
+  {
+    enableTransitionToIdle(true);
+  }
+  void callback(Duration, const TreeNode&, NodeStatus, NodeStatus) override
+  {
+    count++;
+  }
+  void flush() override {}
+  size_t count = 0;
+};
+
+static int writeBtlog(const char* tree_xml, const char* out_path)
+{
+  try
+  {
+    g_mode = 0;
+    BehaviorTreeFactory factory;
+    registerCatalogue(factory);
+    Tree tree = factory.createTreeFromFile(std::filesystem::absolute(tree_xml));
+    const size_t header = 18 + 1 + 4 + WriteTreeToXML(tree, true, true).size() + 8;
+    CountingLogger counter(tree.rootNode());
+    {
+      FileLogger2 logger(tree, out_path);
+      NodeStatus s = tree.tickExactlyOnce();
+      tree.haltTree();
+      const size_t expected = header + 9 * counter.count;
+      auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+      while(std::filesystem::file_size(out_path) < expected &&
+            std::chrono::steady_clock::now() < deadline)
+      {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
+      std::cout << "btlog " << out_path << " tickExactlyOnce -> " << toStr(s)
+                << " transitions=" << counter.count << "\n";
+    }
+    return 0;
+  }
+  catch(std::exception& e)
+  {
+    std::cout << "  ERROR: " << e.what() << "\n";
+    return 1;
+  }
+}
+
 int main(int argc, char** argv)
 {
   int failures = 0;
@@ -326,6 +382,15 @@ int main(int argc, char** argv)
       return 2;
     }
     return runCase(argv[2], argv[3]);
+  }
+  if(what == "btlog")
+  {
+    if(argc != 4)
+    {
+      std::cerr << "usage: harness btlog MAIN.xml OUT.btlog\n";
+      return 2;
+    }
+    return writeBtlog(argv[2], argv[3]);
   }
   if(what == "bench")
   {
