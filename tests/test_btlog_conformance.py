@@ -342,6 +342,11 @@ def test_btlog_agrees_with_btcpp(name: str, tmp_path: Path) -> None:
     assert [(uid, status) for _, uid, status in ours.transitions] == \
         [(uid, status) for _, uid, status in theirs.transitions]
     assert any(status is NodeStatus.IDLE for _, _, status in ours.transitions)
+    # a skipped node keeps IDLE in both engines: SKIPPED is never logged ("e" is skipped:
+    # its script would fail the sequence)
+    assert all(status is not NodeStatus.SKIPPED for _, _, status in theirs.transitions)
+    if name == "pre_post_conditions":
+        assert ours_statuses[-1] == S
     for log in (ours, theirs):
         _check_timestamps(log, before, after)
 
