@@ -2,7 +2,8 @@
 # driver, and the example that ticks a generated main.xml in BehaviorTree.CPP 4.
 #   cmake -S cpp -B build/cpp [-DCMAKE_PREFIX_PATH=<BehaviorTree.CPP install prefix>]
 #   cmake --build build/cpp
-# Without BehaviorTree.CPP only the decoder and its test driver are built.
+# Without BehaviorTree.CPP only the decoder and its test driver are built. Added to another
+# project with add_subdirectory(), it defines the target tampbt::trajectory only.
 # (tools/btcpp_check/build_example.sh compiles the example without CMake, for the tests.)
 cmake_minimum_required(VERSION 3.16)
 project(tampbt_cpp LANGUAGES CXX)
@@ -12,6 +13,11 @@ add_library(tampbt::trajectory ALIAS tampbt_trajectory)
 target_include_directories(tampbt_trajectory INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_compile_features(tampbt_trajectory INTERFACE cxx_std_17)
+
+# the programs only when this is the top project (not through add_subdirectory)
+if(NOT CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  return()
+endif()
 
 # the decoder alone, without BehaviorTree.CPP even when it is installed
 add_executable(tampbt_decode_tool tests/decode_tool.cpp)
