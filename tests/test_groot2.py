@@ -664,3 +664,10 @@ def test_run_with_groot_serves_the_running_tree(tmp_path: Path) -> None:
     assert len(buffers) > 5
     assert any(1 in c for c in codes) and any(c & {12, 13} for c in codes)
     check_ports_free(port)  # the run freed its ports
+
+
+def test_a_port_outside_the_range_is_refused() -> None:
+    with pytest.raises(ValueError, match=r"outside 1\.\.65534"):
+        Groot2Publisher(make_tree(), 65535)
+    with pytest.raises(ValueError, match=r"outside 1\.\.65534"):
+        check_ports_free(0)

@@ -118,9 +118,23 @@ class _RequestError(Exception):
     """A request the server answers with an error reply."""
 
 
+def _bind(sock: zmq.Socket, port: int) -> None:
+    """Bind ``tcp://*:port`` as BT.CPP does; a failure is an ``OSError`` naming the port
+    (:class:`PortInUseError` when it is taken)."""
+    try:
+        sock.bind(f"tcp://*:{port}")
+    except zmq.ZMQError as error:
+        if error.errno == errno.EADDRINUSE:
+            raise PortInUseError(port) from None
+        raise OSError(error.errno, f"cannot listen on port {port}: {error.strerror}") from None
+
+
 def check_ports_free(server_port: int) -> None:
-    """Raise :class:`PortInUseError` unless ``server_port`` and ``server_port + 1`` can be
-    bound now (binds and releases them, as the publisher would bind them)."""
+    """Raise :class:`PortInUseError` (or another ``OSError``) unless ``server_port`` and
+    ``server_port + 1`` can be bound now (binds and releases them, as the publisher
+    would bind them)."""
+    if not 1 <= server_port <= 65534:
+        raise ValueError(f"Groot2 server port {server_port} is outside 1..65534")
     ctx = zmq.Context()
     sockets = []
     try:
@@ -128,12 +142,7 @@ def check_ports_free(server_port: int) -> None:
             sock = ctx.socket(zmq.PUB)
             sock.setsockopt(zmq.LINGER, 0)
             sockets.append(sock)
-            try:
-                sock.bind(f"tcp://*:{port}")
-            except zmq.ZMQError as error:
-                if error.errno == errno.EADDRINUSE:
-                    raise PortInUseError(port) from None
-                raise
+            _bind(sock, port)
     finally:
         for sock in sockets:
             sock.close(linger=0)
@@ -359,13 +368,16 @@ class Groot2Publisher:
     """Serve ``tree`` to Groot2 (and any Groot2-protocol client) on ``server_port`` (REP)
     and ``server_port + 1`` (PUB) until :meth:`close`.
 
-    Raises :class:`PortInUseError` when a port is taken. :meth:`set_tree` switches to
+    Raises :class:`PortInUseError` when a port is taken (another ``OSError`` when it
+    cannot be bound for another reason). :meth:`set_tree` switches to
     another tree (or the same one after it was edited): new XML, statuses and a new
     unique id, which tells Groot2 to fetch the tree again.
     """
 
     def __init__(self, tree: Tree, server_port: int = DEFAULT_PORT, *,
                  max_heartbeat_delay: float = 5.0) -> None:
+        if not 1 <= server_port <= 65534:
+            raise ValueError(f"Groot2 server port {server_port} is outside 1..65534")
         self.server_port = server_port
         self.publisher_port = server_port + 1
         self.max_heartbeat_delay = max_heartbeat_delay
@@ -388,13 +400,8 @@ class Groot2Publisher:
             sock.setsockopt(zmq.LINGER, 0)
             sock.setsockopt(zmq.SNDTIMEO, 1000)
         try:
-            for sock, port in ((self._server, server_port), (self._publisher, server_port + 1)):
-                try:
-                    sock.bind(f"tcp://*:{port}")
-                except zmq.ZMQError as error:
-                    if error.errno == errno.EADDRINUSE:
-                        raise PortInUseError(port) from None
-                    raise
+            _bind(self._server, server_port)
+            _bind(self._publisher, server_port + 1)
             self.set_tree(tree)
         except BaseException:
             self._release_sockets()

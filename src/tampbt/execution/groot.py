@@ -23,10 +23,11 @@ if TYPE_CHECKING:
 __all__ = ["GrootObserver"]
 
 
-def _port_error(port: int, taken: int) -> UsageError:
-    return UsageError(
-        f"--groot {port}: port {taken} is already in use (Groot2 needs ports {port} and "
-        f"{port + 1})", hint=f"pick free ports with --groot OTHER_PORT, e.g. --groot {port + 2}")
+def _port_error(port: int, error: OSError) -> UsageError:
+    what = (f"port {error.port} is already in use" if isinstance(error, PortInUseError)
+            else str(error.strerror or error))
+    return UsageError(f"--groot {port}: {what} (Groot2 needs ports {port} and {port + 1})",
+                      hint=f"pick free ports with --groot OTHER_PORT, e.g. --groot {port + 2}")
 
 
 class GrootObserver(RunObserver):
@@ -40,8 +41,8 @@ class GrootObserver(RunObserver):
         self.publisher: Groot2Publisher | None = None
         try:
             check_ports_free(port)
-        except PortInUseError as error:
-            raise _port_error(port, error.port) from None
+        except OSError as error:
+            raise _port_error(port, error) from None
 
     def tree_changed(self, tree: Tree, ctx: ExecutionContext) -> None:
         """Start publishing with the first tree; later trees replace it."""
@@ -50,8 +51,8 @@ class GrootObserver(RunObserver):
             return
         try:
             self.publisher = Groot2Publisher(tree, self.port)
-        except PortInUseError as error:  # taken since __init__
-            raise _port_error(self.port, error.port) from None
+        except OSError as error:  # taken since __init__
+            raise _port_error(self.port, error) from None
         self.say(f"Groot2: connect to localhost:{self.port}")
 
     def finished(self, result: RunResult) -> None:
