@@ -461,8 +461,11 @@ def test_close_writes_everything_and_flush_is_live(tmp_path: Path) -> None:
         time.sleep(0.005)
     assert len(read_btlog(path).transitions) > len(first)
     tree.tick_exactly_once()
+    writer = logger._writer
+    assert writer is not None and writer.is_alive()
     logger.close()
     assert len(read_btlog(path).transitions) == 3 * len(first)
+    assert not writer.is_alive()  # close() ends the writer thread
 
 
 # ------------------------------------------------------------------ reader

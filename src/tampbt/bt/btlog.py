@@ -14,7 +14,8 @@ Layout (little endian), as BT.CPP 4.8.2 ``src/loggers/bt_file_logger_v2.cpp`` wr
 BT.CPP queues transitions and a writer thread appends them, flushing the file, at most
 every 10 ms; :class:`FileLogger2` does the same, so a live file lags by a few milliseconds
 and a crashed run keeps what was logged until just before it. Unlike BT.CPP's destructor,
-:meth:`FileLogger2.close` always writes the last queued transitions.
+:meth:`FileLogger2.close` always writes the last queued transitions; unlike BT.CPP's
+thread, ours ends after a second with nothing to write (the next transition starts one).
 """
 
 from __future__ import annotations
@@ -40,6 +41,8 @@ PROTOCOL = 1
 RECORD_SIZE = 9
 #: The writer wakes at most this often (BT.CPP's writer thread: 10 ms).
 WRITE_PERIOD_S = 0.010
+#: A writer thread with nothing to write for this long ends (the next record restarts one).
+IDLE_EXIT_S = 1.0
 _DELTA_MASK = (1 << 48) - 1
 
 
@@ -74,9 +77,7 @@ class FileLogger2(StatusChangeLogger):
         self._lock = threading.Lock()  # guards _pending and the file
         self._wake = threading.Condition(self._lock)
         self._closing = False
-        self._writer = threading.Thread(target=self._write_loop, name="FileLogger2",
-                                        daemon=True)
-        self._writer.start()
+        self._writer: threading.Thread | None = None
         super().__init__(tree, show_idle=True)
 
     @property
@@ -94,6 +95,10 @@ class FileLogger2(StatusChangeLogger):
             if not self._pending:
                 self._wake.notify()
             self._pending += record
+            if self._writer is None and not self._closing:
+                self._writer = threading.Thread(target=self._write_loop, name="FileLogger2",
+                                                daemon=True)
+                self._writer.start()
 
     def _write_pending(self) -> None:
         # caller holds the lock
@@ -105,7 +110,12 @@ class FileLogger2(StatusChangeLogger):
     def _write_loop(self) -> None:
         while True:
             with self._lock:
-                self._wake.wait_for(lambda: bool(self._pending) or self._closing)
+                if not self._wake.wait_for(lambda: bool(self._pending) or self._closing,
+                                           IDLE_EXIT_S):
+                    # idle: end, the next transition starts a writer again (a logger
+                    # never closed leaves no thread behind)
+                    self._writer = None
+                    return
                 if self._closing:
                     return  # close() writes the rest
             # what arrives within one period goes out in one write, as in BT.CPP
@@ -124,7 +134,9 @@ class FileLogger2(StatusChangeLogger):
         with self._lock:
             self._closing = True
             self._wake.notify()
-        self._writer.join()
+            writer = self._writer
+        if writer is not None:
+            writer.join()
         with self._lock:
             self._write_pending()
             self._file.close()
