@@ -40,9 +40,11 @@ request has come for ``max_heartbeat_delay`` seconds, so a client that vanishes 
 freeze the tree.
 
 Threading: the tree is ticked on the caller's thread; the server thread never ticks nor
-touches nodes. Status changes reach a byte buffer under a lock from the tree's status
-callbacks; the XML is written by :meth:`Groot2Publisher.set_tree` on the caller's thread;
-blackboards are read with atomic reads (a key list, then each entry's value).
+touches nodes (only a hook's tick function is swapped from it, a reference store, as
+BT.CPP does). The tree's status callbacks store into a byte buffer (atomic item stores;
+the server copies it at once); the XML and the buffer are made by
+:meth:`Groot2Publisher.set_tree` on the caller's thread; blackboards are read with atomic
+reads (a copy of the key list, then each entry's value).
 """
 
 from __future__ import annotations
@@ -381,7 +383,7 @@ class Groot2Publisher:
         self.server_port = server_port
         self.publisher_port = server_port + 1
         self.max_heartbeat_delay = max_heartbeat_delay
-        self._lock = threading.Lock()  # guards _served, the status bytes and recording
+        self._lock = threading.Lock()  # guards swapping _served and the recording state
         self._hooks_lock = threading.Lock()
         self._hooks: dict[int, _Hook] = {}
         self._recording = False
@@ -452,16 +454,16 @@ class Groot2Publisher:
 
     def _on_status(self, timestamp: float, node: TreeNode, prev: NodeStatus,
                    status: NodeStatus) -> None:
+        # On the ticking thread, once per transition: no lock. A bytearray item store and
+        # a deque append are atomic; a buffer swapped out by set_tree meanwhile is dropped.
+        served = self._served
         uid = node.uid & 0xFFFF
-        code = _IDLE_FROM + prev.value if status is IDLE else status.value
-        with self._lock:
-            served = self._served
-            offset = served.offsets.get(uid) if served is not None else None
-            if offset is None or served is None or served.nodes.get(uid) is not node:
-                return  # a node created by an edit, served after the next set_tree
-            served.status[offset] = code
-            if self._recording:
-                self._transitions.append((timestamp, uid, status.value))
+        offset = served.offsets.get(uid) if served is not None else None
+        if offset is None or served is None or served.nodes[uid] is not node:
+            return  # a node created by an edit: served after the next set_tree
+        served.status[offset] = _IDLE_FROM + prev.value if status is IDLE else status.value
+        if self._recording:
+            self._transitions.append((timestamp, uid, status.value))
 
     # -- lifecycle -----------------------------------------------------------------------
     def close(self) -> None:
@@ -536,8 +538,7 @@ class Groot2Publisher:
         if kind == RequestType.FULLTREE:
             reply.append(served.xml)
         elif kind == RequestType.STATUS:
-            with self._lock:
-                reply.append(bytes(served.status))
+            reply.append(bytes(served.status))  # one atomic copy
         elif kind == RequestType.BLACKBOARD:
             names = second().decode("utf-8", "replace").split(";")
             dump: dict[str, Any] = {name: blackboard_json(served.blackboards[name])
