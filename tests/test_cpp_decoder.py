@@ -351,3 +351,46 @@ def test_example_bad_usage(example: Path, tmp_path: Path, generated: dict[str, P
     broken.write_text('<root BTCPP_format="4">\n  <include path="gone.xml"/>\n</root>\n')
     assert_one_line_error(tick(example, broken), f"{broken}:2: included file", "gone.xml",
                           "missing")
+
+
+def test_example_user_tree_explicit_syntax_blackboard_and_custom_nodes(example: Path,
+                                                                       tmp_path: Path) -> None:
+    # a tree as a user template may write it: explicit <Action ID=...> syntax, a trajectory
+    # through the blackboard (a Script's string, converted by the port's type), node IDs
+    # that only its TreeNodesModel declares (typed ports, an entity in a description)
+    t = Trajectory(("shoulder", "elbow"), ((0.0, 1.0), (0.25, -2.0)), (0.0, 0.5))
+    main = tmp_path / "main.xml"
+    main.write_text(f'''<root BTCPP_format="4" main_tree_to_execute="Main">
+  <!-- <FollowTrajectory trajectory="in a comment: not read"/> -->
+  <BehaviorTree ID="Main">
+    <Sequence name="all">
+      <Script code="traj:='{t.encode()}'"/>
+      <Condition ID="MyCheck" name="check" limit="3"/>
+      <Action ID="FollowTrajectory" name="literal"
+              trajectory="{t.encode()}"/>
+      <FollowTrajectory name="from_blackboard" trajectory="{{traj}}"/>
+      <Wave name="wave" amplitude="0.5"/>
+    </Sequence>
+  </BehaviorTree>
+  <TreeNodesModel>
+    <Condition ID="MyCheck">
+      <input_port name="limit" type="int" default="2">a &quot;limit&quot; &amp; more</input_port>
+    </Condition>
+    <Action ID="FollowTrajectory"><input_port name="trajectory" type="std::string"/></Action>
+    <Action ID="Wave"><input_port name="amplitude" type="double"/></Action>
+  </TreeNodesModel>
+</root>
+''')
+    dump = tmp_path / "dump.txt"
+    result = tick(example, main, "--dump", dump)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "SUCCESS after 1 tick, 2 trajectories decoded" in result.stdout, result.stdout
+    assert "a tampbt::Trajectory on the blackboard" in result.stdout, result.stdout
+    rows = [line.split("\t") for line in dump.read_text().splitlines()]
+    assert [(path, raw) for path, raw, _ in rows] == [("literal", t.encode()),
+                                                      ("from_blackboard", "-")]
+    assert all(exact == python_exact(t) for _, _, exact in rows)
+    # the custom condition fails: the sequence stops before any motion
+    result = tick(example, main, "--status", "MyCheck=FAILURE")
+    assert result.returncode == 1, result.stdout + result.stderr
+    assert "FAILURE after 1 tick, 0 trajectories decoded" in result.stdout, result.stdout

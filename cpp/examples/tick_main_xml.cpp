@@ -13,7 +13,8 @@
 // (`_successIf="plan_step > i"`) reads. FollowTrajectory declares
 // BT::InputPort<tampbt::Trajectory>("trajectory") and prints each decoded trajectory; with
 // --dump FILE every decoded trajectory is written as exact text (exact_text.hpp), one line
-// "<node path>\t<port string>\t<exact text>", for tests that compare with Python bit for bit.
+// "<node path>\t<port string, or - for a Trajectory on the blackboard>\t<exact text>", for
+// tests that compare with Python bit for bit.
 //
 // Exit status: 0 the tree returned SUCCESS, 1 it returned FAILURE or was still RUNNING after
 // --max-ticks, 2 bad usage or bad input (one "error:" line on stderr naming file and line).
@@ -316,7 +317,8 @@ void scanFile(const fs::path& path, Catalogue& cat, const std::string& included_
        (tag.name == "FollowTrajectory" || (id && *id == "FollowTrajectory")))
     {
       for(std::size_t a = 0; a < tag.attrs.size(); a++)
-        if(tag.attrs[a].first == "trajectory" && !BT::TreeNode::isBlackboardPointer(tag.attrs[a].second))
+        if(tag.attrs[a].first == "trajectory" &&
+           !BT::TreeNode::isBlackboardPointer(tag.attrs[a].second))
         {
           const std::string* nm = tag.attr("name");
           cat.trajectories.push_back({ file, nm ? *nm : "", tag.attrs[a].second,
@@ -357,13 +359,17 @@ public:
     // the decoder runs inside getInput, through BT::convertFromString<tampbt::Trajectory>
     const BT::Expected<tampbt::Trajectory> t = getInput<tampbt::Trajectory>("trajectory");
     if(!t) throw BT::RuntimeError(fullPath(), ": ", t.error());
+    // the port's text, unless it names a blackboard entry holding a decoded Trajectory
     const auto raw = getInput<std::string>("trajectory");
     std::cout << "FollowTrajectory " << fullPath() << ": " << t->joint_names.size()
               << " joints (" << (t->joint_names.empty() ? "" : t->joint_names.front())
               << (t->joint_names.size() > 1 ? ".." + t->joint_names.back() : "") << "), "
-              << t->times.size() << " samples, " << t->duration() << " s, re-encoded "
-              << (raw && t->encode() == *raw ? "identical" : "DIFFERENT") << "\n";
-    g_dump.push_back(fullPath() + "\t" + (raw ? *raw : "") + "\t" + tampbt_example::exactText(*t));
+              << t->times.size() << " samples, " << t->duration() << " s, "
+              << (!raw                     ? "a tampbt::Trajectory on the blackboard"
+                  : t->encode() == *raw    ? "re-encoded identical"
+                                           : "re-encoded DIFFERENT")
+              << "\n";
+    g_dump.push_back(fullPath() + "\t" + (raw ? *raw : "-") + "\t" + tampbt_example::exactText(*t));
     return result_;
   }
 
@@ -470,7 +476,8 @@ Options parseArgs(int argc, char** argv)
       const std::string s = eq == std::string::npos ? "" : v.substr(eq + 1);
       if(eq == std::string::npos || (s != "SUCCESS" && s != "FAILURE"))
         throw InputError("--status " + v + ": use ID=SUCCESS or ID=FAILURE");
-      opt.status[v.substr(0, eq)] = s == "SUCCESS" ? BT::NodeStatus::SUCCESS : BT::NodeStatus::FAILURE;
+      opt.status[v.substr(0, eq)] =
+          s == "SUCCESS" ? BT::NodeStatus::SUCCESS : BT::NodeStatus::FAILURE;
     }
     else if(arg == "--dump")
       opt.dump = value();

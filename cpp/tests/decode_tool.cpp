@@ -118,6 +118,10 @@ void selftest()
   check(line.sample(2.0) == std::vector<double>({ 1.0, 3.0 }), "sample in the second span");
   check(line.sample(-1.0) == line.start() && line.sample(9.0) == line.end(), "clamped");
   check(line.path_length() == std::sqrt(5.0) + 2.0, "path length");
+  check(std::isnan(line.sample(std::nan("")).at(1)), "sample(NaN) is NaN, as numpy.interp");
+  tampbt::Trajectory odd = line;
+  odd.times = { 0.0, 1.0, std::nan("") };  // accepted by the format (NaN is not compared)
+  check(odd.sample(0.5).size() == 2 && odd.sample(2.0).size() == 2, "NaN time stamp, in range");
   // the empty trajectory is valid: 6 header bytes
   check(tampbt::Trajectory{}.encode() == "tj1:AAAAAAAA", "empty trajectory");
   check(tampbt::decode("tj1:AAAAAAAA").times.empty(), "empty trajectory decodes");

@@ -59,12 +59,17 @@ struct Trajectory
   std::vector<double> sample(double t) const
   {
     if(times.empty()) throw std::out_of_range("tampbt::Trajectory::sample: no samples");
+    if(std::isnan(t)) return std::vector<double>(joint_names.size(), t);
     if(t <= times.front()) return positions.front();
     if(t >= times.back()) return positions.back();
-    // first sample strictly after t; the one before it is at or before t
-    const auto hi = static_cast<std::size_t>(
-        std::upper_bound(times.begin(), times.end(), t) - times.begin());
-    const std::size_t lo = hi - 1;
+    // bisection for times[lo] <= t < times[hi]; written out rather than std::upper_bound,
+    // whose sorted-range precondition a NaN time stamp (valid in the format) would break
+    std::size_t lo = 0, hi = times.size() - 1;
+    while(hi - lo > 1)
+    {
+      const std::size_t mid = lo + (hi - lo) / 2;
+      (times[mid] <= t ? lo : hi) = mid;
+    }
     const double span = times[hi] - times[lo];
     const double w = span > 0.0 ? (t - times[lo]) / span : 0.0;
     std::vector<double> out(joint_names.size());
