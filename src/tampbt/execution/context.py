@@ -14,10 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
+from tampbt.errors import UsageError
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.scene import Body, Shape
 from tampbt.motion.trajectory import Trajectory
-from tampbt.robot.backend import Observation, Perception, RobotBackend
+from tampbt.robot.backend import Observation, Perception, RobotBackend, WorldControl
 from tampbt.tamp.manager import MotionState, TampManager
 from tampbt.tamp.problem import GeometricState, TampProblem
 from tampbt.tamp.solution import ActionSolution, TampSolution
@@ -268,14 +269,23 @@ class ExecutionContext:
         return measured
 
     def _end_effector_pose(self) -> Pose | None:
-        pose = getattr(self.backend, "end_effector_pose", None)
-        return pose() if callable(pose) else None
+        return self.backend.end_effector_pose()
 
     # ------------------------------------------------------------------ the world changes
+    def world_control(self) -> WorldControl:
+        """The simulated world's control (perturbations); a :class:`UsageError` on a
+        backend without one (a real robot)."""
+        world = self.backend.world_control
+        if world is None:
+            raise UsageError("this backend controls no simulated world: perturbations "
+                             "need the simulation (in process, or a tampbt sim-server)",
+                             hint="drop --perturb, or run against tampbt sim-server")
+        return world
+
     def add_obstacle(self, name: str, size: tuple[float, float, float], pose: Pose) -> None:
         """A new obstacle appears: in the simulation, and (perceived) in the planning
         world, so trajectories through it are found and replanned."""
-        self.backend.add_obstacle(name, size, pose)  # type: ignore[attr-defined]
+        self.world_control().add_obstacle(name, size, pose)
         body = Body(label=name, pose=pose, shapes=(Shape("box", size=size),))
         scene = replace(self.problem.scene, obstacles=(*self.problem.scene.obstacles, body))
         self.problem = replace(self.problem, scene=scene)

@@ -387,17 +387,15 @@ class FollowTrajectory(_SkillNode):
         if trajectory is None:
             trajectory = cache[text] = Trajectory.decode(text)
         q = np.asarray(self.context.observe().configuration, dtype=float)
-        names = getattr(self.context.backend, "names", None)
-        if names is not None:
-            index = {n: i for i, n in enumerate(names)}
-            pairs = [(index[n], v) for n, v in zip(trajectory.joint_names, trajectory.start,
-                                                   strict=True) if n in index]
-            if pairs:
-                measured = q[[i for i, _ in pairs]]
-                planned = np.asarray([v for _, v in pairs])
-                gap = float(np.max(np.abs(_angle_diff(measured, planned))))
-                if gap > START_TOLERANCE:
-                    return self._recover(f"the robot is {gap:.3f} from the trajectory's start")
+        index = {n: i for i, n in enumerate(self.context.backend.names)}
+        pairs = [(index[n], v) for n, v in zip(trajectory.joint_names, trajectory.start,
+                                               strict=True) if n in index]
+        if pairs:
+            measured = q[[i for i, _ in pairs]]
+            planned = np.asarray([v for _, v in pairs])
+            gap = float(np.max(np.abs(_angle_diff(measured, planned))))
+            if gap > START_TOLERANCE:
+                return self._recover(f"the robot is {gap:.3f} from the trajectory's start")
         blocked = start_blocked(self.context, trajectory)
         if blocked is not None:
             return self._recover(f"trajectory blocked {blocked}")

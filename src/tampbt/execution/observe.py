@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from tampbt.execution.context import ExecutionContext, RunEvent
     from tampbt.execution.perturb import Perturbation
     from tampbt.execution.runner import RunResult
-    from tampbt.robot.sim import SimBackend
+    from tampbt.robot.backend import RobotBackend
 
 __all__ = ["RunObserver"]
 
@@ -28,8 +28,8 @@ __all__ = ["RunObserver"]
 class RunObserver:
     """Base class: every hook does nothing; override the ones you need."""
 
-    def started(self, ctx: ExecutionContext, backend: SimBackend) -> None:
-        """The simulation is set up and the plan is known (``ctx.solution``)."""
+    def started(self, ctx: ExecutionContext, backend: RobotBackend) -> None:
+        """The robot backend is up and the plan is known (``ctx.solution``)."""
 
     def tree_changed(self, tree: Tree, ctx: ExecutionContext) -> None:
         """``tree`` is now the tree being ticked (built, or edited in place)."""

@@ -114,7 +114,7 @@ class Injector:
 
     def due(self, now: float, ctx: ExecutionContext) -> list[Applied]:
         """Apply every perturbation whose time has come."""
-        held = ctx.backend.held_object()  # type: ignore[attr-defined]
+        held = ctx.backend.held_object()
         if held != self._held_label:  # a new grasp (or a release) starts now
             self._held_label, self._grasp_started = held, now
         done = []
@@ -147,7 +147,7 @@ class Injector:
     def _next_pick(self, ctx: ExecutionContext) -> str | None:
         check = ctx.monitor.current_step(ctx.symbolic_state())
         first = check.step or 1
-        held = ctx.backend.held_object()  # type: ignore[attr-defined]
+        held = ctx.backend.held_object()
         for step in ctx.solution.steps[first - 1:]:
             if step.kind == "pick" and step.object != held:
                 return step.object
@@ -160,12 +160,12 @@ class Injector:
             # 0.2 s into a grasp made at or after the perturbation's time, while lifting:
             # the object falls back onto its support
             held = self._held_label
-            now = sim.time  # type: ignore[attr-defined]
+            now = sim.time
             if (held is None or (p.target and held != p.target)
                     or self._grasp_started < self._due_since(p, now)
                     or now - self._grasp_started < 0.2):
                 return None
-            sim.drop_held()  # type: ignore[attr-defined]
+            ctx.world_control().drop_held()
             return True, f"dropped {held}"
         if p.kind == "goal":
             return self._achieve_goal(ctx)
@@ -179,25 +179,25 @@ class Injector:
             label = p.target or self._next_pick(ctx)
         if label is None:
             return False, f"{p.kind}: nothing left to pick, no effect"
-        if label not in sim.object_labels:  # type: ignore[attr-defined]
+        if label not in sim.object_labels:
             raise UsageError(f"perturbation {p}: no object {label!r} in the scene",
-                             hint="objects: " + ", ".join(sim.object_labels))  # type: ignore[attr-defined]
-        pose = sim.object_pose(label)  # type: ignore[attr-defined]
+                             hint="objects: " + ", ".join(sim.object_labels))
+        pose = sim.object_pose(label)
         if p.kind == "remove":
-            sim.remove_object(label)  # type: ignore[attr-defined]
+            ctx.world_control().remove_object(label)
             return True, f"removed {label}"
         if p.kind == "nudge":
             angle = float(self.rng.uniform(0, 2 * math.pi))
             offset = 0.035 * np.array([math.cos(angle), math.sin(angle), 0.0])
             moved = Pose(tuple(np.add(pose.position, offset)), pose.quaternion)
-            sim.set_object_pose(label, moved)  # type: ignore[attr-defined]
+            ctx.world_control().set_object_pose(label, moved)
             return True, f"nudged {label} by 3.5 cm"
         if p.kind == "relocate":
             target = (self._into(ctx, target_region, pose) if target_region
                       else self._other_region(ctx, label, pose))
             if target is None:
                 return False, f"relocate: no other region for {label}, no effect"
-            sim.set_object_pose(label, target[1])  # type: ignore[attr-defined]
+            ctx.world_control().set_object_pose(label, target[1])
             return True, f"relocated {label} to {target[0]}"
         raise AssertionError(p.kind)  # pragma: no cover
 
@@ -239,7 +239,7 @@ class Injector:
         sim = ctx.backend
         moved, full = [], []
         task = ctx.problem.task
-        poses = {label: sim.object_pose(label) for label in sim.object_labels}  # type: ignore[attr-defined]
+        poses = {label: sim.object_pose(label) for label in sim.object_labels}
         for pred, test in ctx.problem.config.predicates.items():
             if test.test != "object-in-region":
                 continue
@@ -248,7 +248,7 @@ class Injector:
                     if f"({pred} {obj} {reg})" not in task.goal_text:
                         continue
                     label, region_name = ctx.problem.scene_label(obj), ctx.problem.scene_label(reg)
-                    if label not in poses or sim.held_object() == label:  # type: ignore[attr-defined]
+                    if label not in poses or sim.held_object() == label:
                         continue
                     region = ctx.problem.scene.region(region_name)
                     pose = poses[label]
@@ -260,7 +260,7 @@ class Injector:
                         full.append(label)
                         continue
                     poses[label] = Pose(spots[0], pose.quaternion)
-                    sim.set_object_pose(label, poses[label])  # type: ignore[attr-defined]
+                    ctx.world_control().set_object_pose(label, poses[label])
                     moved.append(label)
         if not moved:
             why = f"no free spot for {', '.join(full)}" if full else "nothing left to serve"

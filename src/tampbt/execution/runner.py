@@ -36,13 +36,18 @@ from tampbt.execution.observe import RunObserver
 from tampbt.execution.perturb import Applied, Injector, Perturbation
 from tampbt.execution.record import StateRecorder
 from tampbt.generate import action_document, generate_trees
-from tampbt.robot.perception import SimPerception
-from tampbt.robot.sim import SimBackend
+from tampbt.robot.backend import RobotBackend, RobotContact
+from tampbt.robot.perception import BackendPerception
 from tampbt.tamp.manager import TampManager
 from tampbt.tamp.problem import GeometricState, TampProblem, load_tamp_problem
 from tampbt.tamp.solution import ActionSolution
 
-__all__ = ["STRATEGIES", "RunObserver", "RunOptions", "RunResult", "Runner", "run_scenario"]
+__all__ = ["BACKENDS", "STRATEGIES", "BackendFactory", "RunObserver", "RunOptions", "RunResult",
+           "Runner", "run_scenario"]
+
+BACKENDS = ("sim", "ros")
+"""Backends by name (``RunOptions.backend``, ``tampbt run --backend``): the pybullet
+simulation in process, or whatever serves tampbt's ROS interfaces (docs/ros.md)."""
 
 
 @dataclass
@@ -70,8 +75,12 @@ class RunOptions:
     strategy: str = "trees"
     open_loop: bool = False  # alias of strategy="open-loop" (kept equal to it)
     gui: bool = False  # open pybullet's own window on the simulation (needs a display)
+    backend: str = "sim"  # one of BACKENDS (a Runner's backend_factory overrides it)
 
     def __post_init__(self) -> None:
+        if self.backend not in BACKENDS:
+            raise UsageError(f"unknown backend {self.backend!r}",
+                             hint="one of " + ", ".join(BACKENDS))
         if self.strategy not in STRATEGIES:
             raise UsageError(f"unknown strategy {self.strategy!r}",
                              hint="one of " + ", ".join(STRATEGIES))
@@ -116,14 +125,38 @@ class RunResult:
         return asdict(self)
 
 
+BackendFactory = Callable[[TampProblem, RunOptions], RobotBackend]
+"""Makes the robot backend of a run (``Runner(..., backend_factory=...)``)."""
+
+
+def make_backend(problem: TampProblem, options: RunOptions) -> RobotBackend:
+    """The backend ``options.backend`` names: ``sim`` (pybullet in process, seeded) or
+    ``ros`` (a :class:`~tampbt.robot.ros.RosBackend` on the ROS master of the
+    environment; ExecutionError, exit code 4, when it is unreachable)."""
+    if options.backend == "ros":
+        from tampbt.robot.ros import RosBackend
+
+        return RosBackend(problem.scene)
+    from tampbt.robot.sim import SimBackend
+
+    return SimBackend(problem.scene, seed=options.seed, gui=options.gui)
+
+
 class Runner:
-    """One execution of a TAMP problem in simulation (see module docstring)."""
+    """One execution of a TAMP problem against a robot backend (see module docstring).
+
+    ``backend_factory`` makes the backend (default :func:`make_backend`, by
+    ``options.backend``). Perturbations need a backend with world control (the
+    simulation, in process or served over ROS): on another a :class:`UsageError`.
+    """
 
     def __init__(self, problem: TampProblem, options: RunOptions,
                  progress: Callable[[str], None] | None = None,
-                 observers: Sequence[RunObserver] = ()) -> None:
+                 observers: Sequence[RunObserver] = (),
+                 backend_factory: BackendFactory | None = None) -> None:
         self.problem = problem
         self.options = options
+        self.backend_factory = backend_factory or make_backend
         # states.jsonl for replays (tampbt view) is recorded for every run
         self.observers = [StateRecorder(), *observers]
         self.say = progress or (lambda message: None)
@@ -162,13 +195,14 @@ class Runner:
         for observer in self.observers:
             observer.tree_changed(tree, ctx)
 
-    def _snapshot(self, backend: SimBackend, name: str) -> None:
-        if not self.options.snapshots:
-            return
+    def _snapshot(self, backend: RobotBackend, name: str) -> None:
+        world = backend.world_control
+        if not self.options.snapshots or world is None:
+            return  # a real robot takes no pictures of its world
         folder = self.run_dir / "snapshots"
         folder.mkdir(exist_ok=True)
         path = folder / f"{len(self.snapshots):02d}_{name}.png"
-        backend.snapshot(path)
+        world.snapshot(path)
         self.snapshots.append(str(path))
 
     # ------------------------------------------------------------------ the loop
@@ -179,8 +213,14 @@ class Runner:
         self.say("planning task and motions")
         solution = manager.solve()
         self.say(f"plan of {len(solution.plan)} actions: " + " ".join(solution.plan))
-        backend = SimBackend(self.problem.scene, seed=opts.seed, gui=opts.gui)
-        perception = SimPerception(backend, position_noise=opts.position_noise, seed=opts.seed)
+        backend = self.backend_factory(self.problem, opts)
+        if opts.perturbations and backend.world_control is None:
+            backend.close()
+            raise UsageError("perturbations need a simulated world, and this backend has "
+                             "none (a real robot, or a server without the world services)",
+                             hint="drop --perturb, or run against tampbt sim-server")
+        perception = BackendPerception(backend, position_noise=opts.position_noise,
+                                       seed=opts.seed)
         replans = ReplanCounts(max_motion=opts.max_motion_replans,
                                max_task=opts.max_task_replans)
         ctx = ExecutionContext(self.problem, solution, backend, perception, manager,
@@ -247,7 +287,7 @@ class Runner:
                     if opts.gif and ctx.tick % 10 == 0:
                         self._frame(backend)
                     backend.advance(opts.tick_s)
-                    for episode in contacts.add(backend.take_contacts(), _executing(ctx),
+                    for episode in contacts.add(_contacts(backend), _executing(ctx),
                                                 opts.tick_s):
                         ctx.note("contact", f"unplanned contact: {episode.robot_part} with "
                                  f"{episode.other} ({episode.depth * 1000:.1f} mm deep)")
@@ -329,11 +369,11 @@ class Runner:
             tree.halt_tree()
             ctx.adopt(edit.solution)
             folder = self.run_dir / f"replan-{ctx.replans.task}" / "bt"
-            self._snapshot(ctx.backend, f"replan_tasks_{ctx.replans.task}")  # type: ignore[arg-type]
+            self._snapshot(ctx.backend, f"replan_tasks_{ctx.replans.task}")
             return self._build_tree(ctx, folder)
         raise AssertionError(edit.kind)  # pragma: no cover
 
-    def _open_loop(self, ctx: ExecutionContext, backend: SimBackend, injector: Injector,
+    def _open_loop(self, ctx: ExecutionContext, backend: RobotBackend, injector: Injector,
                    records: list[_PerturbationRecord], contacts: ContactLog) -> NodeStatus:
         """Baseline: play every planned motion and gripper command in order, no checks."""
         for step in ctx.solution.steps:
@@ -352,25 +392,28 @@ class Runner:
                         records.append(_PerturbationRecord(applied))
                         ctx.note("perturbation", f"{applied.perturbation}: {applied.effect}")
                     backend.advance(self.options.tick_s)
-                    contacts.add(backend.take_contacts(), step, self.options.tick_s)
+                    contacts.add(_contacts(backend), step, self.options.tick_s)
                     if backend.time >= self.options.max_sim_s:
                         handle.cancel()
                         ctx.failure = "timed out"
                         return NodeStatus.FAILURE
         return NodeStatus.SUCCESS
 
-    def _goal_in_simulator(self, ctx: ExecutionContext, backend: SimBackend) -> bool:
+    def _goal_in_simulator(self, ctx: ExecutionContext, backend: RobotBackend) -> bool:
         truth = GeometricState(
             {label: backend.object_pose(label) for label in backend.object_labels},
             backend.held_object(), backend.base_pose())
         state = ctx.problem.symbolic_state(truth, previous=ctx.problem.task.init)
         return ctx.problem.task.goal_holds(state)
 
-    def _frame(self, backend: SimBackend) -> None:
+    def _frame(self, backend: RobotBackend) -> None:
+        world = backend.world_control
+        if world is None:
+            return
         folder = self.run_dir / "frames"
         folder.mkdir(exist_ok=True)
         path = folder / f"{len(self.frames):04d}.png"
-        backend.snapshot(path, width=320, height=240)
+        world.snapshot(path, width=320, height=240)
         self.frames.append(path)
 
     def _write_gif(self) -> None:
@@ -425,6 +468,12 @@ def _executing(ctx: ExecutionContext) -> ActionSolution | None:
     return ctx.step(ctx.current_step)
 
 
+def _contacts(backend: RobotBackend) -> list[RobotContact]:
+    """What the world saw the robot touch since the last call (none on a real robot)."""
+    world = backend.world_control
+    return world.take_contacts() if world is not None else []
+
+
 def _event(e: RunEvent) -> dict:
     return {"t": round(e.time, 3), "kind": e.kind, "message": e.message}
 
@@ -437,8 +486,10 @@ def _tempdir() -> str:
 
 def run_scenario(config: str, options: RunOptions | None = None,
                  progress: Callable[[str], None] | None = None,
-                 observers: Sequence[RunObserver] = ()) -> RunResult:
+                 observers: Sequence[RunObserver] = (),
+                 backend_factory: BackendFactory | None = None) -> RunResult:
     """Load a TAMP configuration and run it (see :class:`Runner`; ``observers`` watch
     it, :mod:`tampbt.execution.observe`)."""
     problem = load_tamp_problem(config)
-    return Runner(problem, options or RunOptions(), progress, observers).run()
+    return Runner(problem, options or RunOptions(), progress, observers,
+                  backend_factory).run()

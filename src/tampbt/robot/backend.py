@@ -4,6 +4,8 @@ A skill is started and returns a :class:`SkillHandle` at once; the executor poll
 every tick and may cancel it (a behavior tree halting the node). Time passes only through
 :meth:`RobotBackend.advance`: a simulation steps its physics there, a real robot waits.
 This keeps ticking free of sleeps and busy-waits, and makes simulated runs deterministic.
+What only a simulated world allows (perturbations, pictures, contacts) is the separate
+:class:`WorldControl` (``backend.world_control``, ``None`` on a real robot).
 
 :class:`Perception` reports what a perception system would: where the objects are (a
 removed object is simply absent), what the gripper holds, and where the base stands.
@@ -14,7 +16,9 @@ The symbolic state is derived from this by the TAMP problem's predicate mapping
 from __future__ import annotations
 
 import enum
+from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Protocol
 
 import numpy as np
@@ -56,11 +60,33 @@ class SkillHandle(Protocol):
 class RobotBackend(Protocol):
     """Skills of one robot: follow a joint trajectory (arm and/or base), open/close the
     gripper. Each is asynchronous, reports progress, can be cancelled, and fails with a
-    reason (e.g. "tracking error 0.12 rad on panda_joint2", "nothing between the fingers")."""
+    reason (e.g. "tracking error 0.12 rad on panda_joint2", "nothing between the fingers").
+
+    Besides the skills: the robot's measured state (joints, base, end effector, what it
+    holds) and the objects its perception reports (``object_labels``/``object_pose``).
+    This is everything the executor, the nodes and perception use; what a *simulated*
+    world can do besides (perturbations, pictures, contacts) is :class:`WorldControl`.
+    """
 
     @property
     def time(self) -> float:
         """Seconds since the start (simulated or wall clock)."""
+        ...
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Configuration names: ``base_x base_y base_yaw`` if mobile, then the arm joints
+        (the order of :meth:`configuration`)."""
+        ...
+
+    @property
+    def object_labels(self) -> tuple[str, ...]:
+        """Labels of the movable objects perceived now (a removed one is absent)."""
+        ...
+
+    @property
+    def world_control(self) -> WorldControl | None:
+        """Control of the simulated world this backend drives, ``None`` for a real robot."""
         ...
 
     def follow_trajectory(self, trajectory: Trajectory) -> SkillHandle:
@@ -81,6 +107,26 @@ class RobotBackend(Protocol):
         """The measured configuration (base_x, base_y, base_yaw if mobile, then joints)."""
         ...
 
+    def gripper_opening(self) -> np.ndarray:
+        """Measured finger joint positions (m)."""
+        ...
+
+    def base_pose(self) -> tuple[float, float, float] | None:
+        """(x, y, yaw) of the base, or ``None`` for a fixed robot."""
+        ...
+
+    def end_effector_pose(self) -> Pose:
+        """World pose of the end-effector link (measured)."""
+        ...
+
+    def held_object(self) -> str | None:
+        """Label of the object in the gripper, or ``None``."""
+        ...
+
+    def object_pose(self, label: str) -> Pose:
+        """Pose of object ``label`` (KeyError when it is not perceived)."""
+        ...
+
     def advance(self, dt: float) -> None:
         """Let ``dt`` seconds pass (simulation: step physics; real robot: wait)."""
         ...
@@ -90,10 +136,45 @@ class RobotBackend(Protocol):
         ...
 
 
+class WorldControl(Protocol):
+    """What perturbations, pictures and the safety monitor do to a *simulated* world.
+
+    :class:`~tampbt.robot.sim.SimBackend` implements it, and so does the ROS backend
+    when the simulation server it talks to offers its world services; a backend of a
+    real robot does not (perturbations then are a usage error, pictures are skipped and
+    no contacts are reported). :attr:`RobotBackend.world_control` says which.
+    """
+
+    def set_object_pose(self, label: str, pose: Pose) -> None:
+        """Teleport object ``label`` to ``pose`` at rest (released first if held)."""
+        ...
+
+    def remove_object(self, label: str) -> None:
+        """Take object ``label`` out of the world (released first if held)."""
+        ...
+
+    def drop_held(self) -> str | None:
+        """Let go of the held object; its label, or ``None`` when nothing was held."""
+        ...
+
+    def add_obstacle(self, name: str, box_size: Sequence[float], pose: Pose,
+                     rgba: Sequence[float] = (0.8, 0.2, 0.2, 1.0)) -> None:
+        """A static box obstacle (full extents ``box_size``) centred at ``pose``."""
+        ...
+
+    def snapshot(self, path: str | Path, width: int = 640, height: int = 480) -> Path:
+        """Write a PNG picture of the world as it stands; returns the path."""
+        ...
+
+    def take_contacts(self) -> list[RobotContact]:
+        """The robot's (and its held object's) contacts since the last call."""
+        ...
+
+
 @dataclass(frozen=True)
 class RobotContact:
     """The robot, or the object it holds, touching another body, as a simulator saw it
-    during one window of time (reported by :meth:`SimBackend.take_contacts`)."""
+    during one window of time (reported by :meth:`WorldControl.take_contacts`)."""
 
     time: float  # first physics step of the window with this contact (simulated s)
     robot_part: str  # robot link name, "platform" for a mobile base, or the held object

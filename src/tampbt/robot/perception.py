@@ -1,4 +1,5 @@
-"""Perception of a simulated world: ground truth from :class:`~tampbt.robot.sim.SimBackend`,
+"""Perception through a robot backend: what it reports of the objects, the gripper and
+the joints (ground truth in simulation, the robot's perception services on a real one),
 optionally with seeded Gaussian noise on object positions."""
 
 from __future__ import annotations
@@ -6,12 +7,11 @@ from __future__ import annotations
 import numpy as np
 
 from tampbt.geometry.pose import Pose
-from tampbt.robot.backend import Observation
-from tampbt.robot.sim import SimBackend
+from tampbt.robot.backend import Observation, RobotBackend
 
 
-class SimPerception:
-    """A :class:`~tampbt.robot.backend.Perception` reading the simulation's state.
+class BackendPerception:
+    """A :class:`~tampbt.robot.backend.Perception` reading a :class:`RobotBackend`.
 
     Object positions get independent Gaussian noise of standard deviation
     ``position_noise`` (m) per axis, drawn from a generator seeded with ``seed``: the same
@@ -20,7 +20,7 @@ class SimPerception:
     absent.
     """
 
-    def __init__(self, backend: SimBackend, *, position_noise: float = 0.0,
+    def __init__(self, backend: RobotBackend, *, position_noise: float = 0.0,
                  seed: int = 0) -> None:
         if position_noise < 0:
             raise ValueError(f"position_noise must be non-negative, got {position_noise}")
@@ -42,4 +42,7 @@ class SimPerception:
                            configuration=b.configuration())
 
 
-__all__ = ["SimPerception"]
+SimPerception = BackendPerception
+"""The name it had when the simulation was the only backend."""
+
+__all__ = ["BackendPerception", "SimPerception"]

@@ -396,6 +396,11 @@ class SimBackend:
         """Labels of the movable objects still in the simulation."""
         return self._world.object_labels
 
+    @property
+    def world_control(self) -> SimBackend:
+        """This simulation: it controls its own world (perturbations, pictures, contacts)."""
+        return self
+
     # ------------------------------------------------------------------ skills
 
     def follow_trajectory(self, trajectory: Trajectory) -> _Skill:
