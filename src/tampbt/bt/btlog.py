@@ -1,6 +1,7 @@
 """Groot2-compatible ``.btlog`` files (BT.CPP ``FileLogger2``) and a reader for them.
 
-Layout (little endian), as BT.CPP 4.8.2 ``src/loggers/bt_file_logger_v2.cpp`` writes it:
+Layout (little endian), as ``src/loggers/bt_file_logger_v2.cpp`` writes it (the same in
+BT.CPP 4.8.2 and 4.10.0):
 
 * the 18 bytes ``b"BTCPP4-FileLogger2"``, then one byte protocol version (1);
 * int32 length N, then N bytes of tree XML (``WriteTreeToXML(tree, true, true)``: one
@@ -13,9 +14,10 @@ Layout (little endian), as BT.CPP 4.8.2 ``src/loggers/bt_file_logger_v2.cpp`` wr
 
 BT.CPP queues transitions and a writer thread appends them, flushing the file, at most
 every 10 ms; :class:`FileLogger2` does the same, so a live file lags by a few milliseconds
-and a crashed run keeps what was logged until just before it. Unlike BT.CPP's destructor,
-:meth:`FileLogger2.close` always writes the last queued transitions; unlike BT.CPP's
-thread, ours ends after a second with nothing to write (the next transition starts one).
+and a crashed run keeps what was logged until just before it. :meth:`FileLogger2.close`
+writes every queued transition (as 4.10.0's destructor does; 4.8.2's could drop the last
+batch). Unlike BT.CPP's thread, ours ends after a second with nothing to write (the next
+transition starts one).
 """
 
 from __future__ import annotations
