@@ -5,21 +5,24 @@
 # when its sources change. Prints the binary's path on its last line.
 #   tools/btcpp_check/build.sh && tools/btcpp_check/build_example.sh
 # Directory: $TAMPBT_BTCPP_DIR, default ${XDG_CACHE_HOME:-~/.cache}/tampbt/btcpp-4.8.2 (build.sh's).
+# Another BehaviorTree.CPP 4 (e.g. a 4.10 checkout built by check.sh): BTCPP_SRC (source
+# checkout), BTCPP_BUILD_DIR (its build, with libbehaviortree_cpp.so), EXAMPLE_OUT (binary).
 set -euo pipefail
 here=$(dirname "$(realpath "$0")")
 repo=$(realpath "$here/../..")
 dir=${TAMPBT_BTCPP_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/tampbt/btcpp-4.8.2}
-src="$dir/src/BehaviorTree.CPP"
-build="$dir/build"
-out="$dir/tick_main_xml"
+src=${BTCPP_SRC:-$dir/src/BehaviorTree.CPP}
+build=${BTCPP_BUILD_DIR:-$dir/build}
+out=${EXAMPLE_OUT:-$dir/tick_main_xml}
 if [ ! -f "$build/libbehaviortree_cpp.so" ] || [ ! -f "$src/include/behaviortree_cpp/bt_factory.h" ]; then
-    echo "build_example: error: BehaviorTree.CPP is not built in $dir: run tools/btcpp_check/build.sh first" >&2
+    echo "build_example: error: BehaviorTree.CPP is not built in $build (sources $src):" \
+        "run tools/btcpp_check/build.sh first" >&2
     exit 1
 fi
 command -v g++ >/dev/null 2>&1 || { echo "build_example: error: g++ is missing (build.sh installs it)" >&2; exit 1; }
 sources=("$repo/cpp/examples/tick_main_xml.cpp" "$repo/cpp/examples/exact_text.hpp"
          "$repo/cpp/include/tampbt/trajectory.hpp")
-stamp=$( { sha256sum "${sources[@]}" | cut -d' ' -f1; echo "$src"; } | sha256sum | cut -d' ' -f1)
+stamp=$( { sha256sum "${sources[@]}" | cut -d' ' -f1; echo "$src $build"; } | sha256sum | cut -d' ' -f1)
 if [ ! -x "$out" ] || [ "$(cat "$out.stamp" 2>/dev/null)" != "$stamp" ]; then
     echo "build_example: compiling $out" >&2
     # a private temporary name, then rename: concurrent runs never see a half-written binary
