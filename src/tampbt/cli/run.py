@@ -101,6 +101,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         "(default 1667)")
     parser.add_argument("--gui", action="store_true",
                         help="open pybullet's window on the simulation (needs a display)")
+    parser.add_argument("--backend", choices=("sim", "ros"), default="sim",
+                        help="sim: the pybullet simulation in process (default); ros: the "
+                        "robot over ROS 1 on ROS_MASTER_URI, e.g. tampbt sim-server "
+                        "(docs/ros.md)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.set_defaults(handler=run)
 
@@ -125,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     options = RunOptions(perturbations=perturbations, seed=args.seed,
                          record_dir=Path(args.record), gif=args.gif,
                          position_noise=args.noise, max_sim_s=args.max_sim_time,
-                         strategy=args.strategy, gui=args.gui)
+                         strategy=args.strategy, gui=args.gui, backend=args.backend)
     observers: list[RunObserver] = []
     if args.groot is not None:
         from tampbt.execution.groot import GrootObserver

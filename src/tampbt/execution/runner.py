@@ -36,7 +36,7 @@ from tampbt.execution.observe import RunObserver
 from tampbt.execution.perturb import Applied, Injector, Perturbation
 from tampbt.execution.record import StateRecorder
 from tampbt.generate import action_document, generate_trees
-from tampbt.robot.backend import RobotBackend, RobotContact
+from tampbt.robot.backend import RobotBackend, RobotContact, RobotLost
 from tampbt.robot.perception import BackendPerception
 from tampbt.tamp.manager import TampManager
 from tampbt.tamp.problem import GeometricState, TampProblem, load_tamp_problem
@@ -202,13 +202,21 @@ class Runner:
         folder = self.run_dir / "snapshots"
         folder.mkdir(exist_ok=True)
         path = folder / f"{len(self.snapshots):02d}_{name}.png"
-        world.snapshot(path)
+        try:
+            world.snapshot(path)
+        except RobotLost:
+            return  # the run notes why; a missing picture is no second failure
         self.snapshots.append(str(path))
 
     # ------------------------------------------------------------------ the loop
     def run(self) -> RunResult:
         started = time.perf_counter()
         opts = self.options
+        if self.backend_factory is make_backend and opts.backend == "ros":
+            from tampbt.robot.ros import check_master, require_ros
+
+            require_ros()
+            check_master()  # fail at once, not after planning
         manager = TampManager(self.problem, progress=lambda m: None)
         self.say("planning task and motions")
         solution = manager.solve()
@@ -235,66 +243,75 @@ class Runner:
             for observer in self.observers:
                 observer.started(ctx, backend)
             self._snapshot(backend, "start")
-            if opts.strategy == "open-loop":
-                status = self._open_loop(ctx, backend, injector, records, contacts)
-            else:
-                tree = self._build_tree(ctx, self.run_dir / "bt")
-                self.say(f"executing {self.run_dir / 'bt' / 'main.xml'}")
-                status = NodeStatus.RUNNING
-                looked_ahead = 0  # the world version the later steps were checked in
-                while True:
-                    ctx.tick += 1
-                    for observer in self.observers:
-                        injector.add(observer.requested(), backend.time)
-                    for applied in injector.due(backend.time, ctx):
-                        records.append(_PerturbationRecord(applied))
-                        ctx.note("perturbation", f"{applied.perturbation}: {applied.effect}"
-                                 + ("" if applied.changed else " (not applied)"))
-                        self._snapshot(backend, f"perturbation_{applied.perturbation.kind}")
-                    before = (replans.motion, replans.task)
-                    t0 = time.perf_counter()
-                    status = tree.tick_once()
-                    spent = time.perf_counter() - t0
-                    if replans.task != before[1]:
-                        tasks_s.append(spent)  # this tick ran ReplanTasks
-                    elif replans.motion != before[0]:
-                        motion_ms.append(spent * 1000)  # this tick ran ReplanMotion
-                    tree = self._apply_edits(ctx, tree)
-                    for observer in self.observers:
-                        observer.ticked(tree, status, ctx)
-                    if status in (NodeStatus.SUCCESS, NodeStatus.FAILURE) or ctx.failure:
-                        break
-                    # replan-always: a change replans the whole task, motions included
-                    if (ctx.world_version != looked_ahead and ctx.current_step is not None
-                            and opts.strategy != "replan-always"):
-                        looked_ahead = ctx.world_version
+            try:
+                if opts.strategy == "open-loop":
+                    status = self._open_loop(ctx, backend, injector, records, contacts)
+                else:
+                    tree = self._build_tree(ctx, self.run_dir / "bt")
+                    self.say(f"executing {self.run_dir / 'bt' / 'main.xml'}")
+                    status = NodeStatus.RUNNING
+                    looked_ahead = 0  # the world version the later steps were checked in
+                    while True:
+                        ctx.tick += 1
+                        for observer in self.observers:
+                            injector.add(observer.requested(), backend.time)
+                        for applied in injector.due(backend.time, ctx):
+                            records.append(_PerturbationRecord(applied))
+                            ctx.note("perturbation", f"{applied.perturbation}: {applied.effect}"
+                                     + ("" if applied.changed else " (not applied)"))
+                            self._snapshot(backend, f"perturbation_{applied.perturbation.kind}")
+                        before = (replans.motion, replans.task)
                         t0 = time.perf_counter()
-                        if replan_blocked_later_steps(ctx, ctx.current_step):
-                            motion_ms.append((time.perf_counter() - t0) * 1000)
-                            tree = self._apply_edits(ctx, tree)
-                    if before != (replans.motion, replans.task):
-                        for record in records:
-                            if record.applied.changed and record.recovered_at is None:
-                                record.recovered_at = backend.time
-                        if replans.motion != before[0]:
-                            self._snapshot(backend, f"replan_motion_{replans.motion}")
-                    if backend.time >= opts.max_sim_s:
-                        ctx.failure = f"timed out after {opts.max_sim_s:g} s of simulated time"
-                        break
-                    if time.perf_counter() - started >= opts.max_wall_s:
-                        ctx.failure = f"timed out after {opts.max_wall_s:g} s of wall time"
-                        break
-                    if opts.gif and ctx.tick % 10 == 0:
-                        self._frame(backend)
-                    backend.advance(opts.tick_s)
-                    for episode in contacts.add(_contacts(backend), _executing(ctx),
-                                                opts.tick_s):
-                        ctx.note("contact", f"unplanned contact: {episode.robot_part} with "
-                                 f"{episode.other} ({episode.depth * 1000:.1f} mm deep)")
-                tree.halt_tree()
+                        status = tree.tick_once()
+                        spent = time.perf_counter() - t0
+                        if replans.task != before[1]:
+                            tasks_s.append(spent)  # this tick ran ReplanTasks
+                        elif replans.motion != before[0]:
+                            motion_ms.append(spent * 1000)  # this tick ran ReplanMotion
+                        tree = self._apply_edits(ctx, tree)
+                        for observer in self.observers:
+                            observer.ticked(tree, status, ctx)
+                        if status in (NodeStatus.SUCCESS, NodeStatus.FAILURE) or ctx.failure:
+                            break
+                        # replan-always: a change replans the whole task, motions included
+                        if (ctx.world_version != looked_ahead and ctx.current_step is not None
+                                and opts.strategy != "replan-always"):
+                            looked_ahead = ctx.world_version
+                            t0 = time.perf_counter()
+                            if replan_blocked_later_steps(ctx, ctx.current_step):
+                                motion_ms.append((time.perf_counter() - t0) * 1000)
+                                tree = self._apply_edits(ctx, tree)
+                        if before != (replans.motion, replans.task):
+                            for record in records:
+                                if record.applied.changed and record.recovered_at is None:
+                                    record.recovered_at = backend.time
+                            if replans.motion != before[0]:
+                                self._snapshot(backend, f"replan_motion_{replans.motion}")
+                        if backend.time >= opts.max_sim_s:
+                            ctx.failure = f"timed out after {opts.max_sim_s:g} s of simulated time"
+                            break
+                        if time.perf_counter() - started >= opts.max_wall_s:
+                            ctx.failure = f"timed out after {opts.max_wall_s:g} s of wall time"
+                            break
+                        if opts.gif and ctx.tick % 10 == 0:
+                            self._frame(backend)
+                        backend.advance(opts.tick_s)
+                        for episode in contacts.add(_contacts(backend), _executing(ctx),
+                                                    opts.tick_s):
+                            ctx.note("contact", f"unplanned contact: {episode.robot_part} with "
+                                     f"{episode.other} ({episode.depth * 1000:.1f} mm deep)")
+                    tree.halt_tree()
+                    for logger in self._loggers:
+                        logger.close()
+            except RobotLost as lost:  # the robot or its server stopped answering
+                ctx.failure = f"robot lost: {lost.message}"
+                status = NodeStatus.FAILURE
                 for logger in self._loggers:
                     logger.close()
-            verified = self._goal_in_simulator(ctx, backend)
+            try:
+                verified = self._goal_in_simulator(ctx, backend)
+            except RobotLost:
+                verified = False
             self._snapshot(backend, "end")
             if opts.gif:
                 self._write_gif()

@@ -23,8 +23,14 @@ from typing import Protocol
 
 import numpy as np
 
+from tampbt.errors import ExecutionError
 from tampbt.geometry.pose import Pose
 from tampbt.motion.trajectory import Trajectory
+
+
+class RobotLost(ExecutionError):
+    """The robot (or the server of its skills, state or perception) stopped answering:
+    the run cannot go on, and ends as a failure with this reason."""
 
 
 class SkillStatus(enum.Enum):
