@@ -35,7 +35,7 @@ pipeline:
 """
 
 # Registration order is the order in `tampbt --help`.
-_COMMAND_MODULES = ("task", "motion", "tamp", "run", "ros", "campaign", "bt", "demo")
+_COMMAND_MODULES = ("task", "motion", "tamp", "run", "view", "ros", "campaign", "bt", "demo")
 
 
 class _Parser(argparse.ArgumentParser):

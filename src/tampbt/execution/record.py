@@ -9,10 +9,12 @@ per line, each with a ``type``:
 * ``state``, every ``interval`` simulated seconds and after the last tick: ``t``, ``q``
   (the configuration over ``names``), ``fingers``, ``base`` (x, y, yaw or null),
   ``objects`` (label -> [x, y, z, qx, qy, qz, qw] of those still in the world), ``held``,
-  ``step`` (index of the running plan step or null), ``node`` (its node name), ``action``,
+  ``step`` (index of the plan step being executed, whose Action Level Behavior runs, or
+  null), ``node`` (its node name), ``action``, ``plan_step`` (the task level's step),
   ``segment`` (the trace-N.jsonl / run-N.btlog the tree's statuses are in);
 * ``tree`` at each new segment: ``segment``, ``t``, ``nodes`` (rows ``[uid, parent, label,
-  shape, name]``, see :mod:`tampbt.view.diagram`), ``steps``;
+  shape, name]``, see :mod:`tampbt.view.diagram`), ``statuses`` (uid -> status of the
+  nodes not IDLE then: the segment's trace logs changes only), ``steps``;
 * ``path`` when the running step or its motions change: ``t``, ``step``, ``joints`` and
   ``samples`` (at most :data:`PATH_SAMPLES` rows per trajectory of the step);
 * ``obstacle`` when one appears: ``t``, ``label``, ``size``, ``pose``;
@@ -31,9 +33,10 @@ if TYPE_CHECKING:
     from tampbt.bt import NodeStatus, Tree
     from tampbt.execution.context import ExecutionContext, RunEvent
     from tampbt.execution.runner import RunResult
-    from tampbt.robot.sim import SimBackend
+    from tampbt.robot.backend import RobotBackend
 
-__all__ = ["FORMAT_VERSION", "PATH_SAMPLES", "STATES_FILE", "StateRecorder", "path_rows"]
+__all__ = ["FORMAT_VERSION", "PATH_SAMPLES", "STATES_FILE", "StateRecorder", "executing_step",
+           "path_rows"]
 
 STATES_FILE = "states.jsonl"
 FORMAT_VERSION = 1
@@ -45,11 +48,24 @@ def _pose(pose: Any) -> list[float]:
     return [round(float(v), 5) for v in (*pose.position, *pose.quaternion)]
 
 
-def path_rows(ctx: ExecutionContext, step: int) -> tuple[list[str], list[list[float]]]:
+def executing_step(tree: Tree, ctx: ExecutionContext) -> int | None:
+    """The plan step being executed: the one whose Action Level Behavior runs, else the
+    task level's current step (None past the plan's end)."""
+    from tampbt.view.diagram import running_step
+
+    steps = ctx.solution.steps
+    step = running_step(tree, [s.node_name for s in steps])
+    if step is None and ctx.current_step is not None and 1 <= ctx.current_step <= len(steps):
+        step = ctx.current_step
+    return step
+
+
+def path_rows(ctx: ExecutionContext, step: int
+              ) -> tuple[list[str], list[list[float | None]]]:
     """The joint names and samples of plan step ``step``'s trajectories, one after the
     other, over the configuration's names (joints a trajectory lacks stay ``None``)."""
-    names = list(ctx.backend.names)  # type: ignore[attr-defined]
-    rows: list[list[float]] = []
+    names = list(ctx.backend.names)
+    rows: list[list[float | None]] = []
     for trajectory in ctx.step(step).trajectories():
         columns = [trajectory.joint_names.index(n) if n in trajectory.joint_names else None
                    for n in names]
@@ -59,7 +75,7 @@ def path_rows(ctx: ExecutionContext, step: int) -> tuple[list[str], list[list[fl
                        for i in range(PATH_SAMPLES)}) if count > PATH_SAMPLES else range(count)
         for i in keep:
             rows.append([None if c is None else round(float(positions[i][c]), 5)
-                         for c in columns])  # type: ignore[misc]
+                         for c in columns])
     return names, rows
 
 
@@ -69,7 +85,7 @@ class StateRecorder(RunObserver):
     def __init__(self, interval_s: float = 0.1) -> None:
         self.interval_s = interval_s
         self._out: IO[str] | None = None
-        self._backend: SimBackend | None = None
+        self._backend: RobotBackend | None = None
         self._last_t = -1e9
         self._segment = 0
         self._path_key: tuple[int, int | None] | None = None
@@ -79,7 +95,7 @@ class StateRecorder(RunObserver):
         if self._out is not None:
             self._out.write(json.dumps(record, separators=(",", ":")) + "\n")
 
-    def started(self, ctx: ExecutionContext, backend: SimBackend) -> None:
+    def started(self, ctx: ExecutionContext, backend: RobotBackend) -> None:
         self._backend = backend
         # closed in finished(): the file stays open over the run
         self._out = Path(ctx.run_dir, STATES_FILE).open("w", encoding="utf-8")  # noqa: SIM115
@@ -95,13 +111,15 @@ class StateRecorder(RunObserver):
         self._state(ctx)
 
     def tree_changed(self, tree: Tree, ctx: ExecutionContext) -> None:
-        from tampbt.view.diagram import tree_shape
+        from tampbt.view.diagram import statuses_of, tree_shape
 
         self._segment += 1
         self._path_key = None  # a new tree may carry new motions for the running step
         self._write({"type": "tree", "segment": self._segment,
-                     "t": round(ctx.backend.time, 4),  # type: ignore[attr-defined]
+                     "t": round(ctx.backend.time, 4),
                      "nodes": [row.to_json() for row in tree_shape(tree)],
+                     # a new trace segment logs changes only: what runs on at its start
+                     "statuses": {str(uid): name for uid, name in statuses_of(tree).items()},
                      "steps": [s.node_name for s in ctx.solution.steps]})
 
     def ticked(self, tree: Tree, status: NodeStatus, ctx: ExecutionContext) -> None:
@@ -117,23 +135,22 @@ class StateRecorder(RunObserver):
                 self._write({"type": "obstacle", "t": round(backend.time, 4),
                              "label": body.label, "size": list(size),
                              "pose": _pose(body.pose)})
-        key = (self._segment, ctx.current_step)
-        if key != self._path_key and ctx.current_step is not None and \
-                1 <= ctx.current_step <= len(ctx.solution.steps):
+        step = executing_step(tree, ctx)
+        key = (self._segment, step)
+        if key != self._path_key and step is not None:
             self._path_key = key
-            names, rows = path_rows(ctx, ctx.current_step)
+            names, rows = path_rows(ctx, step)
             self._write({"type": "path", "t": round(backend.time, 4),
-                         "step": ctx.current_step, "joints": names, "samples": rows})
+                         "step": step, "joints": names, "samples": rows})
         over = status in (NodeStatus.SUCCESS, NodeStatus.FAILURE) or bool(ctx.failure)
         if over or backend.time - self._last_t >= self.interval_s - 1e-9:
-            self._state(ctx)
+            self._state(ctx, step)
 
-    def _state(self, ctx: ExecutionContext) -> None:
+    def _state(self, ctx: ExecutionContext, step: int | None = None) -> None:
         backend = self._backend
         assert backend is not None
         self._last_t = backend.time
-        step = ctx.current_step
-        in_plan = step is not None and 1 <= step <= len(ctx.solution.steps)
+        running = ctx.step(step) if step is not None else None
         objects = {}
         for label in backend.object_labels:
             try:
@@ -147,9 +164,9 @@ class StateRecorder(RunObserver):
             "fingers": [round(float(v), 5) for v in backend.gripper_opening()],
             "base": None if base is None else [round(v, 5) for v in base],
             "objects": objects, "held": backend.held_object(),
-            "step": step if in_plan else None,
-            "node": ctx.step(step).node_name if in_plan else None,  # type: ignore[arg-type]
-            "action": ctx.step(step).action if in_plan else None,  # type: ignore[arg-type]
+            "step": step if running else None, "plan_step": ctx.current_step,
+            "node": running.node_name if running else None,
+            "action": running.action if running else None,
             "segment": self._segment})
 
     def event(self, event: RunEvent) -> None:

@@ -18,7 +18,8 @@ from tampbt.bt import NodeStatus, Tree, TreeNode
 from tampbt.bt.render import STATUS_COLORS, SYMBOLS
 from tampbt.bt.status import NodeKind
 
-__all__ = ["NodeRow", "diagram_dot", "render_svg", "tree_shape"]
+__all__ = ["NodeRow", "diagram_dot", "render_svg", "running_step", "statuses_of",
+           "tree_shape"]
 
 _SHAPES = {NodeKind.CONDITION: "ellipse", NodeKind.ACTION: "box",
            NodeKind.DECORATOR: "hexagon", NodeKind.SUBTREE: "box3d",
@@ -77,6 +78,18 @@ def tree_shape(tree: Tree) -> list[NodeRow]:
 def statuses_of(tree: Tree) -> dict[int, str]:
     """uid -> status name of every node that is not IDLE."""
     return {n.uid: n.status.name for n in tree.nodes if n.status is not NodeStatus.IDLE}
+
+
+def running_step(tree: Tree, step_names: list[str]) -> int | None:
+    """1-based index of the plan step whose Action Level Behavior is RUNNING (the first
+    one), or None. This is the step being executed: the task level may already count the
+    next one (a pick's lift still runs once the object is held)."""
+    running = {n.name for n in tree.nodes
+               if n.kind is NodeKind.SUBTREE and n.status is NodeStatus.RUNNING}
+    for i, name in enumerate(step_names, 1):
+        if name in running:
+            return i
+    return None
 
 
 def diagram_dot(rows: Iterable[NodeRow], statuses: Mapping[int, str], *,

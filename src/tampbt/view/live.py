@@ -20,6 +20,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from tampbt.execution.observe import RunObserver
 from tampbt.execution.perturb import Perturbation
 
@@ -29,7 +31,7 @@ if TYPE_CHECKING:
     from tampbt.bt import NodeStatus, Tree
     from tampbt.execution.context import ExecutionContext, RunEvent
     from tampbt.execution.runner import RunResult
-    from tampbt.robot.sim import SimBackend
+    from tampbt.robot.backend import RobotBackend
     from tampbt.view.diagram import NodeRow
     from tampbt.view.kinematics import RobotModel
     from tampbt.view.page import RunPage
@@ -102,7 +104,7 @@ class LiveView(RunObserver):
         self.page: RunPage | None = None
         self._requests: queue.Queue[Perturbation] = queue.Queue()
         self._events: list[dict] = []
-        self._backend: SimBackend | None = None
+        self._backend: RobotBackend | None = None
         self._model: RobotModel | None = None
         self._painter: _TreePainter | None = None
         self._rows: list[NodeRow] = []
@@ -120,7 +122,7 @@ class LiveView(RunObserver):
         return f"http://localhost:{self.port}"
 
     # ------------------------------------------------------------------ hooks
-    def started(self, ctx: ExecutionContext, backend: SimBackend) -> None:
+    def started(self, ctx: ExecutionContext, backend: RobotBackend) -> None:
         from tampbt.view.kinematics import RobotModel
         from tampbt.view.page import RunPage, start_server
 
@@ -131,7 +133,7 @@ class LiveView(RunObserver):
         self._model = RobotModel(scene.robot)
         self._painter = _TreePainter(self.page.show_tree)
         self._controls()
-        self._show(ctx, "waiting for a browser")
+        self._show(ctx, None, "waiting for a browser")
         self.say(f"view: {self.url}")
         if self.wait_for_browser_s > 0 and not self.server.get_clients():
             self.say(f"view: the run starts when a browser opens the page "
@@ -147,8 +149,7 @@ class LiveView(RunObserver):
             gui.add_markdown("Perturb now:")
             for label, kind, target in BUTTONS:
                 button = gui.add_button(label, hint=f"--perturb {label}")
-                button.on_click(lambda _event, k=kind, t=target: self._requests.put(
-                    Perturbation(k, t, at=0.0)))
+                button.on_click(self._asker(kind, target))
             speed = gui.add_dropdown("speed", SPEEDS, initial_value="1x")
             pause = gui.add_checkbox("pause", initial_value=False)
             self.page.add_visibility_toggles()
@@ -162,6 +163,12 @@ class LiveView(RunObserver):
         def _(_event: object) -> None:
             self._paused = bool(pause.value)
             self._anchor = None
+
+    def _asker(self, kind: str, target: str | None) -> Callable[[object], None]:
+        """A button's callback: queue the perturbation for the runner's next tick."""
+        def ask(_event: object) -> None:
+            self._requests.put(Perturbation(kind, target, at=0.0))
+        return ask
 
     def tree_changed(self, tree: Tree, ctx: ExecutionContext) -> None:
         from tampbt.view.diagram import tree_shape
@@ -177,9 +184,10 @@ class LiveView(RunObserver):
 
         if self.page is None or self._painter is None:
             return
-        step = ctx.current_step if ctx.current_step is not None and \
-            1 <= ctx.current_step <= len(ctx.solution.steps) else None
-        self._show(ctx, None)
+        from tampbt.execution.record import executing_step
+
+        step = executing_step(tree, ctx)
+        self._show(ctx, step, None)
         key = (self._segment, step)
         if key != self._path_key:
             self._path_key = key
@@ -229,7 +237,7 @@ class LiveView(RunObserver):
             stop_server(self.server)
 
     # ------------------------------------------------------------------ helpers
-    def _show(self, ctx: ExecutionContext, note: str | None) -> None:
+    def _show(self, ctx: ExecutionContext, step: int | None, note: str | None) -> None:
         from tampbt.view.page import Frame, frame_joints
 
         backend, page = self._backend, self.page
@@ -243,9 +251,8 @@ class LiveView(RunObserver):
         gripper = ctx.problem.scene.robot.gripper
         fingers = dict(zip(gripper.joints, backend.gripper_opening(), strict=True)) \
             if gripper else {}
-        step = ctx.current_step
         label = ""
-        if step is not None and 1 <= step <= len(ctx.solution.steps):
+        if step is not None:
             s = ctx.step(step)
             label = f"{s.node_name} {s.action} ({step}/{len(ctx.solution.steps)})"
         page.show(Frame(backend.time, frame_joints(backend.names, backend.configuration(),
@@ -258,7 +265,7 @@ class LiveView(RunObserver):
             f"holding {held or 'nothing'}; replans: motion {ctx.replans.motion}, "
             f"task {ctx.replans.task}" + (f"  \n_{note}_" if note else ""))
 
-    def _path(self, ctx: ExecutionContext, step: int) -> object:
+    def _path(self, ctx: ExecutionContext, step: int) -> np.ndarray:
         from tampbt.execution.record import path_rows
         from tampbt.view.kinematics import rows_to_points
 
@@ -271,7 +278,7 @@ class LiveView(RunObserver):
         """Sleep so that simulated time follows the wall clock (times the speed)."""
         while self._paused:
             time.sleep(0.1)
-        sim = ctx.backend.time  # type: ignore[attr-defined]
+        sim = ctx.backend.time
         now = time.monotonic()
         if self._anchor is None:
             self._anchor = (now, sim)

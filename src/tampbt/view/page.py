@@ -15,7 +15,7 @@ import math
 import socket
 import threading
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -33,6 +33,7 @@ __all__ = ["Frame", "RunPage", "check_port", "start_server", "stop_server"]
 EVENT_LINES = 14
 """Events shown in the log panel (the latest ones)."""
 _PATH_COLOR = (20, 120, 255)
+_APPEARED = (0.8, 0.2, 0.2, 1.0)
 _EVENT_MARK = {"perturbation": "⚡", "replan_motion": "↻", "replan_tasks": "⟲",
                "contact": "✋", "skip": "⤼", "back": "↶"}
 
@@ -111,7 +112,8 @@ class RunPage:
         self.server = server
         self.scene = scene
         self._lock = threading.Lock()
-        self._extra = {b.label for b in scene.obstacles}  # drawn already
+        self._static = {b.label for b in scene.obstacles}
+        self._extra: dict[str, viser.FrameHandle] = {}  # obstacles that appeared
         self._objects: dict[str, viser.FrameHandle] = {}
         server.scene.set_up_direction("+z")
         self._camera()
@@ -156,24 +158,24 @@ class RunPage:
             target = tuple(np.mean(points, axis=0)) if points else (0.0, 0.0, 0.0)
         distance = cam.distance if cam.distance is not None else 2.5
         initial = self.server.initial_camera
-        initial.look_at = tuple(float(v) for v in target)
-        initial.position = tuple(float(v) for v in camera_eye(cam.yaw, cam.pitch, distance,
-                                                              target))
+        initial.look_at = np.asarray(target, dtype=float)
+        initial.position = camera_eye(cam.yaw, cam.pitch, distance, target)
         initial.fov = math.radians(45)  # pybullet's snapshot camera
 
     def _shape(self, name: str, shape: Shape, opacity: float | None = None) -> None:
         scene, color = self.server.scene, _rgb(shape.rgba)
         opacity = opacity if opacity is not None else (
             shape.rgba[3] if shape.rgba[3] < 1 else None)
-        where = {"position": _xyz(shape.pose), "wxyz": _wxyz(shape.pose)}
+        position, wxyz = _xyz(shape.pose), _wxyz(shape.pose)
         if shape.kind == "box":
-            scene.add_box(name, color=color, dimensions=shape.size, opacity=opacity, **where)
+            scene.add_box(name, color=color, dimensions=shape.size, opacity=opacity,
+                          position=position, wxyz=wxyz)
         elif shape.kind == "cylinder":
             scene.add_cylinder(name, radius=shape.radius, height=shape.length, color=color,
-                               opacity=opacity, **where)
+                               opacity=opacity, position=position, wxyz=wxyz)
         else:
             scene.add_icosphere(name, radius=shape.radius, color=color, opacity=opacity,
-                                **where)
+                                position=position, wxyz=wxyz)
 
     def _body(self, folder: str, body: Body) -> viser.FrameHandle:
         from viser.extras import ViserUrdf
@@ -208,10 +210,18 @@ class RunPage:
     def show(self, frame: Frame) -> None:
         """Move robot and objects to ``frame``; add obstacles that appeared."""
         with self._lock, self.server.atomic():
+            shown = set()
             for body in frame.extra:
+                if body.label in self._static:
+                    continue
+                shown.add(body.label)
                 if body.label not in self._extra:
-                    self._extra.add(body.label)
-                    self._body("/obstacles", body)
+                    # drawn red, as the simulation draws obstacles that appear
+                    shapes = tuple(replace(s, rgba=_APPEARED) for s in body.shapes)
+                    self._extra[body.label] = self._body("/appeared",
+                                                         replace(body, shapes=shapes))
+            for label, handle in self._extra.items():
+                handle.visible = label in shown  # a replay may go back in time
             if frame.base is not None:
                 x, y, yaw = frame.base
                 self._base.position = (x, y, 0.0)
@@ -259,7 +269,7 @@ class RunPage:
         self.events.content = "\n\n".join(head + lines)
 
 
-def frame_joints(names: Sequence[str], values: Sequence[float],
+def frame_joints(names: Sequence[str], values: Sequence[float] | np.ndarray,
                  fingers: Mapping[str, float]) -> dict[str, float]:
     """Joint values by name: the configuration's arm joints (base ones dropped) and the
     finger joints."""
