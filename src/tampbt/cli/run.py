@@ -125,6 +125,10 @@ def run(args: argparse.Namespace) -> int:
 
     perturbations = [Perturbation.parse(text) for text in args.perturb]
     config = resolve_config(args.scenario)
+    if args.gui:  # before planning and before the record folder is made
+        from tampbt.robot.sim import require_display
+
+        require_display()
     progress = Progress(quiet=args.json)
     options = RunOptions(perturbations=perturbations, seed=args.seed,
                          record_dir=Path(args.record), gif=args.gif,

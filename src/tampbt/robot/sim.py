@@ -15,27 +15,110 @@ bodies and lets every body collide with every other), in its own DIRECT client. 
   the closing fingers stop with the object between them, so it holds in fast motions.
 
 Time passes only in :meth:`SimBackend.advance`; everything is deterministic.
+
+``gui=True`` shows the simulation in pybullet's own window (docs/robot.md, "Desktop
+window"): the physics stays in its DIRECT client, untouched, and a second, visual-only copy
+of the scene in a GUI client is posed like it 30 times per simulated second, while
+:meth:`SimBackend.advance` keeps to the wall clock so that a run can be watched.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import ctypes.util
 import math
-from collections.abc import Sequence
+import os
+import sys
+import time
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from tampbt.geometry.bullet import quiet_fds
+from tampbt.errors import UsageError
+from tampbt.geometry.bullet import pybullet, quiet_fds
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.scene import Body, Camera, Scene, Shape
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.trajectory import Trajectory
-from tampbt.robot.backend import RobotContact, SkillState, SkillStatus
+from tampbt.robot.backend import RobotContact, SkillState, SkillStatus, nanosecond_time
 
 _EVERYTHING = 0xFFFF
+
+GUI_SIZE = (1280, 800)  # pybullet's window, in pixels
+FRAME_HZ = 30  # window updates (and wall-clock pacing) per simulated second
+_wall_clock = time.perf_counter  # module names, so that a test can run the pacing on its clock
+_sleep = time.sleep
+
+
+def require_display() -> None:
+    """A :class:`UsageError` unless an X display can be opened: without one pybullet's GUI
+    ends the whole process (``cannot connect to X server``, exit status 1)."""
+    with _display_held():
+        pass
+
+
+@contextlib.contextmanager
+def _display_held() -> Iterator[None]:
+    """Checks the display as :func:`require_display` does and keeps the test connection
+    open meanwhile: an X server with no client left may reset (Xvfb does by default),
+    refusing connections for a moment, and pybullet exits when its own one is refused."""
+    if not sys.platform.startswith("linux"):
+        yield  # macOS and Windows windows need no X server
+        return
+    display = os.environ.get("DISPLAY", "")
+    if not display:
+        raise UsageError("no display: run under xvfb-run or set DISPLAY",
+                         hint='e.g. xvfb-run -a -s "-screen 0 1280x800x24" tampbt run ... --gui')
+    name = ctypes.util.find_library("X11") or "libX11.so.6"
+    try:
+        xlib = ctypes.CDLL(name)
+    except OSError:
+        raise UsageError("pybullet's window needs the X11 client library, which is missing",
+                         hint="apt-get install libx11-6") from None
+    xlib.XOpenDisplay.restype = ctypes.c_void_p
+    xlib.XOpenDisplay.argtypes = [ctypes.c_char_p]
+    xlib.XCloseDisplay.argtypes = [ctypes.c_void_p]
+    handle = xlib.XOpenDisplay(display.encode())
+    if not handle:
+        raise UsageError(f"no display: cannot open DISPLAY={display}",
+                         hint="run under xvfb-run or set DISPLAY to a running X server")
+    try:
+        yield
+    finally:
+        xlib.XCloseDisplay(handle)
+
+
+def _open_window(width: int, height: int) -> int:
+    """A pybullet GUI client (its window), drawing nothing until the scene is loaded."""
+    p = pybullet()
+    with _display_held():
+        try:
+            with quiet_fds():  # the GUI prints its OpenGL set-up to stdout
+                cid = int(p.connect(p.GUI, options=f"--width={width} --height={height}"))
+        except p.error:
+            cid = -1
+        if cid < 0:
+            raise UsageError("pybullet's window is already open in this process "
+                             "(pybullet allows one GUI client per process)",
+                             hint="close the other SimBackend(gui=True) first")
+        # A round trip to the window's thread: its X connection is made by now.
+        p.getDebugVisualizerCamera(physicsClientId=cid)
+    for flag, value in (
+        (p.COV_ENABLE_RENDERING, 0),  # loading body by body is slow when each one is drawn
+        # The side panels hold debug sliders and camera-buffer previews this simulation
+        # does not use; hidden, the window is the scene alone.
+        (p.COV_ENABLE_GUI, 0),
+        # Dragging a body with the mouse would change the run behind the executor's back;
+        # the camera still turns (ctrl/alt + drag) and zooms (wheel).
+        (p.COV_ENABLE_MOUSE_PICKING, 0),
+    ):
+        p.configureDebugVisualizer(flag, value, physicsClientId=cid)
+    p.setRealTimeSimulation(0, physicsClientId=cid)  # time passes only in stepSimulation
+    return cid
 
 
 class _SimWorld(CollisionWorld):
@@ -157,6 +240,115 @@ class _SimWorld(CollisionWorld):
     def place_base(self, x: float, y: float, yaw: float) -> None:
         """Put the robot's base frame (and its platform) at (x, y, yaw) on the floor."""
         self._place_base(x, y, yaw)
+
+
+class _WindowWorld(_SimWorld):
+    """The scene loaded into pybullet's window, to be looked at: it is never stepped, its
+    bodies are put where the simulation's are (:class:`_Window`)."""
+
+    def _connect(self) -> int:
+        return _open_window(*GUI_SIZE)
+
+    def _filter_self_collisions(self) -> None:
+        # Nothing collides in a world that never steps; each query would cost a round trip
+        # to the window's thread.
+        self.disabled_self_pairs = frozenset()
+
+
+class _Window:
+    """pybullet's window on a simulation. Why a copy and not the simulation itself in a GUI
+    client: every pybullet call to a GUI client waits for the window's thread (about 1 ms,
+    against microseconds in DIRECT), and a simulation makes several per physics step; the
+    copy costs a few calls per frame, and the physics is the DIRECT one, unchanged."""
+
+    def __init__(self, sim: SimBackend) -> None:
+        self.world = _WindowWorld(sim.scene)
+        p, cid = self.world._p, self.world.client
+        self._joints = [j for j in range(p.getNumJoints(sim.robot_id, physicsClientId=cid))
+                        if p.getJointInfo(sim.robot_id, j, physicsClientId=cid)[2]
+                        in (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC)]
+        self._shown: dict[str, tuple[float, ...]] = {}
+        self._floor_and_camera()
+        self.show(sim)
+        p.configureDebugVisualizer(p.COV_ENABLE_RENDERING, 1, physicsClientId=cid)
+        # One frame drawn by the window's thread now, while stdout is still quiet: its first
+        # frames set up the shadow buffers, printing as they go.
+        p.getCameraImage(8, 8, renderer=p.ER_BULLET_HARDWARE_OPENGL, physicsClientId=cid)
+
+    def _floor_and_camera(self) -> None:
+        from tampbt.geometry.render import _add_floor, _scene_bounds
+
+        w = self.world
+        p, cid = w._p, w.client
+        lo, hi = _scene_bounds(w)
+        centre = (lo + hi) / 2
+        _add_floor(w, float(lo[2]), centre, float(np.max(hi - lo)))  # snapshot()'s floor
+        # snapshot()'s camera: the scene's <camera>, else everything in view.
+        cam = w.scene.camera
+        target = centre if cam.target is None else np.asarray(cam.target, dtype=float)
+        distance = cam.distance
+        if distance is None:
+            distance = float(np.linalg.norm(hi - lo)) / 2 / math.tan(math.radians(22)) * 0.95
+        # snapshot() renders with a 45 degree vertical field of view, the window with its own
+        # (90 degrees in pybullet 3.2): closer by the ratio, the scene fills the same height.
+        focal = float(p.getDebugVisualizerCamera(physicsClientId=cid)[3][5])
+        if focal > 0:
+            distance *= focal * math.tan(math.radians(22.5))
+        p.resetDebugVisualizerCamera(
+            cameraDistance=float(distance), cameraYaw=float(cam.yaw),
+            cameraPitch=float(cam.pitch), cameraTargetPosition=[float(v) for v in target],
+            physicsClientId=cid)
+
+    def _changed(self, key: str, value: tuple[float, ...]) -> bool:
+        # To a tenth of a millimetre (or milliradian): settled bodies jitter below that.
+        value = tuple(round(v, 4) for v in value)
+        if self._shown.get(key) == value:
+            return False
+        self._shown[key] = value
+        return True
+
+    def show(self, sim: SimBackend) -> None:
+        """Pose the window's copy like the simulation: robot base and joints, objects;
+        only what moved since the last frame (each call is a round trip)."""
+        w = self.world
+        p, cid = w._p, w.client
+        base = sim._placed_base  # where the simulation's kinematic base was put
+        if base and self._changed("base", base):
+            w.place_base(*base)
+        states = sim._p.getJointStates(sim.robot_id, self._joints, physicsClientId=sim._cid)
+        joints = tuple(float(s[0]) for s in states)
+        if self._changed("joints", joints):
+            p.resetJointStatesMultiDof(w.robot_id, self._joints, [[q] for q in joints],
+                                       physicsClientId=cid)
+        for label in sim.object_labels:
+            pose = sim._world.object_pose(label)
+            if self._changed(label, (*pose.position, *pose.quaternion)):
+                w.set_object_pose(label, pose)
+
+    def add_static_box(self, name: str, size: Sequence[float], pose: Pose,
+                       rgba: Sequence[float]) -> None:
+        """The simulation's new obstacle, in the window too."""
+        self.world.add_static_box(name, size, pose, rgba)
+
+    def remove_object(self, label: str) -> None:
+        """An object taken out of the simulation goes from the window too."""
+        body = self.world.forget_object(label)
+        self.world._p.removeBody(body, physicsClientId=self.world.client)
+        self._shown.pop(label, None)
+
+    def close(self) -> None:
+        """Close the window."""
+        with quiet_fds():  # the window's thread prints its bookkeeping as it ends
+            self.world.close()
+
+
+def _on_nanosecond_grid(trajectory: Trajectory) -> Trajectory:
+    """``trajectory`` with its times in whole nanoseconds, as a ROS controller gets them
+    (``tampbt sim-server`` then runs it exactly as this simulation in process does)."""
+    times = tuple(nanosecond_time(t) for t in trajectory.times)
+    if times == tuple(trajectory.times) or len(set(times)) != len(times):
+        return trajectory
+    return Trajectory(trajectory.joint_names, trajectory.positions, times)
 
 
 # --------------------------------------------------------------------------- skills
@@ -289,20 +481,32 @@ class SimBackend:
     times. ``seed`` seeds :attr:`rng`, the generator for anything random done to this
     simulation (perturbations); the physics itself is deterministic. ``settings`` tunes
     tolerances, gains and forces.
+
+    ``gui=True`` shows the simulation in pybullet's window, updated 30 times per simulated
+    second (an X display is needed on Linux, else :class:`~tampbt.errors.UsageError`); the
+    physics is the same as without. ``pace`` is how many simulated seconds pass per
+    wall-clock second (:meth:`step` sleeps at each frame while the simulation runs ahead);
+    0 is as fast as possible. It defaults to 1 (real time) with ``gui`` and to 0 without.
     """
 
     def __init__(self, scene: Scene, *, seed: int = 0, physics_hz: float = 240,
-                 gui: bool = False, settings: SimSettings | None = None) -> None:
+                 gui: bool = False, pace: float | None = None,
+                 settings: SimSettings | None = None) -> None:
         if physics_hz <= 0:
             raise ValueError(f"physics_hz must be positive, got {physics_hz}")
-        if gui:
-            raise NotImplementedError(
-                "gui=True is not supported yet: the simulation runs in DIRECT mode "
-                "(use snapshot() for pictures)")
+        if pace is not None and (pace < 0 or not math.isfinite(pace)):
+            raise ValueError(f"pace must be a non-negative number, got {pace}")
         self.scene = scene
         self.settings = settings or SimSettings()
         self.physics_hz = float(physics_hz)
+        self.gui = gui
+        self.pace = float(pace if pace is not None else (1.0 if gui else 0.0))
+        self._pace_anchor: tuple[float, float] | None = None  # (wall clock, sim time)
+        self._frame_steps = max(1, round(self.physics_hz / FRAME_HZ))
+        self._window: _Window | None = None
         self.rng = np.random.default_rng(seed)
+        if gui:
+            require_display()  # before anything: without one pybullet ends the process
         self._world = _SimWorld(scene)
         self._p = self._world._p
         self._cid = self._world.client
@@ -314,6 +518,11 @@ class SimBackend:
         self._extra_obstacles: dict[str, int] = {}
         try:
             self._setup()
+            if gui:
+                # The window's thread prints its OpenGL set-up to stdout (which --json owns)
+                # while it opens and first draws.
+                with quiet_fds():
+                    self._window = _Window(self)
         except BaseException:
             self.close()
             raise
@@ -415,6 +624,7 @@ class SimBackend:
         name = "follow_trajectory"
         if not trajectory.times:
             return _DoneSkill(self, name, SkillStatus.FAILED, "empty trajectory")
+        trajectory = _on_nanosecond_grid(trajectory)
         arm_columns, arm_slots, base_columns, base_slots = [], [], [], []
         for c, joint in enumerate(trajectory.joint_names):
             slot = self._name_slot.get(joint)
@@ -487,6 +697,20 @@ class SimBackend:
         for _ in range(round(dt * self.physics_hz)):
             self.step()
 
+    def _wait_for_wall_clock(self) -> None:
+        """Sleep while the simulation is ahead of the wall clock (times ``pace``)."""
+        now = _wall_clock()
+        if self._pace_anchor is None:
+            self._pace_anchor = (now, self.time)
+            return
+        wall0, sim0 = self._pace_anchor
+        ahead = (self.time - sim0) / self.pace - (now - wall0)
+        if ahead > 0:
+            _sleep(ahead)
+        elif ahead < -0.25:
+            # Behind (planning took a while): go on from here rather than race to catch up.
+            self._pace_anchor = (now, self.time)
+
     def step(self) -> None:
         """One physics step, with the skills updated around it."""
         t_next = (self._steps + 1) / self.physics_hz
@@ -506,6 +730,11 @@ class SimBackend:
             self._update_motion(motion)
         if self._gripper is not None:
             self._update_gripper(self._gripper)
+        if self._steps % self._frame_steps == 0:
+            if self._window is not None:
+                self._window.show(self)
+            if self.pace > 0:
+                self._wait_for_wall_clock()
 
     def _command(self) -> None:
         p, cid, rid = self._p, self._cid, self.robot_id
@@ -778,6 +1007,8 @@ class SimBackend:
         self._world.forget_object(label)
         self._p.removeBody(body, physicsClientId=self._cid)
         self._removed.add(label)
+        if self._window is not None:
+            self._window.remove_object(label)
 
     def drop_held(self) -> str | None:
         """Let go of the held object (the constraint goes, the fingers open, it falls);
@@ -800,6 +1031,8 @@ class SimBackend:
         if len(box_size) != 3 or min(box_size) <= 0:
             raise ValueError(f"box_size needs three positive values, got {list(box_size)}")
         self._extra_obstacles[name] = self._world.add_static_box(name, box_size, pose, rgba)
+        if self._window is not None:
+            self._window.add_static_box(name, box_size, pose, rgba)
 
     # ------------------------------------------------------------------ pictures, end
 
@@ -821,6 +1054,10 @@ class SimBackend:
 
     def close(self) -> None:
         """Disconnect the physics client."""
+        window = getattr(self, "_window", None)
+        if window is not None:
+            window.close()
+            self._window = None
         world = getattr(self, "_world", None)
         if world is not None:
             world.close()
@@ -832,4 +1069,4 @@ class SimBackend:
         self.close()
 
 
-__all__ = ["SimBackend", "SimSettings"]
+__all__ = ["GUI_SIZE", "SimBackend", "SimSettings", "require_display"]
