@@ -20,7 +20,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from tampbt.bt import FileLogger2, JsonLinesLogger, NodeStatus, Tree, TreeNode
+from tampbt.bt import (
+    FileLogger2,
+    JsonLinesLogger,
+    NodeExecutionError,
+    NodeStatus,
+    Tree,
+    TreeNode,
+)
 from tampbt.errors import UsageError
 from tampbt.execution.contacts import ContactLog
 from tampbt.execution.context import (
@@ -303,7 +310,12 @@ class Runner:
                     tree.halt_tree()
                     for logger in self._loggers:
                         logger.close()
-            except RobotLost as lost:  # the robot or its server stopped answering
+            except (RobotLost, NodeExecutionError) as error:
+                lost = _robot_lost(error)
+                if lost is None:
+                    raise
+                # the robot or its server stopped answering (inside a node: the engine
+                # wraps what a node raises, the cause is kept)
                 ctx.failure = f"robot lost: {lost.message}"
                 status = NodeStatus.FAILURE
                 for logger in self._loggers:
@@ -483,6 +495,15 @@ def _executing(ctx: ExecutionContext) -> ActionSolution | None:
     if ctx.current_step is None or not 1 <= ctx.current_step <= len(ctx.solution.steps):
         return None
     return ctx.step(ctx.current_step)
+
+
+def _robot_lost(error: BaseException | None) -> RobotLost | None:
+    """The RobotLost ``error`` is, or was raised from, if any."""
+    while error is not None:
+        if isinstance(error, RobotLost):
+            return error
+        error = error.__cause__
+    return None
 
 
 def _contacts(backend: RobotBackend) -> list[RobotContact]:

@@ -28,6 +28,20 @@ from tampbt.geometry.pose import Pose
 from tampbt.motion.trajectory import Trajectory
 
 
+def nanoseconds(t: float) -> tuple[int, int]:
+    """``t`` seconds as ROS carries a time: whole seconds and nanoseconds (rounded)."""
+    secs, nsecs = divmod(round(t * 1e9), 1_000_000_000)
+    return int(secs), int(nsecs)
+
+
+def nanosecond_time(t: float) -> float:
+    """``t`` rounded to whole nanoseconds, as ROS's ``to_sec()`` gives it back. Every
+    backend takes trajectory times this way, so that a trajectory runs the same in the
+    simulation in process and through ``tampbt sim-server``."""
+    secs, nsecs = nanoseconds(t)
+    return float(secs) + float(nsecs) / 1e9
+
+
 class RobotLost(ExecutionError):
     """The robot (or the server of its skills, state or perception) stopped answering:
     the run cannot go on, and ends as a failure with this reason."""

@@ -131,7 +131,8 @@ class _Skill:
                                          f"{self._backend.timeouts.cancel:g} s)")
                 return
             time.sleep(0.0005)
-        self._final = SkillState(SkillStatus.CANCELLED, self._progress, "cancelled")
+        text = self._handle.get_goal_status_text() or "cancelled"
+        self._final = SkillState(SkillStatus.CANCELLED, self._progress, text)
 
 
 class _Failed:

@@ -9,6 +9,7 @@ from typing import Any
 
 from tampbt.geometry.pose import Pose
 from tampbt.motion.trajectory import Trajectory
+from tampbt.robot.backend import nanosecond_time, nanoseconds
 
 ARM_ACTION = "arm_controller/follow_joint_trajectory"  # control_msgs/FollowJointTrajectory
 BASE_ACTION = "base_controller/follow_joint_trajectory"  # ... on base_x, base_y, base_yaw
@@ -32,8 +33,10 @@ def trajectory_to_msg(trajectory: Trajectory) -> Any:
 
     msg = JointTrajectory()
     msg.joint_names = list(trajectory.joint_names)
+    # rounded to whole ns (rospy's from_sec truncates): the simulation in process
+    # rounds the same way (tampbt.robot.backend.nanosecond_time)
     msg.points = [JointTrajectoryPoint(positions=list(row),
-                                       time_from_start=rospy.Duration.from_sec(t))
+                                       time_from_start=rospy.Duration(*nanoseconds(t)))
                   for row, t in zip(trajectory.positions, trajectory.times, strict=True)]
     return msg
 
@@ -46,9 +49,7 @@ def trajectory_from_msg(msg: Any) -> Trajectory:
 
 def sent_duration(trajectory: Trajectory) -> float:
     """The duration the server sees (``time_from_start`` keeps whole nanoseconds)."""
-    import rospy
-
-    return rospy.Duration.from_sec(trajectory.times[-1]).to_sec() if trajectory.times else 0.0
+    return nanosecond_time(trajectory.times[-1]) if trajectory.times else 0.0
 
 
 def pose_to_msg(pose: Pose) -> Any:

@@ -173,9 +173,14 @@ class SimServer:
 
     def _on_cancel(self, handle: Any) -> None:
         with self.lock:
-            for served in self.goals:
+            for served in list(self.goals):
                 if served.handle == handle:
                     served.skill.cancel()  # the simulation holds the joints where they are
+                    self.goals.remove(served)
+                    text = f"preempted at t={self.sim.time:.3f} s: stopped where it was"
+                    self.preempted.append(text)
+                    served.handle.set_canceled(None, text)
+                    self.results += 1
             self._finish_done()
 
     # ------------------------------------------------------------------ services

@@ -1,0 +1,492 @@
+"""The ROS backend end to end: a real roscore on a free port, ``tampbt sim-server`` and
+``tampbt run --backend ros`` as processes, compared with the simulation in process.
+
+The ROS tests skip when ROS 1 is not set up (scripts/ros_setup.sh), unless
+TAMPBT_REQUIRE_ROS=1; the last two need no ROS (a backend without world control).
+Every process is started here in its own session and stopped by its id.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager, suppress
+from pathlib import Path
+from typing import ClassVar
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from tampbt.geometry.pose import Pose
+from tampbt.robot.sim import SimBackend
+
+
+def _ros_missing() -> str | None:
+    try:
+        from tampbt.robot.ros import require_ros
+
+        require_ros()
+    except Exception as error:  # UsageError naming the set-up step
+        return str(error)
+    if shutil.which("roscore") is None:
+        return "roscore is not installed (python3-roslaunch)"
+    return None
+
+
+_MISSING = _ros_missing()
+needs_ros = pytest.mark.skipif(
+    _MISSING is not None and os.environ.get("TAMPBT_REQUIRE_ROS") != "1",
+    reason=f"ROS 1 unavailable: {_MISSING}")
+
+TAMPBT = [sys.executable, "-m", "tampbt"]
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _stop(proc: subprocess.Popen[str], timeout: float = 10.0) -> None:
+    """SIGTERM to the process group this test started, then SIGKILL."""
+    if proc.poll() is not None:
+        return
+    os.killpg(proc.pid, signal.SIGTERM)
+    try:
+        proc.wait(timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(5)
+
+
+def _wait_for_line(proc: subprocess.Popen[str], needle: str, timeout: float) -> str:
+    import selectors
+
+    assert proc.stdout is not None
+    seen = ""
+    sel = selectors.DefaultSelector()
+    sel.register(proc.stdout, selectors.EVENT_READ)
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if not sel.select(0.2):
+            if proc.poll() is not None:
+                break
+            continue
+        line = proc.stdout.readline()
+        if not line and proc.poll() is not None:
+            break
+        seen += line
+        if needle in line:
+            return seen
+    raise AssertionError(f"no {needle!r} within {timeout} s; output:\n{seen}")
+
+
+@pytest.fixture(scope="module")
+def ros_env(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, str]]:
+    """The master of TAMPBT_ROS_MASTER_URI (CI starts one), else a roscore of our own on
+    127.0.0.1:PORT; the environment that points at it."""
+    home = tmp_path_factory.mktemp("roshome")
+    given = os.environ.get("TAMPBT_ROS_MASTER_URI")
+    uri = given or f"http://127.0.0.1:{_free_port()}"
+    env = {**os.environ, "ROS_MASTER_URI": uri, "ROS_IP": "127.0.0.1",
+           "ROS_HOME": str(home), "PYTHONHASHSEED": "0"}
+    env.pop("ROS_HOSTNAME", None)
+    core = None if given else subprocess.Popen(
+        ["roscore", "-p", uri.rsplit(":", 1)[1]], env=env, stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL, text=True, start_new_session=True)
+    saved = {k: os.environ.get(k) for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOME")}
+    try:
+        # this process talks to the master too (service calls, the preemption test)
+        os.environ.update(ROS_MASTER_URI=env["ROS_MASTER_URI"], ROS_IP="127.0.0.1",
+                          ROS_HOME=str(home))
+        from tampbt.errors import ExecutionError
+        from tampbt.robot.ros import check_master
+
+        deadline = time.monotonic() + 30
+        while True:
+            try:
+                check_master(1.0)
+                break
+            except ExecutionError:
+                if time.monotonic() > deadline or (core and core.poll() is not None):
+                    raise
+                time.sleep(0.3)
+        yield env
+    finally:
+        if core is not None:
+            _stop(core)
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+
+
+@contextmanager
+def sim_server(env: dict[str, str], seed: int = 0) -> Iterator[subprocess.Popen[str]]:
+    proc = subprocess.Popen([*TAMPBT, "sim-server", "bartender", "--seed", str(seed)],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, start_new_session=True)
+    try:
+        _wait_for_line(proc, "serving bartender", 60)
+        yield proc
+    finally:
+        _stop(proc)
+
+
+def _served_poses() -> dict[str, Pose]:
+    import rospy
+    from tampbt_msgs.srv import GetObjectPoses
+
+    from tampbt.robot.ros.interfaces import pose_from_msg
+
+    rospy.wait_for_service("get_object_poses", 10)
+    answer = rospy.ServiceProxy("get_object_poses", GetObjectPoses)()
+    return {label: pose_from_msg(p.pose) for label, p in zip(answer.labels, answer.poses,
+                                                            strict=True)}
+
+
+class _Recorded(SimBackend):
+    """The in-process simulation, remembering its objects' poses when the run closes it."""
+
+    final: ClassVar[dict[str, Pose]] = {}
+
+    def close(self) -> None:
+        if hasattr(self, "_world"):
+            _Recorded.final = {label: self.object_pose(label) for label in self.object_labels}
+        super().close()
+
+
+def _in_process(perturb: list[str], seed: int, record: Path) -> tuple[dict, dict[str, Pose]]:
+    from tampbt.cli.tamp import resolve_config
+    from tampbt.execution.perturb import Perturbation
+    from tampbt.execution.runner import Runner, RunOptions
+    from tampbt.tamp.problem import load_tamp_problem
+
+    problem = load_tamp_problem(resolve_config("bartender"))
+    options = RunOptions(perturbations=[Perturbation.parse(p) for p in perturb], seed=seed,
+                         record_dir=record, snapshots=False)
+    result = Runner(problem, options, backend_factory=lambda pr, o: _Recorded(
+        pr.scene, seed=o.seed)).run()
+    return result.to_json(), dict(_Recorded.final)
+
+
+def _over_ros(env: dict[str, str], perturb: list[str], seed: int,
+              record: Path) -> tuple[dict, dict[str, Pose], subprocess.CompletedProcess[str]]:
+    args = [*TAMPBT, "run", "bartender", "--backend", "ros", "--seed", str(seed),
+            "--record", str(record), "--json"]
+    for p in perturb:
+        args += ["--perturb", p]
+    with sim_server(env, seed):
+        done = subprocess.run(args, env=env, capture_output=True, text=True, timeout=600)
+        poses = _served_poses() if done.returncode in (0, 1) else {}
+    assert done.returncode in (0, 1), done.stderr[-3000:]
+    return json.loads(done.stdout), poses, done
+
+
+def _states(record: Path) -> list[dict]:
+    rows = [json.loads(line) for line in (record / "states.jsonl").read_text().splitlines()]
+    return [r for r in rows if r.get("type") == "state"]
+
+
+@needs_ros
+@pytest.mark.parametrize("perturb", [[], ["nudge@1"], ["relocate:drink_juice@8"]],
+                         ids=["nominal", "nudge", "relocate"])
+def test_bartender_over_ros_equals_in_process(ros_env: dict[str, str], tmp_path: Path,
+                                              perturb: list[str]) -> None:
+    local, local_poses = _in_process(perturb, 0, tmp_path / "sim")
+    remote, remote_poses, _ = _over_ros(ros_env, perturb, 0, tmp_path / "ros")
+    assert local["outcome"] == "success"
+    for key in ("outcome", "reason", "replans", "ticks", "sim_time_s", "plan", "tree_status",
+                "goal_verified", "unplanned_contacts"):
+        assert remote[key] == local[key], key
+    assert [(p["kind"], p["t"], p["applied"], p["effect"]) for p in remote["perturbations"]] == \
+        [(p["kind"], p["t"], p["applied"], p["effect"]) for p in local["perturbations"]]
+    if perturb:
+        assert sum(remote["replans"].values()) >= 1  # the perturbation bit
+    # the final poses of the objects in the served simulation are the in-process ones
+    assert set(remote_poses) == set(local_poses)
+    for label, pose in local_poses.items():
+        assert np.allclose(remote_poses[label].position, pose.position, atol=1e-6), label
+        assert np.allclose(remote_poses[label].quaternion, pose.quaternion, atol=1e-6), label
+    # and so was every recorded state on the way (joints, fingers, objects, held)
+    assert _states(tmp_path / "ros") == _states(tmp_path / "sim")
+
+
+@needs_ros
+def test_halting_a_trajectory_preempts_the_goal(ros_env: dict[str, str]) -> None:
+    """Cancelling a running FollowJointTrajectory goal: the server reports it preempted
+    and the arm stands still within 0.2 s of simulated time."""
+    from tampbt.cli.tamp import resolve_config
+    from tampbt.motion.trajectory import Trajectory
+    from tampbt.robot.backend import SkillStatus
+    from tampbt.robot.ros import RosBackend
+    from tampbt.tamp.problem import load_tamp_problem
+
+    scene = load_tamp_problem(resolve_config("bartender")).scene
+    with sim_server(ros_env):
+        robot = RosBackend(scene)
+        try:
+            assert robot.lockstep and robot.world_control is not None
+            arm = [n for n in robot.names if not n.startswith("base_")]
+            q0 = robot.configuration()[len(robot.names) - len(arm):]
+            q1 = q0 + np.where(np.arange(len(arm)) < 2, 0.6, 0.0)
+            skill = robot.follow_trajectory(Trajectory(tuple(arm), (tuple(q0), tuple(q1)),
+                                                       (0.0, 2.0)))
+            for _ in range(10):
+                robot.advance(0.05)
+            running = skill.state()
+            assert running.status is SkillStatus.RUNNING and 0.2 < running.progress < 0.3
+            moving = robot.configuration()
+            robot.advance(0.05)
+            assert np.max(np.abs(robot.configuration() - moving)) > 1e-3  # it was moving
+            skill.cancel()
+            stopped = skill.state()
+            assert stopped.status is SkillStatus.CANCELLED
+            assert stopped.message.startswith("preempted at t=0.550 s"), stopped.message
+            for _ in range(4):
+                robot.advance(0.05)  # 0.2 s of simulated time
+            before = robot.configuration()
+            robot.advance(0.05)
+            assert np.max(np.abs(robot.configuration() - before)) < 1e-3
+            assert np.max(np.abs(before - moving)) < 0.05  # it stopped near where it was
+        finally:
+            robot.close()
+
+
+@needs_ros
+def test_server_killed_mid_action_fails_the_run_with_the_reason(
+        ros_env: dict[str, str], tmp_path: Path) -> None:
+    args = [*TAMPBT, "run", "bartender", "--backend", "ros", "--record", str(tmp_path),
+            "--json"]
+    with sim_server(ros_env) as server:
+        run = subprocess.Popen(args, env=ros_env, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, start_new_session=True)
+        try:
+            # the robot is moving once the first drive has taken a few simulated seconds
+            deadline = time.monotonic() + 300
+            trace = tmp_path / "trace-1.jsonl"
+            while time.monotonic() < deadline and run.poll() is None:
+                if trace.exists() and '"sim_t": 3' in trace.read_text():
+                    break
+                time.sleep(0.2)
+            assert run.poll() is None, run.communicate()[1][-2000:]
+            os.killpg(server.pid, signal.SIGKILL)
+            server.wait(10)
+            killed = time.monotonic()
+            out, err = run.communicate(timeout=120)
+            took = time.monotonic() - killed
+        finally:
+            _stop(run)  # type: ignore[arg-type]
+    assert run.returncode == 1, err[-2000:]
+    summary = json.loads(out)
+    assert summary["outcome"] == "failure"
+    assert summary["reason"].startswith("robot lost: service"), summary["reason"]
+    assert took < 60
+
+
+@needs_ros
+def test_master_absent_is_one_line_exit_4(tmp_path: Path) -> None:
+    env = {**os.environ, "ROS_MASTER_URI": f"http://127.0.0.1:{_free_port()}",
+           "ROS_IP": "127.0.0.1", "ROS_HOME": str(tmp_path)}
+    for args in (["run", "bartender", "--backend", "ros", "--record", str(tmp_path / "r")],
+                 ["sim-server", "bartender"]):
+        done = subprocess.run([*TAMPBT, *args], env=env, capture_output=True, text=True,
+                              timeout=60)
+        assert done.returncode == 4, done.stderr
+        lines = done.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("error: the ROS master at "), lines
+        assert "unreachable" in lines[0] and "roscore" in lines[0]
+    assert not (tmp_path / "r" / "summary.json").exists()
+
+
+@needs_ros
+def test_generated_control_msgs_match_upstream() -> None:
+    """The genpy-generated control_msgs carry upstream's MD5 sums (real drivers talk to
+    these clients), and each action has its seven messages."""
+    import control_msgs.msg as msg
+
+    from tampbt.robot.ros.msgs import UPSTREAM_MD5
+
+    for full, md5 in UPSTREAM_MD5.items():
+        assert getattr(msg, full.split("/")[1])._md5sum == md5, full
+    for action in ("FollowJointTrajectory", "GripperCommand"):
+        for part in ("Goal", "Result", "Feedback", "ActionGoal", "ActionResult",
+                     "ActionFeedback", "Action"):
+            assert getattr(msg, action + part)._type == f"control_msgs/{action}{part}"
+
+
+# ---------------------------------------------------------------------- two hosts
+ROBOT_IP, EXECUTOR_IP, MASTER_PORT = "10.214.0.1", "10.214.0.2", 11311
+
+
+def _sh(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
+    done = subprocess.run(list(args), capture_output=True, text=True, timeout=60)
+    if check and done.returncode != 0:
+        raise AssertionError(f"{' '.join(args)}: {done.stderr.strip() or done.stdout}")
+    return done
+
+
+def _netns_missing() -> str | None:
+    if os.geteuid() != 0:
+        return "needs root to create network namespaces"
+    if shutil.which("ip") is None:
+        return "needs `ip` (iproute2)"
+    probe = f"tbrprobe{os.getpid()}"
+    made = subprocess.run(["ip", "netns", "add", probe], capture_output=True, text=True)
+    if made.returncode != 0:
+        return f"`ip netns add` fails here: {made.stderr.strip()}"
+    subprocess.run(["ip", "netns", "del", probe], capture_output=True)
+    return None
+
+
+def _end_namespace(namespace: str) -> None:
+    """Stop every process inside ``namespace`` (TERM, then KILL) by its id, then delete it."""
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        pids = _sh("ip", "netns", "pids", namespace, check=False).stdout.split()
+        for pid in pids:
+            with suppress(ProcessLookupError):
+                os.kill(int(pid), sig)
+        deadline = time.monotonic() + 8
+        while pids and time.monotonic() < deadline:
+            time.sleep(0.2)
+            pids = _sh("ip", "netns", "pids", namespace, check=False).stdout.split()
+        if not pids:
+            break
+    _sh("ip", "netns", "del", namespace, check=False)
+
+
+@pytest.fixture()
+def two_hosts(tmp_path: Path) -> Iterator[tuple[str, str]]:
+    """Namespaces "robot" (10.214.0.1) and "executor" (10.214.0.2) joined by a veth pair;
+    nothing else: no route from the default namespace to either."""
+    reason = _netns_missing()
+    if reason is not None:
+        if os.environ.get("TAMPBT_REQUIRE_NETNS") == "1":
+            pytest.fail(f"TAMPBT_REQUIRE_NETNS=1 but {reason}")
+        pytest.skip(reason)
+    tag = f"tbr{os.getpid() % 100000}"
+    robot, executor = f"{tag}r", f"{tag}e"
+    try:
+        _sh("ip", "netns", "add", robot)
+        _sh("ip", "netns", "add", executor)
+        _sh("ip", "link", "add", f"{tag}vr", "type", "veth", "peer", "name", f"{tag}ve")
+        for namespace, link, address in ((robot, f"{tag}vr", ROBOT_IP),
+                                         (executor, f"{tag}ve", EXECUTOR_IP)):
+            _sh("ip", "link", "set", link, "netns", namespace)
+            _sh("ip", "-n", namespace, "addr", "add", f"{address}/24", "dev", link)
+            _sh("ip", "-n", namespace, "link", "set", "lo", "up")
+            _sh("ip", "-n", namespace, "link", "set", link, "up")
+        yield robot, executor
+    finally:
+        for namespace in (executor, robot):
+            _end_namespace(namespace)
+        left = _sh("ip", "netns", "list", check=False).stdout
+        assert robot not in left and executor not in left, left
+
+
+@needs_ros
+def test_two_hosts_executor_and_robot_in_separate_namespaces(
+        two_hosts: tuple[str, str], tmp_path: Path) -> None:
+    """roscore and tampbt sim-server on the "robot" host, tampbt run --backend ros on the
+    "executor" host: the run succeeds over the veth, as in process."""
+    robot, executor = two_hosts
+    master = f"http://{ROBOT_IP}:{MASTER_PORT}"
+
+    def env(ip: str) -> dict[str, str]:
+        out = {**os.environ, "ROS_MASTER_URI": master, "ROS_IP": ip,
+               "ROS_HOME": str(tmp_path / ip), "PYTHONHASHSEED": "0"}
+        out.pop("ROS_HOSTNAME", None)
+        return out
+
+    logs = {name: (tmp_path / f"{name}.log").open("w") for name in ("core", "server")}
+    try:
+        subprocess.Popen(["ip", "netns", "exec", robot, "roscore", "-p", str(MASTER_PORT)],
+                         env=env(ROBOT_IP), stdout=logs["core"], stderr=subprocess.STDOUT)
+        wait = [sys.executable, "-c", "import sys, time\nfrom tampbt.robot.ros import "
+                "check_master\nfor _ in range(100):\n    try:\n        check_master(1.0)\n"
+                "        sys.exit(0)\n    except Exception:\n        time.sleep(0.3)\n"
+                "sys.exit(1)"]
+        assert subprocess.run(["ip", "netns", "exec", executor, *wait], env=env(EXECUTOR_IP),
+                              timeout=120).returncode == 0, "the master never answered"
+        server = subprocess.Popen(["ip", "netns", "exec", robot, *TAMPBT, "sim-server",
+                                   "bartender"], env=env(ROBOT_IP), stdout=subprocess.PIPE,
+                                  stderr=subprocess.STDOUT, text=True)
+        _wait_for_line(server, "serving bartender", 90)
+        done = subprocess.run(["ip", "netns", "exec", executor, *TAMPBT, "run", "bartender",
+                               "--backend", "ros", "--record", str(tmp_path / "run"),
+                               "--json"], env=env(EXECUTOR_IP), capture_output=True,
+                              text=True, timeout=600)
+    finally:
+        for log in logs.values():
+            log.close()
+    assert done.returncode == 0, done.stderr[-3000:]
+    summary = json.loads(done.stdout)
+    assert summary["outcome"] == "success" and summary["replans"] == {"motion": 0, "task": 0}
+
+
+@needs_ros
+@given(st.floats(min_value=0.0, max_value=1e5, allow_nan=False, allow_infinity=False))
+@settings(max_examples=300, deadline=None)
+def test_trajectory_times_cross_ros_unchanged(t: float) -> None:
+    """A time on the nanosecond grid the simulation uses survives a JointTrajectoryPoint's
+    serialisation exactly; the grid moves a time by at most half a nanosecond."""
+    from io import BytesIO
+
+    import rospy
+    from trajectory_msgs.msg import JointTrajectoryPoint
+
+    from tampbt.robot.backend import nanosecond_time, nanoseconds
+
+    grid = nanosecond_time(t)
+    assert abs(grid - t) <= 5e-10 + 1e-15 * t
+    assert nanosecond_time(grid) == grid
+    buffer = BytesIO()
+    JointTrajectoryPoint(time_from_start=rospy.Duration(*nanoseconds(t))).serialize(buffer)
+    back = JointTrajectoryPoint().deserialize(buffer.getvalue())
+    assert back.time_from_start.to_sec() == grid
+
+
+class _RealRobotLike(SimBackend):
+    """The simulation seen as a real robot: no world control (no perturbations, pictures
+    or contacts)."""
+
+    @property
+    def world_control(self) -> None:  # type: ignore[override]
+        return None
+
+
+def _real_robot_runner(perturb: list[str], record: Path):  # type: ignore[no-untyped-def]
+    from tampbt.cli.tamp import resolve_config
+    from tampbt.execution.perturb import Perturbation
+    from tampbt.execution.runner import Runner, RunOptions
+    from tampbt.tamp.problem import load_tamp_problem
+
+    problem = load_tamp_problem(resolve_config("bartender"))
+    options = RunOptions(perturbations=[Perturbation.parse(p) for p in perturb],
+                         record_dir=record)
+    return Runner(problem, options,
+                  backend_factory=lambda pr, o: _RealRobotLike(pr.scene, seed=o.seed))
+
+
+def test_perturbations_need_world_control(tmp_path: Path) -> None:
+    from tampbt.errors import UsageError
+
+    with pytest.raises(UsageError, match="perturbations need a simulated world"):
+        _real_robot_runner(["nudge@1"], tmp_path / "p").run()
+    assert not (tmp_path / "p" / "summary.json").exists()
+
+
+def test_a_backend_without_world_control_runs_without_pictures(tmp_path: Path) -> None:
+    result = _real_robot_runner([], tmp_path / "r").run()
+    assert result.outcome == "success", result.reason
+    assert not (tmp_path / "r" / "snapshots").exists()
