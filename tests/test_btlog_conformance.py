@@ -412,9 +412,6 @@ def test_generated_tree_btlog_agrees_with_btcpp(harness: Path, tmp_path: Path) -
 
 
 @needs_btcpp
-@pytest.mark.xfail(strict=True, reason="tampbt's SimpleActionNode returns without the "
-                   "IDLE->RUNNING transition BT.CPP's SimpleActionNode::tick() sets first "
-                   "(src/tampbt/bt/node.py); not a .btlog matter, reported to the lead")
 def test_simple_action_transitions_agree_with_btcpp(tmp_path: Path) -> None:
     if bp is None:
         pytest.fail("TAMPBT_REQUIRE_BTCPP=1 but behaviortreepy is not installed")

@@ -772,7 +772,11 @@ class SimpleActionNode(SyncActionNode):
         self._fn = fn
 
     def tick(self) -> NodeStatus:
-        """Call the function; a bool maps to SUCCESS/FAILURE."""
+        """Call the function; a bool maps to SUCCESS/FAILURE. As BT.CPP's
+        ``SimpleActionNode::tick``, an IDLE node becomes RUNNING before the call, so its
+        loggers see IDLE -> RUNNING -> SUCCESS/FAILURE."""
+        if self.status is IDLE:
+            self.set_status(RUNNING)
         return _call_simple(self._fn, self)
 
 
