@@ -50,6 +50,7 @@ _EVERYTHING = 0xFFFF
 
 GUI_SIZE = (1280, 800)  # pybullet's window, in pixels
 FRAME_HZ = 30  # window updates (and wall-clock pacing) per simulated second
+STALE_FRAME_S = 0.25  # simulated seconds between window updates, at most, when behind
 _wall_clock = time.perf_counter  # module names, so that a test can run the pacing on its clock
 _sleep = time.sleep
 
@@ -268,6 +269,7 @@ class _Window:
                         if p.getJointInfo(sim.robot_id, j, physicsClientId=cid)[2]
                         in (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC)]
         self._shown: dict[str, tuple[float, ...]] = {}
+        self.shown_at = sim.time  # simulated time of the frame on screen
         self._floor_and_camera()
         self.show(sim)
         p.configureDebugVisualizer(p.COV_ENABLE_RENDERING, 1, physicsClientId=cid)
@@ -289,19 +291,25 @@ class _Window:
         distance = cam.distance
         if distance is None:
             distance = float(np.linalg.norm(hi - lo)) / 2 / math.tan(math.radians(22)) * 0.95
-        # snapshot() renders with a 45 degree vertical field of view, the window with its own
-        # (90 degrees in pybullet 3.2): closer by the ratio, the scene fills the same height.
-        focal = float(p.getDebugVisualizerCamera(physicsClientId=cid)[3][5])
-        if focal > 0:
-            distance *= focal * math.tan(math.radians(22.5))
+        # snapshot() renders with a 45 degree vertical field of view, the window with its own,
+        # 90 degrees in pybullet 3.2 (its projection's focal term is 1; pybullet answers
+        # zeros for it when a DIRECT client was connected first, as the simulation's is):
+        # closer by the ratio the scene would fill the same height, but the camera must stay
+        # outside the scene's box, or it looks from inside a wall or table.
+        focal = float(p.getDebugVisualizerCamera(physicsClientId=cid)[3][5]) or 1.0
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                            for z in (lo[2], hi[2])])
+        outside = float(np.max(np.linalg.norm(corners - target, axis=1)))
+        distance = max(distance * focal * math.tan(math.radians(22.5)), min(distance, outside))
         p.resetDebugVisualizerCamera(
             cameraDistance=float(distance), cameraYaw=float(cam.yaw),
             cameraPitch=float(cam.pitch), cameraTargetPosition=[float(v) for v in target],
             physicsClientId=cid)
 
     def _changed(self, key: str, value: tuple[float, ...]) -> bool:
-        # To a tenth of a millimetre (or milliradian): settled bodies jitter below that.
-        value = tuple(round(v, 4) for v in value)
+        # To a millimetre (or milliradian), a fraction of a pixel of a room-sized view:
+        # settled bodies jitter below that.
+        value = tuple(round(v, 3) for v in value)
         if self._shown.get(key) == value:
             return False
         self._shown[key] = value
@@ -312,6 +320,7 @@ class _Window:
         only what moved since the last frame (each call is a round trip)."""
         w = self.world
         p, cid = w._p, w.client
+        self.shown_at = sim.time
         base = sim._placed_base  # where the simulation's kinematic base was put
         if base and self._changed("base", base):
             w.place_base(*base)
@@ -504,6 +513,7 @@ class SimBackend:
         self._pace_anchor: tuple[float, float] | None = None  # (wall clock, sim time)
         self._frame_steps = max(1, round(self.physics_hz / FRAME_HZ))
         self._window: _Window | None = None
+        self._behind = False  # the last frame found the simulation behind the wall clock
         self.rng = np.random.default_rng(seed)
         if gui:
             require_display()  # before anything: without one pybullet ends the process
@@ -697,19 +707,21 @@ class SimBackend:
         for _ in range(round(dt * self.physics_hz)):
             self.step()
 
-    def _wait_for_wall_clock(self) -> None:
-        """Sleep while the simulation is ahead of the wall clock (times ``pace``)."""
+    def _wait_for_wall_clock(self) -> bool:
+        """Sleep while the simulation is ahead of the wall clock (times ``pace``); whether
+        it is behind instead (by more than a frame)."""
         now = _wall_clock()
         if self._pace_anchor is None:
             self._pace_anchor = (now, self.time)
-            return
+            return False
         wall0, sim0 = self._pace_anchor
         ahead = (self.time - sim0) / self.pace - (now - wall0)
         if ahead > 0:
             _sleep(ahead)
         elif ahead < -0.25:
-            # Behind (planning took a while): go on from here rather than race to catch up.
+            # Far behind (planning took a while): go on from here rather than race to catch up.
             self._pace_anchor = (now, self.time)
+        return ahead < -1.0 / FRAME_HZ
 
     def step(self) -> None:
         """One physics step, with the skills updated around it."""
@@ -731,10 +743,15 @@ class SimBackend:
         if self._gripper is not None:
             self._update_gripper(self._gripper)
         if self._steps % self._frame_steps == 0:
-            if self._window is not None:
-                self._window.show(self)
+            window = self._window
+            # A frame costs the window's thread tens of ms where GL is software (Xvfb): when
+            # the run falls behind the wall clock, frames are dropped (not the physics), but
+            # the window is never left more than STALE_FRAME_S behind.
+            if window is not None and (not self._behind
+                                       or self.time - window.shown_at >= STALE_FRAME_S):
+                window.show(self)
             if self.pace > 0:
-                self._wait_for_wall_clock()
+                self._behind = self._wait_for_wall_clock()
 
     def _command(self) -> None:
         p, cid, rid = self._p, self._cid, self.robot_id
