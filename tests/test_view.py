@@ -29,7 +29,7 @@ from tampbt.geometry.scene import load_scene
 from tampbt.geometry.world import CollisionWorld
 from tampbt.view.diagram import NodeRow, diagram_dot, render_svg
 from tampbt.view.kinematics import RobotModel, resolve_mesh_path
-from tampbt.view.page import camera_eye
+from tampbt.view.page import PANEL_PX, camera_eye
 from tampbt.view.replay import load_recording
 
 TASKS = REPO / "src" / "tampbt" / "scenarios" / "tasks"
@@ -55,8 +55,8 @@ def _pixels(png: bytes | Path) -> np.ndarray:
 
 
 def _scene_part(image: np.ndarray) -> np.ndarray:
-    """The 3D view: the left part of the page (the panel floats on the right)."""
-    return image[:, : int(image.shape[1] * 0.6)]
+    """The 3D view: the page left of the column of panels."""
+    return image[:, : image.shape[1] - PANEL_PX - 10]
 
 
 def _changed(a: np.ndarray, b: np.ndarray, threshold: int = 40) -> int:

@@ -36,15 +36,21 @@ if TYPE_CHECKING:
     from tampbt.view.kinematics import RobotModel
     from tampbt.view.page import RunPage
 
-__all__ = ["BUTTONS", "TREE_HZ", "LiveView"]
+__all__ = ["BUTTONS", "BUTTON_ROWS", "FRAME_HZ", "TREE_HZ", "LiveView"]
 
 TREE_HZ = 3.0
 """The tree diagram is redrawn at most this often (graphviz takes tens of ms)."""
+FRAME_HZ = 12.0
+"""The 3D scene and status line are updated at most this often (wall clock): smooth to
+look at, and a browser drawing WebGL in software keeps up."""
 BUTTONS = (("nudge", "nudge", None), ("relocate", "relocate", None),
            ("remove", "remove", None), ("drop", "drop", None),
            ("obstacle", "obstacle", None), ("obstacle:ahead", "obstacle", "ahead"),
            ("goal", "goal", None))
 """(button label, perturbation kind, target) of each perturbation button."""
+BUTTON_ROWS = (("perturb", ("nudge", "relocate", "remove", "drop")),
+               ("", ("obstacle", "obstacle:ahead", "goal")))
+"""The buttons as the page lays them out, in rows."""
 SPEEDS = ("0.25x", "0.5x", "1x", "2x", "4x")
 _CATCH_UP_S = 0.5  # behind the wall clock by more than this (a replanning): start afresh
 
@@ -112,6 +118,7 @@ class LiveView(RunObserver):
         self._segment = 0
         self._path_key: tuple[int, int | None] | None = None
         self._tree_at = 0.0
+        self._frame_at = 0.0
         self._anchor: tuple[float, float] | None = None  # (wall, simulated) of the pacing
         self._speed = 1.0
         self._paused = False
@@ -146,10 +153,9 @@ class LiveView(RunObserver):
         assert self.page is not None and self.server is not None
         gui = self.server.gui
         with self.page.controls:
-            gui.add_markdown("Perturb now:")
-            for label, kind, target in BUTTONS:
-                button = gui.add_button(label, hint=f"--perturb {label}")
-                button.on_click(self._asker(kind, target))
+            for group, labels in BUTTON_ROWS:
+                buttons = gui.add_button_group(group, labels)
+                buttons.on_click(self._asker(buttons))
             speed = gui.add_dropdown("speed", SPEEDS, initial_value="1x")
             pause = gui.add_checkbox("pause", initial_value=False)
             self.page.add_visibility_toggles()
@@ -164,9 +170,13 @@ class LiveView(RunObserver):
             self._paused = bool(pause.value)
             self._anchor = None
 
-    def _asker(self, kind: str, target: str | None) -> Callable[[object], None]:
-        """A button's callback: queue the perturbation for the runner's next tick."""
+    def _asker(self, buttons: viser.GuiButtonGroupHandle) -> Callable[[object], None]:
+        """A button row's callback: queue the clicked perturbation for the runner's next
+        tick."""
+        kinds = {label: (kind, target) for label, kind, target in BUTTONS}
+
         def ask(_event: object) -> None:
+            kind, target = kinds[str(buttons.value)]
             self._requests.put(Perturbation(kind, target, at=0.0))
         return ask
 
@@ -187,13 +197,16 @@ class LiveView(RunObserver):
         from tampbt.execution.record import executing_step
 
         step = executing_step(tree, ctx)
-        self._show(ctx, step, None)
+        now = time.monotonic()
+        over = status.name in ("SUCCESS", "FAILURE") or bool(ctx.failure)
+        if over or now - self._frame_at >= 1.0 / FRAME_HZ:
+            self._frame_at = now
+            self._show(ctx, step, None)
         key = (self._segment, step)
         if key != self._path_key:
             self._path_key = key
             self.page.show_path(self._path(ctx, step) if step is not None else None)
-        now = time.monotonic()
-        if now - self._tree_at >= 1.0 / TREE_HZ:
+        if over or now - self._tree_at >= 1.0 / TREE_HZ:
             self._tree_at = now
             focus = ctx.step(step).node_name if step is not None else None
             self._painter.request(diagram_dot(self._rows, statuses_of(tree),

@@ -30,8 +30,10 @@ if TYPE_CHECKING:
 
 __all__ = ["Frame", "RunPage", "check_port", "start_server", "stop_server"]
 
-EVENT_LINES = 14
+EVENT_LINES = 8
 """Events shown in the log panel (the latest ones)."""
+PANEL_PX = 440
+"""Width of the column of panels on the right of the 3D view."""
 _PATH_COLOR = (20, 120, 255)
 _APPEARED = (0.8, 0.2, 0.2, 1.0)
 _EVENT_MARK = {"perturbation": "⚡", "replan_motion": "↻", "replan_tasks": "⟲",
@@ -104,9 +106,11 @@ def camera_eye(yaw: float, pitch: float, distance: float,
 
 
 class RunPage:
-    """The scene and panels of one run on ``server`` (see module docstring)."""
+    """The scene and panels of one run on ``server`` (see module docstring);
+    ``shadows`` turns on the lights' shadows (costly without a GPU)."""
 
-    def __init__(self, server: viser.ViserServer, scene: Scene, title: str) -> None:
+    def __init__(self, server: viser.ViserServer, scene: Scene, title: str, *,
+                 shadows: bool = False) -> None:
         from viser.extras import ViserUrdf
 
         self.server = server
@@ -116,6 +120,9 @@ class RunPage:
         self._extra: dict[str, viser.FrameHandle] = {}  # obstacles that appeared
         self._objects: dict[str, viser.FrameHandle] = {}
         server.scene.set_up_direction("+z")
+        # no shadows by default: with software WebGL (headless Chromium, a machine without
+        # a GPU) shadow maps double the time of a frame, and Chromium gives up on the page
+        server.scene.configure_default_lights(cast_shadow=shadows)
         self._camera()
         server.scene.add_grid("/grid", width=8, height=8, cell_size=0.5,
                               position=(0.0, 0.0, -0.002))
@@ -146,8 +153,15 @@ class RunPage:
         self.controls = gui.add_folder("Controls")
         with gui.add_folder("Events"):
             self.events = gui.add_markdown("no events yet")
-        with gui.add_folder("Behavior tree"):
+        # one column on the right, the 3D view keeps the rest: the controls on top, the
+        # tree in a panel of its own below them (the diagram needs the height)
+        main = gui.main_panel
+        main.dock_right()
+        main.set_width(PANEL_PX)
+        self.tree_panel = gui.add_panel()
+        with self.tree_panel.add_tab("Behavior tree"):
             self.tree = gui.add_html("<p>no tree yet</p>")
+        self.tree_panel.dock_below(gui.main_panel)
 
     # ------------------------------------------------------------------ scene
     def _camera(self) -> None:
