@@ -34,6 +34,7 @@ from tampbt.view.replay import load_recording
 
 TASKS = REPO / "src" / "tampbt" / "scenarios" / "tasks"
 REARRANGE = str(TASKS / "rearrange_tamp.xml")  # fixed Panda, two picks, 13 s simulated
+BARTENDER = str(TASKS / "bartender_tamp.xml")  # mobile Panda, two picks, 32 s simulated
 
 needs_browser = pytest.mark.skipif(
     not (shutil.which("chromium") and shutil.which("chromedriver")),
@@ -257,7 +258,10 @@ def test_replay_screenshot_shows_the_run_at_the_time_asked(
 @needs_browser
 def test_live_page_nudge_button_is_applied_and_replanned(tmp_path: Path) -> None:
     """The Must-show test: the run's page in headless Chromium, the nudge button clicked,
-    the run records the nudge and a ReplanMotion; the page shows the robot."""
+    the run records the nudge and a ReplanMotion; the page shows the robot.
+
+    The bartender: a nudge clicked any time before the juice is picked (about 17 s into
+    the run) is one the run must replan for, so a slow browser still clicks in time."""
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import WebDriverWait
 
@@ -267,7 +271,7 @@ def test_live_page_nudge_button_is_applied_and_replanned(tmp_path: Path) -> None
     record = tmp_path / "run"
     env = {**os.environ, "PYTHONHASHSEED": "0"}
     proc = subprocess.Popen(
-        [sys.executable, "-m", "tampbt", "run", REARRANGE, "--view", str(port),
+        [sys.executable, "-m", "tampbt", "run", BARTENDER, "--view", str(port),
          "--record", str(record)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
         text=True, env=env, cwd=REPO)
     try:

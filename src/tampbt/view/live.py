@@ -2,7 +2,7 @@
 
 :class:`LiveView` is a run observer. When the simulation is up it serves the page
 (:class:`~tampbt.view.page.RunPage`) on PORT, says where, and waits (at most
-``wait_for_browser_s``) for a first browser so nobody misses the start. Each tick it
+``wait_for_browser_s``) until a browser shows it, so nobody misses the start. Each tick it
 moves the robot and objects, redraws the running step's end-effector path when the step
 or its motions change, redraws the tree diagram at most :data:`TREE_HZ` times a second
 (graphviz runs on a worker thread) and paces the run so that simulated time follows the
@@ -61,13 +61,18 @@ class _TreePainter:
     def __init__(self, show: Callable[[str], None]) -> None:
         self._show = show
         self._latest: str | None = None
+        self._drawn: str | None = None
         self._wake = threading.Condition()
         self._stop = False
         self._thread = threading.Thread(target=self._loop, name="tampbt-tree", daemon=True)
         self._thread.start()
 
     def request(self, dot: str) -> None:
+        """Draw ``dot`` soon, unless it is the diagram drawn last (nothing changed)."""
         with self._wake:
+            if dot == self._drawn:
+                return
+            self._drawn = dot
             self._latest = dot
             self._wake.notify()
 
@@ -142,12 +147,24 @@ class LiveView(RunObserver):
         self._controls()
         self._show(ctx, None, "waiting for a browser")
         self.say(f"view: {self.url}")
-        if self.wait_for_browser_s > 0 and not self.server.get_clients():
-            self.say(f"view: the run starts when a browser opens the page "
-                     f"(at most {self.wait_for_browser_s:g} s)")
-            deadline = time.monotonic() + self.wait_for_browser_s
-            while not self.server.get_clients() and time.monotonic() < deadline:
-                time.sleep(0.1)
+        if self.wait_for_browser_s > 0:
+            self._wait_for_browser()
+
+    def _wait_for_browser(self) -> None:
+        """Block until a browser shows the page (its 3D view sends its first camera
+        pose, which comes after the scene is drawn), at most ``wait_for_browser_s``."""
+        assert self.server is not None
+        drawn = threading.Event()
+
+        def watch(client: viser.ClientHandle) -> None:
+            client.camera.on_update(lambda _camera: drawn.set())
+
+        self.server.on_client_connect(watch)
+        for client in self.server.get_clients().values():
+            watch(client)
+        self.say(f"view: the run starts when a browser shows the page "
+                 f"(at most {self.wait_for_browser_s:g} s)")
+        drawn.wait(self.wait_for_browser_s)
 
     def _controls(self) -> None:
         assert self.page is not None and self.server is not None
@@ -190,12 +207,11 @@ class LiveView(RunObserver):
         self._tree_at = 0.0  # draw the new tree at once
 
     def ticked(self, tree: Tree, status: NodeStatus, ctx: ExecutionContext) -> None:
+        from tampbt.execution.record import executing_step
         from tampbt.view.diagram import diagram_dot, statuses_of
 
         if self.page is None or self._painter is None:
             return
-        from tampbt.execution.record import executing_step
-
         step = executing_step(tree, ctx)
         now = time.monotonic()
         over = status.name in ("SUCCESS", "FAILURE") or bool(ctx.failure)
@@ -289,7 +305,8 @@ class LiveView(RunObserver):
 
     def _pace(self, ctx: ExecutionContext) -> None:
         """Sleep so that simulated time follows the wall clock (times the speed)."""
-        while self._paused:
+        # paused until unpaused, or until the last browser goes (nobody could unpause)
+        while self._paused and self.server is not None and self.server.get_clients():
             time.sleep(0.1)
         sim = ctx.backend.time
         now = time.monotonic()
