@@ -223,6 +223,28 @@ def test_bartender_over_ros_equals_in_process(ros_env: dict[str, str], tmp_path:
 
 
 @needs_ros
+def test_a_box_ahead_halts_the_drive_over_ros_as_in_process(ros_env: dict[str, str],
+                                                            tmp_path: Path) -> None:
+    """obstacle:ahead stops the running drive: the node halts, its goal is cancelled and
+    the base stops where it is, at the same simulated time and progress as in process.
+    (Only this much is compared: the lookahead then replans later drives, and the motion
+    planner's path shortcutting has a wall-clock budget, which a loaded machine can cut
+    short in one run and not in the other.)"""
+    local, _ = _in_process(["obstacle:ahead@8"], 0, tmp_path / "sim")
+    remote, _, _ = _over_ros(ros_env, ["obstacle:ahead@8"], 0, tmp_path / "ros")
+    assert remote["outcome"] == local["outcome"] == "success"
+    assert remote["replans"] == local["replans"]
+
+    def halt(summary: dict) -> list[tuple[float, str, str]]:
+        return [(e["t"], e["kind"], e["message"]) for e in summary["events"]
+                if e["kind"] in ("perturbation", "skill_failed")]
+
+    stopped = halt(remote)
+    assert stopped == halt(local)
+    assert any("stopped at 14% of the trajectory" in m for _, _, m in stopped), stopped
+
+
+@needs_ros
 def test_halting_a_trajectory_preempts_the_goal(ros_env: dict[str, str]) -> None:
     """Cancelling a running FollowJointTrajectory goal: the server reports it preempted
     and the arm stands still within 0.2 s of simulated time."""
