@@ -109,7 +109,6 @@ def _open_window(width: int, height: int) -> int:
         # A round trip to the window's thread: its X connection is made by now.
         p.getDebugVisualizerCamera(physicsClientId=cid)
     for flag, value in (
-        (p.COV_ENABLE_RENDERING, 0),  # loading body by body is slow when each one is drawn
         # The side panels hold debug sliders and camera-buffer previews this simulation
         # does not use; hidden, the window is the scene alone.
         (p.COV_ENABLE_GUI, 0),
@@ -118,6 +117,10 @@ def _open_window(width: int, height: int) -> int:
         (p.COV_ENABLE_MOUSE_PICKING, 0),
     ):
         p.configureDebugVisualizer(flag, value, physicsClientId=cid)
+    # One frame drawn without the panels (else the window shows them while it loads) ...
+    p.getCameraImage(8, 8, renderer=p.ER_BULLET_HARDWARE_OPENGL, physicsClientId=cid)
+    # ... then no drawing: loading body by body is slow when each one is drawn.
+    p.configureDebugVisualizer(p.COV_ENABLE_RENDERING, 0, physicsClientId=cid)
     p.setRealTimeSimulation(0, physicsClientId=cid)  # time passes only in stepSimulation
     return cid
 
