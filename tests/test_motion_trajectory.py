@@ -49,3 +49,18 @@ def test_time_parameterisation_respects_limits() -> None:
     assert np.all(np.abs(acc) <= amax * 1.6)  # finite differences of a trapezoid overshoot a bit
     for w in way:  # passes through every waypoint
         assert np.min(np.linalg.norm(pos - w, axis=1)) < 1e-12
+
+
+def test_decoding_decreasing_times_is_an_input_error() -> None:
+    import base64
+
+    from tampbt.motion.trajectory import PREFIX
+
+    good = Trajectory(("j1",), ((0.0,), (1.0,)), (0.0, 1.0)).encode()
+    raw = bytearray(base64.b64decode(good[len(PREFIX):]))
+    # the time stamps follow the header and the names: swap the two
+    times_at = len(raw) - 8 * 2 * 2
+    raw[times_at:times_at + 16] = raw[times_at + 8:times_at + 16] + raw[times_at:times_at + 8]
+    bad = PREFIX + base64.b64encode(bytes(raw)).decode()
+    with pytest.raises(InputError, match="time stamps must not decrease"):
+        Trajectory.decode(bad)

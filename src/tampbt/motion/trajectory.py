@@ -123,7 +123,10 @@ class Trajectory:
                                 offset=offset + 8 * n_points).reshape(n_points, n_joints)
         except (binascii.Error, struct.error, UnicodeDecodeError, ValueError) as error:
             raise InputError(f"corrupt encoded trajectory: {error}") from None
-        return Trajectory.from_arrays(names, pos, times)
+        try:
+            return Trajectory.from_arrays(names, pos, times)
+        except ValueError as error:  # well-formed bytes, impossible trajectory
+            raise InputError(f"invalid encoded trajectory: {error}") from None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict: ``joint_names``, ``times``, ``positions``."""
