@@ -15,13 +15,17 @@ import shutil
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from conftest import REPO, assert_one_line_error, run_cli
+from tampbt.errors import TampbtError
 from tampbt.execution.perturb import Perturbation
 from tampbt.execution.record import PATH_SAMPLES, STATES_FILE
 from tampbt.execution.runner import RunOptions, run_scenario
@@ -194,6 +198,45 @@ def test_recording_replays_world_path_and_tree_statuses(recorded: tuple[Path, di
     assert "replan_motion" in [e["kind"] for e in rec.events_until(rec.end)]
     dot = rec.diagram_at(t)
     assert dot is not None and "#ffd966" in dot  # running nodes are drawn yellow
+
+
+_JSON = st.recursive(st.none() | st.booleans() | st.integers(-10**6, 10**6)
+                     | st.floats(allow_nan=True, allow_infinity=True) | st.text(max_size=8),
+                     lambda inner: st.lists(inner, max_size=4)
+                     | st.dictionaries(st.text(max_size=6), inner, max_size=3), max_leaves=8)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_damaged_recordings_are_input_errors_or_replay(recorded: tuple[Path, dict],
+                                                      data: st.DataObject) -> None:
+    """Any one damaged line of states.jsonl: load_recording raises a TampbtError naming
+    the line, or the recording replays at every time without another exception."""
+    lines = (recorded[0] / STATES_FILE).read_text().splitlines()
+    n = data.draw(st.integers(0, len(lines) - 1), label="line")
+    how = data.draw(st.sampled_from(["cut", "value", "drop"]), label="how")
+    if how == "cut":
+        lines[n] = lines[n][: data.draw(st.integers(0, max(len(lines[n]) - 1, 0)))]
+    else:
+        record = json.loads(lines[n])
+        key = data.draw(st.sampled_from(sorted(record)), label="key")
+        if how == "value":
+            record[key] = data.draw(_JSON, label="value")
+        else:
+            del record[key]
+        lines[n] = json.dumps(record)
+    with tempfile.TemporaryDirectory() as folder:
+        (Path(folder) / STATES_FILE).write_text("\n".join(lines) + "\n")
+        try:
+            rec = load_recording(folder)
+        except TampbtError as error:
+            assert error.line is None or 1 <= error.line <= len(lines)
+            return
+        for t in np.linspace(0, rec.end, 7):
+            rec.frame_at(float(t))
+            rec.diagram_at(float(t))
+            rec.path_at(float(t))
+            rec.events_until(float(t))
 
 
 # --------------------------------------------------------------------------- CLI errors

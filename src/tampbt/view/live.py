@@ -127,6 +127,7 @@ class LiveView(RunObserver):
         self._anchor: tuple[float, float] | None = None  # (wall, simulated) of the pacing
         self._speed = 1.0
         self._paused = False
+        self.pause: viser.GuiCheckboxHandle | None = None
 
     @property
     def url(self) -> str:
@@ -176,6 +177,7 @@ class LiveView(RunObserver):
             speed = gui.add_dropdown("speed", SPEEDS, initial_value="1x")
             pause = gui.add_checkbox("pause", initial_value=False)
             self.page.add_visibility_toggles()
+        self.pause = pause  # setting its value pauses or resumes the run
 
         @speed.on_update
         def _(_event: object) -> None:

@@ -31,7 +31,9 @@ if TYPE_CHECKING:
 __all__ = ["Frame", "RunPage", "check_port", "start_server", "stop_server"]
 
 EVENT_LINES = 8
-"""Events shown in the log panel (the latest ones)."""
+"""Events shown in the log panel (the latest ones, newest first)."""
+EVENT_CHARS = 150
+"""Longer event messages are cut to this many characters in the panel."""
 PANEL_PX = 440
 """Width of the column of panels on the right of the 3D view."""
 _PATH_COLOR = (20, 120, 255)
@@ -270,17 +272,21 @@ class RunPage:
         self.tree.content = f'<div style="width:100%;overflow:auto">{svg}</div>'
 
     def show_events(self, events: Sequence[Mapping]) -> None:
-        """The event log: ``{"t", "kind", "message"}`` records, the latest shown."""
+        """The event log: ``{"t", "kind", "message"}`` records, the latest shown, newest
+        first."""
         if not events:
             self.events.content = "no events yet"
             return
         lines = []
-        for e in list(events)[-EVENT_LINES:]:
+        for e in reversed(list(events)[-EVENT_LINES:]):  # newest first: always in sight
             mark = _EVENT_MARK.get(str(e["kind"]), "•")
-            lines.append(f"{mark} `t={float(e['t']):6.2f}` **{e['kind']}**: {e['message']}")
+            message = str(e["message"])
+            if len(message) > EVENT_CHARS:  # the whole text is in summary.json
+                message = message[:EVENT_CHARS - 1] + "…"
+            lines.append(f"{mark} `t={float(e['t']):6.2f}` **{e['kind']}**: {message}")
         more = len(events) - EVENT_LINES
-        head = [f"... {more} earlier"] if more > 0 else []
-        self.events.content = "\n\n".join(head + lines)
+        tail = [f"... {more} earlier"] if more > 0 else []
+        self.events.content = "\n\n".join(lines + tail)
 
 
 def frame_joints(names: Sequence[str], values: Sequence[float] | np.ndarray,

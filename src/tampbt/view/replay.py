@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import bisect
 import json
+import math
 import threading
 import time
 from dataclasses import dataclass
@@ -181,6 +182,65 @@ class Recording:
             return None
 
 
+def _numbers(values: Any, count: int | None, what: str) -> list[float]:
+    """``values`` as floats, ``count`` of them (any number for None); ValueError if not."""
+    if not isinstance(values, list) or (count is not None and len(values) != count):
+        raise ValueError(f"{what} must be a list of {count or 'some'} numbers")
+    out = [float(v) for v in values]
+    if not all(math.isfinite(v) for v in out):
+        raise ValueError(f"{what} holds a number that is not finite")
+    return out
+
+
+def _checked_header(record: dict) -> dict:
+    names = record["names"]
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        raise ValueError("names must be a list of joint names")
+    if not isinstance(record.get("fingers", []), list):
+        raise ValueError("fingers must be a list of joint names")
+    if not isinstance(record.get("scene"), str):
+        raise ValueError("scene must be the scene file's path")
+    return record
+
+
+def _checked_state(record: dict, header: dict) -> dict:
+    """A state line, its numbers checked, so that replaying it cannot fail later."""
+    record["t"] = float(record["t"])
+    if not math.isfinite(record["t"]):
+        raise ValueError("t must be finite")
+    record["q"] = _numbers(record["q"], len(header["names"]), "q")
+    record["fingers"] = _numbers(record.get("fingers", []), None, "fingers")
+    if record.get("base") is not None:
+        record["base"] = _numbers(record["base"], 3, "base")
+    objects = record["objects"]
+    if not isinstance(objects, dict):
+        raise ValueError("objects must map labels to poses")
+    for label, pose in objects.items():
+        _numbers(pose, 7, f"the pose of {label}")
+        if not any(pose[3:]):
+            raise ValueError(f"the pose of {label} has a zero quaternion")
+    record["segment"] = int(record.get("segment", 0))
+    if record.get("step") is not None:
+        record["step"] = int(record["step"])
+    for key in ("node", "action", "held"):
+        record[key] = None if record.get(key) is None else str(record[key])
+    return record
+
+
+def _checked_path(record: dict, header: dict) -> dict:
+    record["t"], record["step"] = float(record["t"]), int(record["step"])
+    joints = record["joints"]
+    if joints != header["names"]:
+        raise ValueError("a path's joints must be the header's names")
+    for row in record["samples"]:
+        if not isinstance(row, list) or len(row) != len(joints):
+            raise ValueError("each sample needs a value (or null) per joint")
+        for v in row:
+            if v is not None and not math.isfinite(float(v)):
+                raise ValueError("a sample holds a number that is not finite")
+    return record
+
+
 def load_recording(run_dir: str | Path) -> Recording:
     """Read a run folder (a :class:`UsageError` or :class:`InputError` naming the file,
     line and fix when it is not one)."""
@@ -212,10 +272,9 @@ def load_recording(run_dir: str | Path) -> Recording:
                     raise InputError(f"unknown states.jsonl version {record.get('version')}",
                                      file=path, line=n,
                                      hint=f"this tampbt reads version {FORMAT_VERSION}")
-                header = record
+                header = _checked_header(record)
             elif kind == "state":
-                float(record["t"])
-                states.append(record)
+                states.append(_checked_state(record, header))
             elif kind == "tree":
                 trees.append(_Tree(int(record["segment"]), float(record["t"]),
                                    [NodeRow.from_json(r) for r in record["nodes"]],
@@ -223,12 +282,18 @@ def load_recording(run_dir: str | Path) -> Recording:
                                    {int(k): str(v) for k, v in
                                     record.get("statuses", {}).items()}))
             elif kind == "path":
-                paths.append(record)
+                paths.append(_checked_path(record, header))
             elif kind == "obstacle":
+                _numbers(record["size"], 3, "size")
+                _numbers(record["pose"], 7, "pose")
+                float(record["t"])
+                str(record["label"])
                 obstacles.append(record)
             elif kind == "event":
+                record.update(t=float(record["t"]), kind=str(record["kind"]),
+                              message=str(record["message"]))
                 events.append(record)
-        except (ValueError, KeyError, TypeError) as error:
+        except (ValueError, KeyError, TypeError, AttributeError) as error:
             raise InputError(f"not a states.jsonl record: {error}", file=path, line=n,
                              hint="the file is damaged; record the run again") from None
     if header is None or not states:
