@@ -19,8 +19,10 @@ import numpy as np
 import pytest
 
 from tampbt.bt import NodeStatus, Tree
+from tampbt.bt.btlog import read_btlog
 from tampbt.execution.context import ExecutionContext, ReplanCounts
 from tampbt.execution.nodes import execution_factory, replan_motion
+from tampbt.execution.observe import RunObserver
 from tampbt.execution.perturb import Perturbation
 from tampbt.execution.runner import Runner, RunOptions
 from tampbt.generate import generate_trees
@@ -228,3 +230,30 @@ def test_noise_has_the_requested_size_on_positions_only(backend: SimBackend) -> 
 def test_negative_noise_is_refused(backend: SimBackend) -> None:
     with pytest.raises(ValueError, match="non-negative"):
         SimPerception(backend, position_noise=-0.01)
+
+
+class _Watcher(RunObserver):
+    """Counts ticks and closes; raises on the ``fail_at`` tick (a broken live view)."""
+
+    def __init__(self, fail_at: int | None = None) -> None:
+        self.ticks, self.closed, self.fail_at = 0, 0, fail_at
+
+    def ticked(self, tree: Tree, status: NodeStatus, ctx: ExecutionContext) -> None:
+        self.ticks += 1
+        if self.ticks == self.fail_at:
+            raise RuntimeError("observer broke")
+
+    def close(self) -> None:
+        self.closed += 1
+
+
+def test_a_run_that_raises_still_closes_its_observers_and_logs(tmp_path: Path) -> None:
+    problem = load_tamp_problem(REARRANGE)
+    quiet, broken = _Watcher(), _Watcher(fail_at=5)
+    runner = Runner(problem, RunOptions(record_dir=tmp_path, snapshots=False),
+                    observers=[quiet, broken])
+    with pytest.raises(RuntimeError, match="observer broke"):
+        runner.run()
+    assert quiet.ticks == 5 and quiet.closed == 1 and broken.closed == 1
+    log = read_btlog(tmp_path / "run-1.btlog")  # complete: every transition of 5 ticks
+    assert log.transitions and len({uid for _, uid, _ in log.transitions}) > 3

@@ -5,7 +5,7 @@ The runner calls every observer on its own thread, in this order: :meth:`started
 the simulation is up, :meth:`tree_changed` whenever the tree being ticked is built or
 edited (first tree, ReplanMotion, ReplanTasks), :meth:`ticked` after every tick,
 :meth:`event` for each run event (perturbation, replan, contact), :meth:`finished` with
-the result. :meth:`requested` is how an observer asks for perturbations now (a button in
+the result, and :meth:`close` in the end, however the run ended. :meth:`requested` is how an observer asks for perturbations now (a button in
 a browser view): the runner drains it at the start of each tick, so an observer that
 serves other threads only has to hand its requests over through a thread-safe queue.
 An observer may block in :meth:`ticked` (pacing a live view to wall-clock time).
@@ -46,3 +46,7 @@ class RunObserver:
 
     def finished(self, result: RunResult) -> None:
         """The run is over; ``result`` is what ``Runner.run`` returns."""
+
+    def close(self) -> None:
+        """Called once after every run, also one that raised (after :meth:`finished` when
+        that came): free ports, threads and files. Must be safe to call twice."""

@@ -174,6 +174,9 @@ class StateRecorder(RunObserver):
                      "message": event.message})
 
     def finished(self, result: RunResult) -> None:
+        self.close()
+
+    def close(self) -> None:
         if self._out is not None:
             self._out.close()
             self._out = None

@@ -192,8 +192,7 @@ class Runner:
     def _new_segment(self, ctx: ExecutionContext, tree: Tree) -> None:
         """Log ``tree`` into the next trace-N.jsonl / run-N.btlog: each file's header
         describes the tree it logs (a .btlog embeds the tree XML once, at its start)."""
-        for logger in self._loggers:
-            logger.close()
+        self._close_loggers()
         self._segment += 1
         self._loggers = [
             RunTraceLogger(tree, self.run_dir / f"trace-{self._segment}.jsonl", ctx),
@@ -217,6 +216,21 @@ class Runner:
 
     # ------------------------------------------------------------------ the loop
     def run(self) -> RunResult:
+        """Plan, execute, verify; see the class docstring. The run's logs are complete and
+        every observer is closed (ports, threads) however the run ends, an error included."""
+        try:
+            return self._run()
+        finally:
+            self._close_loggers()
+            for observer in self.observers:
+                observer.close()
+
+    def _close_loggers(self) -> None:
+        loggers, self._loggers = self._loggers, []
+        for logger in loggers:
+            logger.close()
+
+    def _run(self) -> RunResult:
         started = time.perf_counter()
         opts = self.options
         if self.backend_factory is make_backend and opts.backend == "ros":
@@ -308,8 +322,7 @@ class Runner:
                             ctx.note("contact", f"unplanned contact: {episode.robot_part} with "
                                      f"{episode.other} ({episode.depth * 1000:.1f} mm deep)")
                     tree.halt_tree()
-                    for logger in self._loggers:
-                        logger.close()
+                    self._close_loggers()
             except (RobotLost, NodeExecutionError) as error:
                 lost = _robot_lost(error)
                 if lost is None:
@@ -318,8 +331,7 @@ class Runner:
                 # wraps what a node raises, the cause is kept)
                 ctx.failure = f"robot lost: {lost.message}"
                 status = NodeStatus.FAILURE
-                for logger in self._loggers:
-                    logger.close()
+                self._close_loggers()
             try:
                 verified = self._goal_in_simulator(ctx, backend)
             except RobotLost:
