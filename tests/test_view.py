@@ -40,10 +40,20 @@ TASKS = REPO / "src" / "tampbt" / "scenarios" / "tasks"
 REARRANGE = str(TASKS / "rearrange_tamp.xml")  # fixed Panda, two picks, 13 s simulated
 BARTENDER = str(TASKS / "bartender_tamp.xml")  # mobile Panda, two picks, 32 s simulated
 
-needs_browser = pytest.mark.skipif(
-    not (shutil.which("chromium") and shutil.which("chromedriver")),
-    reason="needs Debian's chromium and chromium-driver (apt-get install chromium "
-    "chromium-driver)")
+_NO_BROWSER = "needs Debian's chromium and chromium-driver (apt-get install chromium " \
+    "chromium-driver)"
+
+
+def needs_browser(test):  # type: ignore[no-untyped-def]
+    """Skip without Chromium; fail instead under TAMPBT_REQUIRE_BROWSER=1 (CI)."""
+    if shutil.which("chromium") and shutil.which("chromedriver"):
+        return test
+    if os.environ.get("TAMPBT_REQUIRE_BROWSER") == "1":
+        def missing(*_args: object, **_kwargs: object) -> None:
+            pytest.fail("TAMPBT_REQUIRE_BROWSER=1 but " + _NO_BROWSER)
+        missing.__name__ = test.__name__
+        return missing
+    return pytest.mark.skip(reason=_NO_BROWSER)(test)
 
 
 def _free_port() -> int:
