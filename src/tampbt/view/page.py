@@ -123,7 +123,8 @@ class RunPage:
         self._objects: dict[str, viser.FrameHandle] = {}
         server.scene.set_up_direction("+z")
         # no shadows by default: with software WebGL (headless Chromium, a machine without
-        # a GPU) shadow maps double the time of a frame, and Chromium gives up on the page
+        # a GPU) drawing shadow maps took Chromium past its 10 s limit per frame on a
+        # busy machine; without them the same page took 36-44 s to a settled picture
         server.scene.configure_default_lights(cast_shadow=shadows)
         self._camera()
         server.scene.add_grid("/grid", width=8, height=8, cell_size=0.5,
