@@ -38,7 +38,7 @@ from tampbt.generate.templates_io import (
     KIND_TEMPLATES,
     TASK_LEVEL_TEMPLATE,
     TemplateSet,
-    template_name_for_kind,
+    step_template,
 )
 from tampbt.task.model import GroundAction
 
@@ -192,8 +192,7 @@ def _check_solution(solution: TampSolution, templates: TemplateSet) -> None:
         if step.node_name in names:
             raise InputError(f"two plan steps are both called {step.node_name}")
         names.add(step.node_name)
-        name = template_name_for_kind(step.kind)
-        if name is None or not templates.has(name):
+        if step_template(templates, step.kind, step.template) is None:
             missing.append(f"'{step.kind}' (step {step.node_name}: {step.action})")
     if missing:
         kinds = ", ".join(missing)
@@ -281,8 +280,8 @@ def action_document(step: ActionSolution, solution: TampSolution,
     a subtree after ReplanMotion; ``overrides`` replaces template values (a step replanned
     from where the robot stopped has ``from_region=""``: it starts anywhere)."""
     templates = templates or TemplateSet(templates_dir)
-    name = template_name_for_kind(step.kind)
-    if name is None or not templates.has(name):
+    name = step_template(templates, step.kind, step.template)
+    if name is None:
         raise InputError(f"no Action Level Behavior template for action kind '{step.kind}' "
                          f"(step {step.node_name}: {step.action})",
                          hint="add <kind>.xml to the templates folder; built-in kinds: "

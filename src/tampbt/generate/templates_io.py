@@ -26,9 +26,16 @@ from tampbt.bt import Document, read_text
 from tampbt.bt.xml_reader import parse_xml
 from tampbt.errors import InputError
 
-#: Template file of each built-in action kind; other kinds use ``<kind>.xml``.
-KIND_TEMPLATES: Mapping[str, str] = {"pick": "pick.xml", "place": "place.xml",
-                                     "move": "move.xml", "arm": "generic.xml"}
+
+def _kind_templates() -> dict[str, str]:
+    from tampbt.tamp.kinds import KINDS  # each kind module names its template
+
+    return {name: kind.template for name, kind in KINDS.items()}
+
+
+#: Template file of each built-in action kind; other kinds use ``<kind>.xml``, and a
+#: user-defined kind of tamp.xml without one falls back to ``generic.xml``.
+KIND_TEMPLATES: Mapping[str, str] = _kind_templates()
 TASK_LEVEL_TEMPLATE = "task_level.xml"
 EXECUTE_PLAN_TEMPLATE = "execute_plan.xml"
 GENERIC_TEMPLATE = "generic.xml"
@@ -44,6 +51,17 @@ def template_name_for_kind(kind: str) -> str | None:
     if kind in KIND_TEMPLATES:
         return KIND_TEMPLATES[kind]
     return f"{kind}.xml" if _KIND_RE.match(kind) else None
+
+
+def step_template(templates: TemplateSet, kind: str, fallback: str | None) -> str | None:
+    """The template a step of ``kind`` uses: the kind's own (``<kind>.xml`` for others)
+    when it exists, else ``fallback`` (a user-defined kind's, usually ``generic.xml``)."""
+    name = template_name_for_kind(kind)
+    if name is not None and templates.has(name):
+        return name
+    if fallback is not None and templates.has(fallback):
+        return fallback
+    return None
 
 
 class TemplateSet:

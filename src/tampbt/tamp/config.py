@@ -14,26 +14,21 @@ from pathlib import Path
 from typing import Literal
 
 from tampbt.errors import read_text_file
+from tampbt.tamp import kinds as registry
+from tampbt.tamp.kinds.base import Kind
 from tampbt.xmlfile import ElementReader, XmlNode, parse_xml
 
 ObjectKind = Literal["robot", "object", "region"]
-ActionKind = Literal["pick", "place", "move", "arm"]
+ActionKind = str
+"""The name of a built-in kind (:data:`tampbt.tamp.registry.KINDS`) or of a user-defined one."""
 
 PREDICATE_TESTS: dict[str, tuple[str, ...]] = {
-    "object-in-region": ("object", "region"),
-    "holding": ("robot", "object"),
-    "hand-empty": ("robot",),
-    "robot-at-region": ("robot", "region"),
-}
+    name: spec.roles for name, spec in registry.PREDICATE_TESTS.items()}
 """Geometric tests a predicate can map to, with the roles of their arguments."""
 
 ACTION_ROLES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     # kind: (required roles, optional roles)
-    "pick": (("object",), ("robot", "region")),
-    "place": (("object", "region"), ("robot",)),
-    "move": (("to",), ("robot", "from")),
-    "arm": ((), ("robot",)),
-}
+    name: (kind.required, kind.optional) for name, kind in registry.KINDS.items()}
 
 
 DEFAULT_ACTION_BUDGET_S = 20.0
@@ -111,6 +106,7 @@ class TampConfig:
     seed: int = 0
     lines: dict[str, int] = field(default_factory=dict)
     start: StartState | None = None
+    kinds: dict[str, Kind] = field(default_factory=dict)  # user-defined, by name
 
     def binding(self, pddl_object: str) -> ObjectBinding | None:
         """The scene binding of a PDDL object (case-insensitive), if any."""
@@ -222,9 +218,9 @@ def _object(r: ElementReader, node: XmlNode, objects: dict[str, ObjectBinding]) 
 
 
 def _action(r: ElementReader, node: XmlNode) -> ActionGeometry:
-    required, optional = ACTION_ROLES[node.tag]
-    extra = {"pick": ["grasps", "approach", "lift"], "place": ["placements", "lift"],
-             "move": [], "arm": ["configuration"]}[node.tag] + ["budget"]
+    kind = registry.KINDS[node.tag]
+    required, optional = kind.required, kind.optional
+    extra = [*kind.attributes, "budget"]
     r.check(node, ["name", *required, *optional, *extra], required=["name", *required])
     roles = {}
     for role in (*required, *optional):
@@ -236,17 +232,12 @@ def _action(r: ElementReader, node: XmlNode) -> ActionGeometry:
             roles[role] = value
     return ActionGeometry(
         name=node.attrib["name"].lower(),
-        kind=node.tag,  # type: ignore[arg-type]
+        kind=node.tag,
         roles=roles,
-        grasps=r.names(node, "grasps"),
-        approach=r.number(node, "approach", 0.08, lambda v: 0 <= v <= 0.5, "in [0, 0.5] m"),
-        lift=r.number(node, "lift", 0.08, lambda v: 0 <= v <= 0.5, "in [0, 0.5] m"),
-        placements=int(r.number(node, "placements", 12, lambda v: 1 <= v <= 1000,
-                                "between 1 and 1000")),
-        configuration=node.attrib.get("configuration", "home"),
         budget=r.number(node, "budget", DEFAULT_ACTION_BUDGET_S, lambda v: 0 < v <= 3600,
                         "in (0, 3600] s"),
         line=node.line,
+        **kind.parse(r, node),
     )
 
 

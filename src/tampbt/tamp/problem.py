@@ -15,7 +15,17 @@ from dataclasses import dataclass
 from tampbt.errors import InputError
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.scene import Scene, load_scene
-from tampbt.tamp.config import PREDICATE_TESTS, ActionGeometry, TampConfig, read_config
+from tampbt.tamp.config import (
+    PREDICATE_TESTS,
+    ActionGeometry,
+    ObjectBinding,
+    TampConfig,
+    read_config,
+)
+from tampbt.tamp.gripper_check import check_gripper_actions
+from tampbt.tamp.kinds import KINDS
+from tampbt.tamp.kinds import PREDICATE_TESTS as TEST_SPECS
+from tampbt.tamp.kinds.base import Kind
 from tampbt.task import Atom, GroundAction, PlanningTask, State, load_task
 
 
@@ -47,6 +57,14 @@ class TampProblem:
                 hint=f"add <pick|place|move|arm name=\"{action.name}\" .../> under <actions>",
             )
         return geometry
+
+    def kind(self, geometry: ActionGeometry) -> Kind:
+        """The kind of an action: built-in, or user-defined in the configuration."""
+        kind = KINDS.get(geometry.kind) or self.config.kinds.get(geometry.kind)
+        if kind is None:
+            raise InputError(f"unknown action kind {geometry.kind!r}", file=self.config.path,
+                             line=geometry.line)
+        return kind
 
     def role_values(self, action: GroundAction) -> dict[str, str]:
         """Role -> PDDL object for a ground action (``{"object": "cola", ...}``)."""
@@ -99,28 +117,15 @@ class TampProblem:
         return State(frozenset(atoms))
 
     def _test(self, test: str, args: tuple[str, ...], g: GeometricState) -> bool:
-        roles = dict(zip(PREDICATE_TESTS[test], args, strict=True))
-        binding = {role: self.config.binding(value) for role, value in roles.items()}
-        if any(b is None or b.kind != role for role, b in binding.items()):
-            return False
-        if test == "object-in-region":
-            label = binding["object"].scene  # type: ignore[union-attr]
-            pose = g.object_poses.get(label)
-            region = self.scene.region(binding["region"].scene)  # type: ignore[union-attr]
-            return pose is not None and g.held != label and region.contains(pose.position, 0.01)
-        if test == "holding":
-            return g.held == binding["object"].scene  # type: ignore[union-attr]
-        if test == "hand-empty":
-            return g.held is None
-        if test == "robot-at-region":
-            if g.base is None:
-                return True  # a fixed base reaches everything it is configured for
-            region_name = self.base_region(roles["region"])
-            if region_name is None:
+        spec = TEST_SPECS[test]  # the kinds' tests, as the run-time conditions use them
+        roles = dict(zip(spec.roles, args, strict=True))
+        bindings: dict[str, ObjectBinding] = {}
+        for role, value in roles.items():
+            binding = self.config.binding(value)
+            if binding is None or binding.kind != role:
                 return False
-            region = self.scene.region(region_name)
-            return region.contains((g.base[0], g.base[1], region.pose.position[2]), 0.05)
-        raise AssertionError(test)  # pragma: no cover
+            bindings[role] = binding
+        return spec.holds(self, bindings, roles, g)
 
 
 def check_problem(config: TampConfig, task: PlanningTask, scene: Scene) -> TampProblem:
@@ -128,6 +133,7 @@ def check_problem(config: TampConfig, task: PlanningTask, scene: Scene) -> TampP
     def error(message: str, line: int | None, hint: str | None = None) -> InputError:
         return InputError(message, file=config.path, line=line, hint=hint)
 
+    check_gripper_actions(config, scene)  # a pick for a robot without a gripper
     robots = {r.name for r in scene.robots}
     labels = {o.label for o in scene.objects}
     regions = {r.name for r in scene.regions}

@@ -56,6 +56,7 @@ class ActionSolution:
     motions: tuple[Motion, ...]
     plan_time_s: float = 0.0
     tries: int = 1  # grasps / placement spots tried until one worked
+    template: str | None = None  # a user-defined kind's template when <kind>.xml is absent
 
     @property
     def node_name(self) -> str:
@@ -77,7 +78,8 @@ class ActionSolution:
                 "grasp_pose": _pose_json(self.grasp_pose),
                 "nominal_pose": _pose_json(self.nominal_pose),
                 "motions": [m.to_json() for m in self.motions],
-                "plan_time_s": self.plan_time_s, "tries": self.tries}
+                "plan_time_s": self.plan_time_s, "tries": self.tries,
+                **({"template": self.template} if self.template else {})}
 
     @staticmethod
     def from_json(data: dict[str, Any]) -> ActionSolution:
@@ -87,7 +89,8 @@ class ActionSolution:
             grasp_pose=_pose_from(data["grasp_pose"]),
             nominal_pose=_pose_from(data["nominal_pose"]),
             motions=tuple(Motion.from_json(m) for m in data["motions"]),
-            plan_time_s=data.get("plan_time_s", 0.0), tries=data.get("tries", 1))
+            plan_time_s=data.get("plan_time_s", 0.0), tries=data.get("tries", 1),
+            template=data.get("template"))
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,151 @@
+"""Kind ``pick``: grasp an object.
+
+Roles: ``object`` (required), ``robot``, ``region``. Attributes: ``grasps`` (names of the
+object's grasps in the scene, tried in order; default all), ``approach`` (m, pre-grasp
+offset back along the gripper axis), ``lift`` (m). Motions: reach (-> pre-grasp),
+approach (-> grasp), close gripper, lift, retreat (arm home). Template ``pick.xml``.
+Geometric tests: ``holding`` (robot, object), ``hand-empty`` (robot); the run-time
+condition ``ObjectAtPose`` uses :func:`object_at_pose`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from tampbt.geometry.pose import Pose
+from tampbt.tamp.kinds.base import (
+    ActionInfeasible,
+    Kind,
+    MotionState,
+    MotionTools,
+    PredicateTestSpec,
+)
+from tampbt.task import GroundAction
+
+if TYPE_CHECKING:
+    from tampbt.tamp.config import ActionGeometry, ObjectBinding
+    from tampbt.tamp.problem import GeometricState, TampProblem
+    from tampbt.tamp.solution import ActionSolution
+    from tampbt.xmlfile import ElementReader, XmlNode
+
+
+# ---------------------------------------------------------------------- geometric tests
+def holding(held: str | None, label: str) -> bool:
+    """The gripper holds ``label``."""
+    return held == label
+
+
+def hand_empty(held: str | None) -> bool:
+    """The gripper holds nothing."""
+    return held is None
+
+
+def object_at_pose(seen: Pose | None, nominal: Pose, tolerance: float, in_hand: bool) -> bool:
+    """The object is within ``tolerance`` (m) of its nominal pose, or already in the hand."""
+    if in_hand:
+        return True
+    return seen is not None and seen.translation_distance(nominal) <= tolerance
+
+
+def _holding(problem: TampProblem, b: Mapping[str, ObjectBinding], roles: Mapping[str, str],
+             g: GeometricState) -> bool:
+    return holding(g.held, b["object"].scene)
+
+
+def _hand_empty(problem: TampProblem, b: Mapping[str, ObjectBinding],
+                roles: Mapping[str, str], g: GeometricState) -> bool:
+    return hand_empty(g.held)
+
+
+# ---------------------------------------------------------------------- attributes
+def _parse(r: ElementReader, node: XmlNode) -> dict[str, Any]:
+    return {"grasps": r.names(node, "grasps"),
+            "approach": r.number(node, "approach", 0.08, lambda v: 0 <= v <= 0.5,
+                                 "in [0, 0.5] m"),
+            "lift": r.number(node, "lift", 0.08, lambda v: 0 <= v <= 0.5, "in [0, 0.5] m")}
+
+
+# ---------------------------------------------------------------------- motions
+def pre_grasp(tools: MotionTools, action: GroundAction, target: Pose, q_grasp: np.ndarray,
+              approach: float, grasp_name: str) -> np.ndarray:
+    """The pre-grasp configuration ``approach`` back along the gripper axis; a shorter
+    approach is tried when the full one is out of reach (an arm near its limits)."""
+    distances = (approach, approach / 2)
+    for i, distance in enumerate(distances):
+        pre = target @ Pose((0.0, 0.0, -distance), (0.0, 0.0, 0.0, 1.0))
+        try:
+            return tools.ik(action, pre, q_grasp, f"pre-grasp of '{grasp_name}'", seeds=12)
+        except ActionInfeasible:
+            if i == len(distances) - 1:
+                raise
+    raise AssertionError  # pragma: no cover
+
+
+def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[str, str],
+         geometry: ActionGeometry, g: MotionState) -> ActionSolution:
+    """Try the grasps in order until one gives collision-free motions."""
+    from tampbt.tamp.solution import ActionSolution, Motion
+
+    problem, world = tools.problem, tools.world
+    label = problem.scene_label(roles["object"])
+    body = problem.scene.object(label)
+    object_pose = g.poses.get(label)
+    if object_pose is None:
+        raise ActionInfeasible(action, f"{label} is not perceived")
+    grasps = [body.grasp(n) for n in geometry.grasps] if geometry.grasps else list(body.grasps)
+    search = tools.search()
+    search.noun = "grasp"
+    failures = []
+    for grasp in grasps:
+        if search.expired():
+            break
+        search.tried += 1
+        target = object_pose @ grasp.pose
+        try:
+            q_grasp = tools.ik(action, target, g.q, f"grasp '{grasp.name}'", seeds=12)
+            q_pre = pre_grasp(tools, action, target, q_grasp, geometry.approach, grasp.name)
+            reach = tools.connect(action, "reach", g.q, q_pre)
+            approach = tools.connect(action, "approach", q_pre, q_grasp)
+            world.set_configuration(q_grasp)
+            world.attach(label, grasp.pose)
+            lifted = Pose((0, 0, geometry.lift), (0, 0, 0, 1)) @ target
+            q_lift = tools.ik(action, lifted, q_grasp, "lift", seeds=12)
+            lift = tools.connect(action, "lift", q_grasp, q_lift)
+            home = tools.arm_home(q_lift)
+            retreat = tools.connect(action, "retreat", q_lift, home)
+        except ActionInfeasible as error:
+            if label in world.attached:
+                world.detach(label)
+                world.set_object_pose(label, object_pose)
+            failures.append(f"{grasp.name}: {error.reason}")
+            search.fail(error, f"grasp {grasp.name}")
+            continue
+        g.q, g.held, g.grasp = home, label, grasp.pose
+        world.set_configuration(home)
+        return ActionSolution(
+            index=index, action=str(action), kind="pick", object=label, region=None,
+            grasp=grasp.name, grasp_pose=grasp.pose, nominal_pose=object_pose,
+            motions=(reach, approach, Motion("close", "gripper", None), lift, retreat))
+    untried = len(grasps) - search.tried
+    change = (f"raise budget= (now {search.budget_s:g} s)" if untried else
+              "list other grasps of the object (grasps=, or <grasp> in the scene), "
+              "change approach= / lift=, or free the object's surroundings")
+    details = f" ({'; '.join(failures)})" if failures else ""
+    raise ActionInfeasible(
+        action, f"no reachable grasp of {label}: {search.tried} of {len(grasps)} grasp(s) "
+        f"tried in {search.elapsed():.1f} s ({search.counts()}"
+        + (f"; {untried} not tried: budget spent" if untried else "") + f"){details}; "
+        f"change: {change} on {tools.where(geometry)}")
+
+
+KIND = Kind(
+    name="pick", required=("object",), optional=("robot", "region"),
+    attributes=("grasps", "approach", "lift"), parse=_parse, plan=plan, template="pick.xml",
+    tests=(PredicateTestSpec("holding", ("robot", "object"), _holding,
+                             "the gripper holds the object"),
+           PredicateTestSpec("hand-empty", ("robot",), _hand_empty,
+                             "the gripper holds nothing")),
+    doc="reach, approach, close, lift, retreat")
