@@ -35,7 +35,8 @@ pipeline:
 """
 
 # Registration order is the order in `tampbt --help`.
-_COMMAND_MODULES = ("task", "motion", "tamp", "run", "view", "ros", "campaign", "bt", "demo")
+_COMMAND_MODULES = ("task", "motion", "tamp", "run", "view", "ros", "campaign", "bt", "demo",
+                    "scenes")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -13,7 +13,8 @@ from tampbt.errors import UsageError
 from tampbt.task import PLANNERS
 
 TASKS = Path(__file__).resolve().parents[1] / "scenarios" / "tasks"
-EXAMPLES = {"bartender": TASKS / "bartender_tamp.xml", "rearrange": TASKS / "rearrange_tamp.xml"}
+EXAMPLES = {"bartender": TASKS / "bartender_tamp.xml", "rearrange": TASKS / "rearrange_tamp.xml",
+            "xarm": TASKS / "xarm_tamp.xml", "kuka": TASKS / "kuka_tamp.xml"}
 
 PLAN_HELP = """\
 Plans the task (FF-style planner) and every action's motions (OMPL), feeding actions

@@ -8,6 +8,7 @@ dataclasses; nothing here touches pybullet or OMPL.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -117,14 +118,32 @@ class Region:
 
 
 @dataclass(frozen=True)
+class Mimic:
+    """A joint that follows a gripper joint: ``value = multiplier * driver + offset``."""
+
+    joint: str
+    driver: str
+    multiplier: float = 1.0
+    offset: float = 0.0
+
+
+@dataclass(frozen=True)
 class Gripper:
     """Gripper joints with their open and closed values (one per joint), and the links that
-    may touch a grasped object (the joints' child links are always included)."""
+    may touch a grasped object (the child links of the gripper joints and of the joints
+    that mimic them are always included).
+
+    ``mimics`` are declared followers; with ``detect_mimics`` the URDF's ``<mimic>``
+    joints of the gripper joints are added at load (a declared one wins)."""
 
     joints: tuple[str, ...]
     open: tuple[float, ...]
     closed: tuple[float, ...]
     touch_links: tuple[str, ...] = ()
+    mimics: tuple[Mimic, ...] = ()
+    detect_mimics: bool = True
+    force: float | None = None
+    """Force (N) or torque (N m) per gripper joint in simulation; None: the backend's."""
 
 
 @dataclass(frozen=True)
@@ -163,6 +182,14 @@ class RobotSpec:
     acceleration: float = 2.0
     velocity_scale: float = 1.0
     line: int | None = None
+    tcp: Pose | None = None
+    """Tool-centre point in the end-effector link frame (grasps are given for it)."""
+    tcp_link: str | None = None
+    """A link whose frame is the tool-centre point (then the planned end effector)."""
+    srdf: str | None = None
+    allowed_collisions: tuple[tuple[str, str, int | None], ...] = ()
+    """Link pairs never checked against each other (SRDF ``disable_collisions``), each
+    with its SRDF line."""
 
     @property
     def configuration_names(self) -> tuple[str, ...]:
@@ -285,6 +312,7 @@ class _Reader(ElementReader):
         return Pose.of(xyz, q)
 
     def urdf(self, node: _Node, attribute: str = "urdf") -> str:
+        kind = attribute.upper()
         raw = node.attrib[attribute]
         if raw.startswith(PYBULLET_DATA_PREFIX):
             import pybullet_data  # only a path lookup; no pybullet import
@@ -295,8 +323,8 @@ class _Reader(ElementReader):
         if not path.is_file():
             raise self.error(
                 node,
-                f"URDF not found: {raw} (looked at {path})",
-                "paths are relative to the scene file, or pybullet_data:DIR/FILE.urdf",
+                f"{kind} not found: {raw} (looked at {path})",
+                f"paths are relative to the scene file, or pybullet_data:DIR/FILE.{attribute}",
             )
         return str(path.resolve())
 
@@ -393,7 +421,8 @@ def _body(r: _Reader, node: _Node, movable: bool) -> Body:
 def _robot(r: _Reader, node: _Node) -> RobotSpec:
     r.check(
         node,
-        (*_POSE, "name", "urdf", "end_effector", "acceleration", "velocity_scale"),
+        (*_POSE, "name", "urdf", "end_effector", "acceleration", "velocity_scale", "tcp",
+         "srdf"),
         ("joints", "home", "gripper", "mobile_base"),
         required=("name", "urdf", "end_effector"),
     )
@@ -411,7 +440,8 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
             home = r.floats(child, "values", bound=MAX_JOINT_VALUE)
             home_node = child
         elif child.tag == "gripper":
-            r.check(child, ("joints", "open", "closed", "touch_links"), required=("joints",))
+            r.check(child, ("joints", "open", "closed", "touch_links", "detect_mimics", "force"),
+                    ("mimic",), required=("joints",))
             gjoints = r.names(child, "joints")
             n = len(gjoints)
 
@@ -423,8 +453,21 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
                     raise r.error(child, f"{attr!r} needs 1 or {n} values, got {len(values)}")
                 return values
 
+            mimics = []
+            for m in child.children:
+                r.check(m, ("joint", "of", "multiplier", "offset"), required=("joint", "of"))
+                if m.attrib["of"] not in gjoints:
+                    raise r.error(m, f"<mimic of={m.attrib['of']!r}> is not a gripper joint",
+                                  "gripper joints: " + " ".join(gjoints))
+                mimics.append(Mimic(m.attrib["joint"], m.attrib["of"],
+                                    r.number(m, "multiplier", 1.0, bound=MAX_JOINT_VALUE),
+                                    r.number(m, "offset", 0.0, bound=MAX_JOINT_VALUE)))
             gripper = Gripper(gjoints, per_joint("open", 0.04), per_joint("closed", 0.0),
-                              r.names(child, "touch_links"))
+                              r.names(child, "touch_links"), tuple(mimics),
+                              r.boolean(child, "detect_mimics", True),
+                              (r.number(child, "force", None, lambda v: 0 < v <= MAX_MASS_KG,
+                                        f"in (0, {MAX_MASS_KG:g}]")
+                               if "force" in child.attrib else None))
         elif child.tag == "mobile_base":
             r.check(
                 child,
@@ -455,6 +498,8 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
         home = (0.0,) * len(joints)
     elif len(home) != len(joints):
         raise r.error(home_node, f"home has {len(home)} values for {len(joints)} joints")
+    tcp, tcp_link = _tcp(r, node)
+    srdf = r.urdf(node, "srdf") if "srdf" in node.attrib else None
     return RobotSpec(
         name=node.attrib["name"],
         urdf=urdf,
@@ -468,7 +513,62 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
                               f"in (0, {10 * MAX_SPEED:g}]"),
         velocity_scale=r.number(node, "velocity_scale", 1.0, lambda v: 0 < v <= 1, "in (0, 1]"),
         line=node.line,
+        tcp=tcp,
+        tcp_link=tcp_link,
+        srdf=srdf,
+        allowed_collisions=read_srdf_disabled(srdf) if srdf else (),
     )
+
+
+def _tcp(r: _Reader, node: _Node) -> tuple[Pose | None, str | None]:
+    """``tcp``: a link name, or ``x y z`` / ``x y z qx qy qz qw`` in the end-effector frame."""
+    raw = node.attrib.get("tcp")
+    if raw is None or not raw.strip():
+        return None, None
+    parts = raw.replace(",", " ").split()
+    try:
+        values = [float(v) for v in parts]
+    except ValueError:
+        if len(parts) != 1:
+            raise r.error(node, f"tcp must be a link name or 3 or 7 numbers, got {raw!r}") from None
+        return None, parts[0]
+    if len(values) not in (3, 7) or not all(math.isfinite(v) and abs(v) <= MAX_SIZE_M
+                                            for v in values):
+        raise r.error(node, f"tcp must be a link name or 3 or 7 numbers, got {raw!r}",
+                      "x y z (m) or x y z qx qy qz qw, in the end_effector link's frame")
+    quat = tuple(values[3:]) if len(values) == 7 else (0.0, 0.0, 0.0, 1.0)
+    try:
+        q = normalize_quaternion(quat)
+    except ValueError:
+        raise r.error(node, "the tcp quaternion has zero length") from None
+    return Pose.of(values[:3], q), None
+
+
+def read_srdf_disabled(path: str) -> tuple[tuple[str, str, int | None], ...]:
+    """The ``<disable_collisions link1= link2=/>`` pairs of an SRDF file, with their lines.
+
+    Other SRDF elements (groups, states, end effectors, virtual joints) are ignored."""
+    root = parse_xml(read_text_file(Path(path), "SRDF file"), path)
+    r = ElementReader(path, Path(path).parent)
+    if root.tag != "robot":
+        raise r.error(root, f"the root element of an SRDF must be <robot>, not <{root.tag}>")
+    pairs = []
+    for node in root.children:
+        if node.tag == "disable_collisions":
+            for attr in ("link1", "link2"):
+                if not node.attrib.get(attr, "").strip():
+                    raise r.error(node, f"<disable_collisions> needs attribute {attr!r}")
+            pairs.append((node.attrib["link1"], node.attrib["link2"], node.line))
+    return tuple(pairs)
+
+
+def _with_tcp(objects: Sequence[Body], tcp: Pose) -> tuple[Body, ...]:
+    """Objects whose grasps (given for the tool-centre point) are re-expressed for the
+    end-effector link: ``grasp @ tcp^-1``."""
+    inverse = tcp.inverse()
+    return tuple(
+        dataclasses.replace(o, grasps=tuple(Grasp(g.name, g.pose @ inverse) for g in o.grasps))
+        for o in objects)
 
 
 def _planner(r: _Reader, node: _Node) -> PlannerConfig:
@@ -572,6 +672,8 @@ def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) 
                                  child.line))
     if not robots:
         raise r.error(root, "a scene needs at least one <robot>")
+    if robots[0].tcp is not None:  # grasps are for the planned robot's tool-centre point
+        objects = list(_with_tcp(objects, robots[0].tcp))
     return Scene(
         name=root.attrib.get("name", Path(file).stem),
         path=file,

@@ -24,10 +24,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tampbt.errors import InputError
+from tampbt.errors import InputError, read_text_file
 from tampbt.geometry.bullet import connect, pybullet, quiet_fds
 from tampbt.geometry.pose import Floats, Pose
-from tampbt.geometry.scene import BASE_JOINTS, Body, RobotSpec, Scene, Shape
+from tampbt.geometry.scene import BASE_JOINTS, Body, Mimic, RobotSpec, Scene, Shape
+from tampbt.xmlfile import parse_xml
 
 ROBOT_GROUP = 1
 OBSTACLE_GROUP = 2
@@ -56,6 +57,39 @@ class Contact:
     def __str__(self) -> str:
         a, b = self.names()
         return f"{a} with {b} ({self.depth * 1000:.1f} mm deep)"
+
+
+@dataclass(frozen=True)
+class GripperMimic:
+    """A joint moved with a gripper joint: ``multiplier * values[driver] + offset``."""
+
+    joint: int
+    driver: int  # slot in the gripper's joints
+    multiplier: float = 1.0
+    offset: float = 0.0
+
+    def value(self, gripper_values: Floats) -> float:
+        """This joint's value for the gripper joints at ``gripper_values``."""
+        return self.multiplier * float(gripper_values[self.driver]) + self.offset
+
+
+def urdf_mimics(path: str) -> dict[str, tuple[str, float, float]]:
+    """The URDF's mimic joints: joint -> (joint it mimics, multiplier, offset)."""
+    root = parse_xml(read_text_file(path, "URDF file"), path)
+    found = {}
+    for joint in root.children:
+        if joint.tag != "joint":
+            continue
+        for child in joint.children:
+            if child.tag == "mimic" and "joint" in child.attrib and "name" in joint.attrib:
+                try:
+                    mult = float(child.attrib.get("multiplier", 1.0))
+                    off = float(child.attrib.get("offset", 0.0))
+                except ValueError:
+                    raise InputError("mimic multiplier/offset must be numbers", file=path,
+                                     line=child.line) from None
+                found[joint.attrib["name"]] = (child.attrib["joint"], mult, off)
+    return found
 
 
 @dataclass
@@ -128,12 +162,16 @@ class CollisionWorld:
         self._set_groups(self.robot_id, ROBOT_GROUP, _ALL)
         rid = self.robot_id
         if spec.mobile_base is None:
-            # A fixed base never moves: its contact with what it stands on is by design.
-            # (Pair filters, not a group change: Bullet keeps pairs found before a change.)
-            for body_id in self._body_names:
-                if body_id != rid:
-                    for link in self._links(body_id):
-                        p.setCollisionFilterPair(rid, body_id, -1, link, 0, physicsClientId=cid)
+            # A fixed base never moves: its contact with what it stands on is by design,
+            # for the base link and every link fixed to it (a URDF whose root is an empty
+            # "world" link carries its real base on a fixed joint). (Pair filters, not a
+            # group change: Bullet keeps pairs found before a change.)
+            for base_link in self._fixed_to_base(rid):
+                for body_id in self._body_names:
+                    if body_id != rid:
+                        for link in self._links(body_id):
+                            p.setCollisionFilterPair(rid, body_id, base_link, link, 0,
+                                                     physicsClientId=cid)
         joints: dict[str, int] = {}
         links: dict[str, int] = {p.getBodyInfo(rid, physicsClientId=cid)[0].decode(): -1}
         self._joint_info = []
@@ -198,8 +236,14 @@ class CollisionWorld:
                 f"links: {', '.join(links)}",
             )
         self.ee_link = links[spec.end_effector]
+        if spec.tcp_link is not None:
+            if spec.tcp_link not in links:
+                raise self._error(f"robot {spec.name!r} has no link {spec.tcp_link!r} (tcp)",
+                                  spec.line, f"links: {', '.join(links)}")
+            self.ee_link = links[spec.tcp_link]
         self.gripper_joint_indices: list[int] = []
         self.touch_links: list[int] = []
+        self.gripper_mimics: list[GripperMimic] = []
         if spec.gripper is not None:
             for name in spec.gripper.joints:
                 if name not in joints:
@@ -207,6 +251,11 @@ class CollisionWorld:
                                       spec.line)
                 self.gripper_joint_indices.append(joints[name])
                 self.touch_links.append(joints[name])  # a joint's child link has its index
+            for mimic in self._mimics(spec):
+                self.gripper_mimics.append(GripperMimic(
+                    joints[mimic.joint], spec.gripper.joints.index(mimic.driver),
+                    mimic.multiplier, mimic.offset))
+                self.touch_links.append(joints[mimic.joint])
             for name in spec.gripper.touch_links:
                 if name not in links:
                     raise self._error(f"robot {spec.name!r} has no link {name!r} (touch_links)",
@@ -218,11 +267,51 @@ class CollisionWorld:
         self.set_configuration(self.home)
         self._filter_self_collisions()
 
+    def _fixed_to_base(self, body: int) -> list[int]:
+        """The base link (-1) and the links joined to it through fixed joints only."""
+        p, cid = self._p, self.client
+        fixed = [-1]
+        for j in range(p.getNumJoints(body, physicsClientId=cid)):
+            info = p.getJointInfo(body, j, physicsClientId=cid)
+            if info[2] == p.JOINT_FIXED and info[16] in fixed:
+                fixed.append(j)
+        return fixed
+
+    def _mimics(self, spec: RobotSpec) -> list[Mimic]:
+        """Declared mimic joints, then the URDF's mimics of the gripper joints (a mimic of
+        a mimic follows the first driver); each must be a joint of the robot."""
+        g = spec.gripper
+        assert g is not None
+        found = {m.joint: m for m in g.mimics}
+        if g.detect_mimics:
+            urdf = urdf_mimics(spec.urdf)
+            changed = True
+            while changed:  # chains: a mimic of a mimic
+                changed = False
+                for joint, (of, mult, off) in urdf.items():
+                    if joint in found or joint in g.joints:
+                        continue
+                    if of in g.joints:
+                        found[joint] = Mimic(joint, of, mult, off)
+                        changed = True
+                    elif of in found:
+                        up = found[of]
+                        found[joint] = Mimic(joint, up.driver, mult * up.multiplier,
+                                             mult * up.offset + off)
+                        changed = True
+        for m in found.values():
+            if m.joint not in self.joint_index:
+                raise self._error(f"robot {spec.name!r} has no joint {m.joint!r} (<mimic>)",
+                                  spec.line)
+        return list(found.values())
+
     def _load_urdf(
         self, path: str, pose: Pose, line: int | None, name: str, scale: float, flags: int = 0
     ) -> int:
         p = self._p
         pos, orn = pose.as_lists()
+        if path.lower().endswith(".sdf"):
+            return self._load_sdf(path, pose, line, name, scale)
         try:
             with quiet_fds():
                 body = p.loadURDF(path, pos, orn, useFixedBase=True, flags=flags,
@@ -231,6 +320,32 @@ class CollisionWorld:
             raise self._error(f"cannot load URDF {path}", line) from None
         self._register(body, name)
         return int(body)
+
+    def _load_sdf(self, path: str, pose: Pose, line: int | None, name: str,
+                  scale: float) -> int:
+        """An SDF holding one model (pybullet_data's kuka_with_gripper2.sdf): loaded, then
+        put at ``pose``; a base with mass is fixed where it stands."""
+        p, cid = self._p, self.client
+        try:
+            with quiet_fds():
+                bodies = p.loadSDF(path, globalScaling=scale, physicsClientId=cid)
+        except p.error:
+            raise self._error(f"cannot load SDF {path}", line) from None
+        if len(bodies) != 1:
+            for b in bodies:
+                p.removeBody(b, physicsClientId=cid)
+            raise self._error(f"SDF {path} holds {len(bodies)} models; a robot or body needs "
+                              "exactly one", line)
+        body = int(bodies[0])
+        self._register(body, name)
+        # SDF models come posed by the file: the scene's pose replaces that.
+        self._set_body_pose(body, pose)
+        if p.getDynamicsInfo(body, -1, physicsClientId=cid)[0] > 0:
+            com = pose @ self._com_offset[body]
+            p.createConstraint(body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
+                               list(com.position), [0, 0, 0, 1], list(com.quaternion),
+                               physicsClientId=cid)
+        return body
 
     def _register(self, body: int, name: str) -> None:
         p, cid = self._p, self.client
@@ -346,6 +461,7 @@ class CollisionWorld:
             if up is not None:
                 off.add((min(up, link), max(up, link)))
         off |= self._self_contacts()  # touching at home: by design (MoveIt's "default")
+        off |= self._srdf_pairs()
         samples = self.scene.collision.self_samples
         if samples:
             rng = np.random.default_rng(0)
@@ -364,6 +480,22 @@ class CollisionWorld:
         for a, b in off:
             p.setCollisionFilterPair(rid, rid, a, b, 0, physicsClientId=cid)
         self.disabled_self_pairs = frozenset(off)
+
+    def _srdf_pairs(self) -> set[tuple[int, int]]:
+        """The SRDF's ``disable_collisions`` pairs as link indices (unknown link: error at
+        its SRDF line)."""
+        spec = self.spec
+        pairs = set()
+        for a, b, line in spec.allowed_collisions:
+            for name in (a, b):
+                if name not in self.link_index:
+                    raise InputError(f"robot {spec.name!r} has no link {name!r}",
+                                     file=spec.srdf, line=line,
+                                     hint=f"links: {', '.join(self.link_index)}")
+            i, j = self.link_index[a], self.link_index[b]
+            if i != j:
+                pairs.add((min(i, j), max(i, j)))
+        return pairs
 
     # ------------------------------------------------------------------ configuration
 
@@ -437,9 +569,13 @@ class CollisionWorld:
         g = self.spec.gripper
         if g is None:
             return
-        values = g.open if value == "open" else g.closed if value == "closed" else value
+        values: Floats = (g.open if value == "open" else g.closed if value == "closed"
+                          else value)  # type: ignore[assignment]
         for j, v in zip(self.gripper_joint_indices, values, strict=True):
             self._p.resetJointState(self.robot_id, j, float(v), physicsClientId=self.client)
+        for m in self.gripper_mimics:
+            self._p.resetJointState(self.robot_id, m.joint, m.value(values),
+                                    physicsClientId=self.client)
 
     def within_limits(self, q: Floats, tolerance: float = 1e-9) -> bool:
         """Whether every value of ``q`` lies within its joint limits."""
@@ -628,4 +764,4 @@ class CollisionWorld:
         return dict(self._body_names)
 
 
-__all__ = ["BASE_JOINTS", "Checker", "CollisionWorld", "Contact"]
+__all__ = ["BASE_JOINTS", "Checker", "CollisionWorld", "Contact", "GripperMimic", "urdf_mimics"]

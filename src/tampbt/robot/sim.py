@@ -466,6 +466,10 @@ class _Grasp:
 # --------------------------------------------------------------------------- backend
 
 
+LIMIT_SLACK = 0.01
+"""rad or m: a measured joint this far beyond a limit is reported at the limit."""
+
+
 @dataclass(frozen=True)
 class SimSettings:
     """Tuning of :class:`SimBackend` (SI units; rad for joints)."""
@@ -558,13 +562,17 @@ class SimBackend:
         self._nb = 3 if self._mobile else 0
         self._arm = list(w.arm_joint_indices)
         self._fingers = list(w.gripper_joint_indices)
+        # Joints that follow the gripper joints (URDF <mimic>: linkage fingers); pybullet
+        # does not couple them, so each is driven to follow its driver as measured.
+        self._mimics = list(w.gripper_mimics)
+        self._finger_links = [*self._fingers, *(m.joint for m in self._mimics)]
         self._arm_force = [float(p.getJointInfo(rid, j, physicsClientId=cid)[10]) or 100.0
                            for j in self._arm]
         for j in range(-1, p.getNumJoints(rid, physicsClientId=cid)):
             # No default velocity motors fighting ours; no joint damping from the URDF.
             p.changeDynamics(rid, j, linearDamping=0, angularDamping=0, jointDamping=0,
                              physicsClientId=cid)
-        for j in self._fingers:
+        for j in self._finger_links:
             p.changeDynamics(rid, j, lateralFriction=1.0, spinningFriction=0.01,
                              physicsClientId=cid)
         for label in w.object_labels:
@@ -580,6 +588,8 @@ class SimBackend:
         self._finger_open = np.array(g.open if g else (), dtype=float)
         self._finger_closed = np.array(g.closed if g else (), dtype=float)
         self._finger_target = self._finger_open.copy()
+        self._finger_force = (g.force if g and g.force is not None
+                              else self.settings.gripper_force)
         self._ee_link = w.ee_link
         self._placed_base: tuple[float, ...] = ()
         self._gripper_links = sorted({*w.touch_links, w.ee_link})
@@ -775,8 +785,16 @@ class SimBackend:
             p.setJointMotorControlArray(
                 rid, self._fingers, p.POSITION_CONTROL,
                 targetPositions=self._finger_target.tolist(),
-                forces=[self.settings.gripper_force] * m, positionGains=[0.2] * m,
+                forces=[self._finger_force] * m, positionGains=[0.2] * m,
                 velocityGains=[1.0] * m, physicsClientId=cid)
+        if self._mimics:
+            drivers = self._measured_fingers()
+            k = len(self._mimics)
+            p.setJointMotorControlArray(
+                rid, [mm.joint for mm in self._mimics], p.POSITION_CONTROL,
+                targetPositions=[mm.value(drivers) for mm in self._mimics],
+                forces=[self._finger_force] * k, positionGains=[0.5] * k,
+                velocityGains=[1.0] * k, physicsClientId=cid)
 
     def _update_motion(self, motion: _FollowSkill) -> None:
         t = self.time - motion.started
@@ -926,11 +944,19 @@ class SimBackend:
         skill._finish(SkillStatus.SUCCEEDED, f"holding {label}", 1.0)
 
     def _object_between_fingers(self) -> str | None:
+        """The object that finger links press from opposite sides: within ``grasp_gap``
+        of two finger links (the links the gripper joints and their mimics move, any
+        number per side) whose contact normals point against each other."""
         p, cid, rid, w = self._p, self._cid, self.robot_id, self._world
         for label in w.object_labels:
             body = w.object_body(label)
-            if all(p.getClosestPoints(rid, body, self.settings.grasp_gap, linkIndexA=f,
-                                      physicsClientId=cid) for f in self._fingers):
+            normals: list[tuple[int, np.ndarray]] = []
+            for f in self._finger_links:
+                for c in p.getClosestPoints(rid, body, self.settings.grasp_gap, linkIndexA=f,
+                                            physicsClientId=cid):
+                    normals.append((f, np.asarray(c[7], dtype=float)))
+            if any(fa != fb and float(na @ nb) < -0.5
+                   for i, (fa, na) in enumerate(normals) for fb, nb in normals[i + 1:]):
                 return label
         return None
 
@@ -968,7 +994,13 @@ class SimBackend:
 
     def _measured_arm(self) -> np.ndarray:
         states = self._p.getJointStates(self.robot_id, self._arm, physicsClientId=self._cid)
-        return np.array([s[0] for s in states])
+        q = np.array([s[0] for s in states])
+        # Bullet's joint limits are soft: a joint driven to its limit overshoots it by a
+        # hair, and a plan would then start "outside the limits". A real joint stops at its
+        # hard stop: report values within LIMIT_SLACK of a limit as at the limit.
+        lo, hi = self._world.lower[self._nb:], self._world.upper[self._nb:]
+        near = (q >= lo - LIMIT_SLACK) & (q <= hi + LIMIT_SLACK)
+        return np.where(near, np.clip(q, lo, hi), q)
 
     def _measured_fingers(self) -> np.ndarray:
         states = self._p.getJointStates(self.robot_id, self._fingers, physicsClientId=self._cid)

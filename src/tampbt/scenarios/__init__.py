@@ -1,4 +1,5 @@
-"""Built-in scenes, found by name: ``panda-table``, ``kuka-table``, ``bartender``.
+"""Built-in scenes, found by name: ``panda-table``, ``kuka-table``, ``kuka-gripper``,
+``xarm-table``, ``bartender``.
 
 Each is a scene file in this package (see docs/scene.md); URDFs come from pybullet_data
 or sit next to the scene file, so nothing outside the installed package is needed.
@@ -12,6 +13,8 @@ _HERE = Path(__file__).parent
 _SCENES = {
     "panda-table": "panda_table.xml",
     "kuka-table": "kuka_table.xml",
+    "kuka-gripper": "kuka_gripper.xml",
+    "xarm-table": "xarm_table.xml",
     "bartender": "bartender.xml",
 }
 

@@ -25,7 +25,7 @@
   </object>
 
   <region name="table_area" xyz="0.55 -0.1 0.655" size="0.4 0.4 0.06"/>
-  <region name="shelf_top" xyz="0.45 0.45 0.905" size="0.26 0.16 0.06"/>
+  <region name="shelf_top" xyz="0.45 0.45 0.915" size="0.26 0.16 0.06"/>
 
   <planner name="RRTConnect" time_limit="5" simplify="true" simplify_time="0.02" resolution="0.02">
     <param name="range" value="1.0"/>
