@@ -30,6 +30,9 @@ without a feasible motion back to task planning, then writes the behavior trees:
 CONFIG is a TAMP configuration file (docs/tamp.md) or a built-in example:
   bartender   a mobile Panda serves drinks from a shelf to a counter (Move, Pick, Place)
   rearrange   a fixed Panda tidies cubes from the table onto two shelves
+  xarm        an xArm6 with its linkage gripper puts boxes on trays (pybullet_data's URDF)
+  kuka        a KUKA iiwa with a gripper puts boxes on trays (pybullet_data's SDF)
+`tampbt scenes` lists the built-in scenes with their robots, objects and regions.
 
 example:
   tampbt plan bartender -o out && tampbt render out/main.xml -o out/tree.svg
