@@ -245,6 +245,34 @@ def test_a_box_ahead_halts_the_drive_over_ros_as_in_process(ros_env: dict[str, s
 
 
 @needs_ros
+def test_runs_in_a_row_against_one_server_start_afresh(ros_env: dict[str, str],
+                                                       tmp_path: Path) -> None:
+    """Each run resets the served simulation (tampbt_sim/reset): a perturbed run, then a
+    nominal one on the same server, gives the nominal run of a fresh server (so a
+    campaign can run its jobs one after another over ROS)."""
+    fresh, fresh_poses, _ = _over_ros(ros_env, [], 0, tmp_path / "fresh")
+
+    def run(perturb: list[str], record: Path) -> dict:
+        args = [*TAMPBT, "run", "bartender", "--backend", "ros", "--record", str(record),
+                "--json"]
+        for p in perturb:
+            args += ["--perturb", p]
+        done = subprocess.run(args, env=ros_env, capture_output=True, text=True, timeout=600)
+        assert done.returncode in (0, 1), done.stderr[-2000:]
+        return dict(json.loads(done.stdout))
+
+    with sim_server(ros_env):
+        first = run(["nudge@1"], tmp_path / "first")
+        second = run([], tmp_path / "second")
+        poses = _served_poses()
+    assert first["replans"]["motion"] >= 1
+    for key in ("outcome", "replans", "ticks", "sim_time_s"):
+        assert second[key] == fresh[key], key
+    assert poses == fresh_poses
+    assert _states(tmp_path / "second") == _states(tmp_path / "fresh")
+
+
+@needs_ros
 def test_halting_a_trajectory_preempts_the_goal(ros_env: dict[str, str]) -> None:
     """Cancelling a running FollowJointTrajectory goal: the server reports it preempted
     and the arm stands still within 0.2 s of simulated time."""

@@ -76,8 +76,9 @@ class _Skill:
                 return
             time.sleep(0.0005)
 
-    def _fail(self, message: str) -> None:
+    def _fail(self, message: str) -> SkillState:
         self._final = SkillState(SkillStatus.FAILED, self._progress, message)
+        return self._final
 
     def state(self) -> SkillState:
         """The goal's state: from its result once that came, else running (with progress
@@ -93,23 +94,22 @@ class _Skill:
             result = self._handle.get_result()
             detail = getattr(result, "error_string", "") if result is not None else ""
             if status == GoalStatus.SUCCEEDED:
-                self._final = SkillState(SkillStatus.SUCCEEDED, 1.0, text)
+                final = SkillState(SkillStatus.SUCCEEDED, 1.0, text)
             elif status in (GoalStatus.PREEMPTED, GoalStatus.RECALLED):
-                self._final = SkillState(SkillStatus.CANCELLED, self._progress,
-                                         text or "cancelled")
+                final = SkillState(SkillStatus.CANCELLED, self._progress, text or "cancelled")
             elif status == GoalStatus.LOST:
-                self._fail(f"{self.name}: the server lost the goal")
+                final = self._fail(f"{self.name}: the server lost the goal")
             else:
-                self._fail(detail or text or f"{self.name}: goal ended with status "
-                           f"{GoalStatus.to_string(status)}")
-            return self._final  # type: ignore[return-value]
+                final = self._fail(detail or text or f"{self.name}: goal ended with status "
+                                   f"{GoalStatus.to_string(status)}")
+            self._final = final
+            return final
         elapsed = self._backend.time - self.started
         if not self._backend.lockstep:
             limit = self.duration * 1.5 + self._backend.timeouts.result_margin
             if time.monotonic() - self._wall_started > limit:
                 self._handle.cancel()
-                self._fail(f"{self.name}: no result within {limit:.1f} s")
-                return self._final  # type: ignore[return-value]
+                return self._fail(f"{self.name}: no result within {limit:.1f} s")
         if self.duration > 0:
             self._progress = min(max(elapsed / self.duration, 0.0), 1.0)
         return SkillState(SkillStatus.RUNNING, self._progress)
@@ -184,6 +184,7 @@ class RosBackend:
         self._lock = threading.Condition()
         self._joint_msg: Any = None
         self._results = 0  # action results received for our goals
+        self._baseline = 0  # the server's result count when we came (it counts all runs)
         self._time = 0.0
         self._wall0 = time.monotonic()
         self._cache: dict[str, Any] = {}
@@ -217,7 +218,21 @@ class RosBackend:
                                          f"message within {self.timeouts.connect:g} s")
                 self._lock.wait(0.05)
         if self.lockstep:
-            self._time = float(self._call(self._advance_srv, 0.0).time)
+            reset = self._proxy(names.RESET, Trigger, required=False)
+            if reset is not None:
+                self._call(reset)  # this run starts from the scene as loaded
+            answer = self._call(self._advance_srv, 0.0)
+            self._time, self._baseline = float(answer.time), int(answer.results)
+            # joint_states arrive in order: once one is stamped at this time, the ones
+            # published before a reset (stamped later) are behind us
+            stamp = rospy.Time.from_sec(answer.time)
+            with self._lock:
+                while self._joint_msg.header.stamp != stamp:
+                    if time.monotonic() > deadline:
+                        self.close()
+                        raise ExecutionError("no joint_states of the reset simulation within "
+                                             f"{self.timeouts.connect:g} s")
+                    self._lock.wait(0.05)
 
     # ------------------------------------------------------------------ plumbing
     def _proxy(self, name: str, kind: Any, *, required: bool) -> Any:
@@ -360,7 +375,7 @@ class RosBackend:
             poses = {label: names.pose_from_msg(p.pose)
                      for label, p in zip(answer.labels, answer.poses, strict=True)}
             self._cache["poses"] = poses
-        return poses  # type: ignore[no-any-return]
+        return dict(poses)
 
     def object_pose(self, label: str) -> Pose:
         """The pose the perception service reports (KeyError when not perceived)."""
@@ -374,7 +389,8 @@ class RosBackend:
         if "held" not in self._cache:
             answer = self._call(self._held_srv)
             self._cache["held"] = answer.message if answer.success else None
-        return self._cache["held"]  # type: ignore[no-any-return]
+        held = self._cache["held"]
+        return str(held) if held is not None else None
 
     # ------------------------------------------------------------------ time
     def advance(self, dt: float) -> None:
@@ -396,7 +412,8 @@ class RosBackend:
         stamp = rospy.Time.from_sec(answer.time)
         deadline = time.monotonic() + self.timeouts.sync
         with self._lock:
-            while self._results < answer.results or self._joint_msg.header.stamp < stamp:
+            while (self._results < answer.results - self._baseline
+                   or self._joint_msg.header.stamp < stamp):
                 if time.monotonic() > deadline:
                     raise RobotLost(f"lock step lost: after advancing to t={answer.time:.3f} s "
                                     f"the server's results or joint_states did not arrive "

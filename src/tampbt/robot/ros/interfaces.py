@@ -19,6 +19,7 @@ OBJECT_POSES = "get_object_poses"  # tampbt_msgs/GetObjectPoses
 HELD_OBJECT = "held_object"  # std_srvs/Trigger: success = holding, message = label
 # simulation only (tampbt sim-server)
 ADVANCE = "tampbt_sim/advance"  # tampbt_msgs/Advance: lock step
+RESET = "tampbt_sim/reset"  # std_srvs/Trigger: back to the scene as loaded, t = 0
 PERTURB = "tampbt_sim/perturb"  # tampbt_msgs/WorldCommand
 TAKE_CONTACTS = "tampbt_sim/take_contacts"  # tampbt_msgs/TakeContacts
 SNAPSHOT = "tampbt_sim/snapshot"  # tampbt_msgs/Snapshot

@@ -56,6 +56,7 @@ class SimServer:
         )
 
         rospy.init_node(node_name, disable_signals=True)
+        self.scene, self.seed = scene, seed
         self.sim = SimBackend(scene, seed=seed)
         spec = self.sim.world.spec
         self._fingers = tuple(spec.gripper.joints) if spec.gripper else ()
@@ -81,6 +82,7 @@ class SimServer:
             rospy.Service(names.OBJECT_POSES, GetObjectPoses, self._object_poses),
             rospy.Service(names.HELD_OBJECT, Trigger, self._held),
             rospy.Service(names.ADVANCE, Advance, self._advance),
+            rospy.Service(names.RESET, Trigger, self._reset),
             rospy.Service(names.PERTURB, WorldCommand, self._world_command),
             rospy.Service(names.TAKE_CONTACTS, TakeContacts, self._take_contacts),
             rospy.Service(names.SNAPSHOT, Snapshot, self._snapshot),
@@ -194,6 +196,20 @@ class SimServer:
             self._finish_done()
             self._publish_joints()
             return AdvanceResponse(time=self.sim.time, results=self.results)
+
+    def _reset(self, _: Any) -> Any:
+        """A new simulation of the scene as loaded (each run starts from it)."""
+        from std_srvs.srv import TriggerResponse
+
+        with self.lock:
+            for served in self.goals:
+                served.handle.set_aborted(None, "the simulation was reset")
+                self.results += 1
+            self.goals.clear()
+            self.sim.close()
+            self.sim = SimBackend(self.scene, seed=self.seed)
+            self._publish_joints()
+            return TriggerResponse(success=True, message="simulation reset to t=0")
 
     def _object_poses(self, _: Any) -> Any:
         import rospy
