@@ -210,10 +210,14 @@ def test_recording_replays_world_path_and_tree_statuses(recorded: tuple[Path, di
     assert dot is not None and "#ffd966" in dot  # running nodes are drawn yellow
 
 
+def _nested(inner: st.SearchStrategy) -> st.SearchStrategy:
+    return st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=6), inner,
+                                                         max_size=3)
+
+
 _JSON = st.recursive(st.none() | st.booleans() | st.integers(-10**6, 10**6)
                      | st.floats(allow_nan=True, allow_infinity=True) | st.text(max_size=8),
-                     lambda inner: st.lists(inner, max_size=4)
-                     | st.dictionaries(st.text(max_size=6), inner, max_size=3), max_leaves=8)
+                     _nested, max_leaves=8)
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
