@@ -28,4 +28,6 @@ fi
 echo "setup: installing tampbt and its dependencies into .venv"
 .venv/bin/python -m pip install -q --upgrade pip
 .venv/bin/python -m pip install -q -e ".[dev]"
+# ROS 1 from Debian for the ROS backend: .venv sees it, genpy messages (docs/ros.md)
+bash scripts/ros_setup.sh
 touch .venv/.installed
