@@ -97,6 +97,7 @@ class ExecutionContext:
     planned_world: int = 0  # the world version the plan being executed was made in
     still_ticks: int = 0  # ticks in a row in which no object that is not held moved
     changed_at_tick: int | None = None  # replan-always: first tick of an unplanned change
+    model: State | None = None  # bookkeeping atoms as the executed steps left them (None: init)
     _observed_tick: int = -1
     _observation: Observation | None = None
     _symbolic: State | None = None
@@ -151,6 +152,13 @@ class ExecutionContext:
             steps=tuple(steps), initial_state=self.solution.initial_state,
             timings=self.solution.timings, backtracking=self.solution.backtracking,
             planner=self.solution.planner)
+
+    def step_done(self, index: int) -> None:
+        """Step ``index``'s motions all ran: its effects on the predicates no test perceives
+        (bookkeeping) hold from now on."""
+        self.model = self.problem.advance_model(self.model or self.problem.task.init,
+                                                self.action(index))
+        self._symbolic = None
 
     @property
     def robot_predicates(self) -> frozenset[str]:
@@ -229,7 +237,7 @@ class ExecutionContext:
         self.observe()
         if self._symbolic is None:
             state = self.problem.symbolic_state(self.geometric_state(),
-                                                previous=self.problem.task.init)
+                                                previous=self.model or self.problem.task.init)
             robot_preds = {p for p, t in self.problem.config.predicates.items()
                            if t.test == "robot-at-region"}
             at = frozenset(a for a in state.atoms if a.predicate in robot_preds)

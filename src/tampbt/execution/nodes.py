@@ -25,6 +25,7 @@ from tampbt.generate import register_nodes
 from tampbt.geometry.pose import Pose
 from tampbt.motion.trajectory import Trajectory
 from tampbt.robot.backend import SkillHandle, SkillStatus
+from tampbt.tamp.kinds import move, pick, place  # the geometric tests planning uses too
 from tampbt.tamp.manager import ActionInfeasible
 from tampbt.task import Atom, Literal
 
@@ -132,12 +133,8 @@ class ObjectAtPose(ConditionNode, _ContextNode):
         nominal = _parse_pose(self.get_input("pose"))
         tolerance = float(self.get_input("tolerance", 0.02))
         obs = self.context.observe()
-        if obs.held == label:
-            return SUCCESS
-        seen = obs.object_poses.get(label)
-        if seen is None:
-            return FAILURE
-        return _status(seen.translation_distance(nominal) <= tolerance)
+        return _status(pick.object_at_pose(obs.object_poses.get(label), nominal, tolerance,
+                                           obs.held == label))
 
 
 class IsHolding(ConditionNode, _ContextNode):
@@ -148,7 +145,7 @@ class IsHolding(ConditionNode, _ContextNode):
         self._bind(context)
 
     def tick(self) -> NodeStatus:
-        return _status(self.context.observe().held == self.get_input("object"))
+        return _status(pick.holding(self.context.observe().held, self.get_input("object")))
 
 
 class HandEmpty(ConditionNode, _ContextNode):
@@ -159,7 +156,7 @@ class HandEmpty(ConditionNode, _ContextNode):
         self._bind(context)
 
     def tick(self) -> NodeStatus:
-        return _status(self.context.observe().held is None)
+        return _status(pick.hand_empty(self.context.observe().held))
 
 
 class ObjectInRegion(ConditionNode, _ContextNode):
@@ -172,11 +169,9 @@ class ObjectInRegion(ConditionNode, _ContextNode):
     def tick(self) -> NodeStatus:
         obs = self.context.observe()
         label = self.get_input("object")
-        pose = obs.object_poses.get(label)
-        if pose is None or obs.held == label:
-            return FAILURE
         region = self.context.problem.scene.region(self.get_input("region"))
-        return _status(region.contains(pose.position, 0.01))
+        return _status(place.object_in_region(region, obs.object_poses.get(label),
+                                              obs.held == label))
 
 
 class RobotAtRegion(ConditionNode, _ContextNode):
@@ -191,8 +186,8 @@ class RobotAtRegion(ConditionNode, _ContextNode):
         base = self.context.observe().base
         if not region_name or base is None:
             return SUCCESS
-        region = self.context.problem.scene.region(region_name)
-        return _status(region.contains((base[0], base[1], region.pose.position[2]), 0.05))
+        return _status(move.robot_at_region(self.context.problem.scene.region(region_name),
+                                            base))
 
 
 class StateHolds(ConditionNode, _ContextNode):
@@ -346,8 +341,20 @@ class _SkillNode(StatefulActionNode, _ContextNode):
             return RUNNING
         self._handle = None
         if state.status is SkillStatus.SUCCEEDED:
+            self._note_step_done()
             return SUCCESS
         return self._recover(state.message or "skill failed")
+
+    def _note_step_done(self) -> None:
+        """The step's last motion finished: its bookkeeping effects hold now."""
+        index = self._step_index()
+        if index is None:
+            return
+        motions = self.context.step(index).motions
+        last = motions[-1] if motions else None
+        if last is not None and self.name == (
+                last.name if last.group != "gripper" else f"{last.name}_gripper"):
+            self.context.step_done(index)
 
     def on_halted(self) -> None:
         if self._handle is not None:

@@ -444,7 +444,7 @@ class Runner:
         truth = GeometricState(
             {label: backend.object_pose(label) for label in backend.object_labels},
             backend.held_object(), backend.base_pose())
-        state = ctx.problem.symbolic_state(truth, previous=ctx.problem.task.init)
+        state = ctx.problem.symbolic_state(truth, previous=ctx.model or ctx.problem.task.init)
         return ctx.problem.task.goal_holds(state)
 
     def _frame(self, backend: RobotBackend) -> None:

@@ -16,6 +16,7 @@ from typing import Literal
 from tampbt.errors import read_text_file
 from tampbt.tamp import kinds as registry
 from tampbt.tamp.kinds.base import Kind
+from tampbt.tamp.kinds.explicit import Configurations, parse_configurations
 from tampbt.xmlfile import ElementReader, XmlNode, parse_xml
 
 ObjectKind = Literal["robot", "object", "region"]
@@ -107,6 +108,7 @@ class TampConfig:
     lines: dict[str, int] = field(default_factory=dict)
     start: StartState | None = None
     kinds: dict[str, Kind] = field(default_factory=dict)  # user-defined, by name
+    configurations: Configurations | None = None  # explicit-configuration ground actions
 
     def binding(self, pddl_object: str) -> ObjectBinding | None:
         """The scene binding of a PDDL object (case-insensitive), if any."""
@@ -125,7 +127,7 @@ def parse_config(text: str, file: str, base_dir: Path) -> TampConfig:
     if root.tag != "tamp":
         raise r.error(root, f"the root element must be <tamp>, got <{root.tag}>")
     r.check(root, ["name", "seed", "max_task_replans"],
-            ["files", "objects", "predicates", "actions", "start"])
+            ["files", "objects", "predicates", "kinds", "actions", "configurations", "start"])
     files = [c for c in root.children if c.tag == "files"]
     if len(files) != 1:
         raise r.error(root, "<tamp> needs exactly one <files domain=... problem=... scene=.../>")
@@ -141,6 +143,7 @@ def parse_config(text: str, file: str, base_dir: Path) -> TampConfig:
     objects: dict[str, ObjectBinding] = {}
     predicates: dict[str, PredicateTest] = {}
     actions: dict[str, ActionGeometry] = {}
+    user_kinds = _user_kinds(r, root)
     for section in root.children:
         if section.tag == "objects":
             r.check(section, [], ["robot", "object", "region"])
@@ -159,9 +162,9 @@ def parse_config(text: str, file: str, base_dir: Path) -> TampConfig:
                     raise r.error(node, f"predicate {name!r} mapped twice")
                 predicates[name] = PredicateTest(name, test, node.line)
         elif section.tag == "actions":
-            r.check(section, [], list(ACTION_ROLES))
+            r.check(section, [], [*ACTION_ROLES, *user_kinds])
             for node in section.children:
-                action = _action(r, node)
+                action = _action(r, node, registry.KINDS.get(node.tag) or user_kinds[node.tag])
                 if action.name in actions:
                     raise r.error(node, f"action {action.name!r} described twice")
                 actions[action.name] = action
@@ -169,11 +172,29 @@ def parse_config(text: str, file: str, base_dir: Path) -> TampConfig:
     if len(starts) > 1:
         raise r.error(starts[1], "<start> given twice")
     start = _start(r, starts[0]) if starts else None
+    sections = [c for c in root.children if c.tag == "configurations"]
+    if len(sections) > 1:
+        raise r.error(sections[1], "<configurations> given twice")
+    configurations = parse_configurations(r, sections[0]) if sections else None
     seed = int(r.number(root, "seed", 0, lambda v: v >= 0 and v == int(v), "a whole number"))
     replans = int(r.number(root, "max_task_replans", 5, lambda v: v >= 0 and v == int(v),
                            "a whole number"))
     return TampConfig(file, domain, problem, scene, objects, predicates, actions,
-                      max_task_replans=replans, seed=seed, start=start)
+                      max_task_replans=replans, seed=seed, start=start, kinds=user_kinds,
+                      configurations=configurations)
+
+
+def _user_kinds(r: ElementReader, root: XmlNode) -> dict[str, Kind]:
+    """The ``<kinds>`` section: user-defined kinds composed from primitives."""
+    from tampbt.tamp.kinds.custom import parse_kind
+
+    found: dict[str, Kind] = {}
+    for section in (c for c in root.children if c.tag == "kinds"):
+        r.check(section, [], ["kind"])
+        for node in section.children:
+            kind = parse_kind(r, node, set(registry.KINDS) | set(found))
+            found[kind.name] = kind
+    return found
 
 
 def _start(r: ElementReader, node: XmlNode) -> StartState:
@@ -217,8 +238,7 @@ def _object(r: ElementReader, node: XmlNode, objects: dict[str, ObjectBinding]) 
                                   node.attrib.get("base"), node.line)
 
 
-def _action(r: ElementReader, node: XmlNode) -> ActionGeometry:
-    kind = registry.KINDS[node.tag]
+def _action(r: ElementReader, node: XmlNode, kind: Kind) -> ActionGeometry:
     required, optional = kind.required, kind.optional
     extra = [*kind.attributes, "budget"]
     r.check(node, ["name", *required, *optional, *extra], required=["name", *required])

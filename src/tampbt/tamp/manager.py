@@ -28,6 +28,7 @@ from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.planner import MotionPlanner
 from tampbt.motion.trajectory import Trajectory
 from tampbt.tamp.forbid import forbid_actions
+from tampbt.tamp.kinds import explicit
 from tampbt.tamp.kinds.base import (
     FAILURE_KINDS,
     ActionInfeasible,
@@ -36,6 +37,7 @@ from tampbt.tamp.kinds.base import (
     Progress,
     Search,
 )
+from tampbt.tamp.kinds.explicit import unconfigured
 from tampbt.tamp.kinds.place import (
     EDGE_MARGIN,
     FINGER_CLEARANCE,
@@ -86,7 +88,7 @@ class TampManager:
         """Plan task and motions from ``start_state`` (default: the scene's initial state);
         raises PlanningError with the chain of reasons."""
         task = task or self.problem.task
-        forbidden: list[GroundAction] = []
+        forbidden: list[GroundAction] = self._restricted(task)
         reasons: list[str] = []
         timings = {"task_s": 0.0, "motion_s": 0.0}
         for attempt in range(self.problem.config.max_task_replans + 1):
@@ -131,6 +133,18 @@ class TampManager:
                             hint="raise max_task_replans on <tamp>, or see why each action "
                                  "failed")
 
+    def _restricted(self, task: PlanningTask) -> list[GroundAction]:
+        """With ``<configurations only="true">``: every ground action not configured,
+        forbidden before the first plan (and said)."""
+        configured = self.problem.config.configurations
+        if configured is None or not configured.only:
+            return []
+        others = unconfigured(task, list(task.action_names), configured)
+        self.progress(f"task planning restricted to the {len(configured.actions)} configured "
+                      f"ground action(s): {len(others)} other(s) forbidden "
+                      f"(<configurations only=\"true\"> line {configured.line})")
+        return others
+
     def initial_state(self) -> MotionState:
         """Objects where the scene puts them; the robot at home with an empty hand, or as
         the configuration's ``<start>`` says (configuration, held object and grasp)."""
@@ -164,8 +178,13 @@ class TampManager:
         budget = geometry.budget if self.action_budget_s is None else self.action_budget_s
         tools = self.tools
         tools.search_state = Search(f"{index} {action}", budget, self.progress, started)
+        configurations = self.problem.config.configurations
+        configured = configurations.get(action) if configurations is not None else None
         try:
-            step = kind.plan(tools, index, action, roles, geometry, g)
+            if configured is not None:  # given its configurations: no IK
+                step = explicit.plan(tools, index, action, geometry.kind, roles, configured, g)
+            else:
+                step = kind.plan(tools, index, action, roles, geometry, g)
         except ActionInfeasible as error:
             if error.kind is None:
                 raise  # a pick/place verdict: it says what was tried already

@@ -66,6 +66,11 @@ class TampProblem:
                              line=geometry.line)
         return kind
 
+    def kind_template(self, kind: str) -> str | None:
+        """A user-defined kind's template (the fallback when ``<kind>.xml`` is absent)."""
+        user = self.config.kinds.get(kind)
+        return user.template if user is not None else None
+
     def role_values(self, action: GroundAction) -> dict[str, str]:
         """Role -> PDDL object for a ground action (``{"object": "cola", ...}``)."""
         geometry = self.action_geometry(action)
@@ -115,6 +120,15 @@ class TampProblem:
             atoms |= {Atom(predicate, args) for args in itertools.product(*domains)
                       if self._test(test.test, args, geometric)}
         return State(frozenset(atoms))
+
+    def advance_model(self, model: State, action: GroundAction) -> State:
+        """``model`` after ``action`` ran, for the predicates the configuration does not map
+        (bookkeeping nobody can perceive, e.g. ``(poured cola counter)``): the run-time
+        state keeps them as the executed plan has them (mapped ones are perceived)."""
+        adds, deletes = self.task.effects(model, action)
+        mapped = set(self.config.predicates)
+        kept = {a for a in model.atoms if a.predicate in mapped or a not in deletes}
+        return State(frozenset(kept | {a for a in adds if a.predicate not in mapped}))
 
     def _test(self, test: str, args: tuple[str, ...], g: GeometricState) -> bool:
         spec = TEST_SPECS[test]  # the kinds' tests, as the run-time conditions use them
@@ -174,6 +188,21 @@ def check_problem(config: TampConfig, task: PlanningTask, scene: Scene) -> TampP
                     raise error(f"PDDL object {pddl_object!r} can be picked but has no scene "
                                 "label", action.line,
                                 f"add <object pddl=\"{pddl_object}\" scene=\"...\"/>")
+    if config.configurations is not None:
+        for configured in config.configurations.actions.values():
+            act = configured.action
+            if act.name not in task.action_names or act.name not in config.actions:
+                raise error(f"configured action {act}: the domain has no action {act.name!r} "
+                            "with a geometric description", configured.line,
+                            "actions: " + ", ".join(sorted(config.actions)))
+            if len(task.action_parameters(act.name)) != len(act.args):
+                raise error(f"configured action {act}: {act.name!r} takes "
+                            f"{len(task.action_parameters(act.name))} argument(s)",
+                            configured.line)
+            unknown = [a for a in act.args if a not in task.objects]
+            if unknown:
+                raise error(f"configured action {act}: unknown object {unknown[0]!r}",
+                            configured.line, "PDDL objects: " + ", ".join(sorted(task.objects)))
     start = config.start
     if start is not None:
         if start.held is not None and start.held not in labels:

@@ -11,7 +11,7 @@ template, tests), listed in ``_MODULES``, and its section in docs/tamp.md.
 
 from __future__ import annotations
 
-from tampbt.tamp.kinds import arm, move, pick, place
+from tampbt.tamp.kinds import arm, custom, move, pick, place
 from tampbt.tamp.kinds.base import (
     ActionInfeasible,
     Kind,
@@ -27,7 +27,8 @@ KINDS: dict[str, Kind] = {m.KIND.name: m.KIND for m in _MODULES}
 """The built-in kinds by name."""
 
 PREDICATE_TESTS: dict[str, PredicateTestSpec] = {
-    t.name: t for m in (place, pick, move, arm) for t in m.KIND.tests}
+    t.name: t for t in (*[t for m in (place, pick, move, arm) for t in m.KIND.tests],
+                        *custom.TESTS)}
 """Geometric tests a PDDL predicate can map to, by name."""
 
 __all__ = ["KINDS", "PREDICATE_TESTS", "ActionInfeasible", "Kind", "MotionState",

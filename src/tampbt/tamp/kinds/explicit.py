@@ -1,0 +1,190 @@
+"""Explicit-configuration actions (the ktmpb style): ground actions given their
+configurations in tamp.xml instead of being found by IK.
+
+```xml
+<configurations only="true">
+  <configured action="(move rob start shelf)" base="1.0 0 0"/>
+  <configured action="(pick rob cola shelf)" pre="..." configuration="..." after="home"/>
+  <configured action="(place rob cola counter)" configuration="..."/>
+</configurations>
+```
+
+``configuration`` is the arm's joint values at the grasp (pick), at the release (place)
+or at the end (any other kind); ``pre`` an optional configuration passed through on the
+way there (pre-grasp, above the placement); ``after`` one passed through afterwards (the
+lift; pick and place then end with the arm at home, as the built-in kinds do); ``base`` (x y yaw) where a mobile base drives first
+(the only configuration of a move). Only the paths between them are planned (OMPL); the
+grasp is the hand's pose in the object's frame at ``configuration``. With
+``only="true"`` task planning may use the configured ground actions alone: every other
+grounding of the domain's actions is forbidden before the first plan (and reported).
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from tampbt.tamp.kinds import move
+from tampbt.tamp.kinds.base import ActionInfeasible, MotionState, MotionTools
+from tampbt.task import GroundAction
+
+if TYPE_CHECKING:
+    from tampbt.tamp.solution import ActionSolution, Motion
+    from tampbt.task import PlanningTask
+    from tampbt.xmlfile import ElementReader, XmlNode
+
+
+@dataclass(frozen=True)
+class ConfiguredAction:
+    """The configurations of one ground action (see the module docstring)."""
+
+    action: GroundAction
+    configuration: tuple[float, ...] | None = None
+    pre: tuple[float, ...] | None = None
+    after: tuple[float, ...] | str | None = None  # "home" or joint values
+    base: tuple[float, float, float] | None = None
+    line: int | None = None
+
+
+@dataclass(frozen=True)
+class Configurations:
+    """The ``<configurations>`` section: configured ground actions by their text."""
+
+    actions: dict[str, ConfiguredAction]
+    only: bool = False
+    line: int | None = None
+
+    def get(self, action: GroundAction) -> ConfiguredAction | None:
+        return self.actions.get(str(action))
+
+
+def parse_configurations(r: ElementReader, node: XmlNode) -> Configurations:
+    """Read ``<configurations only=...>`` and its ``<configured>`` elements."""
+    r.check(node, ["only"], ["configured"])
+    found: dict[str, ConfiguredAction] = {}
+    for child in node.children:
+        r.check(child, ["action", "configuration", "pre", "after", "base"], required=["action"])
+        try:
+            action = GroundAction.parse(child.attrib["action"].lower())
+        except ValueError:
+            raise r.error(child, f"action={child.attrib['action']!r} is not a ground action",
+                          'write it as in a plan: action="(pick rob cola shelf)"') from None
+        if str(action) in found:
+            raise r.error(child, f"{action} configured twice",
+                          f"first at line {found[str(action)].line}")
+
+        def values(name: str, node: XmlNode = child) -> tuple[float, ...] | None:
+            return r.floats(node, name, bound=100.0) if name in node.attrib else None
+
+        after: tuple[float, ...] | str | None = None
+        if child.attrib.get("after", "").strip() == "home":
+            after = "home"
+        elif "after" in child.attrib:
+            after = values("after")
+        base = r.floats(child, "base", 3, bound=1000.0) if "base" in child.attrib else None
+        configured = ConfiguredAction(
+            action, values("configuration"), values("pre"), after,
+            None if base is None else (base[0], base[1], base[2]), child.line)
+        if configured.configuration is None and configured.base is None:
+            raise r.error(child, f"{action}: give configuration= (arm joints) or base= "
+                          "(x y yaw)")
+        found[str(action)] = configured
+    return Configurations(found, r.boolean(node, "only", False), node.line)
+
+
+def unconfigured(task: PlanningTask, names: list[str], configured: Configurations
+                 ) -> list[GroundAction]:
+    """Every grounding of the action schemas ``names`` that is not configured (what
+    ``only="true"`` forbids)."""
+    out = []
+    for name in names:
+        domains = [sorted(task.objects_of_type(t)) for _, t in task.action_parameters(name)]
+        for args in itertools.product(*domains):
+            action = GroundAction(name, tuple(args))
+            if configured.get(action) is None:
+                out.append(action)
+    return out
+
+
+def plan(tools: MotionTools, index: int, action: GroundAction, kind: str,
+         roles: dict[str, str], configured: ConfiguredAction, g: MotionState
+         ) -> ActionSolution:
+    """Motions through the given configurations (no IK): base first, then the arm."""
+    from tampbt.tamp.solution import ActionSolution, Motion
+
+    problem, world = tools.problem, tools.world
+    arm = world.group_indices("arm")
+    motions: list[Motion] = []
+
+    def arm_to(values: tuple[float, ...] | str, name: str) -> None:
+        goal = g.q.copy()
+        if values == "home":
+            goal[arm] = tools.home[arm]
+        else:
+            if len(values) != len(arm):
+                raise ActionInfeasible(action, f"configured {name} has {len(values)} values; "
+                                       f"the arm has {len(arm)} (tamp.xml line "
+                                       f"{configured.line})")
+            goal[arm] = np.asarray(values, dtype=float)
+        motions.append(tools.connect(action, name, g.q, goal))
+        g.q = goal
+        world.set_configuration(g.q)
+
+    world.set_configuration(g.q)
+    if configured.base is not None and world.spec.mobile_base is not None:
+        stow = move.stow_arm(tools, action, g)
+        if stow is not None:
+            motions.append(stow)
+        goal = g.q.copy()
+        goal[0:3] = move.base_goal(*configured.base)
+        motions.append(tools.connect(action, "drive", g.q, goal, group="base"))
+        g.q = goal
+        world.set_configuration(g.q)
+    label = problem.scene_label(roles["object"]) if "object" in roles else None
+    region = problem.scene_label(roles["region"]) if "region" in roles else None
+    first = {"pick": ("reach", "approach"), "place": ("transport", "lower")}.get(
+        kind, ("arm", "arm"))
+    if configured.pre is not None:
+        arm_to(configured.pre, first[0])
+    if configured.configuration is not None:
+        arm_to(configured.configuration, first[1] if configured.pre is not None else first[0])
+    grasp_pose = nominal = None
+    if kind == "pick" and label is not None:
+        nominal = g.poses.get(label)
+        if nominal is None:
+            raise ActionInfeasible(action, f"{label} is not perceived")
+        grasp_pose = nominal.inverse() @ world.end_effector_pose(g.q)
+        motions.append(Motion("close", "gripper", None))
+        world.attach(label, grasp_pose)
+        g.held, g.grasp = label, grasp_pose
+        _leave(arm_to, configured.after, "lift")
+    elif kind == "place" and label is not None:
+        if g.held != label:
+            raise ActionInfeasible(action, f"the gripper does not hold {label}")
+        nominal = world.object_pose(label)
+        world.detach(label)
+        motions.append(Motion("open", "gripper", None))
+        g.poses[label], g.held, g.grasp = nominal, None, None
+        _leave(arm_to, configured.after, "lift")
+    elif configured.after is not None:
+        arm_to(configured.after, "after")
+    if kind == "move":
+        region = problem.base_region(roles["to"]) if "to" in roles else None
+    return ActionSolution(index=index, action=str(action), kind=kind, object=label,
+                          region=region, grasp="configured" if grasp_pose else None,
+                          grasp_pose=grasp_pose, nominal_pose=nominal,
+                          motions=tuple(motions),
+                          template=problem.kind_template(kind))
+
+
+def _leave(arm_to: Callable[[tuple[float, ...] | str, str], None],
+           after: tuple[float, ...] | str | None, name: str) -> None:
+    """Pick and place end with the arm at home (as the built-in kinds do), through
+    ``after`` when it is given."""
+    if after is not None and after != "home":
+        arm_to(after, name)
+    arm_to("home", "retreat")
