@@ -14,7 +14,8 @@ from tampbt.task import PLANNERS
 
 TASKS = Path(__file__).resolve().parents[1] / "scenarios" / "tasks"
 EXAMPLES = {"bartender": TASKS / "bartender_tamp.xml", "rearrange": TASKS / "rearrange_tamp.xml",
-            "xarm": TASKS / "xarm_tamp.xml", "kuka": TASKS / "kuka_tamp.xml"}
+            "xarm": TASKS / "xarm_tamp.xml", "kuka": TASKS / "kuka_tamp.xml",
+            "bar": TASKS / "bar_tamp.xml", "bar-configured": TASKS / "bar_configured_tamp.xml"}
 
 PLAN_HELP = """\
 Plans the task (FF-style planner) and every action's motions (OMPL), feeding actions
@@ -32,6 +33,9 @@ CONFIG is a TAMP configuration file (docs/tamp.md) or a built-in example:
   rearrange   a fixed Panda tidies cubes from the table onto two shelves
   xarm        an xArm6 with its linkage gripper puts boxes on trays (pybullet_data's URDF)
   kuka        a KUKA iiwa with a gripper puts boxes on trays (pybullet_data's SDF)
+  bar         the bartender pours a cola at the counter: user-defined kinds approach,
+              pour and retract (tamp.xml <kinds>)
+  bar-configured  the cola to the counter, every action given its configurations (no IK)
 `tampbt scenes` lists the built-in scenes with their robots, objects and regions.
 
 example:
