@@ -94,7 +94,7 @@ def test_package_mesh_paths_resolve_next_to_the_urdf(tmp_path: Path) -> None:
     assert resolve_mesh_path(f"file://{mesh}", urdf_dir) == str(mesh)
 
 
-@pytest.mark.parametrize("scene_name", ["bartender", "panda-table"])
+@pytest.mark.parametrize("scene_name", ["bartender", "panda-table", "xarm-table"])
 def test_forward_kinematics_matches_pybullet(scene_name: str) -> None:
     scene = load_scene(scene_name)
     model = RobotModel(scene.robot)
@@ -109,6 +109,20 @@ def test_forward_kinematics_matches_pybullet(scene_name: str) -> None:
             ours = model.link_position(scene.robot.end_effector, values, base)
             theirs = np.array(world.end_effector_pose(q).position)
             assert np.allclose(ours, theirs, atol=1e-6), (ours, theirs)
+
+
+def test_a_robot_the_view_cannot_read_is_said_not_drawn() -> None:
+    """kuka-gripper's robot is an SDF file (yourdfpy reads URDF): the page still builds,
+    without the robot, and says so; a run is never stopped by its view."""
+    from tampbt.view.page import RunPage, start_server, stop_server
+
+    server = start_server(_free_port())
+    try:
+        page = RunPage(server, load_scene("kuka-gripper"), "kuka")
+        assert page.urdf is None
+        assert "robot not drawn: kuka_with_gripper2.sdf is not a URDF file" in page.note
+    finally:
+        stop_server(server)
 
 
 def test_camera_eye_is_pybullet_yaw_pitch_camera() -> None:

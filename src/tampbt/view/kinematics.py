@@ -52,6 +52,9 @@ def load_urdf(path: str | Path, *, meshes: bool = True) -> yourdfpy.URDF:
     :func:`resolve_mesh_path` (viser's own loader misreads ``package://`` paths)."""
     import yourdfpy
 
+    if Path(path).suffix.lower() != ".urdf":
+        raise InputError(f"{Path(path).name} is not a URDF file",
+                         hint="the browser view draws URDF robots and bodies only")
     logger = logging.getLogger("yourdfpy.urdf")
     if _benign not in logger.filters:
         logger.addFilter(_benign)
@@ -63,8 +66,9 @@ def load_urdf(path: str | Path, *, meshes: bool = True) -> yourdfpy.URDF:
             str(urdf_path), build_scene_graph=True, load_meshes=meshes,
             build_collision_scene_graph=False, load_collision_meshes=False,
             filename_handler=lambda fname: resolve_mesh_path(fname, folder))
-    except (OSError, ValueError) as error:
-        raise InputError(f"cannot load URDF {urdf_path}: {error}") from None
+    except Exception as error:  # yourdfpy raises whatever its parser meets
+        raise InputError(f"cannot load URDF {urdf_path}: {type(error).__name__} {error}",
+                         hint="the browser view draws URDF robots and bodies only") from None
 
 
 def _planar(x: float, y: float, yaw: float) -> np.ndarray:

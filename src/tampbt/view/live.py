@@ -143,7 +143,7 @@ class LiveView(RunObserver):
         self.server = start_server(self.port)
         scene = ctx.problem.scene
         self.page = RunPage(self.server, scene, f"tampbt run: {Path(ctx.problem.config.path).stem}")
-        self._model = RobotModel(scene.robot)
+        self._model = RobotModel(scene.robot) if self.page.urdf is not None else None
         self._painter = _TreePainter(self.page.show_tree)
         self._controls()
         self._show(ctx, None, "waiting for a browser")
@@ -223,7 +223,8 @@ class LiveView(RunObserver):
         key = (self._segment, step)
         if key != self._path_key:
             self._path_key = key
-            self.page.show_path(self._path(ctx, step) if step is not None else None)
+            drawable = step is not None and self._model is not None
+            self.page.show_path(self._path(ctx, step) if drawable else None)  # type: ignore[arg-type]
         if over or now - self._tree_at >= 1.0 / TREE_HZ:
             self._tree_at = now
             focus = ctx.step(step).node_name if step is not None else None

@@ -20,13 +20,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from tampbt.errors import UsageError
+from tampbt.errors import InputError, UsageError
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.scene import Body, Scene, Shape
 from tampbt.view.kinematics import load_urdf
 
 if TYPE_CHECKING:
     import viser
+    from viser.extras import ViserUrdf
 
 __all__ = ["Frame", "RunPage", "check_port", "start_server", "stop_server"]
 
@@ -145,8 +146,13 @@ class RunPage:
                 self._shape(f"/robot/platform_{i}", shape)
         server.scene.add_frame("/robot/arm", show_axes=False, position=_xyz(robot.base),
                                wxyz=_wxyz(robot.base))
-        self.urdf = ViserUrdf(server, load_urdf(robot.urdf), root_node_name="/robot/arm")
-        self._joint_names = tuple(self.urdf.get_actuated_joint_names())
+        self.urdf: ViserUrdf | None = None
+        self.note = ""  # what the page cannot show, said in the status line
+        try:
+            self.urdf = ViserUrdf(server, load_urdf(robot.urdf), root_node_name="/robot/arm")
+        except InputError as error:  # e.g. an SDF robot: the run goes on, undrawn
+            self.note = f"robot not drawn: {error.message}"
+        self._joint_names = tuple(self.urdf.get_actuated_joint_names()) if self.urdf else ()
         self._path: viser.SceneNodeHandle | None = None
         self._path_visible = True
 
@@ -243,8 +249,9 @@ class RunPage:
                 x, y, yaw = frame.base
                 self._base.position = (x, y, 0.0)
                 self._base.wxyz = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
-            self.urdf.update_cfg(np.array([frame.joints.get(n, 0.0)
-                                           for n in self._joint_names]))
+            if self.urdf is not None:
+                self.urdf.update_cfg(np.array([frame.joints.get(n, 0.0)
+                                               for n in self._joint_names]))
             for label, handle in self._objects.items():
                 pose = frame.objects.get(label)
                 handle.visible = pose is not None
@@ -265,8 +272,8 @@ class RunPage:
                 thickness_units="screen", visible=self._path_visible)
 
     def show_status(self, text: str) -> None:
-        """The status line (markdown)."""
-        self.status.content = text
+        """The status line (markdown), with :attr:`note` if there is one."""
+        self.status.content = text + (f"  \n_{self.note}_" if self.note else "")
 
     def show_tree(self, svg: str) -> None:
         """The tree diagram (an SVG from :func:`tampbt.view.diagram.render_svg`)."""

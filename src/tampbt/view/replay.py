@@ -148,8 +148,8 @@ class Recording:
         from tampbt.view.kinematics import RobotModel, rows_to_points
 
         state = self.state_at(t)
-        if state.get("step") is None:
-            return None
+        if state.get("step") is None or Path(self.scene.robot.urdf).suffix.lower() != ".urdf":
+            return None  # no step runs, or a robot the view cannot compute (not a URDF)
         index = None
         for i, path in enumerate(self.paths):
             if float(path["t"]) > state["t"] + 1e-9:
