@@ -5,6 +5,7 @@ the no-gripper load-time error, ``tampbt scenes``, and a robot that is not built
 from __future__ import annotations
 
 import json
+import math
 import shutil
 from pathlib import Path
 
@@ -14,8 +15,10 @@ import pytest
 
 from conftest import assert_one_line_error, run_cli
 from tampbt.errors import InputError
+from tampbt.execution.observe import RunObserver
 from tampbt.execution.perturb import Perturbation
 from tampbt.execution.runner import RunOptions, run_scenario
+from tampbt.geometry.ik import solve_ik
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.scene import load_scene, parse_scene
 from tampbt.geometry.world import CollisionWorld
@@ -26,8 +29,8 @@ from tampbt.robot.sim import SimBackend
 TASKS = Path(__file__).resolve().parents[1] / "src" / "tampbt" / "scenarios" / "tasks"
 
 # Each fixed-base built-in robot's task (the mobile Panda's bartender is run nominal, nudged
-# and dropped in test_execution.py). KUKA's drop is at 7 s (the second pick): drop@1, right
-# after the first grasp, ends in ReplanMotion failing 10 times (not understood yet).
+# and dropped in test_execution.py). A drop@1 lets go of the first object just after its
+# grasp, drop@7 of the second one.
 CASES = [
     ("rearrange", "panda fixed", ()),
     ("rearrange", "panda fixed", ("nudge@1",)),
@@ -37,8 +40,40 @@ CASES = [
     ("xarm", "xarm6", ("drop@1",)),
     ("kuka", "kuka iiwa", ()),
     ("kuka", "kuka iiwa", ("nudge@1",)),
+    ("kuka", "kuka iiwa", ("drop@1",)),
     ("kuka", "kuka iiwa", ("drop@7",)),
 ]
+
+# Where each task's goal puts its objects: (scene, {object: region}, the resting height of
+# their origins minus the region centre's height). panda-table's shelf regions stand at
+# z = 0.86, 5 mm above where a 4 cm cube rests on the shelf (0.855): a place there lets go
+# 5 mm up. The others follow docs/scene.md: the region centre at the resting height.
+PLACED = {
+    "rearrange": ("panda-table", {"cube_red": "shelf_left_top", "cube_blue": "shelf_right_top"},
+                  -0.005),
+    "xarm": ("xarm-table", {"box_red": "tray_left", "box_green": "tray_right"}, 0.0),
+    "kuka": ("kuka-gripper", {"box_orange": "tray_right", "box_purple": "tray_left"}, 0.0),
+}
+UPRIGHT_DEG = 3.0  # a placed object tilted more than this does not stand on its region
+RESTING_M = 0.003  # its origin this close to the region's resting height (docs/scene.md)
+
+
+def _tilt_deg(pose: Pose) -> float:
+    """Angle between the object's z axis and the world's vertical."""
+    qx, qy = pose.quaternion[0], pose.quaternion[1]
+    return math.degrees(2.0 * math.asin(min(1.0, math.hypot(qx, qy))))
+
+
+class _FinalPoses(RunObserver):
+    """The simulator's object poses after the last tick (the state the goal is checked in)."""
+
+    def started(self, ctx, backend) -> None:  # type: ignore[no-untyped-def]
+        self.backend = backend
+        self.poses: dict[str, Pose] = {}
+
+    def ticked(self, tree, status, ctx) -> None:  # type: ignore[no-untyped-def]
+        self.poses = {label: self.backend.object_pose(label)
+                      for label in self.backend.object_labels}
 
 
 @pytest.mark.parametrize(("task", "robot", "perturbations"), CASES,
@@ -47,21 +82,23 @@ def test_builtin_robot_task_succeeds_in_simulation(task: str, robot: str,
                                                    perturbations: tuple[str, ...]) -> None:
     opts = RunOptions(perturbations=[Perturbation.parse(p) for p in perturbations],
                       snapshots=False, max_wall_s=120)
-    result = run_scenario(str(TASKS / f"{task}_tamp.xml"), opts)
+    final = _FinalPoses()
+    result = run_scenario(str(TASKS / f"{task}_tamp.xml"), opts, observers=[final])
     assert result.outcome == "success", result.reason
     assert result.goal_verified  # the goal checked in the simulator's final state
     assert result.unplanned_contacts == []
     if perturbations:
         assert result.perturbed  # the perturbation really changed the world
         assert result.replans["motion"] + result.replans["task"] >= 1
-
-
-def _box_between_fingers(backend: SimBackend, label: str, depth: float = 0.0) -> None:
-    """Put object ``label`` at the tool centre (``depth`` m back along the tool axis)."""
-    tcp = backend.end_effector_pose() @ Pose((0.0, 0.0, 0.16 - depth))
-    body = backend.world.object_body(label)
-    backend._p.resetBasePositionAndOrientation(body, tcp.position, tcp.quaternion,
-                                               physicsClientId=backend._cid)
+    # Every placed object stands upright on its region, not leaning on the fingers.
+    scene_name, placed, rest_dz = PLACED[task]
+    scene = load_scene(scene_name)
+    for label, region_name in placed.items():
+        pose, region = final.poses[label], scene.region(region_name)
+        assert _tilt_deg(pose) < UPRIGHT_DEG, (label, _tilt_deg(pose))
+        assert region.contains(pose.position, 0.0), (label, pose.position)
+        assert abs(pose.position[2] - region.pose.position[2] - rest_dz) < RESTING_M, (
+            label, pose)
 
 
 def _wait(backend: SimBackend, skill, limit: float = 3.0):
@@ -80,12 +117,16 @@ def test_revolute_mimic_fingers_close_on_an_object_and_hold_it() -> None:
     world.close()
     backend = SimBackend(scene, seed=0)
     try:
-        _box_between_fingers(backend, "box_red")
+        _move(backend, _configurations_over("xarm-table", "box_red", (0.08, 0.0)))
         state = _wait(backend, backend.close_gripper())
         assert state.status is SkillStatus.SUCCEEDED, state.message
         assert backend.held_object() == "box_red"
         opening = float(backend.gripper_opening()[0])
         assert 0.2 < opening < 0.8  # stopped on the 4 cm box, not fully closed (0.85)
+        linkage = backend._p.getJointStates(backend.robot_id,
+                                            [m.joint for m in backend.world.gripper_mimics],
+                                            physicsClientId=backend._cid)
+        assert np.allclose([j[0] for j in linkage], opening, atol=0.01)  # mimics follow
         # lift: the held box follows the gripper up
         before = backend.object_pose("box_red").position[2]
         q = backend.configuration()
@@ -106,6 +147,92 @@ def test_fingers_closing_on_nothing_fail() -> None:
         state = _wait(backend, backend.close_gripper())
         assert state.status is SkillStatus.FAILED
         assert backend.held_object() is None
+    finally:
+        backend.close()
+
+
+def _configurations_over(scene_name: str, label: str, heights: tuple[float, ...],
+                         shift: tuple[float, float] = (0.0, 0.0)) -> list[np.ndarray]:
+    """IK configurations putting the tool centre at the object's ``top`` grasp raised by
+    each of ``heights`` (m), moved by ``shift`` (world x, y) off the object."""
+    scene = load_scene(scene_name)
+    target = scene.object(label).pose @ scene.object(label).grasp("top").pose
+    out: list[np.ndarray] = []
+    with CollisionWorld(scene) as world:
+        for dz in heights:
+            x, y, z = target.position
+            q = solve_ik(world, Pose((x + shift[0], y + shift[1], z + dz), target.quaternion),
+                         seeds=[out[-1][-len(world.arm_joint_indices):]] if out else 20,
+                         collision_free=False)
+            world.set_configuration(q)
+            out.append(q)
+    return out
+
+
+def _move(backend: SimBackend, path: list[np.ndarray], seconds: float = 1.0) -> None:
+    q = backend.configuration()
+    for target in path:
+        traj = Trajectory(backend.names, (tuple(q), tuple(target)), (0.0, seconds))
+        state = _wait(backend, backend.follow_trajectory(traj), seconds + 2.0)
+        assert state.status is SkillStatus.SUCCEEDED, state.message
+        q = target
+
+
+# (scene, object, the world axis the jaws close along for its top grasp)
+GRIPPERS = [("kuka-gripper", "box_orange", 0), ("xarm-table", "box_red", 1),
+            ("panda-table", "cube_red", 1)]
+
+
+@pytest.mark.parametrize(("scene_name", "label", "axis"), GRIPPERS, ids=[g[0] for g in GRIPPERS])
+@pytest.mark.parametrize("offset", [0.0, 0.008], ids=["centred", "8mm-off"])
+def test_jaws_close_symmetrically_centre_the_object_and_stop_on_it(
+        scene_name: str, label: str, axis: int, offset: float) -> None:
+    # The two jaws are one mechanism (mirrored fingers, or a linkage's opposite side tied to
+    # its driver): they centre the object between them and stop on it, without pushing it
+    # away or tilting it; jaws pressing each on its own drifted with the box between them.
+    backend = SimBackend(load_scene(scene_name), seed=0)
+    try:
+        shift = (offset, 0.0) if axis == 0 else (0.0, offset)
+        _move(backend, _configurations_over(scene_name, label, (0.08, 0.0), shift))
+        before = backend.object_pose(label)
+        start = backend.time
+        state = _wait(backend, backend.close_gripper())
+        assert state.status is SkillStatus.SUCCEEDED, state.message
+        assert backend.time - start < 1.0  # stopped on the object, well before the timeout
+        after = backend.object_pose(label)
+        assert _tilt_deg(after) < 2.0
+        # along the closing axis the box ends at the tool centre (pushed there when it was
+        # off), across it where it stood (a box pushed 8 mm turns a little: 3 mm)
+        expected = np.add(before.position[:2], shift)
+        assert abs(after.position[axis] - expected[axis]) < 0.002, (after, expected)
+        assert abs(after.position[1 - axis] - expected[1 - axis]) < 0.003, (after, expected)
+    finally:
+        backend.close()
+
+
+@pytest.mark.parametrize(("scene_name", "label", "axis"), GRIPPERS, ids=[g[0] for g in GRIPPERS])
+def test_opening_lets_go_without_kicking_the_object(scene_name: str, label: str,
+                                                    axis: int) -> None:
+    # The fingers sit a little inside a held object (their contacts are off while it is
+    # held); switched back on at the release they kicked it out from between them.
+    backend = SimBackend(load_scene(scene_name), seed=0)
+    try:
+        over, at, lifted, low = _configurations_over(scene_name, label,
+                                                     (0.08, 0.0, 0.05, 0.008))
+        _move(backend, [over, at])
+        assert _wait(backend, backend.close_gripper()).status is SkillStatus.SUCCEEDED
+        rest_z = backend.object_pose(label).position[2]
+        _move(backend, [lifted, low])
+        released = backend.object_pose(label)
+        state = _wait(backend, backend.open_gripper())
+        assert state.status is SkillStatus.SUCCEEDED, state.message
+        backend.advance(0.5)
+        pose = backend.object_pose(label)
+        assert _tilt_deg(pose) < 1.0
+        assert abs(pose.position[2] - rest_z) < 0.002  # resting on the table again
+        shift = np.hypot(pose.position[0] - released.position[0],
+                         pose.position[1] - released.position[1])
+        assert shift < 0.003, shift
     finally:
         backend.close()
 

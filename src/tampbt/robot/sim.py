@@ -8,7 +8,8 @@ bodies and lets every body collide with every other), in its own DIRECT client. 
 * obstacles are static, movable objects dynamic with their scene mass; a ground plane at
   z = 0 catches whatever falls;
 * the arm is position controlled (``POSITION_CONTROL`` with the URDF's efforts as force
-  limits and a feed-forward velocity), the fingers too, with a moderate force;
+  limits and a feed-forward velocity), the fingers too, with a moderate force, the two
+  jaws tied by a gear constraint so that they close symmetrically (:meth:`SimBackend._couple_fingers`);
 * a mobile base is kinematic: each physics step puts the base frame (and the platform)
   where the commanded base pose says, no wheel dynamics;
 * a grasp is a fixed constraint between the end-effector link and the object, made when
@@ -486,6 +487,7 @@ class SimSettings:
     grasp_gap: float = 0.004  # an object this close to both stopped fingers is grasped
     gripper_timeout: float = 2.0
     grasp_max_force: float = 500.0  # N, of the grasp constraint
+    finger_coupling_force: float = 1000.0  # of the gear that ties the two jaws together
     object_friction: float = 0.9  # lateral friction of movable objects
     initial_settle_time: float = 0.5  # s of physics before time starts at 0
 
@@ -531,6 +533,7 @@ class SimBackend:
         self._motion: _FollowSkill | None = None
         self._gripper: _GripperSkill | None = None
         self._grasp: _Grasp | None = None
+        self._letting_go: set[int] = set()  # released bodies the fingers may still overlap
         self._removed: set[str] = set()
         self._extra_obstacles: dict[str, int] = {}
         try:
@@ -590,6 +593,7 @@ class SimBackend:
         self._finger_target = self._finger_open.copy()
         self._finger_force = (g.force if g and g.force is not None
                               else self.settings.gripper_force)
+        self._couple_fingers()
         self._ee_link = w.ee_link
         self._placed_base: tuple[float, ...] = ()
         self._gripper_links = sorted({*w.touch_links, w.ee_link})
@@ -605,6 +609,57 @@ class SimBackend:
         self._record_contacts()
         self._mounted = set(self._contacts)
         self._contacts.clear()
+
+    def _couple_fingers(self) -> None:
+        """The two jaws move as one mechanism, as on the real hand: two fingers that travel
+        alike (a parallel gripper, one motor on a Panda or a WSG-50) as mirror images; a
+        linkage with one driver and URDF ``<mimic>`` joints (the xArm) with the mimic that
+        moves the opposite jaw rigidly tied to the driver.
+
+        Jaws driven each by its own motor, pressing an object with the same saturated
+        force, are in neutral balance: nothing centres the pair, so it drifts sideways with
+        the object between, pushing it off its pose and tilting it, and never comes to rest
+        (the KUKA's revolute fingers took the whole gripper timeout and left the box tilted
+        11 degrees; on the xArm the driver's jaw, arriving first, pushed the box 1 cm). A
+        gear constraint between the two joints keeps the closing symmetric: the object is
+        centred between the jaws and they stop on it. One gear only: Bullet locks a body
+        with two of them, and holds ratios of +-1 only against the motors; a hand that fits
+        none of these stays as it is."""
+        p, cid, rid = self._p, self._cid, self.robot_id
+        moving = [i for i in range(len(self._fingers))
+                  if abs(self._finger_open[i] - self._finger_closed[i]) > 1e-9]
+        pair: tuple[int, int, float, float] | None = None  # joint a, joint b, ratio, target
+        if len(moving) == 2:
+            a, b = moving
+            travel_a = self._finger_open[a] - self._finger_closed[a]
+            travel_b = self._finger_open[b] - self._finger_closed[b]
+            if abs(abs(travel_a) - abs(travel_b)) <= 1e-6 * max(abs(travel_a), abs(travel_b)):
+                ratio = -float(np.sign(travel_a * travel_b))
+                pair = (self._fingers[a], self._fingers[b], ratio,
+                        ratio * float(self._finger_open[a]) + float(self._finger_open[b]))
+        elif len(moving) == 1 and self._mimics:
+            driver = self._fingers[moving[0]]
+            info = p.getJointInfo(rid, driver, physicsClientId=cid)
+            parent, origin = info[16], np.asarray(info[14], dtype=float)
+            # The opposite jaw's driven joint: a mimic hanging on the same link as the
+            # driver, the farthest from it (the inner knuckles sit beside their outer one).
+            siblings = []
+            for m in self._mimics:
+                mi = p.getJointInfo(rid, m.joint, physicsClientId=cid)
+                if (m.driver == moving[0] and mi[16] == parent
+                        and abs(abs(m.multiplier) - 1.0) < 1e-9):
+                    siblings.append((float(np.linalg.norm(np.asarray(mi[14]) - origin)), m))
+            if siblings:
+                far = max(siblings, key=lambda sm: sm[0])[1]
+                pair = (driver, far.joint, -far.multiplier, far.offset)
+        if pair is None:
+            return
+        joint_a, joint_b, ratio, target = pair
+        gear = p.createConstraint(rid, joint_a, rid, joint_b, p.JOINT_GEAR, [0, 0, 1],
+                                  [0, 0, 0], [0, 0, 0], physicsClientId=cid)
+        # Bullet's gear keeps ratio * q_a + q_b at the target.
+        p.changeConstraint(gear, gearRatio=ratio, maxForce=self.settings.finger_coupling_force,
+                           erp=0.2, relativePositionTarget=target, physicsClientId=cid)
 
     # ------------------------------------------------------------------ properties
 
@@ -750,6 +805,8 @@ class SimBackend:
         self._command()
         self._p.stepSimulation(physicsClientId=self._cid)
         self._steps += 1
+        if self._letting_go:
+            self._restore_gripper_contacts()
         self._record_contacts()
         if motion is not None:
             self._update_motion(motion)
@@ -788,11 +845,15 @@ class SimBackend:
                 forces=[self._finger_force] * m, positionGains=[0.2] * m,
                 velocityGains=[1.0] * m, physicsClientId=cid)
         if self._mimics:
-            drivers = self._measured_fingers()
+            states = p.getJointStates(rid, self._fingers, physicsClientId=cid)
+            drivers = [s[0] for s in states]
             k = len(self._mimics)
+            # Followed in position and velocity: a velocity target of 0 would brake the
+            # driver through the jaws' gear (the xArm then opened at 0.1 rad/s).
             p.setJointMotorControlArray(
                 rid, [mm.joint for mm in self._mimics], p.POSITION_CONTROL,
                 targetPositions=[mm.value(drivers) for mm in self._mimics],
+                targetVelocities=[mm.multiplier * states[mm.driver][1] for mm in self._mimics],
                 forces=[self._finger_force] * k, positionGains=[0.5] * k,
                 velocityGains=[1.0] * k, physicsClientId=cid)
 
@@ -975,6 +1036,7 @@ class SimBackend:
         # The constraint carries the object; finger contacts would only fight it. The
         # fingers stay where they stopped, around the object.
         self._set_gripper_contacts(body, enabled=False)
+        self._letting_go.discard(body)
         self._finger_target = self._measured_fingers()
         self._grasp = _Grasp(label, body, int(constraint))
 
@@ -985,10 +1047,23 @@ class SimBackend:
                                      physicsClientId=cid)
 
     def _release(self) -> None:
+        """Let go of the held object. Its contacts with the gripper come back only once no
+        gripper link overlaps it any more (:meth:`_restore_gripper_contacts`): the fingers
+        that held it sit a little inside it (their contacts were off while it was held), and
+        switching those contacts on at once kicked it out from between them (the xArm's box
+        jumped 2 cm and stood tilted 18 degrees against the fingers)."""
         if self._grasp is not None:
             self._p.removeConstraint(self._grasp.constraint, physicsClientId=self._cid)
-            self._set_gripper_contacts(self._grasp.body, enabled=True)
+            self._letting_go.add(self._grasp.body)
             self._grasp = None
+
+    def _restore_gripper_contacts(self) -> None:
+        p, cid, rid = self._p, self._cid, self.robot_id
+        for body in sorted(self._letting_go):
+            if not any(p.getClosestPoints(rid, body, 0.0, linkIndexA=link, physicsClientId=cid)
+                       for link in self._gripper_links):
+                self._set_gripper_contacts(body, enabled=True)
+                self._letting_go.discard(body)
 
     # ------------------------------------------------------------------ measurements
 
@@ -1056,6 +1131,7 @@ class SimBackend:
         body = self._world.object_body(label)
         if self._grasp is not None and self._grasp.label == label:
             self._release()
+        self._letting_go.discard(body)
         self._world.forget_object(label)
         self._p.removeBody(body, physicsClientId=self._cid)
         self._removed.add(label)

@@ -5,7 +5,7 @@
      at 0. The tool centre sits between the finger tips. -->
 <scene name="kuka-gripper">
   <robot name="iiwa" urdf="pybullet_data:kuka_iiwa/kuka_with_gripper2.sdf" xyz="0 0 0.625"
-         end_effector="lbr_iiwa_link_7" tcp="-0.011 0.022 0.27" velocity_scale="0.3"
+         end_effector="lbr_iiwa_link_7" tcp="0 0.022 0.27" velocity_scale="0.3"
          acceleration="2.0">
     <joints names="J0 J1 J2 J3 J4 J5 J6"/>
     <home values="0 0.3 0 -1.6 0 1.2 0"/>
