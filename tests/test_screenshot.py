@@ -4,6 +4,7 @@ TAMPBT_REQUIRE_BROWSER=1 (CI), where a missing browser is a failure."""
 
 from __future__ import annotations
 
+import io
 import os
 import socket
 from collections.abc import Iterator
@@ -12,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
+from selenium.webdriver.remote.webdriver import WebDriver
 
 from tampbt.errors import ExecutionError, UsageError
 from tampbt.view.screenshot import find_browser, open_page, page_screenshot
@@ -55,7 +57,13 @@ def _green_fraction(pixels: np.ndarray) -> float:
 
 
 def test_viser_box_is_rendered(box_scene: str, tmp_path: Path) -> None:
-    out = page_screenshot(box_scene, tmp_path / "box.png", width=800, height=600)
+    def box_drawn(driver: WebDriver) -> bool:
+        # the panels draw before the box arrives over the websocket on a busy machine
+        shot = np.asarray(Image.open(io.BytesIO(driver.get_screenshot_as_png())).convert("RGB"))
+        return _green_fraction(shot) > 0.01
+
+    out = page_screenshot(box_scene, tmp_path / "box.png", width=800, height=600,
+                          wait_s=40.0, ready=box_drawn)
     assert out == tmp_path / "box.png"
     image = Image.open(out)
     assert image.size == (800, 600)

@@ -138,12 +138,14 @@ def _has_canvas(driver: WebDriver) -> bool:
 
 def page_screenshot(url: str, out_png: str | Path, width: int = 1280, height: int = 800,
                     wait_s: float = 8.0,
-                    ready: Callable[[WebDriver], bool] | None = None) -> Path:
+                    ready: Callable[[WebDriver], bool] | None = None,
+                    settle_s: float = 1.5) -> Path:
     """Render ``url`` in headless Chromium and write a ``width`` x ``height`` PNG to ``out_png``.
 
     Waits (at most ``wait_s`` seconds) until ``ready(driver)`` holds (default: the page has a
-    canvas) and the picture is drawn (not one uniform colour) and the same in two polls in a
-    row (viser's fade-in is over). A page that keeps moving (a live run) is taken as it is when
+    canvas) and the picture is drawn (not one uniform colour) and has not changed for
+    ``settle_s`` seconds (viser's fade-in is over, and on a busy machine the scene's objects
+    arrive after the panels: a shorter window caught the page without them). A page that keeps moving (a live run) is taken as it is when
     ``wait_s`` runs out. The file is written atomically: a failure leaves no partial PNG.
 
     Raises :class:`UsageError` when Chromium is missing and :class:`ExecutionError` when the
@@ -161,6 +163,7 @@ def page_screenshot(url: str, out_png: str | Path, width: int = 1280, height: in
         png: bytes | None = None
         drawn = False
         previous: bytes | None = None
+        same_since = 0.0
         while True:
             if is_ready(driver):
                 driver.execute_script(_HIDE_SOFTWARE_GL_NOTICE)
@@ -169,9 +172,11 @@ def page_screenshot(url: str, out_png: str | Path, width: int = 1280, height: in
                 low, high = zip(*pixels.getextrema(), strict=True)
                 drawn = low != high
                 raw = pixels.tobytes()
-                if drawn and raw == previous:
+                now = time.monotonic()
+                if raw != previous:
+                    previous, same_since = raw, now
+                elif drawn and now - same_since >= settle_s:
                     break
-                previous = raw
             if time.monotonic() >= deadline:
                 break
             time.sleep(0.25)
