@@ -28,9 +28,13 @@ pipeline:
   plan-motion   scene -> collision-free trajectory (OMPL)
   snapshot      scene -> PNG picture
   plan          TAMP config -> BehaviorTree.CPP XML with encoded motions
-  run           execute the trees in simulation, with perturbations
+  run           execute the trees in simulation (or over ROS), with perturbations;
+                --view (browser page), --groot (Groot2), --gui (pybullet's window)
+  view          replay a recorded run in the browser page; --screenshot to a PNG
+  sim-server    serve the simulation as ROS interfaces (for run --backend ros)
   campaign      robustness campaign: strategies x perturbations x seeds, local or Ray
   render        BehaviorTree.CPP XML -> PNG/SVG diagram
+  scenes        the built-in scenes: robots, objects, regions, labels
   demo          the bartender, perturbed, with pictures
 """
 

@@ -53,7 +53,8 @@ recorded in DIR (--record, default out/run): trace-N.jsonl (every status change)
 run-N.btlog (replay in Groot2; a new segment N begins at each ReplanMotion and ReplanTasks,
 so each file shows the tree as it ran), snapshots/*.png (start, each perturbation and
 replanning, end), replan-N/ (rewritten problem.pddl, scene.xml, tamp.xml and the new
-trees), bt/ (the first trees), summary.json; --gif adds run.gif.
+trees), bt/ (the first trees), states.jsonl (the world over time, for `tampbt view DIR`),
+summary.json; --gif adds run.gif.
 
 watching a run live:
   --view [PORT]   serve a browser page (default port 8080) with the 3D scene as it
