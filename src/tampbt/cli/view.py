@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 from tampbt.cli.common import non_negative_float
-from tampbt.errors import ExecutionError, UsageError
+from tampbt.errors import UsageError
 
 VIEW_HELP = """\
 Replays a run recorded by `tampbt run --record RUN_DIR` in the page of `tampbt run
@@ -91,17 +91,9 @@ def view(args: argparse.Namespace) -> int:
         port = _free_port()
         server = start_server(port)
         replay = ReplayView(server, recording, at=recording.end if at is None else at)
-        from selenium.common.exceptions import WebDriverException
-
         try:
             page_screenshot(f"http://localhost:{port}", out, width=args.size[0],
                             height=args.size[1], wait_s=45.0)
-        except WebDriverException as error:
-            # e.g. "Timed out receiving message from renderer": software WebGL too slow
-            first = (error.msg or str(error)).strip().splitlines()[0]
-            raise ExecutionError(f"headless Chromium gave up on the page: {first}",
-                                 hint="the machine may be too busy to draw WebGL without "
-                                 "a GPU; try again, or a smaller --size") from None
         finally:
             replay.close()
             stop_server(server)

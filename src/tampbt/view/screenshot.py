@@ -158,34 +158,43 @@ def page_screenshot(url: str, out_png: str | Path, width: int = 1280, height: in
         raise UsageError("the screenshot's folder does not exist", file=out.parent,
                          hint="create it first or choose another path")
     is_ready = ready if ready is not None else _has_canvas
-    with open_page(url, width=width, height=height) as driver:
-        deadline = time.monotonic() + wait_s
-        png: bytes | None = None
-        drawn = False
-        previous: bytes | None = None
-        same_since = 0.0
-        while True:
-            if is_ready(driver):
-                driver.execute_script(_HIDE_SOFTWARE_GL_NOTICE)
-                png = driver.get_screenshot_as_png()
-                pixels = Image.open(io.BytesIO(png)).convert("RGB")
-                low, high = zip(*pixels.getextrema(), strict=True)
-                drawn = low != high
-                raw = pixels.tobytes()
-                now = time.monotonic()
-                if raw != previous:
-                    previous, same_since = raw, now
-                elif drawn and now - same_since >= settle_s:
+    from selenium.common.exceptions import WebDriverException
+
+    try:
+        with open_page(url, width=width, height=height) as driver:
+            deadline = time.monotonic() + wait_s
+            png: bytes | None = None
+            drawn = False
+            previous: bytes | None = None
+            same_since = 0.0
+            while True:
+                if is_ready(driver):
+                    driver.execute_script(_HIDE_SOFTWARE_GL_NOTICE)
+                    png = driver.get_screenshot_as_png()
+                    pixels = Image.open(io.BytesIO(png)).convert("RGB")
+                    low, high = zip(*pixels.getextrema(), strict=True)
+                    drawn = low != high
+                    raw = pixels.tobytes()
+                    now = time.monotonic()
+                    if raw != previous:
+                        previous, same_since = raw, now
+                    elif drawn and now - same_since >= settle_s:
+                        break
+                if time.monotonic() >= deadline:
                     break
-            if time.monotonic() >= deadline:
-                break
-            time.sleep(0.25)
-        if png is None:
-            raise ExecutionError(f"the page at {url} was not ready after {wait_s:g} s",
-                                 hint="raise wait_s or check the page loads")
-        if not drawn:
-            raise ExecutionError(f"the page at {url} stayed blank for {wait_s:g} s",
-                                 hint="WebGL may not work in this Chromium; raise wait_s")
+                time.sleep(0.25)
+            if png is None:
+                raise ExecutionError(f"the page at {url} was not ready after {wait_s:g} s",
+                                     hint="raise wait_s or check the page loads")
+            if not drawn:
+                raise ExecutionError(f"the page at {url} stayed blank for {wait_s:g} s",
+                                     hint="WebGL may not work in this Chromium; raise wait_s")
+    except WebDriverException as error:
+        # e.g. "Timed out receiving message from renderer": software WebGL too slow
+        first = (error.msg or str(error)).strip().splitlines()[0]
+        raise ExecutionError(f"headless Chromium gave up on the page: {first}",
+                             hint="the machine may be too busy to draw WebGL without a "
+                             "GPU; try again, or a smaller size") from None
     fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
     try:
         with os.fdopen(fd, "wb") as f:
