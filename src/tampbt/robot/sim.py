@@ -9,7 +9,8 @@ bodies and lets every body collide with every other), in its own DIRECT client. 
   z = 0 catches whatever falls;
 * the arm is position controlled (``POSITION_CONTROL`` with the URDF's efforts as force
   limits and a feed-forward velocity), the fingers too, with a moderate force, the two
-  jaws tied by a gear constraint so that they close symmetrically (:meth:`SimBackend._couple_fingers`);
+  jaws tied by a gear constraint while they close or open, so that they move symmetrically
+  (:meth:`SimBackend._couple_fingers`);
 * a mobile base is kinematic: each physics step puts the base frame (and the platform)
   where the commanded base pose says, no wheel dynamics;
 * a grasp is a fixed constraint between the end-effector link and the object, made when
@@ -593,7 +594,8 @@ class SimBackend:
         self._finger_target = self._finger_open.copy()
         self._finger_force = (g.force if g and g.force is not None
                               else self.settings.gripper_force)
-        self._couple_fingers()
+        self._jaw_pair = self._couple_fingers()
+        self._jaw_gear: int | None = None  # the gear constraint, while a gripper skill runs
         self._ee_link = w.ee_link
         self._placed_base: tuple[float, ...] = ()
         self._gripper_links = sorted({*w.touch_links, w.ee_link})
@@ -610,7 +612,7 @@ class SimBackend:
         self._mounted = set(self._contacts)
         self._contacts.clear()
 
-    def _couple_fingers(self) -> None:
+    def _couple_fingers(self) -> tuple[int, int, float, float] | None:
         """The two jaws move as one mechanism, as on the real hand: two fingers that travel
         alike (a parallel gripper, one motor on a Panda or a WSG-50) as mirror images; a
         linkage with one driver and URDF ``<mimic>`` joints (the xArm) with the mimic that
@@ -624,7 +626,12 @@ class SimBackend:
         gear constraint between the two joints keeps the closing symmetric: the object is
         centred between the jaws and they stop on it. One gear only: Bullet locks a body
         with two of them, and holds ratios of +-1 only against the motors; a hand that fits
-        none of these stays as it is."""
+        none of these stays as it is.
+
+        Returns the gear's (joint a, joint b, ratio, target), ``None`` for none. The gear is
+        in place only while the fingers close or open (:meth:`_tie_jaws`): a constraint
+        costs every physics step (29% of an idle bartender step), and open or holding
+        fingers stand still."""
         p, cid, rid = self._p, self._cid, self.robot_id
         moving = [i for i in range(len(self._fingers))
                   if abs(self._finger_open[i] - self._finger_closed[i]) > 1e-9]
@@ -652,14 +659,23 @@ class SimBackend:
             if siblings:
                 far = max(siblings, key=lambda sm: sm[0])[1]
                 pair = (driver, far.joint, -far.multiplier, far.offset)
-        if pair is None:
-            return
-        joint_a, joint_b, ratio, target = pair
-        gear = p.createConstraint(rid, joint_a, rid, joint_b, p.JOINT_GEAR, [0, 0, 1],
-                                  [0, 0, 0], [0, 0, 0], physicsClientId=cid)
-        # Bullet's gear keeps ratio * q_a + q_b at the target.
-        p.changeConstraint(gear, gearRatio=ratio, maxForce=self.settings.finger_coupling_force,
-                           erp=0.2, relativePositionTarget=target, physicsClientId=cid)
+        return pair
+
+    def _tie_jaws(self, on: bool) -> None:
+        """Put the jaws' gear in place (``on``) or take it away."""
+        p, cid, rid = self._p, self._cid, self.robot_id
+        if on and self._jaw_gear is None and self._jaw_pair is not None:
+            joint_a, joint_b, ratio, target = self._jaw_pair
+            gear = p.createConstraint(rid, joint_a, rid, joint_b, p.JOINT_GEAR, [0, 0, 1],
+                                      [0, 0, 0], [0, 0, 0], physicsClientId=cid)
+            # Bullet's gear keeps ratio * q_a + q_b at the target.
+            p.changeConstraint(gear, gearRatio=ratio,
+                               maxForce=self.settings.finger_coupling_force, erp=0.2,
+                               relativePositionTarget=target, physicsClientId=cid)
+            self._jaw_gear = int(gear)
+        elif not on and self._jaw_gear is not None:
+            p.removeConstraint(self._jaw_gear, physicsClientId=cid)
+            self._jaw_gear = None
 
     # ------------------------------------------------------------------ properties
 
@@ -802,6 +818,9 @@ class SimBackend:
                 self._arm_velocity[slot] = v[c]
             for c, slot in zip(motion.base_columns, motion.base_slots, strict=True):
                 self._base[slot] = q[c]
+        gripping = self._gripper is not None and self._gripper.running
+        if gripping != (self._jaw_gear is not None):
+            self._tie_jaws(gripping)
         self._command()
         self._p.stepSimulation(physicsClientId=self._cid)
         self._steps += 1
