@@ -40,5 +40,6 @@ def demo(args: argparse.Namespace) -> int:
     print(f"look at: {args.output}/snapshots/*.png (start, perturbations, replanning, end); "
           f"trees: {args.output}/bt/main.xml (render: tampbt render "
           f"{args.output}/bt/main.xml -o tree.png); Groot2 replay: {args.output}/run-N.btlog "
-          "(one per tree edit, in order)")
+          "(one per tree edit, in order); replay in the browser: tampbt view "
+          f"{args.output}")
     return code
