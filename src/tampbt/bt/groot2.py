@@ -187,28 +187,26 @@ def _pack(value: Any, out: bytearray) -> None:
             out += b"\xdb" + struct.pack(">I", n)
         out += data
     elif isinstance(value, (list, tuple)):
-        n = len(value)
-        if n <= 15:
-            out.append(0x90 | n)
-        elif n <= 0xFFFF:
-            out += b"\xdc" + struct.pack(">H", n)
-        else:
-            out += b"\xdd" + struct.pack(">I", n)
+        _container_header(len(value), 0x90, b"\xdc", b"\xdd", out)
         for item in value:
             _pack(item, out)
     elif isinstance(value, dict):
-        n = len(value)
-        if n <= 15:
-            out.append(0x80 | n)
-        elif n <= 0xFFFF:
-            out += b"\xde" + struct.pack(">H", n)
-        else:
-            out += b"\xdf" + struct.pack(">I", n)
+        _container_header(len(value), 0x80, b"\xde", b"\xdf", out)
         for key in sorted(value):
             _pack(str(key), out)
             _pack(value[key], out)
     else:
         raise TypeError(f"cannot encode {type(value).__name__} in MessagePack")
+
+
+def _container_header(n: int, fix: int, code16: bytes, code32: bytes, out: bytearray) -> None:
+    """An array's or a map's length: fixarray/fixmap up to 15 entries, then 16 or 32 bit."""
+    if n <= 15:
+        out.append(fix | n)
+    elif n <= 0xFFFF:
+        out += code16 + struct.pack(">H", n)
+    else:
+        out += code32 + struct.pack(">I", n)
 
 
 def _pack_int(value: int, out: bytearray) -> None:
