@@ -10,14 +10,26 @@ anything (``n/a``, not counted), replans, recovery and replanning time. Everythi
 written to bench/results/robustness/ (campaign.json, runs.jsonl, success.png,
 distributions.png); an interrupted run is completed by calling it again with --resume.
 
+``--baseline SRC`` runs the same campaign (same seeds, so the same perturbations) also with
+another checkout's ``src`` folder (e.g. ``git archive HEAD~5 src | tar -x -C /tmp/base``), in
+this one run, and prints both side by side per group: success, replans, simulated time,
+the runs whose outcome, replans and simulated time are identical on both sides, and the
+ratio of mean wall time per run (this / baseline). Written to results/robustness-vs-base.json.
+
     python bench/robustness.py [--seeds 20] [--kinds nudge drop nudge+drop] [--workers 2]
     python bench/robustness.py --strategies trees open-loop --noise 0.003
     python bench/robustness.py --campaign bench/campaigns/bartender.json
+    python bench/robustness.py --seeds 5 --kinds nudge drop relocate obstacle \
+        --strategies trees --baseline /tmp/base/src
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import statistics
+import subprocess
 import sys
 from pathlib import Path
 
@@ -46,6 +58,9 @@ def main() -> None:
     parser.add_argument("--campaign", type=Path, metavar="FILE",
                         help="a campaign file instead (docs/campaign.md)")
     parser.add_argument("--resume", action="store_true", help="complete an interrupted run")
+    parser.add_argument("--baseline", metavar="SRC", type=Path,
+                        help="also run the campaign with this checkout's src folder, side by side")
+    parser.add_argument("--out", type=Path, metavar="DIR", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.campaign:
         campaign = read_campaign(args.campaign, warn=lambda m: print(m, file=sys.stderr))
@@ -54,13 +69,81 @@ def main() -> None:
         campaign = campaign_from_args(args.scenario, args.kinds, args.seeds, args.strategies,
                                       args.noise)
         stem = "robustness" + (f"-noise{args.noise:g}" if args.noise else "")
-    out = RESULTS / stem
+    out = args.out or RESULTS / stem
     store = CampaignStore(out, campaign, resume=args.resume)
     print(f"{len(campaign.jobs())} runs on {args.workers} workers -> {out}", file=sys.stderr)
     records = execute(campaign, store, Where(workers=args.workers), ProgressBar())
     result, pictures = write_results(campaign, records, out)
     print(text_report(result))
     print(f"wrote {out / 'campaign.json'}, " + ", ".join(str(p) for p in pictures))
+    if args.baseline:
+        base_out = out.with_name(out.name + "-baseline")
+        command = [sys.executable, __file__, *_forwarded(sys.argv[1:]), "--out", str(base_out)]
+        env = {**os.environ, "PYTHONPATH": str(args.baseline.resolve()), "PYTHONHASHSEED": "0"}
+        print(f"baseline {args.baseline} -> {base_out}", file=sys.stderr)
+        subprocess.run(command, env=env, check=True, stdout=subprocess.DEVNULL)
+        base = json.loads((base_out / "campaign.json").read_text())
+        this = json.loads((out / "campaign.json").read_text())
+        rows = side_by_side(this["runs"], base["runs"])
+        print(side_by_side_table(rows))
+        target = RESULTS / f"{stem}-vs-base.json"
+        target.write_text(json.dumps({"baseline": str(args.baseline), "rows": rows}, indent=1))
+        print(f"wrote {target}")
+
+
+def _forwarded(argv: list[str]) -> list[str]:
+    """The command line without --baseline/--out/--resume (the baseline runs fresh)."""
+    kept, skip = [], False
+    for arg in argv:
+        if skip:
+            skip = False
+        elif arg in ("--baseline", "--out"):
+            skip = True
+        elif not arg.startswith(("--baseline=", "--out=")) and arg != "--resume":
+            kept.append(arg)
+    return kept
+
+
+def side_by_side(this: list[dict], base: list[dict]) -> list[dict]:
+    """Per (group, strategy): both sides' figures over the same run ids."""
+    by_id = {r["id"]: r for r in base}
+    keys = list(dict.fromkeys((r["group"], r["strategy"]) for r in this))
+    rows = []
+    for group, strategy in keys:
+        pairs = [(r, by_id[r["id"]]) for r in this
+                 if (r["group"], r["strategy"]) == (group, strategy) and r["id"] in by_id]
+        if not pairs:
+            continue
+
+        def figures(runs: list[dict]) -> dict:
+            return {"success": sum(r["outcome"] == "success" for r in runs) / len(runs),
+                    "replans": statistics.mean(sum(r.get("replans", {}).values())
+                                               for r in runs),
+                    "sim_s": statistics.mean(r.get("sim_s") or 0.0 for r in runs),
+                    "wall_s": statistics.mean(r.get("wall_s") or 0.0 for r in runs)}
+
+        a, b = figures([p[0] for p in pairs]), figures([p[1] for p in pairs])
+        same = sum(x["outcome"] == y["outcome"] and x.get("replans") == y.get("replans")
+                   and x.get("sim_s") == y.get("sim_s") for x, y in pairs)
+        rows.append({"group": group, "strategy": strategy, "runs": len(pairs), "this": a,
+                     "baseline": b, "identical_runs": same,
+                     "wall_ratio": a["wall_s"] / b["wall_s"] if b["wall_s"] else None})
+    return rows
+
+
+def side_by_side_table(rows: list[dict]) -> str:
+    """The side-by-side rows as a fixed-width text table."""
+    head = (f"{'group':<22}{'strategy':<15}{'runs':>5}{'success':>9}{'base':>7}"
+            f"{'replans':>9}{'base':>7}{'sim s':>8}{'base':>8}{'identical':>10}{'wall x':>8}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        a, b = r["this"], r["baseline"]
+        ratio = f"{r['wall_ratio']:.2f}" if r["wall_ratio"] is not None else "-"
+        lines.append(f"{r['group']:<22}{r['strategy']:<15}{r['runs']:>5}"
+                     f"{100 * a['success']:>8.0f}%{100 * b['success']:>6.0f}%"
+                     f"{a['replans']:>9.2f}{b['replans']:>7.2f}{a['sim_s']:>8.2f}{b['sim_s']:>8.2f}"
+                     f"{r['identical_runs']:>6}/{r['runs']:<3}{ratio:>8}")
+    return "\n".join(lines)
 
 if __name__ == "__main__":
     main()
