@@ -40,3 +40,51 @@ def assert_one_line_error(result: subprocess.CompletedProcess[str], *needles: st
     for needle in needles:
         assert needle in lines[0], lines[0]
     return lines[0]
+
+
+# ------------------------------------------------------------------ real BehaviorTree.CPP
+
+def btcpp_dir() -> Path:
+    """Where tools/btcpp_check/build.sh builds BehaviorTree.CPP 4.8.2 (the script's
+    defaults: $TAMPBT_BTCPP_DIR, else $XDG_CACHE_HOME/tampbt/btcpp-4.8.2)."""
+    if os.environ.get("TAMPBT_BTCPP_DIR"):
+        return Path(os.environ["TAMPBT_BTCPP_DIR"])
+    cache = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(cache) / "tampbt" / "btcpp-4.8.2"
+
+
+def btcpp_harness() -> Path:
+    """The tools/btcpp_check harness binary, brought up to date with harness.cpp by build.sh
+    (quick when the library is built; the library itself is never built from the tests).
+    Skips when the library is not built, fails instead under TAMPBT_REQUIRE_BTCPP=1 (CI)."""
+    library = btcpp_dir() / "build" / "libbehaviortree_cpp.so"
+    if not library.is_file():
+        reason = (f"BehaviorTree.CPP 4.8.2 is not built ({library} missing): run "
+                  "tools/btcpp_check/build.sh (a few minutes) to check trees in the real library")
+        if os.environ.get("TAMPBT_REQUIRE_BTCPP", "") == "1":
+            pytest.fail(f"TAMPBT_REQUIRE_BTCPP=1 but {reason}")
+        pytest.skip(reason)
+    result = subprocess.run(["bash", str(REPO / "tools" / "btcpp_check" / "build.sh")],
+                            capture_output=True, text=True, timeout=600, check=False)
+    assert result.returncode == 0, result.stderr
+    assert "building BehaviorTree.CPP" not in result.stderr, "a present build was not reused"
+    path = Path(result.stdout.strip().splitlines()[-1])
+    assert path.is_file(), result.stdout
+    return path
+
+
+def assert_trees_load_in_btcpp(harness: Path, folder: Path) -> None:
+    """A generated tree set (``folder/main.xml`` and ``folder/actions/*.xml``) loads in the
+    real BehaviorTree.CPP: the main tree loads and ticks to SUCCESS with every custom node
+    succeeding, and every action file registers on its own."""
+    run = subprocess.run([str(harness), "tree", str(folder / "main.xml")],
+                         capture_output=True, text=True, timeout=300, check=False)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "LOADED OK" in run.stdout and "failures: 0" in run.stdout, run.stdout
+    assert "tickOnce [all-SUCCESS] -> SUCCESS" in run.stdout, run.stdout
+    files = sorted((folder / "actions").glob("*.xml"))
+    assert files, f"no action files in {folder / 'actions'}"
+    run = subprocess.run([str(harness), "file", *map(str, files)], capture_output=True,
+                         text=True, timeout=300, check=False)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert run.stdout.count("REGISTERED OK") == len(files), run.stdout

@@ -15,46 +15,21 @@ are replayed in 4.8.2 and compared event by event.
 from __future__ import annotations
 
 import json
-import os
 import re
 import subprocess
 from pathlib import Path
 
 import pytest
 
-from conftest import REPO, SHARED, run_cli
+from conftest import SHARED, btcpp_harness, run_cli
 
-BUILD_SH = REPO / "tools" / "btcpp_check" / "build.sh"
 CASES = SHARED / "btcpp-conformance" / "cases"
-REQUIRED = os.environ.get("TAMPBT_REQUIRE_BTCPP", "") == "1"
-
-
-def btcpp_dir() -> Path:
-    """Where build.sh builds (the same defaults as the script)."""
-    if os.environ.get("TAMPBT_BTCPP_DIR"):
-        return Path(os.environ["TAMPBT_BTCPP_DIR"])
-    cache = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(cache) / "tampbt" / "btcpp-4.8.2"
 
 
 @pytest.fixture(scope="module")
 def harness() -> Path:
-    """The harness binary, brought up to date with harness.cpp by build.sh (quick when
-    the library is built; the library itself is never built from the tests)."""
-    library = btcpp_dir() / "build" / "libbehaviortree_cpp.so"
-    if not library.is_file():
-        reason = (f"BehaviorTree.CPP 4.8.2 is not built ({library} missing): run "
-                  "tools/btcpp_check/build.sh (a few minutes) to check trees in the real library")
-        if REQUIRED:
-            pytest.fail(f"TAMPBT_REQUIRE_BTCPP=1 but {reason}")
-        pytest.skip(reason)
-    result = subprocess.run(["bash", str(BUILD_SH)], capture_output=True, text=True,
-                            timeout=600, check=False)
-    assert result.returncode == 0, result.stderr
-    assert "building BehaviorTree.CPP" not in result.stderr, "a present build was not reused"
-    path = Path(result.stdout.strip().splitlines()[-1])
-    assert path.is_file(), result.stdout
-    return path
+    """The harness binary (conftest.btcpp_harness: skips when BT.CPP is not built)."""
+    return btcpp_harness()
 
 
 @pytest.fixture(scope="module")

@@ -30,7 +30,7 @@ from defusedxml.ElementTree import fromstring
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import REPO, run_cli
+from conftest import btcpp_harness, run_cli
 from tampbt.bt import (
     ConditionNode,
     Factory,
@@ -351,31 +351,10 @@ def test_btlog_agrees_with_btcpp(name: str, tmp_path: Path) -> None:
         _check_timestamps(log, before, after)
 
 
-def _btcpp_dir() -> Path:
-    """Where tools/btcpp_check/build.sh builds (its defaults)."""
-    if os.environ.get("TAMPBT_BTCPP_DIR"):
-        return Path(os.environ["TAMPBT_BTCPP_DIR"])
-    cache = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(cache) / "tampbt" / "btcpp-4.8.2"
-
-
 @pytest.fixture(scope="module")
 def harness() -> Path:
-    """The C++ harness (tools/btcpp_check), brought up to date by build.sh; the library
-    itself is never built from the tests."""
-    library = _btcpp_dir() / "build" / "libbehaviortree_cpp.so"
-    if not library.is_file():
-        reason = (f"BehaviorTree.CPP 4.8.2 is not built ({library} missing): run "
-                  "tools/btcpp_check/build.sh")
-        if REQUIRED:
-            pytest.fail(f"TAMPBT_REQUIRE_BTCPP=1 but {reason}")
-        pytest.skip(reason)
-    result = subprocess.run(["bash", str(REPO / "tools" / "btcpp_check" / "build.sh")],
-                            capture_output=True, text=True, timeout=600, check=False)
-    assert result.returncode == 0, result.stderr
-    path = Path(result.stdout.strip().splitlines()[-1])
-    assert path.is_file(), result.stdout
-    return path
+    """The C++ harness (conftest.btcpp_harness: skips when BT.CPP is not built)."""
+    return btcpp_harness()
 
 
 def test_generated_tree_btlog_agrees_with_btcpp(harness: Path, tmp_path: Path) -> None:

@@ -26,7 +26,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from conftest import REPO, assert_one_line_error, run_cli
+from conftest import REPO, assert_one_line_error, btcpp_dir, run_cli
 from tampbt.errors import InputError
 from tampbt.motion.trajectory import Trajectory
 
@@ -40,14 +40,6 @@ def _skip_or_fail(reason: str) -> None:
     if REQUIRED:
         pytest.fail(f"TAMPBT_REQUIRE_BTCPP=1 but {reason}")
     pytest.skip(reason)
-
-
-def btcpp_dir() -> Path:
-    """Where tools/btcpp_check/build.sh builds (the script's defaults)."""
-    if os.environ.get("TAMPBT_BTCPP_DIR"):
-        return Path(os.environ["TAMPBT_BTCPP_DIR"])
-    cache = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(cache) / "tampbt" / "btcpp-4.8.2"
 
 
 # ------------------------------------------------------------------ exact text, both sides

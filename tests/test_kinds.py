@@ -7,17 +7,15 @@ focused tests of the registry, the parsers (hypothesis) and the run-time bookkee
 from __future__ import annotations
 
 import json
-import os
 import re
 import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from conftest import REPO, assert_one_line_error, run_cli
+from conftest import REPO, assert_one_line_error, assert_trees_load_in_btcpp, btcpp_harness, run_cli
 from tampbt.errors import InputError
 from tampbt.generate.templates_io import KIND_TEMPLATES, TemplateSet
 from tampbt.geometry.pose import Pose
@@ -268,33 +266,11 @@ def test_configured_action_unknown_to_the_domain_is_an_error(tmp_path: Path) -> 
 # ------------------------------------------------------------------ real BehaviorTree.CPP
 
 
-def _harness() -> Path:
-    cache = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    root = Path(os.environ.get("TAMPBT_BTCPP_DIR") or Path(cache) / "tampbt" / "btcpp-4.8.2")
-    if not (root / "build" / "libbehaviortree_cpp.so").is_file():
-        if os.environ.get("TAMPBT_REQUIRE_BTCPP", "") == "1":
-            pytest.fail("TAMPBT_REQUIRE_BTCPP=1 but BehaviorTree.CPP 4.8.2 is not built")
-        pytest.skip("BehaviorTree.CPP 4.8.2 is not built: run tools/btcpp_check/build.sh")
-    result = subprocess.run(["bash", str(REPO / "tools" / "btcpp_check" / "build.sh")],
-                            capture_output=True, text=True, timeout=600, check=False)
-    assert result.returncode == 0, result.stderr
-    return Path(result.stdout.strip().splitlines()[-1])
-
-
 def test_user_kind_and_configured_trees_load_in_btcpp(bar_plan: Path, tmp_path: Path) -> None:
-    harness = _harness()
+    harness = btcpp_harness()
     configured = tmp_path / "configured"
     result = run_cli("plan", "bar-configured", "-o", str(configured), "--no-pictures",
                      timeout=300)
     assert result.returncode == 0, result.stderr
     for folder in (bar_plan, configured):
-        run = subprocess.run([str(harness), "tree", str(folder / "main.xml")],
-                             capture_output=True, text=True, timeout=300, check=False)
-        assert run.returncode == 0, run.stdout + run.stderr
-        assert "LOADED OK" in run.stdout and "failures: 0" in run.stdout, run.stdout
-        assert "tickOnce [all-SUCCESS] -> SUCCESS" in run.stdout, run.stdout
-        files = sorted((folder / "actions").glob("*.xml"))
-        run = subprocess.run([str(harness), "file", *map(str, files)], capture_output=True,
-                             text=True, timeout=300, check=False)
-        assert run.returncode == 0, run.stdout + run.stderr
-        assert run.stdout.count("REGISTERED OK") == len(files), run.stdout
+        assert_trees_load_in_btcpp(harness, folder)
