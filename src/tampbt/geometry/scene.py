@@ -17,6 +17,7 @@ from typing import Literal
 
 from tampbt.errors import InputError, read_text_file
 from tampbt.geometry.pose import Pose, normalize_quaternion
+from tampbt.geometry.regions import region_at
 from tampbt.xmlfile import ElementReader, XmlNode, parse_xml
 
 PYBULLET_DATA_PREFIX = "pybullet_data:"
@@ -104,12 +105,18 @@ class Body:
 
 @dataclass(frozen=True)
 class Region:
-    """A named box: ``pose`` is its centre, ``size`` its full extents (m)."""
+    """A named box: ``pose`` is its centre, ``size`` its full extents (m).
+
+    A region ``on`` an object follows it: ``offset`` is its pose in the object's upright
+    frame and ``pose`` where that puts it with the object at its scene pose;
+    :func:`tampbt.geometry.regions.region_at` places it for other object poses."""
 
     name: str
     pose: Pose
     size: tuple[float, float, float]
     line: int | None = None
+    on: str | None = None
+    offset: Pose | None = None
 
     def contains(self, point: Sequence[float], tolerance: float = 1e-9) -> bool:
         """Whether ``point`` (world frame) lies in the box."""
@@ -600,6 +607,23 @@ def _planner(r: _Reader, node: _Node) -> PlannerConfig:
     )
 
 
+def _regions_on_objects(r: _Reader, regions: list[Region], nodes: list[_Node],
+                        objects: list[Body]) -> list[Region]:
+    """Regions ``on`` an object placed over it (their pose then is relative to it); an
+    unknown object is an error at the region's line."""
+    poses = {b.label: b.pose for b in objects}
+    placed = []
+    for region, node in zip(regions, nodes, strict=True):
+        if region.on is not None:
+            if region.on not in poses:
+                known = ", ".join(sorted(poses)) or "none"
+                raise r.error(node, f"region {region.name!r}: on={region.on!r} is no object "
+                                    "of the scene", hint=f"objects: {known}")
+            region = region_at(dataclasses.replace(region, offset=region.pose), poses)
+        placed.append(region)
+    return placed
+
+
 def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) -> Scene:
     """Parse scene XML ``text``; relative URDF paths resolve against ``base_dir``."""
     root = _parse_xml(text, file)
@@ -612,6 +636,7 @@ def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) 
     obstacles: list[Body] = []
     objects: list[Body] = []
     regions: list[Region] = []
+    region_nodes: list[_Node] = []
     queries: list[Query] = []
     planner = PlannerConfig()
     collision = CollisionConfig()
@@ -632,11 +657,13 @@ def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) 
             unique(child, body.label)
             (objects if body.movable else obstacles).append(body)
         elif child.tag == "region":
-            r.check(child, (*_POSE, "name", "size"), required=("name", "size"))
+            r.check(child, (*_POSE, "name", "size", "on"), required=("name", "size"))
             size = r.floats(child, "size", 3, bound=MAX_SIZE_M, unit="m")
             if min(size) < 0:
                 raise r.error(child, "region size must be non-negative")
-            regions.append(Region(child.attrib["name"], r.pose(child), (size[0], size[1], size[2]), child.line))
+            regions.append(Region(child.attrib["name"], r.pose(child), (size[0], size[1], size[2]),
+                                  child.line, child.attrib.get("on", "").strip() or None))
+            region_nodes.append(child)
             unique(child, child.attrib["name"])
         elif child.tag == "planner":
             planner = _planner(r, child)
@@ -672,6 +699,7 @@ def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) 
                                  child.line))
     if not robots:
         raise r.error(root, "a scene needs at least one <robot>")
+    regions = _regions_on_objects(r, regions, region_nodes, objects)
     if robots[0].tcp is not None:  # grasps are for the planned robot's tool-centre point
         objects = list(_with_tcp(objects, robots[0].tcp))
     return Scene(
