@@ -12,7 +12,7 @@ that closes on nothing, request a ReplanMotion of their step instead of failing 
 
 from __future__ import annotations
 
-import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -22,7 +22,8 @@ from tampbt.errors import PlanningError
 from tampbt.execution.context import ExecutionContext, TreeEdit
 from tampbt.execution.lookahead import remaining_path_blocked, start_blocked
 from tampbt.generate import register_nodes
-from tampbt.geometry.pose import Pose
+from tampbt.geometry.pose import Floats, Pose, wrap_angles
+from tampbt.geometry.scene import BASE_JOINTS
 from tampbt.motion.trajectory import Trajectory
 from tampbt.robot.backend import SkillHandle, SkillStatus
 from tampbt.tamp.kinds import move, pick, place  # the geometric tests planning uses too
@@ -31,6 +32,7 @@ from tampbt.task import Atom, Literal
 
 SUCCESS, FAILURE, RUNNING = NodeStatus.SUCCESS, NodeStatus.FAILURE, NodeStatus.RUNNING
 START_TOLERANCE = 0.05  # rad / m: how far the robot may be from a trajectory's start
+BASE_YAW = BASE_JOINTS[2]  # the one configuration coordinate that is a heading
 
 
 def _status(ok: bool) -> NodeStatus:
@@ -400,7 +402,8 @@ class FollowTrajectory(_SkillNode):
         if pairs:
             measured = q[[i for i, _ in pairs]]
             planned = np.asarray([v for _, v in pairs])
-            gap = float(np.max(np.abs(_angle_diff(measured, planned))))
+            names = [self.context.backend.names[i] for i, _ in pairs]
+            gap = float(np.max(np.abs(configuration_gap(names, measured, planned))))
             if gap > START_TOLERANCE:
                 return self._recover(f"the robot is {gap:.3f} from the trajectory's start")
         blocked = start_blocked(self.context, trajectory)
@@ -472,6 +475,10 @@ def _parse_literals(text: str) -> list[Literal]:
     return literals
 
 
-def _angle_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    d = np.asarray(a) - np.asarray(b)
-    return np.where(np.abs(d) > math.pi, np.remainder(d + math.pi, 2 * math.pi) - math.pi, d)
+def configuration_gap(names: Sequence[str], measured: Floats, planned: Floats) -> np.ndarray:
+    """``measured - planned`` per joint of ``names``; the base's yaw is a heading, so its
+    difference is wrapped into (-pi, pi]; metres (base x, y, prismatic joints) and arm
+    joints (limited: 3 rad and -3 rad are different arm poses) are not."""
+    d = np.asarray(measured, dtype=float) - np.asarray(planned, dtype=float)
+    heading = np.fromiter((n == BASE_YAW for n in names), dtype=bool, count=len(d))
+    return np.where(heading, wrap_angles(d), d)

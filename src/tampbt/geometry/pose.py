@@ -18,6 +18,41 @@ Floats = Sequence[float] | np.ndarray
 a position)."""
 
 
+TAU = 2.0 * math.pi
+"""A full turn (rad), the float ``2 * math.pi``."""
+
+
+def wrap_angle(angle: float) -> float:
+    """``angle`` (rad) wrapped into ``(-pi, pi]``: ``-pi`` and ``pi`` both give ``pi``.
+
+    Exact: the result differs from ``angle`` by a whole number of ``TAU`` with no rounding
+    (``math.fmod`` is exact and the correcting subtraction is, by Sterbenz's lemma), so
+    an angle already in range comes back unchanged, bit for bit. Not finite: ``nan``.
+    """
+    if not math.isfinite(angle):
+        return math.nan
+    r = math.fmod(angle, TAU)  # exact, in (-TAU, TAU), the sign of angle
+    if r > math.pi:
+        r -= TAU
+    elif r <= -math.pi:
+        r += TAU
+    return r
+
+
+def angle_difference(a: float, b: float) -> float:
+    """The signed shortest rotation from ``b`` to ``a`` (rad, in ``(-pi, pi]``)."""
+    return wrap_angle(a - b)
+
+
+def wrap_angles(angles: Floats) -> np.ndarray:
+    """:func:`wrap_angle` of every element (float array, same shape, same values)."""
+    a = np.asarray(angles, dtype=float)
+    with np.errstate(invalid="ignore"):  # inf -> nan, as wrap_angle
+        r = np.fmod(a, TAU)
+    r = np.where(r > math.pi, r - TAU, r)
+    return np.where(r <= -math.pi, r + TAU, r)
+
+
 def _quat_mul(a: Sequence[float], b: Sequence[float]) -> Quat:
     ax, ay, az, aw = a
     bx, by, bz, bw = b

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from tampbt.errors import InputError, PlanningError
-from tampbt.geometry.pose import Floats
+from tampbt.geometry.pose import Floats, wrap_angle, wrap_angles
 from tampbt.geometry.scene import PlannerConfig
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.timing import time_parameterize
@@ -257,7 +257,7 @@ class MotionPlanner:
                                 ("goal", waypoints[-1], goal_full[idx])):
             gap = got - want
             if se2:
-                gap[2] = _wrap(float(gap[2]))
+                gap[2] = wrap_angle(float(gap[2]))
             if float(np.max(np.abs(gap))) > 1e-6:
                 world.set_configuration(start_q)
                 raise PlanningError(f"{cfg.name} returned a path that does not end at the {what}")
@@ -272,7 +272,7 @@ class MotionPlanner:
                 np.r_[start_q[idx][2], waypoints[1:, 2]])[0]
             last = waypoints[-2, 2] if len(waypoints) > 1 else waypoints[0, 2]
             waypoints[-1] = goal_full[idx]
-            waypoints[-1, 2] = last + _wrap(goal_full[idx][2] - last)
+            waypoints[-1, 2] = last + wrap_angle(goal_full[idx][2] - last)
         else:
             waypoints[0] = start_q[idx]
             waypoints[-1] = goal_full[idx]
@@ -305,13 +305,8 @@ def _simplify(simplifier: Any, path: Any, budget: float, t_start: float) -> None
 def _length(points: np.ndarray, se2: bool) -> float:
     d = np.diff(points, axis=0)
     if se2 and len(d):  # SE2 distance: planar distance plus the wrapped yaw change
-        return float(np.sum(np.hypot(d[:, 0], d[:, 1]) + np.abs(
-            (d[:, 2] + math.pi) % (2 * math.pi) - math.pi)))
+        return float(np.sum(np.hypot(d[:, 0], d[:, 1]) + np.abs(wrap_angles(d[:, 2]))))
     return float(np.linalg.norm(d, axis=1).sum()) if len(d) else 0.0
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
 def _is_int_param(method: Callable[..., Any], value: float) -> bool:
@@ -351,7 +346,7 @@ def check_trajectory(
     for k in range(len(pos)):
         p = pos[k].copy()
         if yaw_slot is not None:
-            p[yaw_slot] = _wrap(p[yaw_slot])
+            p[yaw_slot] = wrap_angle(p[yaw_slot])
         if np.any(p < lower - 1e-9) or np.any(p > upper + 1e-9):
             raise PlanningError(f"trajectory sample {k} is outside the joint limits")
         if k == 0:

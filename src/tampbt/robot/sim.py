@@ -42,7 +42,7 @@ import numpy as np
 
 from tampbt.errors import UsageError
 from tampbt.geometry.bullet import pybullet, quiet_fds
-from tampbt.geometry.pose import Pose
+from tampbt.geometry.pose import Pose, wrap_angle
 from tampbt.geometry.scene import Body, Camera, Scene, Shape
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.trajectory import Trajectory
@@ -735,7 +735,7 @@ class SimBackend:
         for c, slot in zip(base_columns, base_slots, strict=True):
             gap = trajectory.start[c] - self._base[slot]
             if slot == 2:
-                gap = math.atan2(math.sin(gap), math.cos(gap))
+                gap = wrap_angle(gap)
             tolerance = self.settings.base_start_tolerance
             if abs(gap) > tolerance:
                 return _DoneSkill(self, name, SkillStatus.FAILED,
@@ -1101,11 +1101,11 @@ class SimBackend:
         return np.array([s[0] for s in states])
 
     def configuration(self) -> np.ndarray:
-        """Measured configuration: base pose (if mobile, as placed; yaw in [-pi, pi])
+        """Measured configuration: base pose (if mobile, as placed; yaw in (-pi, pi])
         then arm joints."""
         base = self._base.copy()
         if self._mobile:
-            base[2] = math.atan2(math.sin(base[2]), math.cos(base[2]))
+            base[2] = wrap_angle(base[2])
         return np.concatenate([base, self._measured_arm()])
 
     def gripper_opening(self) -> np.ndarray:

@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from tampbt.geometry.pose import wrap_angle
 from tampbt.tamp.kinds.base import (
     ActionInfeasible,
     Kind,
@@ -98,7 +99,7 @@ def stow_arm(tools: MotionTools, action: GroundAction, g: MotionState) -> Motion
 def base_goal(x: float, y: float, yaw: float) -> tuple[float, float, float]:
     """A base goal OMPL accepts: yaw exactly +-pi sits on the SE2 bound, which OMPL
     rejects as an invalid goal."""
-    wrapped = max(-math.pi + 1e-6, min(math.pi - 1e-6, math.remainder(yaw, 2 * math.pi)))
+    wrapped = max(-math.pi + 1e-6, min(math.pi - 1e-6, wrap_angle(yaw)))
     return (x, y, wrapped)
 
 

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from tampbt.geometry.pose import Pose
+from tampbt.geometry.pose import Pose, wrap_angle
 from tampbt.tamp.kinds.base import (
     ActionInfeasible,
     Kind,
@@ -137,7 +137,7 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
         for turn in turns:
             if search.expired():
                 break
-            yaw = math.remainder(held_yaw + turn, 2 * math.pi)
+            yaw = wrap_angle(held_yaw + turn)
             # upright as it rests in the scene (its in-hand pose may be tilted by an arm
             # stopped mid-motion), turned to the candidate yaw
             placement = Pose(position, keep_upright(body.pose, yaw))
