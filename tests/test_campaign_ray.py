@@ -16,22 +16,20 @@ goes with them) and the Ray temp folder.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
 import secrets
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
-import time
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
+from netns import require_netns, two_namespaces
 from tampbt.evaluation.runs import DETERMINISTIC
 
 REPO = Path(__file__).resolve().parents[1]
@@ -42,37 +40,9 @@ CAMPAIGN = {"format": "tampbt-campaign/1", "scenario": "bartender", "seeds": 2,
             "runs": [{"name": "nudge", "kinds": ["nudge"]}, {"name": "drop", "kinds": ["drop"]}]}
 
 
-def _netns_missing() -> str | None:
-    """Why namespaces cannot be made here, or None."""
-    if os.geteuid() != 0:
-        return "needs root to create network namespaces"
-    if shutil.which("ip") is None:
-        return "needs `ip` (iproute2)"
-    probe = f"tbtprobe{os.getpid()}"
-    made = subprocess.run(["ip", "netns", "add", probe], capture_output=True, text=True)
-    if made.returncode != 0:
-        return f"`ip netns add` fails here: {made.stderr.strip()}"
-    subprocess.run(["ip", "netns", "del", probe], capture_output=True)
-    if not (BIN / "ray").exists():
-        return "needs Ray (pip install 'tampbt[ray]')"
-    return None
-
-
 @pytest.fixture(scope="module")
 def netns_ok() -> None:
-    reason = _netns_missing()
-    if reason is None:
-        return
-    if os.environ.get("TAMPBT_REQUIRE_NETNS") == "1":
-        pytest.fail(f"TAMPBT_REQUIRE_NETNS=1 but {reason}")
-    pytest.skip(reason)
-
-
-def _sh(*args: str, check: bool = True, timeout: float = 60) -> subprocess.CompletedProcess:
-    result = subprocess.run(list(args), capture_output=True, text=True, timeout=timeout)
-    if check and result.returncode != 0:
-        raise AssertionError(f"{' '.join(args)}: {result.stderr.strip() or result.stdout}")
-    return result
+    require_netns(None if (BIN / "ray").exists() else "needs Ray (pip install 'tampbt[ray]')")
 
 
 @dataclass
@@ -92,59 +62,30 @@ class Cluster:
                               text=True, timeout=timeout, env=env, cwd=REPO)
 
 
-def _end_namespace(namespace: str) -> None:
-    """Stop every process inside ``namespace`` (TERM, then KILL), then delete it."""
-    for sig in (signal.SIGTERM, signal.SIGKILL):
-        pids = _sh("ip", "netns", "pids", namespace, check=False).stdout.split()
-        for pid in pids:
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(int(pid), sig)
-        deadline = time.monotonic() + 5
-        while pids and time.monotonic() < deadline:
-            pids = _sh("ip", "netns", "pids", namespace, check=False).stdout.split()
-            time.sleep(0.2)
-        if not pids:
-            break
-    _sh("ip", "netns", "del", namespace, check=False)
-
-
 @pytest.fixture(scope="module")
 def cluster(netns_ok: None) -> Iterator[Cluster]:
+    """A Ray head in one namespace and a worker in another (no route between them and the
+    default namespace but the veth)."""
     tag = f"tbt{os.getpid() % 100000}"
-    head, worker = f"{tag}h", f"{tag}w"
     # short: Ray's unix sockets live under it (a socket path has at most 107 bytes)
     temp = Path(tempfile.mkdtemp(prefix="tbray-", dir="/tmp"))
-    made = Cluster(head, worker, temp, secrets.token_hex(32))
     try:
-        _sh("ip", "netns", "add", head)
-        _sh("ip", "netns", "add", worker)
-        _sh("ip", "link", "add", f"{tag}vh", "type", "veth", "peer", "name", f"{tag}vw")
-        for namespace, link, address in ((head, f"{tag}vh", HEAD_IP),
-                                         (worker, f"{tag}vw", WORKER_IP)):
-            _sh("ip", "link", "set", link, "netns", namespace)
-            _sh("ip", "-n", namespace, "addr", "add", f"{address}/24", "dev", link)
-            _sh("ip", "-n", namespace, "link", "set", "lo", "up")
-            _sh("ip", "-n", namespace, "link", "set", link, "up")
-            links = _sh("ip", "-n", namespace, "-o", "link", "show", "up").stdout
-            assert " lo:" in links and link in links, links
-        # no default route: Ray needs none here (it falls back to the veth's address)
-        common = ["--num-cpus", "1", "--object-store-memory", str(100 * 1024 * 1024),
-                  "--disable-usage-stats"]
-        started = made.run(head, str(BIN / "ray"), "start", "--head", "--port", str(PORT),
-                           "--node-ip-address", HEAD_IP, "--include-dashboard=false",
-                           "--temp-dir", str(temp / "head"), *common, timeout=120)
-        assert started.returncode == 0, started.stderr[-2000:]
-        started = made.run(worker, str(BIN / "ray"), "start", "--address",
-                           f"{HEAD_IP}:{PORT}", "--node-ip-address", WORKER_IP,
-                           "--temp-dir", str(temp / "worker"), *common, timeout=120)
-        assert started.returncode == 0, started.stderr[-2000:]
-        yield made
+        with two_namespaces(tag, HEAD_IP, WORKER_IP) as (head, worker):
+            made = Cluster(head, worker, temp, secrets.token_hex(32))
+            # no default route: Ray needs none here (it falls back to the veth's address)
+            common = ["--num-cpus", "1", "--object-store-memory", str(100 * 1024 * 1024),
+                      "--disable-usage-stats"]
+            started = made.run(head, str(BIN / "ray"), "start", "--head", "--port", str(PORT),
+                               "--node-ip-address", HEAD_IP, "--include-dashboard=false",
+                               "--temp-dir", str(temp / "head"), *common, timeout=120)
+            assert started.returncode == 0, started.stderr[-2000:]
+            started = made.run(worker, str(BIN / "ray"), "start", "--address",
+                               f"{HEAD_IP}:{PORT}", "--node-ip-address", WORKER_IP,
+                               "--temp-dir", str(temp / "worker"), *common, timeout=120)
+            assert started.returncode == 0, started.stderr[-2000:]
+            yield made
     finally:
-        for namespace in (worker, head):
-            _end_namespace(namespace)
         shutil.rmtree(temp, ignore_errors=True)
-        left = _sh("ip", "netns", "list", check=False).stdout
-        assert head not in left and worker not in left, left
 
 
 def _records(folder: Path) -> dict[str, dict]:

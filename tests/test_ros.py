@@ -17,7 +17,7 @@ import subprocess
 import sys
 import time
 from collections.abc import Iterator
-from contextlib import contextmanager, suppress
+from contextlib import contextmanager
 from pathlib import Path
 from typing import ClassVar
 
@@ -26,6 +26,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from netns import require_netns, two_namespaces
 from tampbt.geometry.pose import Pose
 from tampbt.robot.sim import SimBackend
 
@@ -403,69 +404,13 @@ def test_generated_control_msgs_match_upstream() -> None:
 ROBOT_IP, EXECUTOR_IP, MASTER_PORT = "10.214.0.1", "10.214.0.2", 11311
 
 
-def _sh(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
-    done = subprocess.run(list(args), capture_output=True, text=True, timeout=60)
-    if check and done.returncode != 0:
-        raise AssertionError(f"{' '.join(args)}: {done.stderr.strip() or done.stdout}")
-    return done
-
-
-def _netns_missing() -> str | None:
-    if os.geteuid() != 0:
-        return "needs root to create network namespaces"
-    if shutil.which("ip") is None:
-        return "needs `ip` (iproute2)"
-    probe = f"tbrprobe{os.getpid()}"
-    made = subprocess.run(["ip", "netns", "add", probe], capture_output=True, text=True)
-    if made.returncode != 0:
-        return f"`ip netns add` fails here: {made.stderr.strip()}"
-    subprocess.run(["ip", "netns", "del", probe], capture_output=True)
-    return None
-
-
-def _end_namespace(namespace: str) -> None:
-    """Stop every process inside ``namespace`` (TERM, then KILL) by its id, then delete it."""
-    for sig in (signal.SIGTERM, signal.SIGKILL):
-        pids = _sh("ip", "netns", "pids", namespace, check=False).stdout.split()
-        for pid in pids:
-            with suppress(ProcessLookupError):
-                os.kill(int(pid), sig)
-        deadline = time.monotonic() + 8
-        while pids and time.monotonic() < deadline:
-            time.sleep(0.2)
-            pids = _sh("ip", "netns", "pids", namespace, check=False).stdout.split()
-        if not pids:
-            break
-    _sh("ip", "netns", "del", namespace, check=False)
-
-
 @pytest.fixture()
-def two_hosts(tmp_path: Path) -> Iterator[tuple[str, str]]:
+def two_hosts() -> Iterator[tuple[str, str]]:
     """Namespaces "robot" (10.214.0.1) and "executor" (10.214.0.2) joined by a veth pair;
     nothing else: no route from the default namespace to either."""
-    reason = _netns_missing()
-    if reason is not None:
-        if os.environ.get("TAMPBT_REQUIRE_NETNS") == "1":
-            pytest.fail(f"TAMPBT_REQUIRE_NETNS=1 but {reason}")
-        pytest.skip(reason)
-    tag = f"tbr{os.getpid() % 100000}"
-    robot, executor = f"{tag}r", f"{tag}e"
-    try:
-        _sh("ip", "netns", "add", robot)
-        _sh("ip", "netns", "add", executor)
-        _sh("ip", "link", "add", f"{tag}vr", "type", "veth", "peer", "name", f"{tag}ve")
-        for namespace, link, address in ((robot, f"{tag}vr", ROBOT_IP),
-                                         (executor, f"{tag}ve", EXECUTOR_IP)):
-            _sh("ip", "link", "set", link, "netns", namespace)
-            _sh("ip", "-n", namespace, "addr", "add", f"{address}/24", "dev", link)
-            _sh("ip", "-n", namespace, "link", "set", "lo", "up")
-            _sh("ip", "-n", namespace, "link", "set", link, "up")
-        yield robot, executor
-    finally:
-        for namespace in (executor, robot):
-            _end_namespace(namespace)
-        left = _sh("ip", "netns", "list", check=False).stdout
-        assert robot not in left and executor not in left, left
+    require_netns()
+    with two_namespaces(f"tbr{os.getpid() % 100000}", ROBOT_IP, EXECUTOR_IP) as hosts:
+        yield hosts
 
 
 @needs_ros
