@@ -151,6 +151,21 @@ class Gripper:
     detect_mimics: bool = True
     force: float | None = None
     """Force (N) or torque (N m) per gripper joint in simulation; None: the backend's."""
+    type: Literal["fingers", "attach"] = "fingers"
+    """``fingers``: the joints close on the object; ``attach``: no fingers, the object
+    within :attr:`reach` of the robot is fixed to the end-effector frame (a base-only
+    robot carrying a crate)."""
+    reach: float = 0.05
+    """Attach gripper: how far (m) from the robot (its links and platform) the object may
+    be and still be attached."""
+    lift: float = 0.01
+    """Attach gripper: how high (m) the attached object is raised in simulation, so that it
+    is carried instead of dragged along its support."""
+
+    @property
+    def attaches(self) -> bool:
+        """An attach gripper (no fingers)."""
+        return self.type == "attach"
 
 
 @dataclass(frozen=True)
@@ -172,6 +187,11 @@ class MobileBase:
 
 
 BASE_JOINTS = ("base_x", "base_y", "base_yaw")
+
+BASE_ONLY_URDF = Path(__file__).with_name("base_only.urdf")
+"""The URDF of a robot given by its platform's shapes alone: one link, no geometry."""
+BASE_ONLY_LINK = "base_frame"
+"""That URDF's link, the default end effector of a base-only robot: the base frame."""
 
 
 @dataclass(frozen=True)
@@ -197,6 +217,11 @@ class RobotSpec:
     allowed_collisions: tuple[tuple[str, str, int | None], ...] = ()
     """Link pairs never checked against each other (SRDF ``disable_collisions``), each
     with its SRDF line."""
+
+    @property
+    def base_only(self) -> bool:
+        """A mobile base without planned arm joints: it picks by driving and attaching."""
+        return self.mobile_base is not None and not self.joints
 
     @property
     def configuration_names(self) -> tuple[str, ...]:
@@ -431,9 +456,16 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
         (*_POSE, "name", "urdf", "end_effector", "acceleration", "velocity_scale", "tcp",
          "srdf"),
         ("joints", "home", "gripper", "mobile_base"),
-        required=("name", "urdf", "end_effector"),
+        required=("name",),
     )
-    urdf = r.urdf(node)
+    has_base = any(c.tag == "mobile_base" for c in node.children)
+    for needed in ("urdf", "end_effector"):
+        # a base-only robot may be its platform's shapes alone (the built-in empty URDF)
+        if needed not in node.attrib and not (has_base and not _has_joints(node)):
+            raise r.error(node, f"<robot> needs attribute {needed!r}",
+                          "only a <mobile_base> robot without <joints> may leave out urdf "
+                          "and end_effector (docs/robots.md, 'A robot without an arm')")
+    urdf = r.urdf(node) if "urdf" in node.attrib else str(BASE_ONLY_URDF)
     joints: tuple[str, ...] = ()
     home: tuple[float, ...] | None = None
     gripper = None
@@ -446,9 +478,14 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
             r.check(child, ("values",), required=("values",))
             home = r.floats(child, "values", bound=MAX_JOINT_VALUE)
             home_node = child
+        elif child.tag == "gripper" and child.attrib.get("type") == "attach":
+            gripper = _attach_gripper(r, child)
         elif child.tag == "gripper":
-            r.check(child, ("joints", "open", "closed", "touch_links", "detect_mimics", "force"),
-                    ("mimic",), required=("joints",))
+            if child.attrib.get("type", "fingers") != "fingers":
+                raise r.error(child, f"gripper type must be fingers or attach, got "
+                              f"{child.attrib['type']!r}")
+            r.check(child, ("type", "joints", "open", "closed", "touch_links", "detect_mimics",
+                            "force"), ("mimic",), required=("joints",))
             gjoints = r.names(child, "joints")
             n = len(gjoints)
 
@@ -497,8 +534,13 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
                 r.number(child, "angular_velocity", 1.0, *positive),
                 r.number(child, "acceleration", 0.5, *positive),
             )
-    if not joints:
-        raise r.error(node, f"robot {node.attrib['name']!r} needs <joints names='...'/>")
+    if not joints and mobile is None:
+        raise r.error(node, f"robot {node.attrib['name']!r} needs <joints names='...'/>",
+                      "only a robot with a <mobile_base> may have no planned joints")
+    if gripper is not None and gripper.attaches and joints:
+        raise r.error(node, f"robot {node.attrib['name']!r}: <gripper type=\"attach\"> is for "
+                      "a base-only robot (a <mobile_base> and no <joints>)",
+                      "give an arm a finger gripper: <gripper joints=...>")
     if len(set(joints)) != len(joints):
         raise r.error(node, "planned joints are listed twice")
     if home is None:
@@ -513,7 +555,7 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
         base=r.pose(node),
         joints=joints,
         home=home,
-        end_effector=node.attrib["end_effector"],
+        end_effector=node.attrib.get("end_effector", BASE_ONLY_LINK),
         gripper=gripper,
         mobile_base=mobile,
         acceleration=r.number(node, "acceleration", 2.0, lambda v: 0 < v <= 10 * MAX_SPEED,
@@ -525,6 +567,37 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
         srdf=srdf,
         allowed_collisions=read_srdf_disabled(srdf) if srdf else (),
     )
+
+
+def _has_joints(node: _Node) -> bool:
+    return any(c.tag == "joints" and c.attrib.get("names", "").strip() for c in node.children)
+
+
+def _attach_gripper(r: _Reader, node: _Node) -> Gripper:
+    """``<gripper type="attach" reach=".." lift=".."/>``: no fingers (docs/scene.md)."""
+    r.check(node, ("type", "reach", "lift"))
+    return Gripper((), (), (), type="attach",
+                   reach=r.number(node, "reach", 0.05, lambda v: 0 < v <= 1.0, "in (0, 1] m"),
+                   lift=r.number(node, "lift", 0.01, lambda v: 0 <= v <= 0.1, "in [0, 0.1] m"))
+
+
+def base_grasps(shapes: Sequence[Shape], platform: Sequence[Shape],
+                gap: float = 0.02) -> tuple[Grasp, ...]:
+    """Grasps of a base-only robot for an object without ``<grasp>``: the base frame on
+    the floor beside the object, facing it, its platform ``gap`` (m) from the object's
+    first shape: ``minus_x`` (the base on the object's -x side), ``plus_x``, ``minus_y``,
+    ``plus_y``. A grasp's pose is the base frame in the object frame (x, y, yaw used)."""
+    if not shapes:
+        return ()
+    hx, hy, _ = shapes[0].half_extents()
+    cx, cy, _ = shapes[0].pose.position
+    front = max((s.pose.position[0] + s.half_extents()[0] for s in platform), default=0.0)
+    out = []
+    for name, dx, dy, yaw in (("minus_x", -1, 0, 0.0), ("plus_x", 1, 0, math.pi),
+                              ("minus_y", 0, -1, math.pi / 2), ("plus_y", 0, 1, -math.pi / 2)):
+        d = (hx if dx else hy) + front + gap
+        out.append(Grasp(name, Pose.planar(cx + dx * d, cy + dy * d, yaw)))
+    return tuple(out)
 
 
 def _tcp(r: _Reader, node: _Node) -> tuple[Pose | None, str | None]:
@@ -648,7 +721,10 @@ def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) 
             raise r.error(node, f"name {name!r} is used twice (first on line {seen[name]})")
         seen[name] = node.line
 
+    explicit_grasps: set[str] = set()
     for child in root.children:
+        if child.tag == "object" and any(c.tag == "grasp" for c in child.children):
+            explicit_grasps.add(child.attrib.get("label", ""))
         if child.tag == "robot":
             robots.append(_robot(r, child))
             unique(child, robots[-1].name)
@@ -700,6 +776,11 @@ def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) 
     if not robots:
         raise r.error(root, "a scene needs at least one <robot>")
     regions = _regions_on_objects(r, regions, region_nodes, objects)
+    first = robots[0]
+    if first.base_only and first.mobile_base is not None:
+        # a base-only robot grasps by standing beside the object, not from above
+        objects = [o if o.label in explicit_grasps else dataclasses.replace(
+            o, grasps=base_grasps(o.shapes, first.mobile_base.shapes)) for o in objects]
     if robots[0].tcp is not None:  # grasps are for the planned robot's tool-centre point
         objects = list(_with_tcp(objects, robots[0].tcp))
     return Scene(

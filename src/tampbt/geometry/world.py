@@ -463,7 +463,7 @@ class CollisionWorld:
         off |= self._self_contacts()  # touching at home: by design (MoveIt's "default")
         off |= self._srdf_pairs()
         samples = self.scene.collision.self_samples
-        if samples:
+        if samples and self.arm_joint_indices:  # a base-only robot has no joints to sample
             rng = np.random.default_rng(0)
             idx = self.arm_joint_indices
             lo, hi = self.lower[-len(idx):], self.upper[-len(idx):]
@@ -701,9 +701,25 @@ class CollisionWorld:
         """World pose of the end-effector link frame at ``q`` (or as currently set)."""
         if q is not None:
             self.set_configuration(q)
-        s = self._p.getLinkState(self.robot_id, self.ee_link, computeForwardKinematics=True,
+        return self.link_frame(self.ee_link)
+
+    def link_frame(self, link: int) -> Pose:
+        """World pose of a robot link's frame (``-1``: the URDF's root link, which
+        ``getLinkState`` does not answer for: a base-only robot's end effector)."""
+        if link == -1:
+            return self._body_pose(self.robot_id)
+        s = self._p.getLinkState(self.robot_id, link, computeForwardKinematics=True,
                                  physicsClientId=self.client)
         return Pose(s[4], s[5])
+
+    def object_distance(self, label: str, limit: float = 1.0) -> float:
+        """Closest distance (m) between the robot (its links and platform) and object
+        ``label`` as currently placed; ``limit`` when farther than that."""
+        body = self._object(label)
+        p, cid = self._p, self.client
+        gaps = [float(c[8]) for robot in (self.robot_id, self.platform) if robot is not None
+                for c in p.getClosestPoints(robot, body, limit, physicsClientId=cid)]
+        return min(gaps, default=limit)
 
     def attach(self, label: str, grasp: Pose | None = None) -> None:
         """Hold object ``label``: from now on it moves with the end effector and is checked
@@ -738,6 +754,12 @@ class CollisionWorld:
                 p.setCollisionFilterPair(body, other, -1, link, on, physicsClientId=cid)
         for link in [*self.touch_links, self.ee_link]:
             p.setCollisionFilterPair(body, self.robot_id, -1, link, 1 - on, physicsClientId=cid)
+        gripper = self.spec.gripper
+        if self.platform is not None and gripper is not None and gripper.attaches:
+            # what a base-only robot carries may rest on or against its platform
+            for link in self._links(self.platform):
+                p.setCollisionFilterPair(body, self.platform, -1, link, 1 - on,
+                                         physicsClientId=cid)
 
     def _links(self, body: int) -> range:
         return range(-1, self._p.getNumJoints(body, physicsClientId=self.client))
@@ -751,9 +773,7 @@ class CollisionWorld:
         if not self._attached:
             return
         p, cid = self._p, self.client
-        s = p.getLinkState(self.robot_id, self.ee_link, computeForwardKinematics=True,
-                           physicsClientId=cid)
-        ee = Pose(s[4], s[5])
+        ee = self.link_frame(self.ee_link)
         for a in self._attached.values():
             com = ee @ a.grasp_inverse @ a.com_offset
             p.resetBasePositionAndOrientation(a.body, com.position, com.quaternion,

@@ -468,6 +468,9 @@ class _Grasp:
 # --------------------------------------------------------------------------- backend
 
 
+ATTACH_ERP = 0.9
+"""Error reduction of an attach gripper's constraint (Bullet's default is 0.2)."""
+
 LIMIT_SLACK = 0.01
 """rad or m: a measured joint this far beyond a limit is reported at the limit."""
 
@@ -597,6 +600,7 @@ class SimBackend:
         self._jaw_pair = self._couple_fingers()
         self._jaw_gear: int | None = None  # the gear constraint, while a gripper skill runs
         self._ee_link = w.ee_link
+        self._attaches = g is not None and g.attaches  # no fingers: attach, detach
         self._placed_base: tuple[float, ...] = ()
         self._gripper_links = sorted({*w.touch_links, w.ee_link})
         self._name_slot = {n: i for i, n in enumerate(w.names)}
@@ -749,7 +753,10 @@ class SimBackend:
 
     def close_gripper(self) -> _Skill:
         """Close the fingers; succeed holding the object between them (a fixed
-        constraint to the end effector), fail when they close on nothing."""
+        constraint to the end effector), fail when they close on nothing. An attach
+        gripper (no fingers) attaches the nearest object within its reach at once."""
+        if self._attaches:
+            return self._attach_nearest()
         if not self._fingers:
             return _DoneSkill(self, "close_gripper", SkillStatus.FAILED, "robot has no gripper")
         if self._grasp is not None:
@@ -758,7 +765,12 @@ class SimBackend:
         return self._start_gripper(closing=True)
 
     def open_gripper(self) -> _Skill:
-        """Release what is held and open the fingers."""
+        """Release what is held and open the fingers (an attach gripper: detach)."""
+        if self._attaches:
+            label = self._grasp.label if self._grasp else None
+            self._release()
+            return _DoneSkill(self, "open_gripper", SkillStatus.SUCCEEDED,
+                              f"released {label}" if label else "nothing attached")
         if not self._fingers:
             return _DoneSkill(self, "open_gripper", SkillStatus.FAILED, "robot has no gripper")
         self._release()
@@ -1040,18 +1052,46 @@ class SimBackend:
                 return label
         return None
 
-    def _attach(self, label: str) -> None:
+    def _attach_nearest(self) -> _Skill:
+        """Attach gripper: fix the object nearest the robot, if within reach, to the end
+        effector, raised by the gripper's ``lift`` so that it is carried, not dragged."""
+        name = "close_gripper"
+        if self._grasp is not None:
+            return _DoneSkill(self, name, SkillStatus.SUCCEEDED,
+                              f"already holding {self._grasp.label}")
+        gripper = self._world.spec.gripper
+        assert gripper is not None
+        gaps = sorted((self._world.object_distance(label, limit=1.0), label)
+                      for label in self._world.object_labels)
+        if not gaps or gaps[0][0] > gripper.reach:
+            nearest = (f"; nearest {gaps[0][1]} at {gaps[0][0]:.3f} m" if gaps else "")
+            return _DoneSkill(self, name, SkillStatus.FAILED,
+                              f"no object within the attach gripper's reach "
+                              f"{gripper.reach:g} m{nearest}")
+        label = gaps[0][1]
+        self._attach(label, lift=gripper.lift)
+        return _DoneSkill(self, name, SkillStatus.SUCCEEDED, f"holding {label}")
+
+    def _attach(self, label: str, lift: float = 0.0) -> None:
         p, cid, rid = self._p, self._cid, self.robot_id
         body = self._world.object_body(label)
-        s = p.getLinkState(rid, self._ee_link, computeForwardKinematics=True,
-                           physicsClientId=cid)
-        link_com = Pose(s[0], s[1])
+        if self._ee_link == -1:  # the root link (a base-only robot): its inertial frame
+            link_com = Pose(*p.getBasePositionAndOrientation(rid, physicsClientId=cid))
+        else:
+            s = p.getLinkState(rid, self._ee_link, computeForwardKinematics=True,
+                               physicsClientId=cid)
+            link_com = Pose(s[0], s[1])
         obj_com = Pose(*p.getBasePositionAndOrientation(body, physicsClientId=cid))
+        obj_com = Pose((0.0, 0.0, lift), (0.0, 0.0, 0.0, 1.0)) @ obj_com
         rel = link_com.inverse() @ obj_com
         constraint = p.createConstraint(
             rid, self._ee_link, body, -1, p.JOINT_FIXED, [0, 0, 0], list(rel.position),
             [0, 0, 0], list(rel.quaternion), [0, 0, 0, 1], physicsClientId=cid)
         p.changeConstraint(constraint, maxForce=self.settings.grasp_max_force, physicsClientId=cid)
+        if self._attaches:
+            # the kinematic base jumps each step: a stiff constraint keeps the carried object
+            # within millimetres of where the plan has it (Bullet's default lagged 1.7 cm)
+            p.changeConstraint(constraint, erp=ATTACH_ERP, physicsClientId=cid)
         # The constraint carries the object; finger contacts would only fight it. The
         # fingers stay where they stopped, around the object.
         self._set_gripper_contacts(body, enabled=False)
@@ -1061,6 +1101,12 @@ class SimBackend:
 
     def _set_gripper_contacts(self, body: int, enabled: bool) -> None:
         p, cid = self._p, self._cid
+        platform = self._world.platform
+        if self._attaches and platform is not None:
+            # what a base-only robot carries may rest against its platform (as planned)
+            for link in range(-1, p.getNumJoints(platform, physicsClientId=cid)):
+                p.setCollisionFilterPair(platform, body, link, -1, int(enabled),
+                                         physicsClientId=cid)
         for link in self._gripper_links:
             p.setCollisionFilterPair(self.robot_id, body, link, -1, int(enabled),
                                      physicsClientId=cid)
@@ -1079,14 +1125,19 @@ class SimBackend:
     def _restore_gripper_contacts(self) -> None:
         p, cid, rid = self._p, self._cid, self.robot_id
         for body in sorted(self._letting_go):
+            platform = self._world.platform
             if not any(p.getClosestPoints(rid, body, 0.0, linkIndexA=link, physicsClientId=cid)
-                       for link in self._gripper_links):
+                       for link in self._gripper_links) and not (
+                    self._attaches and platform is not None
+                    and p.getClosestPoints(platform, body, 0.0, physicsClientId=cid)):
                 self._set_gripper_contacts(body, enabled=True)
                 self._letting_go.discard(body)
 
     # ------------------------------------------------------------------ measurements
 
     def _measured_arm(self) -> np.ndarray:
+        if not self._arm:  # a base-only robot (pybullet answers None for no joints)
+            return np.zeros(0)
         states = self._p.getJointStates(self.robot_id, self._arm, physicsClientId=self._cid)
         q = np.array([s[0] for s in states])
         # Bullet's joint limits are soft: a joint driven to its limit overshoots it by a
@@ -1097,6 +1148,8 @@ class SimBackend:
         return np.where(near, np.clip(q, lo, hi), q)
 
     def _measured_fingers(self) -> np.ndarray:
+        if not self._fingers:  # no finger joints (an attach gripper, or none)
+            return np.zeros(0)
         states = self._p.getJointStates(self.robot_id, self._fingers, physicsClientId=self._cid)
         return np.array([s[0] for s in states])
 
@@ -1131,9 +1184,7 @@ class SimBackend:
 
     def end_effector_pose(self) -> Pose:
         """World pose of the end-effector link (measured)."""
-        s = self._p.getLinkState(self.robot_id, self._ee_link, computeForwardKinematics=True,
-                                 physicsClientId=self._cid)
-        return Pose(s[4], s[5])
+        return self._world.link_frame(self._ee_link)
 
     # ------------------------------------------------------------------ perturbations
 

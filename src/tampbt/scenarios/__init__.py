@@ -1,5 +1,5 @@
 """Built-in scenes, found by name: ``panda-table``, ``kuka-table``, ``kuka-gripper``,
-``xarm-table``, ``bartender``.
+``xarm-table``, ``bartender``, ``rooms``.
 
 Each is a scene file in this package (see docs/scene.md); URDFs come from pybullet_data
 or sit next to the scene file, so nothing outside the installed package is needed.
@@ -16,6 +16,7 @@ _SCENES = {
     "kuka-gripper": "kuka_gripper.xml",
     "xarm-table": "xarm_table.xml",
     "bartender": "bartender.xml",
+    "rooms": "rooms.xml",
 }
 
 DEFAULT_SCENE = "panda-table"

@@ -33,6 +33,7 @@ from tampbt.tamp.kinds.base import ActionInfeasible, MotionState, MotionTools
 from tampbt.task import GroundAction
 
 if TYPE_CHECKING:
+    from tampbt.geometry.world import CollisionWorld
     from tampbt.tamp.solution import ActionSolution, Motion
     from tampbt.task import PlanningTask
     from tampbt.xmlfile import ElementReader, XmlNode
@@ -121,6 +122,8 @@ def plan(tools: MotionTools, index: int, action: GroundAction, kind: str,
     motions: list[Motion] = []
 
     def arm_to(values: tuple[float, ...] | str, name: str) -> None:
+        if values == "home" and not arm:
+            return  # a base-only robot: no arm to bring home
         goal = g.q.copy()
         if values == "home":
             goal[arm] = tools.home[arm]
@@ -157,6 +160,8 @@ def plan(tools: MotionTools, index: int, action: GroundAction, kind: str,
         nominal = g.poses.get(label)
         if nominal is None:
             raise ActionInfeasible(action, f"{label} is not perceived")
+        if world.spec.base_only:
+            _check_reach(action, world, label, configured)
         grasp_pose = nominal.inverse() @ world.end_effector_pose(g.q)
         motions.append(Motion("close", "gripper", None))
         world.attach(label, grasp_pose)
@@ -179,6 +184,19 @@ def plan(tools: MotionTools, index: int, action: GroundAction, kind: str,
                           grasp_pose=grasp_pose, nominal_pose=nominal,
                           motions=tuple(motions),
                           template=problem.kind_template(kind))
+
+
+def _check_reach(action: GroundAction, world: CollisionWorld, label: str,
+                 configured: ConfiguredAction) -> None:
+    """A base-only robot's configured pick: the object within the attach gripper's reach
+    at the configured base pose."""
+    gripper = world.spec.gripper
+    reach = gripper.reach if gripper is not None else 0.0
+    gap = world.object_distance(label)
+    if gap > reach:
+        raise ActionInfeasible(action, f"at the configured base= the robot is {gap:.3f} m "
+                               f"from {label}, beyond the gripper's reach {reach:g} m "
+                               f"(tamp.xml line {configured.line})", "unreachable")
 
 
 def _leave(arm_to: Callable[[tuple[float, ...] | str, str], None],

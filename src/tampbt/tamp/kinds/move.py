@@ -86,7 +86,7 @@ def stow_arm(tools: MotionTools, action: GroundAction, g: MotionState) -> Motion
     """The motion bringing the arm home before the base drives (None when it is home);
     ``g`` is updated."""
     arm = tools.world.group_indices("arm")
-    if np.max(np.abs(g.q[arm] - tools.home[arm])) <= 1e-3:
+    if not arm or np.max(np.abs(g.q[arm] - tools.home[arm])) <= 1e-3:  # none: base-only
         return None
     # the base drives with the arm at home (e.g. replanned after the arm stopped
     # mid-motion): stow it first

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from tampbt.geometry.pose import Pose
+from tampbt.tamp.kinds import base_only
 from tampbt.tamp.kinds.base import (
     ActionInfeasible,
     Kind,
@@ -89,6 +90,8 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
     """Try the grasps in order until one gives collision-free motions."""
     from tampbt.tamp.solution import ActionSolution, Motion
 
+    if tools.world.spec.base_only:  # no arm: drive beside the object and attach it
+        return base_only.pick(tools, index, action, roles, geometry, g)
     problem, world = tools.problem, tools.world
     label = problem.scene_label(roles["object"])
     body = problem.scene.object(label)

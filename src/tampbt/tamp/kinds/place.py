@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from tampbt.geometry.pose import Pose, wrap_angle
+from tampbt.tamp.kinds import base_only
 from tampbt.tamp.kinds.base import (
     ActionInfeasible,
     Kind,
@@ -103,6 +104,8 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
     """Free spots of the region first (cheap), then IK and motions for the chosen ones."""
     from tampbt.tamp.solution import ActionSolution, Motion
 
+    if tools.world.spec.base_only:  # no arm: drive the held object there and detach it
+        return base_only.place(tools, index, action, roles, geometry, g)
     label = tools.problem.scene_label(roles["object"])
     if g.held != label or g.grasp is None:
         raise ActionInfeasible(action, f"the gripper does not hold {label}")
