@@ -1,0 +1,1 @@
+"""Kautham problem files, control sets and ktmpb TAMP configurations (docs/kautham.md)."""
