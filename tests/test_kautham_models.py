@@ -18,6 +18,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tampbt.errors import InputError
+from tampbt.geometry.scene import parse_scene
+from tampbt.geometry.world import CollisionWorld
 from tampbt.kautham.inventor import (
     Part,
     parse_nodes,
@@ -136,7 +138,9 @@ def test_tiago_matches_pybullets_own_collada(models: Path, tmp_path: Path,
     the base as its mesh says (r 0.269, z -0.095..0.2)."""
     src = models / "robots/tiago/tiago_right_try.urdf"
     model = convert_urdf(src, tmp_path)
-    assert model.warnings == []
+    # torso_fixed_link's visual keeps a stray <origin> next to the commented-out mesh.
+    assert model.warnings == [f"{src}:130: <visual> has 2 <origin> elements (lines 131, "
+                              "135); pybullet uses the first, and so does the conversion"]
     ours = load(model, bullet)
     theirs = int(p.loadURDF(str(src), useFixedBase=True, physicsClientId=bullet))
     n = p.getNumJoints(ours, physicsClientId=bullet)
@@ -176,6 +180,36 @@ def test_kitchen_static_mesh_is_concave(kitchen: dict[bool, ConvertedModel], sta
                               physicsClientId=bullet)
     touching = p.getClosestPoints(body, probe, 0.0, physicsClientId=bullet) != ()
     assert touching is not static
+
+
+PROBE_URDF = """<robot name="probe">
+  <link name="base"><collision><geometry><sphere radius="0.01"/></geometry></collision></link>
+  <link name="ball">
+    <inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0"
+      izz="1e-4"/></inertial>
+    <collision><geometry><sphere radius="0.1"/></geometry></collision>
+  </link>
+  <joint name="slide" type="prismatic"><parent link="base"/><child link="ball"/>
+    <axis xyz="0 0 1"/><limit lower="-0.3" upper="0.3" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.parametrize("static", [True, False])
+def test_kitchen_concave_in_the_scene_loader(kitchen: dict[bool, ConvertedModel],
+                                             static: bool, tmp_path: Path) -> None:
+    """The same through tampbt's own scene loader (CollisionWorld, URDF obstacles): a
+    10 cm ball robot standing at (0, 0, 0.5) and sliding 0.3 m up and down is free in the
+    static kitchen, and collides with the hull a non-static conversion gives."""
+    (tmp_path / "probe.urdf").write_text(PROBE_URDF)
+    scene = parse_scene(f"""<scene name="kitchen">
+  <robot name="probe" urdf="probe.urdf" xyz="0 0 0.5" end_effector="ball">
+    <joints names="slide"/>
+  </robot>
+  <obstacle name="kitchen" urdf="{kitchen[static].urdf}"/>
+</scene>""", str(tmp_path / "kitchen.xml"), tmp_path)
+    with CollisionWorld(scene) as world:
+        assert [world.in_collision([z]) for z in (-0.3, 0.0, 0.3)] == [not static] * 3
 
 
 # ------------------------------------------------------------------ errors and warnings

@@ -191,9 +191,14 @@ class _Converter:
             node.attrib[attr] = " ".join(_fmt(v * factor) for v in self.numbers(node, attr))
 
     def scale_origins(self, node: XmlNode) -> None:
-        for child in node.children:
-            if child.tag == "origin":
-                self.scaled(child, "xyz", self.scale)
+        origins = [c for c in node.children if c.tag == "origin"]
+        if len(origins) > 1:  # a data defect: reported, not repaired
+            lines = ", ".join(str(o.line) for o in origins)
+            self.warnings.append(
+                f"{self.src}:{node.line}: <{node.tag}> has {len(origins)} <origin> elements "
+                f"(lines {lines}); pybullet uses the first, and so does the conversion")
+        for child in origins:
+            self.scaled(child, "xyz", self.scale)
 
     # ----------------------------------------------------------------- meshes
 
