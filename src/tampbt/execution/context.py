@@ -104,6 +104,7 @@ class ExecutionContext:
     _robot_at: frozenset[Atom] = frozenset()
     _reference_poses: dict[str, Pose] | None = None
     _previous_poses: dict[str, Pose] | None = None
+    _step_names: tuple[TampSolution, dict[str, int]] | None = None
     monitor: PlanMonitor = field(init=False)
     step_monitor: StepMonitor = field(init=False)
 
@@ -125,13 +126,24 @@ class ExecutionContext:
     # ------------------------------------------------------------------ plan
     @property
     def plan(self) -> Plan:
-        return Plan.parse("\n".join(self.solution.plan))
+        """The plan being executed (parsed once, when its solution was made)."""
+        return self.solution.ground_plan
 
     def step(self, index: int) -> ActionSolution:
         return self.solution.steps[index - 1]
 
     def action(self, index: int) -> GroundAction:
-        return GroundAction.parse(self.solution.plan[index - 1])
+        """Plan step ``index``'s ground action (1-based)."""
+        return self.solution.ground_plan[index - 1]
+
+    def step_index(self, node_name: str) -> int | None:
+        """The plan step whose Action Level Behavior is called ``node_name`` (``PICK2``),
+        or None; the name table is built once per solution, not on every tick."""
+        names = self._step_names
+        if names is None or names[0] is not self.solution:
+            names = self._step_names = (
+                self.solution, {s.node_name: s.index for s in self.solution.steps})
+        return names[1].get(node_name)
 
     def adopt(self, solution: TampSolution) -> None:
         """Make ``solution`` the plan being executed (after ReplanTasks)."""

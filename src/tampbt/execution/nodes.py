@@ -12,12 +12,13 @@ that closes on nothing, request a ReplanMotion of their step instead of failing 
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Callable, Sequence
+from typing import Any, Generic, TypeVar
 
 import numpy as np
 
-from tampbt.bt import ConditionNode, Factory, NodeStatus, StatefulActionNode
+from tampbt.bt import ConditionNode, Factory, NodeStatus, StatefulActionNode, TreeNode
+from tampbt.bt.node import NodeExecutionError, remapped_key
 from tampbt.errors import PlanningError
 from tampbt.execution.context import ExecutionContext, TreeEdit
 from tampbt.execution.lookahead import remaining_path_blocked, start_blocked
@@ -28,8 +29,9 @@ from tampbt.motion.trajectory import Trajectory
 from tampbt.robot.backend import SkillHandle, SkillStatus
 from tampbt.tamp.kinds import move, pick, place  # the geometric tests planning uses too
 from tampbt.tamp.manager import ActionInfeasible
-from tampbt.task import Atom, Literal
+from tampbt.task import Literal, State, parse_literals
 
+T = TypeVar("T")
 SUCCESS, FAILURE, RUNNING = NodeStatus.SUCCESS, NodeStatus.FAILURE, NodeStatus.RUNNING
 START_TOLERANCE = 0.05  # rad / m: how far the robot may be from a trajectory's start
 BASE_YAW = BASE_JOINTS[2]  # the one configuration coordinate that is a heading
@@ -129,10 +131,11 @@ class ObjectAtPose(ConditionNode, _ContextNode):
     def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
         super().__init__(name, config)
         self._bind(context)
+        self._pose = _ParsedPort(self, "pose", _parse_pose)
 
     def tick(self) -> NodeStatus:
         label = self.get_input("object")
-        nominal = _parse_pose(self.get_input("pose"))
+        nominal = self._pose.value()
         tolerance = float(self.get_input("tolerance", 0.02))
         obs = self.context.observe()
         return _status(pick.object_at_pose(obs.object_poses.get(label), nominal, tolerance,
@@ -193,16 +196,50 @@ class RobotAtRegion(ConditionNode, _ContextNode):
 
 
 class StateHolds(ConditionNode, _ContextNode):
-    """Every literal of ``literals`` holds in the perceived symbolic state."""
+    """Every literal of ``literals`` holds in the perceived symbolic state.
+
+    The literals are parsed and checked against the task (predicates, arity, objects)
+    once, when the node is created; a ``{key}`` port is parsed again only when the
+    blackboard's text changes.
+    """
 
     def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
         super().__init__(name, config)
         self._bind(context)
+        self._literals = _ParsedPort(self, "literals", self._parse, "")
+
+    def _parse(self, text: str) -> tuple[Literal, ...]:
+        literals = parse_literals(text)
+        task = self.context.problem.task
+        for literal in literals:
+            atom = literal.atom
+            if atom.predicate == "=":
+                if len(atom.args) != 2:
+                    raise ValueError(f"{literal}: '=' takes 2 arguments")
+            elif atom.predicate in task.predicates:
+                arity = len(task.predicates[atom.predicate])
+                if arity != len(atom.args):
+                    raise ValueError(f"{literal}: '{atom.predicate}' takes {arity} "
+                                     f"argument(s), got {len(atom.args)}")
+            elif atom.predicate not in task.action_names:  # an action: see ground_conditions
+                raise ValueError(f"{literal}: unknown predicate '{atom.predicate}' (the "
+                                 f"domain has: {', '.join(task.predicates)})")
+            for arg in atom.args:
+                if arg not in task.objects and arg not in task.constants:
+                    raise ValueError(f"{literal}: unknown object '{arg}'")
+        return literals
 
     def tick(self) -> NodeStatus:
         state = self.context.symbolic_state()
-        return _status(all(lit.holds_in(state) for lit in _parse_literals(
-            self.get_input("literals", ""))))
+        return _status(all(_holds(lit, state) for lit in self._literals.value()))
+
+
+def _holds(literal: Literal, state: State) -> bool:
+    """``literal`` in ``state``; equality is not part of a state (``(= a a)`` is true)."""
+    atom = literal.atom
+    if atom.predicate == "=":
+        return (atom.args[0] == atom.args[1]) == literal.positive
+    return literal.holds_in(state)
 
 
 # ---------------------------------------------------------------------- replanning
@@ -322,10 +359,10 @@ class _SkillNode(StatefulActionNode, _ContextNode):
     def _step_index(self) -> int | None:
         """The plan step whose Action Level Behavior this node is in (its SubTree instance
         carries the step's name, e.g. ``.../ExecuteActionPlan/PICK2/reach``)."""
-        steps = {s.node_name: s.index for s in self.context.solution.steps}
         for part in reversed(self.path.split("/")):
-            if part in steps:
-                return steps[part]
+            index = self.context.step_index(part)
+            if index is not None:
+                return index
         return None
 
     def _recover(self, why: str) -> NodeStatus:
@@ -455,24 +492,38 @@ def _parse_pose(text: str) -> Pose:
     return Pose.of(values[:3], values[3:])
 
 
-def _parse_literals(text: str) -> list[Literal]:
-    literals: list[Literal] = []
-    depth, start = 0, 0
-    for i, ch in enumerate(text):
-        if ch == "(":
-            if depth == 0:
-                start = i
-            depth += 1
-        elif ch == ")":
-            depth -= 1
-            if depth == 0:
-                part = text[start:i + 1].strip()
-                inner = part[1:-1].strip()
-                if inner.startswith("not "):
-                    literals.append(Literal(Atom.parse(inner[4:].strip()), False))
-                else:
-                    literals.append(Literal(Atom.parse(part), True))
-    return literals
+class _ParsedPort(Generic[T]):
+    """A string input port converted once into a typed value (BT.CPP converts a port's
+    literal text once, when the node is built): a literal in the XML is parsed in the
+    node's constructor, so that a malformed value is a load error naming the node, the
+    port and the line; a ``{key}`` port is parsed again only when its text changes."""
+
+    def __init__(self, node: TreeNode, port: str, parse: Callable[[str], T],
+                 default: str | None = None) -> None:
+        self._node, self._port, self._parse, self._default = node, port, parse, default
+        self._text: str | None = None
+        self._value: T | None = None
+        raw = node.config.input_ports.get(port)
+        if raw is not None and remapped_key(port, raw) is None:
+            self._convert(raw)
+
+    def _convert(self, text: str) -> T:
+        try:
+            value = self._parse(text)
+        except ValueError as error:
+            raise NodeExecutionError(f"port {self._port}: {error}", node_path=self._node.path,
+                                     registration_id=self._node.registration_id) from None
+        self._text, self._value = text, value
+        return value
+
+    def value(self) -> T:
+        """The port's typed value now (parsed at most once per distinct text)."""
+        node = self._node
+        text = node.get_input(self._port) if self._default is None else \
+            node.get_input(self._port, self._default)
+        if text is self._text or text == self._text:
+            return self._value  # type: ignore[return-value]
+        return self._convert(str(text))
 
 
 def configuration_gap(names: Sequence[str], measured: Floats, planned: Floats) -> np.ndarray:

@@ -109,7 +109,7 @@ def ground_conditions(task: PlanningTask, action: GroundAction) -> tuple[str, st
 def step_values(step: ActionSolution, solution: TampSolution,
                 task: PlanningTask | None = None) -> dict[str, str]:
     """The ``${...}`` values of one plan step (absent keys: the step has no such value)."""
-    action = GroundAction.parse(step.action)
+    action = step.ground_action
     values = {"tree_id": step.node_name, "step": str(step.index), "action": step.action,
               "action_name": action.name, "kind": step.kind}
     for key, value in (("object", step.object), ("region", step.region),
@@ -177,10 +177,9 @@ def _check_solution(solution: TampSolution, templates: TemplateSet) -> None:
                          f"{len(solution.plan)} action(s)", file=solution.config_path)
     names: set[str] = set()
     missing: list[str] = []
-    for position, (step, planned) in enumerate(zip(solution.steps, solution.plan, strict=True),
-                                               start=1):
-        if step.index != position or GroundAction.parse(step.action) != \
-                GroundAction.parse(planned):
+    for position, (step, planned) in enumerate(zip(solution.steps, solution.ground_plan,
+                                                   strict=True), start=1):
+        if step.index != position or step.ground_action != planned:
             raise InputError(f"solution step {position} is {step.index}: {step.action}, but "
                              f"the plan's step {position} is {planned}",
                              file=solution.config_path)

@@ -1,7 +1,10 @@
 """The TAMP solution: the plan, each action's motions, grasps and nominal poses.
 
 It is what BT generation consumes and what ReplanMotion/ReplanTasks update; it
-serialises to JSON and back losslessly (trajectories as their compact encoding).
+serialises to JSON and back losslessly (trajectories as their compact encoding). Ground
+actions are kept as text (the JSON form) and parsed once, when a solution is made, into
+:class:`~tampbt.task.GroundAction` values (``ActionSolution.ground_action``,
+``TampSolution.ground_plan``) that later stages use instead of splitting the text again.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from typing import Any
 
 from tampbt.geometry.pose import Pose
 from tampbt.motion.trajectory import Trajectory
+from tampbt.task.model import GroundAction, Plan
 
 
 @dataclass(frozen=True)
@@ -57,11 +61,16 @@ class ActionSolution:
     plan_time_s: float = 0.0
     tries: int = 1  # grasps / placement spots tried until one worked
     template: str | None = None  # a user-defined kind's template when <kind>.xml is absent
+    ground_action: GroundAction = field(init=False, repr=False, compare=False)
+    """``action`` parsed (once, here): what every later stage reads."""
+    node_name: str = field(init=False, repr=False, compare=False)
+    """Indexed name of the action, as in the paper: ``PICK2``."""
 
-    @property
-    def node_name(self) -> str:
-        """Indexed name of the action, as in the paper: ``PICK2``."""
-        return f"{self.action.strip('()').split()[0].upper().replace('-', '_')}{self.index}"
+    def __post_init__(self) -> None:
+        action = GroundAction.parse(self.action)  # a ValueError for an empty action
+        object.__setattr__(self, "ground_action", action)
+        object.__setattr__(self, "node_name",
+                           f"{action.name.upper().replace('-', '_')}{self.index}")
 
     def with_time(self, seconds: float) -> ActionSolution:
         return replace(self, plan_time_s=seconds)
@@ -104,6 +113,12 @@ class TampSolution:
     timings: dict[str, float] = field(default_factory=dict)
     backtracking: tuple[str, ...] = ()
     planner: str = "ff"
+    ground_plan: Plan = field(init=False, repr=False, compare=False)
+    """``plan`` parsed (once, here) into ground actions."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "ground_plan",
+                           Plan(tuple(GroundAction.parse(a) for a in self.plan)))
 
     def to_json(self) -> str:
         return json.dumps({

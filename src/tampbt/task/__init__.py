@@ -11,7 +11,7 @@ Everything symbolic the later stages need is here too: :class:`State` and its di
 :func:`write_problem` to rewrite the initial state for replanning.
 """
 
-from tampbt.task.model import Atom, GroundAction, Literal, Plan, State, StateDiff
+from tampbt.task.model import Atom, GroundAction, Literal, Plan, State, StateDiff, parse_literals
 from tampbt.task.planners import (
     DEFAULT_PLANNER,
     PLANNERS,
@@ -39,6 +39,7 @@ __all__ = [
     "StateDiff",
     "ValidatedPlan",
     "load_task",
+    "parse_literals",
     "problem_text",
     "run_planner",
     "solve",

@@ -6,9 +6,12 @@ All values are immutable and hashable. Names are lower-case, as PDDL is case-ins
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from typing import NamedTuple
+
+_TOKEN = re.compile(r"\s*(?:(\()|(\))|([^\s()]+))")
 
 
 class Atom(NamedTuple):
@@ -42,6 +45,15 @@ class Literal:
     def holds_in(self, state: State) -> bool:
         """Whether this literal is true in ``state`` (closed-world assumption)."""
         return (self.atom in state.atoms) == self.positive
+
+    @staticmethod
+    def parse(text: str) -> Literal:
+        """``"(not (on cola shelf))"`` -> ``Literal(Atom("on", ("cola", "shelf")), False)``;
+        a ValueError says what is wrong."""
+        literals = parse_literals(text)
+        if len(literals) != 1:
+            raise ValueError(f"expected one literal, got {len(literals)}: {text!r}")
+        return literals[0]
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,3 +154,61 @@ class Plan:
             if line:
                 actions.append(GroundAction.parse(line))
         return Plan(tuple(actions))
+
+
+def parse_literals(text: str) -> tuple[Literal, ...]:
+    """Ground literals in the text form they are written in (``StateHolds literals``):
+    ``"(p a b) (not (q c))"`` -> two literals, lower-cased as PDDL is case-insensitive.
+
+    Raises ValueError naming the first malformed part and its character position: text
+    outside parentheses, an unclosed or stray parenthesis, an empty ``()``, a nested term
+    that is not ``(not (atom))``, a variable (``?x``: literals are ground).
+    """
+    out: list[Literal] = []
+    tokens = [(m.start(1) if m.group(1) else m.start(2) if m.group(2) else m.start(3),
+               m.group(1) or m.group(2) or m.group(3))
+              for m in _TOKEN.finditer(text)]
+    i, n = 0, len(tokens)
+
+    def fail(message: str, at: int | None) -> ValueError:
+        where = f" at character {at + 1}" if at is not None else " at the end"
+        return ValueError(f"{message}{where} of {text!r}")
+
+    def atom(start: int) -> tuple[Atom, int]:
+        """The atom whose ``(`` is token ``start``; returns it and the next token index."""
+        k = start + 1
+        names: list[str] = []
+        while k < n and tokens[k][1] not in "()":
+            names.append(tokens[k][1].lower())
+            k += 1
+        if k >= n:
+            raise fail("unclosed '('", tokens[start][0])
+        if tokens[k][1] == "(":
+            raise fail("a nested term in an atom", tokens[k][0])
+        if not names:
+            raise fail("an empty '()'", tokens[start][0])
+        for name in names:
+            if name.startswith("?"):
+                raise fail(f"a variable {name!r} (literals are ground)", tokens[start][0])
+        return Atom(names[0], tuple(names[1:])), k + 1
+
+    while i < n:
+        at, token = tokens[i]
+        if token == ")":
+            raise fail("a ')' without its '('", at)
+        if token != "(":
+            raise fail(f"{token!r} outside parentheses (a literal is '(p a b)' or "
+                       "'(not (p a b))')", at)
+        if i + 2 < n and tokens[i + 1][1].lower() == "not" and tokens[i + 2][1] == "(":
+            inner, k = atom(i + 2)
+            if k >= n or tokens[k][1] != ")":
+                raise fail("'(not' takes one atom and ')'",
+                           tokens[k][0] if k < n else None)
+            out.append(Literal(inner, False))
+            i = k + 1
+        else:
+            positive, i = atom(i)
+            if positive.predicate == "not":
+                raise fail("'(not' takes one atom '(not (p a b))'", at)
+            out.append(Literal(positive, True))
+    return tuple(out)
