@@ -16,6 +16,7 @@ TASKS = Path(__file__).resolve().parents[1] / "scenarios" / "tasks"
 EXAMPLES = {"bartender": TASKS / "bartender_tamp.xml", "rearrange": TASKS / "rearrange_tamp.xml",
             "xarm": TASKS / "xarm_tamp.xml", "kuka": TASKS / "kuka_tamp.xml",
             "bar": TASKS / "bar_tamp.xml", "bar-configured": TASKS / "bar_configured_tamp.xml",
+            "tower": TASKS / "tower_tamp.xml",
             "rooms": TASKS / "rooms_tamp.xml"}
 
 PLAN_HELP = """\
@@ -37,6 +38,7 @@ CONFIG is a TAMP configuration file (docs/tamp.md) or a built-in example:
   bar         the bartender pours a cola at the counter: user-defined kinds approach,
               pour and retract (tamp.xml <kinds>)
   bar-configured  the cola to the counter, every action given its configurations (no IK)
+  tower       a fixed Panda stacks three blocks into a tower (regions on top of objects)
   rooms       a cart without an arm carries two crates between rooms (attach gripper)
 `tampbt scenes` lists the built-in scenes with their robots, objects and regions.
 

@@ -15,13 +15,18 @@ at once, so that the robot never drives into what it has already seen:
 
 from __future__ import annotations
 
+import math
 import time
+from collections.abc import Mapping
 
 import numpy as np
 
 from tampbt.errors import PlanningError
 from tampbt.execution.context import ExecutionContext, TreeEdit
+from tampbt.geometry.pose import Pose
+from tampbt.geometry.regions import region_at
 from tampbt.motion.trajectory import Trajectory
+from tampbt.tamp.kinds.place import REGION_TOLERANCE
 from tampbt.tamp.manager import ActionInfeasible, MotionState
 from tampbt.tamp.solution import ActionSolution
 
@@ -91,6 +96,25 @@ def trajectory_from(trajectory: Trajectory, t0: float) -> Trajectory:
     return Trajectory(trajectory.joint_names, positions, shifted)
 
 
+def place_target_moved(ctx: ExecutionContext, step: ActionSolution,
+                       poses: Mapping[str, Pose]) -> str | None:
+    """Why ``step``, a place into a region on an object, no longer puts its object into
+    that region with the objects at ``poses`` (the object under it moved since the place
+    was planned), or None. Its motions may well be collision-free: the spot is just no
+    longer on top of the object."""
+    if step.kind != "place" or step.region is None or step.nominal_pose is None:
+        return None
+    declared = ctx.problem.scene.region(step.region)
+    if declared.on is None:
+        return None
+    region = region_at(declared, poses)
+    if region.contains(step.nominal_pose.position, REGION_TOLERANCE):
+        return None
+    gap = math.dist(region.pose.position[:2], step.nominal_pose.position[:2])
+    return (f"its target is no longer in {region.name}: the region moved with "
+            f"{declared.on}, its centre is {gap * 100:.1f} cm from the planned spot")
+
+
 def _after_motions(ctx: ExecutionContext, step: ActionSolution, state: MotionState,
                    check: bool) -> tuple[MotionState, str | None]:
     """The state after ``step``'s motions from ``state`` and, with ``check``, the first
@@ -112,6 +136,8 @@ def _after_motions(ctx: ExecutionContext, step: ActionSolution, state: MotionSta
         elif motion.name == "close" and step.object is not None:
             held, grasp = step.object, step.grasp_pose
         elif motion.name == "open" and held is not None:
+            if check and blocked is None:
+                blocked = place_target_moved(ctx, step, poses)
             if step.nominal_pose is not None:
                 poses[held] = step.nominal_pose
             held, grasp = None, None

@@ -21,9 +21,14 @@ from tampbt.bt import ConditionNode, Factory, NodeStatus, StatefulActionNode, Tr
 from tampbt.bt.node import NodeExecutionError, remapped_key
 from tampbt.errors import PlanningError
 from tampbt.execution.context import ExecutionContext, TreeEdit
-from tampbt.execution.lookahead import remaining_path_blocked, start_blocked
+from tampbt.execution.lookahead import (
+    place_target_moved,
+    remaining_path_blocked,
+    start_blocked,
+)
 from tampbt.generate import register_nodes
 from tampbt.geometry.pose import Floats, Pose, wrap_angles
+from tampbt.geometry.regions import scene_region
 from tampbt.geometry.scene import BASE_JOINTS
 from tampbt.motion.trajectory import Trajectory
 from tampbt.robot.backend import SkillHandle, SkillStatus
@@ -174,7 +179,8 @@ class ObjectInRegion(ConditionNode, _ContextNode):
     def tick(self) -> NodeStatus:
         obs = self.context.observe()
         label = self.get_input("object")
-        region = self.context.problem.scene.region(self.get_input("region"))
+        region = scene_region(self.context.problem.scene, self.get_input("region"),
+                              obs.object_poses)
         return _status(place.object_in_region(region, obs.object_poses.get(label),
                                               obs.held == label))
 
@@ -188,11 +194,11 @@ class RobotAtRegion(ConditionNode, _ContextNode):
 
     def tick(self) -> NodeStatus:
         region_name = self.get_input("region", "")
-        base = self.context.observe().base
-        if not region_name or base is None:
+        obs = self.context.observe()
+        if not region_name or obs.base is None:
             return SUCCESS
-        return _status(move.robot_at_region(self.context.problem.scene.region(region_name),
-                                            base))
+        return _status(move.robot_at_region(
+            scene_region(self.context.problem.scene, region_name, obs.object_poses), obs.base))
 
 
 class StateHolds(ConditionNode, _ContextNode):
@@ -424,7 +430,24 @@ class FollowTrajectory(_SkillNode):
                     self._handle = None
                     return self._recover(f"the path ahead is blocked {blocked}: stopped "
                                          f"at {state.progress:.0%} of the trajectory")
+                moved = self._place_target_moved()
+                if moved is not None:
+                    self._handle.cancel()
+                    self._handle = None
+                    return self._recover(f"{moved}: stopped at {state.progress:.0%} of "
+                                         "the trajectory")
         return super().on_running()
+
+    def _place_target_moved(self) -> str | None:
+        """While this step still carries its object to a region on another object: why
+        that object has moved the region away from the planned spot, or None."""
+        index = self._step_index()
+        if index is None:
+            return None
+        step, obs = self.context.step(index), self.context.observe()
+        if step.object is None or obs.held != step.object:
+            return None
+        return place_target_moved(self.context, step, obs.object_poses)
 
     def on_start(self) -> NodeStatus:
         text = self.get_input("trajectory")

@@ -27,6 +27,7 @@ import numpy as np
 from tampbt.errors import UsageError
 from tampbt.execution.context import ExecutionContext
 from tampbt.geometry.pose import Pose
+from tampbt.geometry.regions import region_at, scene_region
 
 KINDS = ("nudge", "relocate", "remove", "drop", "obstacle", "goal")
 AHEAD_M = 0.8
@@ -204,10 +205,13 @@ class Injector:
     def _other_region(self, ctx: ExecutionContext, label: str, pose: Pose) -> tuple[str, Pose] | None:
         """A free spot in a region the object is not in, and that is no goal region."""
         goal = ctx.problem.task.goal_objects
+        seen = ctx.observe().object_poses
         for binding in ctx.problem.config.objects.values():
             if binding.kind != "region" or binding.pddl in goal:
                 continue
-            region = ctx.problem.scene.region(binding.scene)
+            region = scene_region(ctx.problem.scene, binding.scene, seen)
+            if region.on == label:
+                continue  # a region on the object itself moves with it
             if region.contains(pose.position, 0.01) or region.size[2] == 0:
                 continue
             z = pose.position[2] - self._support_height(ctx, pose) + (
@@ -218,7 +222,7 @@ class Injector:
 
     def _into(self, ctx: ExecutionContext, region_name: str, pose: Pose) -> tuple[str, Pose]:
         try:
-            region = ctx.problem.scene.region(region_name)
+            region = scene_region(ctx.problem.scene, region_name, ctx.observe().object_poses)
         except KeyError as error:
             raise UsageError(f"relocate: {error.args[0]}") from None
         z = pose.position[2] - self._support_height(ctx, pose) + (
@@ -228,7 +232,8 @@ class Injector:
 
     @staticmethod
     def _support_height(ctx: ExecutionContext, pose: Pose) -> float:
-        for region in ctx.problem.scene.regions:
+        seen = ctx.observe().object_poses
+        for region in (region_at(r, seen) for r in ctx.problem.scene.regions):
             if region.size[2] > 0 and region.contains(pose.position, 0.01):
                 return region.pose.position[2] - region.size[2] / 2
         return pose.position[2]
@@ -250,7 +255,7 @@ class Injector:
                     label, region_name = ctx.problem.scene_label(obj), ctx.problem.scene_label(reg)
                     if label not in poses or sim.held_object() == label:
                         continue
-                    region = ctx.problem.scene.region(region_name)
+                    region = scene_region(ctx.problem.scene, region_name, poses)
                     pose = poses[label]
                     if region.contains(pose.position, 0.01):
                         continue  # already there

@@ -15,6 +15,7 @@ from pathlib import Path
 from tampbt.errors import PlanningError, TampbtError
 from tampbt.execution.context import ExecutionContext
 from tampbt.geometry.pose import Pose
+from tampbt.geometry.regions import region_at
 from tampbt.tamp.solution import TampSolution
 from tampbt.task import load_task, write_problem
 
@@ -22,7 +23,8 @@ from tampbt.task import load_task, write_problem
 def lost_goal_objects(ctx: ExecutionContext) -> list[str]:
     """Goal objects perception no longer sees, or sees outside every region."""
     obs = ctx.observe()
-    regions = [r for r in ctx.problem.scene.regions if r.size[2] > 0]
+    regions = [region_at(r, obs.object_poses) for r in ctx.problem.scene.regions
+               if r.size[2] > 0]
     lost = []
     for obj in sorted(ctx.problem.task.objects):
         binding = ctx.problem.config.binding(obj)

@@ -16,6 +16,7 @@ _SCENES = {
     "kuka-gripper": "kuka_gripper.xml",
     "xarm-table": "xarm_table.xml",
     "bartender": "bartender.xml",
+    "tower-table": "tower_table.xml",
     "rooms": "rooms.xml",
 }
 

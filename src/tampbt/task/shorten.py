@@ -75,6 +75,9 @@ def _candidates(task: PlanningTask, source: State, target: State) -> Iterator[Gr
             continue
         params = schema.parameters[: schema.num_external_parameters]
         for binding in _joint_bindings(added, adds, {}):
+            if not all(task.is_of_type(binding[p.name], p.type_name)
+                       for p in params if p.name in binding):
+                continue  # the adds unify, but an argument has the wrong type
             free = [p for p in params if p.name not in binding]
             domains = [task.objects_of_type(p.type_name) for p in free]
             for values in itertools.product(*domains):

@@ -39,6 +39,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from tampbt.geometry.pose import Pose
+from tampbt.geometry.regions import scene_region
 from tampbt.tamp.kinds import move
 from tampbt.tamp.kinds.base import (
     ActionInfeasible,
@@ -74,7 +75,7 @@ def object_above_region(region: Region, pose: Pose | None, in_hand: bool) -> boo
 def _above(problem: TampProblem, b: Mapping[str, ObjectBinding], roles: Mapping[str, str],
            g: GeometricState) -> bool:
     label = b["object"].scene
-    return object_above_region(problem.scene.region(b["region"].scene),
+    return object_above_region(scene_region(problem.scene, b["region"].scene, g.object_poses),
                                g.object_poses.get(label), g.held == label)
 
 
@@ -237,7 +238,7 @@ def plan_primitives(tools: MotionTools, index: int, action: GroundAction,
             name = problem.base_region(roles[v["to"]])
             if name is None:
                 raise ActionInfeasible(action, f"{roles[v['to']]} has no base region")
-            pose = problem.scene.region(name).pose
+            pose = scene_region(problem.scene, name, g.poses).pose
             stow = move.stow_arm(tools, action, g)
             if stow is not None:
                 motions.append(stow)
@@ -264,7 +265,7 @@ def _frame(tools: MotionTools, action: GroundAction, roles: Mapping[str, str],
         return Pose.planar(float(g.q[0]), float(g.q[1]), float(g.q[2])) @ spec.base
     label = problem.scene_label(roles[step.values["of"]])
     if frame == "region":
-        return problem.scene.region(label).pose
+        return scene_region(problem.scene, label, g.poses).pose
     pose = g.poses.get(label)
     if pose is None:
         raise ActionInfeasible(action, f"{label} is not perceived")

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from tampbt.geometry.pose import wrap_angle
+from tampbt.geometry.regions import scene_region
 from tampbt.tamp.kinds.base import (
     ActionInfeasible,
     Kind,
@@ -51,7 +52,8 @@ def _at_region(problem: TampProblem, b: Mapping[str, ObjectBinding], roles: Mapp
     if g.base is None:
         return True
     name = problem.base_region(roles["region"])
-    return robot_at_region(problem.scene.region(name) if name else None, g.base)
+    return robot_at_region(scene_region(problem.scene, name, g.object_poses) if name else None,
+                           g.base)
 
 
 def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[str, str],
@@ -67,7 +69,7 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
                               nominal_pose=None, motions=())
     if region_name is None:
         raise ActionInfeasible(action, f"region {roles['to']} has no base region")
-    region = problem.scene.region(region_name)
+    region = scene_region(problem.scene, region_name, g.poses)
     motions = []
     stow = stow_arm(tools, action, g)
     if stow is not None:

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from tampbt.geometry.pose import Pose, wrap_angle
+from tampbt.geometry.regions import scene_region, supports
 from tampbt.tamp.kinds import base_only
 from tampbt.tamp.kinds.base import (
     ActionInfeasible,
@@ -56,8 +57,8 @@ def object_in_region(region: Region, pose: Pose | None, in_hand: bool) -> bool:
 def _in_region(problem: TampProblem, b: Mapping[str, ObjectBinding], roles: Mapping[str, str],
                g: GeometricState) -> bool:
     label = b["object"].scene
-    return object_in_region(problem.scene.region(b["region"].scene), g.object_poses.get(label),
-                            g.held == label)
+    return object_in_region(scene_region(problem.scene, b["region"].scene, g.object_poses),
+                            g.object_poses.get(label), g.held == label)
 
 
 def _parse(r: ElementReader, node: XmlNode) -> dict[str, Any]:
@@ -109,7 +110,9 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
     label = tools.problem.scene_label(roles["object"])
     if g.held != label or g.grasp is None:
         raise ActionInfeasible(action, f"the gripper does not hold {label}")
-    region = tools.problem.scene.region(tools.problem.scene_label(roles["region"]))
+    # a region on an object (a tower's next level) is where that object is now
+    region = scene_region(tools.problem.scene, tools.problem.scene_label(roles["region"]),
+                          g.poses)
     body = tools.problem.scene.object(label)
     rest_height = min(s.half_extents()[2] - s.pose.position[2] for s in body.shapes) \
         if body.shapes else 0.0
@@ -118,7 +121,9 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
     start_q = g.q.copy()
     tools.world.set_configuration(start_q)
     held_yaw = tools.world.object_pose(label).yaw()
-    spots = free_spots(region, footprint(tools.problem, label), neighbours(tools.problem, label, g.poses),
+    below = supports(tools.problem.scene, region, g.poses)  # under the spot, not beside it
+    others = [n for n in neighbours(tools.problem, label, g.poses) if n[0] not in below]
+    spots = free_spots(region, footprint(tools.problem, label), others,
                        rest_height + PLACE_CLEARANCE, arm_base(tools.world, start_q))
     chosen = spots.chosen(geometry.placements)
     if not chosen:
