@@ -30,7 +30,7 @@ def describe_builtin_scenes() -> list[dict[str, Any]]:
     """One record per built-in scene: name, file, robots, objects, obstacles, regions."""
     from pathlib import Path
 
-    from tampbt.geometry.scene import read_scene
+    from tampbt.geometry.scene import BASE_ONLY_URDF, read_scene
     from tampbt.scenarios import builtin_scene_names, builtin_scene_path
 
     out = []
@@ -42,11 +42,13 @@ def describe_builtin_scenes() -> list[dict[str, Any]]:
         for r in scene.robots:
             robots.append({
                 "name": r.name,
-                "urdf": Path(r.urdf).name,
+                # a base-only robot of platform shapes alone has no URDF of its own
+                "urdf": None if Path(r.urdf) == BASE_ONLY_URDF else Path(r.urdf).name,
                 "kind": "mobile" if r.mobile_base else "fixed",
                 "joints": list(r.joints),
                 "end_effector": r.tcp_link or r.end_effector,
                 "gripper": list(r.gripper.joints) if r.gripper else None,
+                "gripper_type": r.gripper.type if r.gripper else None,
             })
         out.append({
             "name": name,
@@ -68,8 +70,10 @@ def scenes(args: argparse.Namespace) -> int:
     for rec in records:
         print(f"{rec['name']}  ({rec['file']})")
         for r in rec["robots"]:
-            grip = " ".join(r["gripper"]) if r["gripper"] else "no gripper"
-            print(f"  robot    {r['name']}: {r['urdf']}, {r['kind']} base, "
+            grip = ("attach (no fingers)" if r["gripper_type"] == "attach"
+                    else " ".join(r["gripper"]) if r["gripper"] else "no gripper")
+            urdf = r["urdf"] or "platform shapes (no URDF)"
+            print(f"  robot    {r['name']}: {urdf}, {r['kind']} base, "
                   f"{len(r['joints'])} joints, gripper: {grip}")
         print(f"  objects  {' '.join(rec['objects']) or '-'}")
         print(f"  regions  {' '.join(rec['regions']) or '-'}")

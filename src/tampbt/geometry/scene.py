@@ -523,8 +523,10 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
             y = r.floats(child, "y", 2, bound=WORKSPACE_M, unit="m")
             yaw = r.floats(child, "yaw", 2, (-math.pi, math.pi), bound=MAX_JOINT_VALUE)
             for lim, what in ((x, "x"), (y, "y"), (yaw, "yaw")):
-                if lim[0] >= lim[1]:
-                    raise r.error(child, f"{what} limits must be 'min max' with min < max")
+                # equal yaw limits fix the heading (a base that never turns)
+                if lim[0] > lim[1] or (lim[0] == lim[1] and what != "yaw"):
+                    raise r.error(child, f"{what} limits must be 'min max' with min < max"
+                                  + (" (or min = max for a fixed yaw)" if what == "yaw" else ""))
             bh = r.floats(child, "home", 3, (0.0, 0.0, 0.0), bound=WORKSPACE_M)
             positive = (lambda v: 0 < v <= MAX_SPEED, f"in (0, {MAX_SPEED:g}]")
             mobile = MobileBase(

@@ -177,7 +177,16 @@ class MotionPlanner:
 
         se2 = group == "base"
         lower, upper = world.lower[idx], world.upper[idx]
-        if se2:
+        # a base whose yaw limits are equal (a cart that never turns) plans over x, y only
+        fixed_yaw = float(lower[2]) if se2 and lower[2] == upper[2] else None
+        if fixed_yaw is not None:
+            space = ob.RealVectorStateSpace(2)
+            bounds = ob.RealVectorBounds(2)
+            for i in range(2):
+                bounds.setLow(i, float(lower[i]))
+                bounds.setHigh(i, float(upper[i]))
+            space.setBounds(bounds)
+        elif se2:
             space = ob.SE2StateSpace()
             bounds = ob.RealVectorBounds(2)
             for i in range(2):
@@ -194,7 +203,21 @@ class MotionPlanner:
         n = len(idx)
         free = world.make_checker(idx)
         valid: Callable[[Any], bool]
-        if se2:
+        if fixed_yaw is not None:
+            yaw = fixed_yaw
+
+            def valid_xy(s: Any) -> bool:
+                return free([s[0], s[1], yaw])
+
+            valid = valid_xy
+
+            def to_list(s: Any) -> list[float]:
+                return [s[0], s[1], yaw]
+
+            def set_state(s: Any, v: Floats) -> None:
+                s[0] = float(v[0])
+                s[1] = float(v[1])
+        elif se2:
             def valid_se2(s: Any) -> bool:
                 return free([s.getX(), s.getY(), s.getYaw()])
 

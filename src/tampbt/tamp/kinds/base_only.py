@@ -43,6 +43,8 @@ def base_configuration(world: CollisionWorld, q: np.ndarray, base: Pose) -> np.n
 
     goal = q.copy()
     goal[0:3] = base_goal(*planar(base))
+    if world.lower[2] == world.upper[2]:  # a fixed yaw: exactly its value, even +-pi
+        goal[2] = world.lower[2]
     return goal
 
 
