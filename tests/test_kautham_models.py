@@ -337,6 +337,14 @@ def test_scale_and_unnamed_materials(tmp_path: Path, bullet: int) -> None:
     assert 'name="slide_material_1"' in model.urdf.read_text()
 
 
+def test_source_is_never_overwritten(tmp_path: Path) -> None:
+    urdf = write_model(tmp_path)
+    before = urdf.read_text()
+    with pytest.raises(InputError, match="would overwrite its source"):
+        convert_urdf(urdf, tmp_path)
+    assert urdf.read_text() == before and not (tmp_path / "t_meshes").exists()
+
+
 def test_converter_reads_the_urdf_safely(tmp_path: Path) -> None:
     urdf = tmp_path / "bomb.urdf"
     urdf.write_text('<?xml version="1.0"?>\n<!DOCTYPE r [<!ENTITY a "aaaa">]>\n'

@@ -430,6 +430,10 @@ def convert_urdf(src: Path, out_dir: Path, *, scale: float = 1.0, search: Sequen
     converter = _Converter(src, out_dir, scale, [Path(s) for s in search], static,
                            re.sub(r"[^A-Za-z0-9_.-]", "_", src.stem))
     text = converter.run(root)
+    urdf = out_dir / f"{converter.name}.urdf"
+    if urdf.resolve() == src.resolve():
+        raise InputError("the converted URDF would overwrite its source", file=src,
+                         hint="choose another output folder")
     # Everything converted: only now is anything written.
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
@@ -437,6 +441,5 @@ def convert_urdf(src: Path, out_dir: Path, *, scale: float = 1.0, search: Sequen
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_bytes(data)
         written.append(path)
-    urdf = out_dir / f"{converter.name}.urdf"
     urdf.write_text(text, encoding="utf-8")
     return ConvertedModel(urdf, list(converter.warnings), written)
