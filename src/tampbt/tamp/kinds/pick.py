@@ -5,7 +5,8 @@ object's grasps in the scene, tried in order; default all), ``approach`` (m, pre
 offset back along the gripper axis), ``lift`` (m). Motions: reach (-> pre-grasp),
 approach (-> grasp), close gripper, lift, retreat (arm home). Template ``pick.xml``.
 Geometric tests: ``holding`` (robot, object), ``hand-empty`` (robot); the run-time
-condition ``ObjectAtPose`` uses :func:`object_at_pose`.
+condition ``ObjectAtPose`` uses :func:`object_at_pose`. A base-only robot (no arm) picks
+by driving beside the object and attaching it (:mod:`tampbt.tamp.kinds.base_only`).
 """
 
 from __future__ import annotations

@@ -5,7 +5,8 @@ of the region that get IK and motion tries), ``lift`` (m). Motions: transport (-
 the spot), lower, open gripper, lift, retreat (arm home). Template ``place.xml``.
 Geometric test: ``object-in-region`` (object, region), also the run-time condition
 ``ObjectInRegion`` (:func:`object_in_region`). docs/tamp.md, "Placements", says how spots
-are found and ordered.
+are found and ordered. A base-only robot (no arm) drives the held object to a spot and
+detaches it (:mod:`tampbt.tamp.kinds.base_only`).
 """
 
 from __future__ import annotations
