@@ -132,10 +132,15 @@ def test_tower_runs_nominally(tmp_path: Path) -> None:
     _assert_tower_stands(poses)
 
 
-def test_tower_follows_a_nudged_base_block(tmp_path: Path) -> None:
-    # t=9 s: block_a stands on the base, block_b is being picked; the stack of block_b
-    # (and then block_c) must go to where block_a is now
-    summary, poses = _run(tmp_path / "nudge", "nudge:block_a@9")
+@pytest.mark.parametrize("at", [
+    9.0,  # block_b being grasped: lookahead replans both stacks at once
+    10.5,  # the pick's retreat: the stack's transport sees it when it starts
+    12.0,  # during the stack's transport: it stops and is replanned from there
+])
+def test_tower_follows_a_nudged_base_block(tmp_path: Path, at: float) -> None:
+    # block_a stands on the base, block_b is not placed yet: the stack of block_b (and
+    # then block_c) must go to where block_a is now
+    summary, poses = _run(tmp_path / "nudge", f"nudge:block_a@{at}")
     assert summary["outcome"] == "success", summary["reason"]
     assert summary["perturbations"][0]["applied"], summary["perturbations"]
     assert summary["replans"]["motion"] >= 1 and summary["replans"]["task"] == 0
@@ -150,6 +155,17 @@ def test_tower_follows_a_nudged_base_block(tmp_path: Path) -> None:
     before = next(s["objects"]["block_a"] for s in states
                   if s.get("type") == "state" and s.get("node") == "PICK3")
     assert math.dist(before[:2], poses["block_a"].position[:2]) > 0.025
+
+
+def test_tower_redoes_a_dropped_block(tmp_path: Path) -> None:
+    # block_b slips out of the gripper while lifted: the pick is redone, and the stacks
+    # are predicted from the plan (block_b on block_a), not from where block_b lies now
+    summary, poses = _run(tmp_path / "drop", "drop@8")
+    assert summary["outcome"] == "success", summary["reason"]
+    assert summary["perturbations"][0]["effect"] == "dropped block_b"
+    assert summary["replans"]["task"] == 0
+    assert summary["unplanned_contacts"] == []
+    _assert_tower_stands(poses)
 
 
 # ------------------------------------------------------------------ region on an object

@@ -135,11 +135,15 @@ def _after_motions(ctx: ExecutionContext, step: ActionSolution, state: MotionSta
             q = _inside_limits(ctx, q)
         elif motion.name == "close" and step.object is not None:
             held, grasp = step.object, step.grasp_pose
-        elif motion.name == "open" and held is not None:
-            if check and blocked is None:
+        elif motion.name == "open":
+            if check and blocked is None and held is not None:
                 blocked = place_target_moved(ctx, step, poses)
-            if step.nominal_pose is not None:
-                poses[held] = step.nominal_pose
+            # the plan's model: a place leaves its object at the nominal pose, also when
+            # the prediction starts with the object out of the hand (a drop being redone);
+            # a region on that object is then resolved where the plan puts it
+            placed = step.object if step.object is not None else held
+            if placed is not None and step.nominal_pose is not None:
+                poses[placed] = step.nominal_pose
             held, grasp = None, None
     return MotionState(q, held, grasp, poses), blocked
 

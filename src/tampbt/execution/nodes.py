@@ -469,6 +469,9 @@ class FollowTrajectory(_SkillNode):
         blocked = start_blocked(self.context, trajectory)
         if blocked is not None:
             return self._recover(f"trajectory blocked {blocked}")
+        moved = self._place_target_moved()  # lookahead may not have seen this step
+        if moved is not None:
+            return self._recover(moved)
         self._handle = self.context.backend.follow_trajectory(trajectory)
         self._trajectory, self._checked_world = trajectory, self.context.world_version
         return RUNNING

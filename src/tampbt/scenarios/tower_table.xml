@@ -34,5 +34,5 @@
   <planner name="RRTConnect" time_limit="5" simplify="true" simplify_time="0.02" resolution="0.02">
     <param name="range" value="1.0"/>
   </planner>
-  <camera yaw="60" pitch="-25" distance="1.3" target="0.45 0.05 0.7"/>
+  <camera yaw="50" pitch="-25" distance="1.5" target="0.35 0.05 0.85"/>
 </scene>
