@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from tampbt.geometry.pose import Pose
+from tampbt.geometry.regions import scene_region
 from tampbt.tamp.kinds.base import ActionInfeasible, MotionState, MotionTools
 from tampbt.task import GroundAction
 
@@ -118,7 +119,7 @@ def place(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[s
     label = problem.scene_label(roles["object"])
     if g.held != label or g.grasp is None:
         raise ActionInfeasible(action, f"the robot does not hold {label}")
-    region = problem.scene.region(problem.scene_label(roles["region"]))
+    region = scene_region(problem.scene, problem.scene_label(roles["region"]), g.poses)
     start = g.q.copy()
     world.set_configuration(start)
     held = world.object_pose(label)
