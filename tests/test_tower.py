@@ -7,6 +7,7 @@ poses, read once the last block has settled), plus the region-on-object resoluti
 
 from __future__ import annotations
 
+import html
 import itertools
 import json
 import math
@@ -228,6 +229,18 @@ def test_the_objects_under_a_tower_level_are_its_supports() -> None:
     assert supports(scene, scene.region("on_block_b"), stacked) == ("block_b", "block_a")
     assert supports(scene, scene.region("on_block_c"), stacked) == ("block_c",)
     assert supports(scene, scene.region("tower_base"), stacked) == ()
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(on=st.text(alphabet=st.characters(min_codepoint=32, max_codepoint=0x2FF), max_size=10))
+def test_any_on_attribute_is_an_object_or_an_error_at_its_line(on: str) -> None:
+    try:
+        region = _scene(on=html.escape(on, quote=True)).region("top")
+    except InputError as error:
+        assert error.line == 6 and on.strip() not in ("", "box"), error
+        return
+    assert on.strip() in ("", "box")
+    assert region.on == (on.strip() or None)
 
 
 def test_on_an_unknown_object_is_an_error_naming_file_and_line(tmp_path: Path) -> None:
