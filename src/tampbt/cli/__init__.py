@@ -35,12 +35,13 @@ pipeline:
   campaign      robustness campaign: strategies x perturbations x seeds, local or Ray
   render        BehaviorTree.CPP XML -> PNG/SVG diagram
   scenes        the built-in scenes: robots, objects, regions, labels
+  import-kautham  a ktmpb/Kautham problem -> scene, tamp.xml, PDDL (docs/kautham.md)
   demo          the bartender, perturbed, with pictures
 """
 
 # Registration order is the order in `tampbt --help`.
 _COMMAND_MODULES = ("task", "motion", "tamp", "run", "view", "ros", "campaign", "bt", "demo",
-                    "scenes")
+                    "scenes", "kautham")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,0 +1,665 @@
+"""``tampbt import-kautham``: a ktmpb configuration and its Kautham problem -> tampbt files.
+
+Writes into the output folder: ``scene.xml`` (docs/scene.md), ``tamp.xml`` with
+``<configurations only="true">`` (the ktmpb entries' controls mapped to explicit
+configurations: ``base=`` for the base, ``pre=``/``configuration=``/``after=`` for the
+arm), ``domain.pddl`` and ``problem.pddl`` (copies), ``models/`` (the converted URDFs) and
+``import-report.md``/``.json`` (what was mapped, what was dropped, the data defects).
+
+Nothing is written unless the whole import succeeds: the files are made in a fresh folder
+beside the output and moved into place at the end.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+from tampbt.errors import InputError, read_text_file
+from tampbt.geometry.pose import Pose
+from tampbt.kautham.controls import BASE_DOFS, KauthamConf
+from tampbt.kautham.load import Loaded, load
+from tampbt.kautham.models import convert_urdf
+from tampbt.kautham.problem import Body
+from tampbt.kautham.report import ImportReport
+from tampbt.kautham.resolve import read_xml
+from tampbt.kautham.tampconfig import ActionEntry, Defect, pose_defects
+from tampbt.task import load_task
+from tampbt.task.problem import PlanningTask
+
+# Kautham planner names -> OMPL geometric planners the scene takes.
+PLANNERS = {"omplrrtconnect": "RRTConnect", "omplrrt": "RRT", "omplrrtstar": "RRTstar",
+            "omplprm": "PRM", "omplprmstar": "PRMstar", "omplkpiece": "KPIECE1",
+            "omplbkpiece": "BKPIECE1", "ompllbkpiece": "LBKPIECE1", "omplfmt": "FMT"}
+
+
+def _fmt(value: float) -> str:
+    text = f"{value:.9g}"
+    return "0" if text == "-0" else text
+
+
+def _values(values: Sequence[float]) -> str:
+    return " ".join(_fmt(v) for v in values)
+
+
+def _yaw(pose: Pose) -> float:
+    return pose.yaw()
+
+
+@dataclass
+class _Placed:
+    """A scene body (obstacle or object) made from a Kautham obstacle."""
+
+    name: str
+    urdf: Path
+    pose: Pose
+    movable: bool
+    pddl: str | None
+    line: int
+
+
+@dataclass
+class _Configured:
+    """One ``<configured>`` element."""
+
+    action: str
+    base: tuple[float, float, float] | None = None
+    pre: tuple[float, ...] | None = None
+    configuration: tuple[float, ...] | None = None
+    after: tuple[float, ...] | None = None
+    source: str = ""
+
+
+@dataclass
+class _Regions:
+    """Points that say where a PDDL location is: base positions and object positions."""
+
+    base: dict[str, list[tuple[float, float]]] = field(default_factory=dict)
+    objects: dict[str, list[tuple[float, float, float]]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ImportResult:
+    """What :func:`import_kautham` wrote."""
+
+    out_dir: Path
+    scene: Path
+    tamp: Path
+    report: ImportReport
+
+
+def _unit_scale(loaded: Loaded) -> float:
+    """Metres per Kautham unit: the Table_Rooms scenes are in centimetres (base limits of
+    hundreds of units); TIAGo's are in metres."""
+    extent = max((abs(v) for lim in loaded.robot_body.limits for v in (lim.min, lim.max)),
+                 default=0.0)
+    return 0.01 if extent > 20.0 else 1.0
+
+
+class _Importer:
+    def __init__(self, loaded: Loaded, search: Sequence[Path], unit: float | None) -> None:
+        self.loaded = loaded
+        self.search = tuple(search)
+        self.unit = unit if unit is not None else _unit_scale(loaded)
+        self.report = ImportReport(loaded.config.file, loaded.problem.file)
+        self.report.units = self.unit
+        self.configured: list[_Configured] = []
+
+    # -- PDDL ----------------------------------------------------------------------------
+    def task(self) -> tuple[PlanningTask, Path, Path]:
+        cfg, resolver = self.loaded.config, self.loaded.resolver
+        domain = resolver.resolve(cfg.files.domain.name, cfg.file, cfg.files.domain.line,
+                                  "PDDL domain")
+        problem = resolver.resolve(cfg.files.problem.name, cfg.file, cfg.files.problem.line,
+                                   "PDDL problem")
+        for path, what in ((domain, "PDDL domain"), (problem, "PDDL problem")):
+            if not read_text_file(path, what).strip():
+                raise InputError(f"empty {what}", file=path, line=1,
+                                 hint=f"the file is empty or truncated: restore the {what}")
+        return load_task(domain, problem), domain, problem
+
+    # -- bodies --------------------------------------------------------------------------
+    def convert(self, model: Path, body: Body, out: Path, static: bool) -> Path:
+        converted = convert_urdf(model, out / "models", scale=self.unit * body.scale,
+                                 search=self.search, static=static)
+        for warning in converted.warnings:
+            self.report.warn(f"{model.name}: {warning}")
+        self.report.models.append((str(model), str(converted.urdf.relative_to(out))))
+        return converted.urdf
+
+    def bodies(self, out: Path) -> list[_Placed]:
+        loaded, cfg = self.loaded, self.loaded.config
+        placed: list[_Placed] = []
+        names: dict[str, int] = {}
+        for body in loaded.problem.obstacles:
+            path = loaded.resolver.resolve(body.model, loaded.problem.file, body.line,
+                                           "obstacle model", models=True)
+            root = read_xml(path, "URDF model", "robot")
+            name = body.kautham_name or root.attrib.get("name", "").strip() or path.stem
+            obj = next((o for o in cfg.objects if o.kthname == name), None)
+            if name in names:
+                self.report.defect(Defect(
+                    loaded.problem.file, body.line,
+                    f"obstacle {name!r} is in the problem twice (first at line {names[name]}): "
+                    f"Kautham names both {name!r}; the scene calls this one "
+                    f"{name}_{body.line}"))
+                name = f"{name}_{body.line}"
+                obj = None
+            names.setdefault(name, body.line)
+            if obj is not None:
+                pose = obj.pose()
+            elif body.home is not None:
+                pose = body.home.pose()
+            else:
+                pose = Pose()
+            pose = Pose.of([v * self.unit for v in pose.position], pose.quaternion)
+            urdf = self.convert(path, body, out, static=obj is None)
+            placed.append(_Placed(name, urdf, pose, obj is not None,
+                                  obj.name.lower() if obj else None, body.line))
+            for unknown in body.unknown:
+                self.report.drop(f"{loaded.problem.file.name}: {unknown} of obstacle {name!r}")
+        for obj in cfg.objects:
+            if not any(p.name == obj.kthname for p in placed):
+                raise InputError(f"<Object kthname={obj.kthname!r}>: the Kautham problem has no "
+                                 f"obstacle of that name", file=cfg.file, line=obj.line,
+                                 hint="obstacles: " + ", ".join(p.name for p in placed))
+        return placed
+
+    # -- configurations ------------------------------------------------------------------
+    def entry_confs(self, entry: ActionEntry) -> dict[str, KauthamConf]:
+        if entry.cont is None:
+            return {}
+        out: dict[str, KauthamConf] = {}
+        what = f"<{entry.kind}> {' '.join(entry.key()[1])}"
+        for name, values in (("region", entry.region_controls), ("init", entry.init_controls),
+                             ("goal", entry.goal_controls)):
+            if values is not None:
+                out[name] = self.loaded.conf(entry.cont, values, entry.line, f"{what} {name}")
+        for i, grasp in enumerate(entry.grasps):
+            out[f"grasp{i}"] = self.loaded.conf(entry.cont, grasp.values, grasp.line,
+                                                f"{what} grasp {grasp.name!r}")
+        return out
+
+    def initial_conf(self) -> KauthamConf:
+        cfg = self.loaded.config
+        if not cfg.robots:
+            raise InputError("<Initial> has no <Robot> (its control file and controls)",
+                             file=cfg.file, line=1)
+        robot = cfg.robots[0]
+        return self.loaded.conf(robot.control_file, robot.controls, robot.line,
+                                "the initial robot controls")
+
+    def base_of(self, conf: KauthamConf) -> tuple[float, float, float]:
+        p = conf.base.position
+        return (p[0] * self.unit, p[1] * self.unit, _yaw(conf.base))
+
+
+def _box(points: Sequence[Sequence[float]], margin: float, dims: int) -> tuple[
+        list[float], list[float]]:
+    lows = [min(p[i] for p in points) - margin for i in range(dims)]
+    highs = [max(p[i] for p in points) + margin for i in range(dims)]
+    centre = [(a + b) / 2 for a, b in zip(lows, highs, strict=True)]
+    size = [b - a for a, b in zip(lows, highs, strict=True)]
+    return centre, size
+
+
+def import_kautham(tampconfig: Path, out_dir: Path, *, problem: Path | None = None,
+                   search: Sequence[Path] = (), unit: float | None = None) -> ImportResult:
+    """Import ``tampconfig`` (with ``problem`` instead of the one it names) into
+    ``out_dir``; see the module docstring."""
+    loaded = load(Path(tampconfig), Path(problem) if problem else None, search)
+    imp = _Importer(loaded, search, unit)
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    work = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    try:
+        result = _write(imp, work, out_dir)
+    except BaseException:
+        shutil.rmtree(work, ignore_errors=True)
+        raise
+    if out_dir.exists():
+        old = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old.", dir=out_dir.parent))
+        out_dir.rename(old / "previous")
+        shutil.rmtree(old, ignore_errors=True)
+    work.rename(out_dir)
+    return ImportResult(out_dir, out_dir / "scene.xml", out_dir / "tamp.xml", result)
+
+
+def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
+    loaded, cfg, report = imp.loaded, imp.loaded.config, imp.report
+    task, domain_path, problem_path = imp.task()
+    for d in cfg.defects:
+        report.defect(d)
+    initial_regions = {a.args[0]: a.args[1] for a in task.init
+                       if len(a.args) == 2 and task.objects.get(a.args[0]) != "robot"
+                       and task.objects.get(a.args[1]) == "location"}
+    for d in pose_defects(cfg, initial_regions):
+        report.defect(d)
+    placed = imp.bodies(out)
+    robot_urdf_src = loaded.resolver.resolve(loaded.robot_body.model, loaded.problem.file,
+                                             loaded.robot_body.line, "robot model", models=True)
+    robot_urdf = imp.convert(robot_urdf_src, loaded.robot_body, out, static=False)
+    robot, unit = loaded.robot, imp.unit
+
+    # Every configuration the entries give, to size the base and the regions.
+    confs: list[KauthamConf] = [imp.initial_conf()]
+    entry_confs = {id(e): imp.entry_confs(e) for e in cfg.actions}
+    for c in entry_confs.values():
+        confs += list(c.values())
+
+    # The base: planar (x, y, yaw) at a fixed height, else not importable.
+    heights = {round(c.base.position[2], 9) for c in confs}
+    tilted = [c for c in confs if abs(c.base.quaternion[0]) > 1e-6
+              or abs(c.base.quaternion[1]) > 1e-6]
+    if len(heights) != 1 or tilted:
+        raise InputError("the robot's base leaves the plane (its Z or X1, X2 vary): tampbt's "
+                         "mobile base is planar (x, y, yaw)", file=cfg.file, line=1)
+    z = next(iter(heights)) * unit
+    frame = loaded.robot_body.base_frame()
+    corners = [frame.pose([a, b, 0.5, 0.0, 0.0, 0.0]).position for a in (0.0, 1.0)
+               for b in (0.0, 1.0)]
+    xs = sorted(p[0] * unit for p in corners)
+    ys = sorted(p[1] * unit for p in corners)
+    yaws = {round(_yaw(c.base), 9) for c in confs}
+    yaw_limits = (next(iter(yaws)),) * 2 if len(yaws) == 1 else (-math.pi, math.pi)
+    home = imp.base_of(confs[0])
+
+    # Joints: every movable DOF; a control driving several DOFs together is the gripper.
+    gripper_links: list[str] = []
+    for cs in loaded.control_sets.values():
+        for control in cs.controls:
+            links = [d.dof for d in control.dofs if d.dof not in BASE_DOFS]
+            if len(links) > 1:
+                gripper_links += [x for x in links if x not in gripper_links]
+    arm = [j for j in robot.joints if j.movable and j.link not in gripper_links]
+    grip = [j for j in robot.joints if j.movable and j.link in gripper_links]
+    arm_index = [robot.joints.index(j) for j in arm]
+
+    def arm_values(conf: KauthamConf) -> tuple[float, ...]:
+        return tuple(conf.joints[i] * (unit if robot.joints[i].kind == "prismatic" else 1.0)
+                     for i in arm_index)
+
+    base_only = not arm
+    link_indices = {e.link for e in cfg.actions if e.link is not None}
+    link_index = min(link_indices) if link_indices else 0
+    end_effector = robot.base_link if link_index == 0 else robot.joints[link_index - 1].link
+    if len(link_indices) > 1:
+        report.drop(f"<Link> differs between entries ({sorted(link_indices)}): link {link_index} "
+                    f"({end_effector}) is the end effector")
+
+    # Configured ground actions, and the points that say where each region is.
+    regions = _Regions()
+    init_atoms = {(a.predicate, a.args) for a in task.init}
+    robot_pddl = cfg.robots[0].name.lower()
+    for at in (a for a in task.init if a.predicate == "at" and a.args[:1] == (robot_pddl,)):
+        regions.base.setdefault(at.args[1], []).append(home[:2])
+    grasp_qs: list[tuple[ActionEntry, str, tuple[float, ...]]] = []
+    for entry in cfg.actions:
+        c = entry_confs[id(entry)]
+        if entry.kind == "Move":
+            init, goal = c.get("init"), c.get("goal")
+            if goal is None or init is None:
+                report.drop(f"{cfg.file.name}:{entry.line}: <Move> without InitControls and "
+                            "GoalControls: not configured")
+                continue
+            src, dst = entry.role("region_from"), entry.role("region_to")
+            regions.base.setdefault(src, []).append(imp.base_of(init)[:2])
+            regions.base.setdefault(dst, []).append(imp.base_of(goal)[:2])
+            for action, conf in ((f"(move {robot_pddl} {src} {dst})", goal),
+                                 (f"(move {robot_pddl} {dst} {src})", init)):
+                imp.configured.append(_Configured(action, base=imp.base_of(conf),
+                                                  source=f"line {entry.line}"))
+            continue
+        region, obj_name = entry.role("region"), entry.role("object")
+        action = f"({entry.kind.lower()} {robot_pddl} {obj_name} {region})"
+        grasp = c.get("grasp0")
+        if len(entry.grasps) > 1:
+            report.drop(f"{cfg.file.name}:{entry.grasps[1].line}: {action}: grasps after the "
+                        f"first ({', '.join(g.name for g in entry.grasps[1:])}) are not tried "
+                        "(one configuration per configured action)")
+        for tag, value in (("Pose", entry.pose), ("Grasptransf", entry.grasp_transforms),
+                           ("Poseregion", entry.pose_region)):
+            if value:
+                report.drop(f"{cfg.file.name}:{entry.line}: {action}: <{tag}> not used "
+                            "(the importer maps controls, not IK targets)")
+        if grasp is None:
+            report.drop(f"{cfg.file.name}:{entry.line}: {action} has no <Graspcontrols>: "
+                        "not configured (left to IK)")
+            continue
+        base = imp.base_of(grasp)
+        regions.base.setdefault(region, []).append(base[:2])
+        reg = c.get("region")
+        if base_only:
+            configured = _Configured(action, base=base, source=f"line {entry.line}")
+        else:
+            configured = _Configured(
+                action, base=base, pre=arm_values(reg) if reg else None,
+                configuration=arm_values(grasp), after=arm_values(reg) if reg else None,
+                source=f"line {entry.line}")
+        imp.configured.append(configured)
+        arm_q = arm_values(grasp) if not base_only else ()
+        grasp_qs.append((entry, action, (*base, *arm_q)))
+    # -- scene.xml ------------------------------------------------------------------------
+    planner = loaded.problem.planner
+    lines = ['<?xml version="1.0"?>',
+             f"<!-- Imported by tampbt import-kautham from {cfg.file.name} and "
+             f"{loaded.problem.file.name}; lengths x {_fmt(unit)} (metres). -->",
+             f"<scene name={quoteattr(cfg.file.stem)}>"]
+    robot_name = loaded.robot_name
+    lines.append(f"  <robot name={quoteattr(robot_name)} "
+                 f"urdf={quoteattr(str(robot_urdf.relative_to(out)))} xyz=\"0 0 {_fmt(z)}\" "
+                 f"end_effector={quoteattr(end_effector)}>")
+    if arm:
+        lines.append(f"    <joints names={quoteattr(' '.join(j.joint for j in arm))}/>")
+        lines.append(f"    <home values=\"{_values(arm_values(confs[0]))}\"/>")
+    lines.append(f"    <mobile_base x=\"{_fmt(xs[0])} {_fmt(xs[-1])}\" "
+                 f"y=\"{_fmt(ys[0])} {_fmt(ys[-1])}\" "
+                 f"yaw=\"{_fmt(yaw_limits[0])} {_fmt(yaw_limits[1])}\" "
+                 f"home=\"{_values(home)}\"/>")
+    if base_only:
+        lines.append('    <gripper type="attach" reach="{reach}" lift="0.01"/>')
+    else:
+        open_values = [max(confs, key=lambda c: c.joints[robot.joints.index(j)]).joints[
+            robot.joints.index(j)] * (unit if j.kind == "prismatic" else 1.0) for j in grip]
+        if grip:
+            lines.append(f"    <gripper joints={quoteattr(' '.join(j.joint for j in grip))} "
+                         f"open=\"{_values(open_values)}\" "
+                         f"closed=\"{_values([j.lower * unit for j in grip])}\"/>")
+    lines.append("  </robot>")
+    lines.append("{bodies}")
+    if planner is not None:
+        ompl_name = PLANNERS.get(planner.name.lower())
+        attrs: dict[str, str] = {}
+        params: list[tuple[str, str]] = []
+        for par in planner.parameters:
+            key = par.name.strip().lower()
+            if key == "_max planning time":
+                attrs["time_limit"] = _fmt(min(3600.0, float(par.value)))
+            elif key == "range":
+                params.append(("range", _fmt(float(par.value) * unit)))
+            elif key == "_simplify solution":
+                attrs["simplify"] = "false" if float(par.value) == 0 else "true"
+            else:
+                report.drop(f"planner parameter {par.name!r} = {par.value} "
+                            f"({loaded.problem.file.name}:{par.line}): no counterpart")
+                continue
+            report.map(f"planner parameter {par.name!r} = {par.value}")
+        if ompl_name is None:
+            report.drop(f"planner {planner.name!r}: no counterpart, RRTConnect used")
+            ompl_name = "RRTConnect"
+        else:
+            report.map(f"planner {planner.name} -> {ompl_name}")
+        if base_only:
+            # Kautham's demos have walls a few cm thick and doors a few cm wider than the
+            # robot: edges are checked every 5 mm (tampbt's default 2 cm skips corners).
+            attrs["resolution"] = "0.005"
+            report.map("edge-checking resolution 5 mm (thin walls, narrow doors)")
+        attrs_text = "".join(f" {k}=\"{v}\"" for k, v in attrs.items())
+        if params:
+            lines.append(f"  <planner name=\"{ompl_name}\"{attrs_text}>")
+            lines += [f"    <param name=\"{k}\" value=\"{v}\"/>" for k, v in params]
+            lines.append("  </planner>")
+        else:
+            lines.append(f"  <planner name=\"{ompl_name}\"{attrs_text}/>")
+    tail = ['  <collision self_samples="0"/>', "</scene>"]
+
+    def write_scene(region_lines: list[str], reach: float) -> None:
+        bodies = []
+        for p in placed:
+            tag, key = ("object", "label") if p.movable else ("obstacle", "name")
+            bodies.append(f"  <{tag} {key}={quoteattr(p.name)} "
+                          f"urdf={quoteattr(str(p.urdf.relative_to(out)))} "
+                          f"xyz=\"{_values(p.pose.position)}\" "
+                          f"quat=\"{_values(p.pose.quaternion)}\""
+                          + (' mass="0.1"' if p.movable else "") + "/>")
+        text = "\n".join([*lines, *region_lines, *tail]) + "\n"
+        text = text.replace("{bodies}", "\n".join(bodies)).replace("{reach}", _fmt(reach))
+        (out / "scene.xml").write_text(text, encoding="utf-8")
+
+    # Objects Kautham leaves in the air (it has no gravity) are put on their support,
+    # then the geometry the regions and the reach need: where each object is held, put.
+    write_scene([], 1.0)
+    _settle(imp, out, placed)
+    for p in placed:
+        if p.pddl is None:
+            continue
+        for (_pred, args) in init_atoms:
+            if len(args) == 2 and args[0] == p.pddl and task.objects.get(args[1]) == "location":
+                regions.objects.setdefault(args[1], []).append(p.pose.position)
+
+    write_scene([], 1.0)
+    reach = _measure(imp, out, grasp_qs, regions, base_only)
+    region_lines: list[str] = []
+    region_names: dict[str, tuple[str, str | None]] = {}
+    for location in sorted(task.objects_of_type("location")):
+        obj_points = regions.objects.get(location, [])
+        base_points = regions.base.get(location, [])
+        scene_region = base_region = None
+        if obj_points:
+            centre, size = _box(obj_points, 0.1, 3)
+            scene_region = location
+            region_lines.append(f"  <region name={quoteattr(location)} xyz=\"{_values(centre)}\" "
+                         f"size=\"{_values(size)}\"/>")
+        if base_points:
+            centre, size = _box(base_points, 0.1, 2)
+            base_region = f"at_{location}"
+            region_lines.append(f"  <region name={quoteattr(base_region)} "
+                         f"xyz=\"{_values([*centre, 0.0])}\" size=\"{_values([*size, 0.0])}\"/>")
+            if scene_region is None:
+                scene_region = base_region
+        if scene_region is None:
+            report.drop(f"location {location!r}: no configuration says where it is; no region")
+            continue
+        region_names[location] = (scene_region, base_region)
+        report.map(f"location {location}: region {scene_region!r} from {len(obj_points)} "
+                   f"object position(s), base region {base_region!r} from {len(base_points)} "
+                   "base position(s)")
+    write_scene(region_lines, reach)
+
+    # -- tamp.xml and the PDDL --------------------------------------------------------------
+    (out / "domain.pddl").write_text(task.domain_text, encoding="utf-8")
+    (out / "problem.pddl").write_text(task.problem_text, encoding="utf-8")
+    t = ['<?xml version="1.0"?>',
+         f"<!-- Imported by tampbt import-kautham from {cfg.file.name}: the ktmpb entries' "
+         "controls as explicit configurations (docs/kautham.md). -->",
+         f"<tamp name={quoteattr(cfg.file.stem)} seed=\"0\" max_task_replans=\"3\">",
+         '  <files domain="domain.pddl" problem="problem.pddl" scene="scene.xml"/>',
+         "  <objects>",
+         f"    <robot pddl={quoteattr(robot_pddl)} scene={quoteattr(robot_name)}/>"]
+    for p in placed:
+        if p.pddl is not None:
+            t.append(f"    <object pddl={quoteattr(p.pddl)} scene={quoteattr(p.name)}/>")
+    for location, (scene_region, base_region) in region_names.items():
+        base_attr = f" base={quoteattr(base_region)}" if base_region else ""
+        t.append(f"    <region pddl={quoteattr(location)} scene={quoteattr(scene_region)}"
+                 f"{base_attr}/>")
+    t += ["  </objects>", "  <predicates>"]
+    for predicate, test in _predicate_tests(task).items():
+        if test is None:
+            report.drop(f"predicate {predicate!r}: no geometric test (bookkeeping)")
+            continue
+        t.append(f"    <predicate name={quoteattr(predicate)} test=\"{test}\"/>")
+        report.map(f"predicate {predicate!r} -> {test}")
+    t += ["  </predicates>", "  <actions>"]
+    for name in task.action_names:
+        roles = _roles(name, task.action_parameters(name))
+        if roles is None:
+            report.drop(f"action {name!r}: not a pick, place or move")
+            continue
+        kind, mapping = roles
+        attrs_text = " ".join(f"{role}=\"{var}\"" for role, var in mapping)
+        t.append(f"    <{kind} name={quoteattr(name)} {attrs_text}/>")
+    t += ["  </actions>", '  <configurations only="true">']
+    seen: set[str] = set()
+    for item in imp.configured:
+        if item.action in seen:
+            continue
+        seen.add(item.action)
+        parts = [f"action={quoteattr(item.action)}"]
+        if item.base is not None:
+            parts.append(f"base=\"{_values(item.base)}\"")
+        for key, values in (("pre", item.pre), ("configuration", item.configuration),
+                            ("after", item.after)):
+            if values is not None:
+                parts.append(f"{key}=\"{_values(values)}\"")
+        t.append(f"    <!-- {cfg.file.name} {item.source} -->")
+        t.append(f"    <configured {' '.join(parts)}/>")
+        report.map(f"{item.action}: configured from {cfg.file.name} {item.source}")
+    t += ["  </configurations>", "</tamp>"]
+    (out / "tamp.xml").write_text("\n".join(t) + "\n", encoding="utf-8")
+
+    for tag, name, line in cfg.files.others:
+        report.drop(f"{cfg.file.name}:{line}: <{tag} name={name!r}> not used")
+    for tag, line in cfg.unknown:
+        report.drop(f"{cfg.file.name}:{line}: <{tag}> not used")
+    for tag, line in loaded.problem.unknown:
+        report.drop(f"{loaded.problem.file.name}:{line}: <{tag}> not used")
+    for unknown in loaded.robot_body.unknown:
+        report.drop(f"{loaded.problem.file.name}: {unknown} of the robot not used")
+    if loaded.problem.obstacle_controls:
+        report.drop(f"{loaded.problem.file.name}:{loaded.problem.controls_line}: obstacle "
+                    "controls not used (the tampconfig's <Initial> places the objects, the "
+                    "other obstacles stand at their Home)")
+    report.files = {"PDDL domain": str(domain_path), "PDDL problem": str(problem_path),
+                    "robot model": str(robot_urdf_src),
+                    **{f"control file {p.name}": str(p) for p in loaded.control_sets}}
+    report.write(out, final)
+    return report
+
+
+def _predicate_tests(task: PlanningTask) -> dict[str, str | None]:
+    """Each PDDL predicate's geometric test, from the types its initial facts (or its name)
+    give; None = bookkeeping."""
+    out: dict[str, str | None] = {}
+    by_types = {("robot", "location"): "robot-at-region",
+                ("obstacle", "location"): "object-in-region",
+                ("robot", "obstacle"): "holding", ("robot",): "hand-empty"}
+    by_name = {"at": "robot-at-region", "in": "object-in-region", "holding": "holding"}
+    for predicate, arg_types in task.predicates.items():
+        facts = [a for a in task.init if a.predicate == predicate]
+        types = tuple(task.objects.get(x, "?") for x in facts[0].args) if facts else None
+        test = by_types.get(types) if types else None
+        if test is None and predicate in by_name and len(arg_types) == 2:
+            test = by_name[predicate]
+        out[predicate] = test
+    return out
+
+
+def _roles(name: str, params: Sequence[tuple[str, str]]) -> tuple[
+        str, list[tuple[str, str]]] | None:
+    """The action kind and its roles from the schema's parameter types."""
+    kind = name.lower()
+    if kind not in ("pick", "place", "move"):
+        return None
+    mapping: list[tuple[str, str]] = []
+    locations = [v for v, t in params if t == "location"]
+    for var, type_name in params:
+        if type_name == "robot":
+            mapping.append(("robot", var))
+        elif type_name == "obstacle" and kind != "move":
+            mapping.append(("object", var))
+        elif type_name == "location":
+            if kind == "move":
+                mapping.append(("from" if var == locations[0] else "to", var))
+            else:
+                mapping.append(("region", var))
+    return kind, mapping
+
+
+# A pick whose hand (or base-only robot) is farther than this from the object at the
+# grasp configuration does not meet it: a defect of the original configuration.
+MEET_M = 0.3
+
+
+def _measure(imp: _Importer, out: Path,
+             grasp_qs: Sequence[tuple[ActionEntry, str, tuple[float, ...]]],
+             regions: _Regions, base_only: bool) -> float:
+    """Load the scene written so far and, at each configured grasp: report collisions (other
+    than with the object taken) and a grasp that does not meet its object; find where each
+    object is held (the hand in its frame) and so where each place puts it. Returns the
+    attach gripper's reach: the largest gap at a grasp that meets its object, plus 2 cm."""
+    from tampbt.geometry.scene import read_scene
+    from tampbt.geometry.world import CollisionWorld
+
+    cfg, report = imp.loaded.config, imp.report
+    scene = read_scene(out / "scene.xml")
+    gaps: list[float] = []
+    held: dict[str, Pose] = {}
+    with CollisionWorld(scene) as world:
+        for entry, action, q in grasp_qs:
+            obj = cfg.object_named(entry.role("object"))
+            if obj is None or len(q) != world.dof:
+                continue
+            label = obj.kthname
+            world.set_configuration(q)
+            hits = [c for c in world.collisions()
+                    if label not in (c.body_a, c.body_b)]
+            if hits:
+                report.warn(f"{action} (tampconfig line {entry.line}): the configuration is in "
+                            f"collision: {hits[0]}" + (f" and {len(hits) - 1} more"
+                                                       if len(hits) > 1 else ""))
+            if entry.kind != "Pick":
+                continue
+            gap = world.object_distance(label, limit=2.0)
+            if gap > MEET_M:
+                report.defect(Defect(cfg.file, entry.grasps[0].line if entry.grasps else
+                                     entry.line,
+                                     f"{action}: the grasp does not meet {label}: the robot is "
+                                     f"{gap:.3f} m from it at the grasp configuration"))
+                continue
+            gaps.append(gap)
+            held.setdefault(entry.role("object"),
+                            world.object_pose(label).inverse() @ world.end_effector_pose())
+        for entry, _action, q in grasp_qs:
+            grasp = held.get(entry.role("object"))
+            if entry.kind != "Place" or grasp is None or len(q) != world.dof:
+                continue
+            put = world.end_effector_pose(q) @ grasp.inverse()
+            regions.objects.setdefault(entry.role("region"), []).append(put.position)
+    if base_only and gaps:
+        reach = min(1.0, max(gaps) + 0.02)
+        report.map(f"attach gripper reach {reach:.3f} m: the largest gap between the robot and "
+                   f"an object at a configured grasp is {max(gaps):.3f} m")
+        return reach
+    return 0.05
+
+
+def _settle(imp: _Importer, out: Path, placed: list[_Placed]) -> None:
+    """Lower each object that floats above what is under it onto it (Kautham has no
+    gravity; the simulation has), and say so in the report."""
+    from tampbt.geometry.bullet import pybullet
+    from tampbt.geometry.scene import read_scene
+    from tampbt.geometry.world import CollisionWorld
+
+    p = pybullet()
+    with CollisionWorld(read_scene(out / "scene.xml")) as world:
+        ids = {name: body for body, name in world.body_names().items()}
+        skip = {world.robot_id, *([world.platform] if world.platform is not None else [])}
+        for i, item in enumerate(placed):
+            body = ids.get(item.name)
+            if not item.movable or body is None:
+                continue
+            low, high = p.getAABB(body, physicsClientId=world.client)
+            starts, ends = [], []
+            for fx, fy in ((0.5, 0.5), (0.25, 0.25), (0.25, 0.75), (0.75, 0.25), (0.75, 0.75)):
+                x = low[0] + fx * (high[0] - low[0])
+                y = low[1] + fy * (high[1] - low[1])
+                starts.append((x, y, low[2] - 1e-4))
+                ends.append((x, y, low[2] - 5.0))
+            hits = [h for h in p.rayTestBatch(starts, ends, physicsClientId=world.client)
+                    if h[0] >= 0 and h[0] != body and h[0] not in skip]
+            if not hits:
+                imp.report.warn(f"object {item.name!r} has nothing under it")
+                continue
+            gap = low[2] - max(h[3][2] for h in hits)
+            if gap > 0.002:
+                x, y, z = item.pose.position
+                placed[i] = _Placed(item.name, item.urdf, Pose.of((x, y, z - gap),
+                                    item.pose.quaternion), True, item.pddl, item.line)
+                imp.report.map(f"object {item.name!r}: {gap * 100:.1f} cm above its support in "
+                               f"the Kautham scene (no gravity there); lowered onto it")
