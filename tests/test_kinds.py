@@ -44,7 +44,7 @@ def test_registry_holds_the_built_in_kinds_and_their_templates() -> None:
         assert ACTION_ROLES[name] == (kind.required, kind.optional)
     assert KINDS["pick"].required == ("object",)
     assert set(PREDICATE_TESTS) == {"object-in-region", "holding", "hand-empty",
-                                    "robot-at-region", "object-above-region"}
+                                    "robot-at-region", "object-above-region", "object-clear"}
     assert PREDICATE_TESTS["object-in-region"] == ("object", "region")
 
 

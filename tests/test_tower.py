@@ -243,6 +243,29 @@ def test_any_on_attribute_is_an_object_or_an_error_at_its_line(on: str) -> None:
     assert region.on == (on.strip() or None)
 
 
+def test_clear_is_perceived_from_the_regions_on_a_block() -> None:
+    from tampbt.cli.tamp import resolve_config
+    from tampbt.tamp.kinds.place import object_clear
+    from tampbt.tamp.problem import GeometricState, load_tamp_problem
+
+    problem = load_tamp_problem(resolve_config("tower"))
+    scene = problem.scene
+    # block_c put on block_a where block_a stands on the table (a perturbation did it)
+    poses = {label: scene.object(label).pose for label in ("block_a", "block_b", "block_c")}
+    a = poses["block_a"].position
+    poses["block_c"] = Pose((a[0] + 0.004, a[1], a[2] + BLOCK))
+    assert not object_clear(scene, "block_a", poses, None)
+    assert object_clear(scene, "block_c", poses, None)
+    assert object_clear(scene, "block_a", poses, "block_c")  # the one on top is in the hand
+    assert not object_clear(scene, "block_c", poses, "block_c")  # held: not clear
+    state = {str(atom) for atom in problem.symbolic_state(GeometricState(poses)).atoms}
+    assert {"(clear block_b)", "(clear block_c)", "(on block_c on_block_a)"} <= state
+    assert "(clear block_a)" not in state
+    # block_a nudged from under it: clear again, block_c in no region on it
+    poses["block_a"] = Pose((a[0] + 0.035, a[1], a[2]))
+    assert object_clear(scene, "block_a", poses, None)
+
+
 def test_on_an_unknown_object_is_an_error_naming_file_and_line(tmp_path: Path) -> None:
     with pytest.raises(InputError, match=r"s\.xml:6: region 'top': on='crate' is no object"):
         _scene(on="crate")

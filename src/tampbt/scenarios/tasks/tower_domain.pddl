@@ -7,7 +7,7 @@
   (:predicates (on ?b - block ?g - region)        ; the block rests in the region (perceived)
                (holding ?r - robot ?b - block)
                (hand-empty ?r - robot)
-               (clear ?b - block)                 ; nothing on it, not in the hand
+               (clear ?b - block)                 ; nothing on it, not in the hand (perceived)
                (top-of ?t - top ?b - block))      ; static: region ?t is on top of ?b
   (:action pick
     :parameters (?r - robot ?b - block ?s - surface)

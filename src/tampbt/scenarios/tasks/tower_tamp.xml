@@ -1,6 +1,7 @@
 <?xml version="1.0"?>
 <!-- Interfacing layer of the three-block tower in the `tower-table` scene: stack and
-     unstack are places and picks on the regions that sit on top of the blocks. -->
+     unstack are places and picks on the regions that sit on top of the blocks; `clear`
+     is perceived (nothing in a region on the block), `top-of` is static bookkeeping. -->
 <tamp name="tower" seed="0">
   <files domain="tower_domain.pddl" problem="tower_problem.pddl" scene="tower-table"/>
   <objects>
@@ -18,6 +19,7 @@
     <predicate name="on" test="object-in-region"/>
     <predicate name="holding" test="holding"/>
     <predicate name="hand-empty" test="hand-empty"/>
+    <predicate name="clear" test="object-clear"/>
   </predicates>
   <actions>
     <pick name="pick" robot="?r" object="?b" region="?s" approach="0.08" lift="0.08"/>

@@ -3,8 +3,9 @@
 Roles: ``object``, ``region`` (required), ``robot``. Attributes: ``placements`` (free spots
 of the region that get IK and motion tries), ``lift`` (m). Motions: transport (-> above
 the spot), lower, open gripper, lift, retreat (arm home). Template ``place.xml``.
-Geometric test: ``object-in-region`` (object, region), also the run-time condition
-``ObjectInRegion`` (:func:`object_in_region`). docs/tamp.md, "Placements", says how spots
+Geometric tests: ``object-in-region`` (object, region), also the run-time condition
+``ObjectInRegion`` (:func:`object_in_region`); ``object-clear`` (object: nothing rests in
+a region on top of it, :func:`object_clear`). docs/tamp.md, "Placements", says how spots
 are found and ordered. A base-only robot (no arm) drives the held object to a spot and
 detaches it (:mod:`tampbt.tamp.kinds.base_only`).
 """
@@ -20,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from tampbt.geometry.pose import Pose, wrap_angle
-from tampbt.geometry.regions import scene_region, supports
+from tampbt.geometry.regions import region_at, scene_region, supports
 from tampbt.tamp.kinds import base_only
 from tampbt.tamp.kinds.base import (
     ActionInfeasible,
@@ -32,7 +33,7 @@ from tampbt.tamp.kinds.base import (
 from tampbt.task import GroundAction
 
 if TYPE_CHECKING:
-    from tampbt.geometry.scene import Region
+    from tampbt.geometry.scene import Region, Scene
     from tampbt.geometry.world import CollisionWorld
     from tampbt.tamp.config import ActionGeometry, ObjectBinding
     from tampbt.tamp.problem import GeometricState, TampProblem
@@ -60,6 +61,23 @@ def _in_region(problem: TampProblem, b: Mapping[str, ObjectBinding], roles: Mapp
     label = b["object"].scene
     return object_in_region(scene_region(problem.scene, b["region"].scene, g.object_poses),
                             g.object_poses.get(label), g.held == label)
+
+
+def object_clear(scene: Scene, label: str, poses: Mapping[str, Pose],
+                 held: str | None) -> bool:
+    """Nothing rests on the object: no other object that is not in the hand has its origin
+    in a region ``on`` it (1 cm tolerance, the regions placed where the object is), and it
+    is not in the hand itself. An object without such regions is clear unless held."""
+    if held == label:
+        return False
+    tops = [region_at(r, poses) for r in scene.regions if r.on == label]
+    return not any(top.contains(pose.position, REGION_TOLERANCE) for top in tops
+                   for other, pose in poses.items() if other not in (label, held))
+
+
+def _clear(problem: TampProblem, b: Mapping[str, ObjectBinding], roles: Mapping[str, str],
+           g: GeometricState) -> bool:
+    return object_clear(problem.scene, b["object"].scene, g.object_poses, g.held)
 
 
 def _parse(r: ElementReader, node: XmlNode) -> dict[str, Any]:
@@ -305,5 +323,8 @@ KIND = Kind(
     attributes=("placements", "lift"), parse=_parse, plan=plan, template="place.xml",
     tests=(PredicateTestSpec("object-in-region", ("object", "region"), _in_region,
                              "the object's origin is inside the region box (1 cm "
-                             "tolerance) and it is not held"),),
+                             "tolerance) and it is not held"),
+           PredicateTestSpec("object-clear", ("object",), _clear,
+                             "no other object rests in a region on top of it (its "
+                             "origin inside, 1 cm tolerance), and it is not held")),
     doc="transport, lower, open, lift, retreat")
