@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import assert_one_line_error, run_cli
+from conftest import assert_one_line_error, assert_trees_load_in_btcpp, btcpp_harness, run_cli
 from tampbt.errors import InputError
 from tampbt.geometry.scene import read_scene
 from tampbt.kautham.importer import import_kautham
@@ -22,6 +22,8 @@ IOC = KAUTHAM / "iocroblab-kautham"
 ROOMS = (KAUTHAM / "andacas-task_and_motion_planning@b48ebbe1" / "ktmpb" / "ktmpb_interfaces"
          / "demos" / "OMPL_geo_demos" / "Table_Rooms_R2")
 ROOMS_IOC = IOC / "demos" / "OMPL_geo_demos" / "Table_Rooms_R2"
+KITCHEN = (KAUTHAM / "andacas-task_and_motion_planning@b48ebbe1" / "ktmpb" / "ktmpb_interfaces"
+           / "demos" / "OMPL_geo_demos" / "Tiago-kitchen")
 
 pytestmark = pytest.mark.skipif(not KAUTHAM.is_dir(), reason="../shared/fixtures/kautham absent")
 
@@ -78,6 +80,39 @@ def test_table_rooms_plans_within_the_reference(rooms: Path, tmp_path: Path) -> 
     assert summary["length"] <= len(reference) == 8
     assert summary["plan"][:2] == ["(move rob room1 room2)", "(pick rob obja room2)"]
     assert (tmp_path / "out" / "main.xml").is_file()
+
+
+@pytest.fixture(scope="module")
+def kitchen_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """TIAGo kitchen imported (in process) and run in the simulation (the CLI)."""
+    folder = tmp_path_factory.mktemp("kitchen")
+    import_kautham(KITCHEN / "tampconfig_no_pose_right.xml", folder / "imported")
+    result = run_cli("run", str(folder / "imported" / "tamp.xml"), "--record",
+                     str(folder / "run"), timeout=600)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return folder
+
+
+def test_tiago_kitchen_imported_and_run(kitchen_run: Path) -> None:
+    scene = read_scene(kitchen_run / "imported" / "scene.xml")
+    (robot,) = scene.robots
+    assert robot.mobile_base is not None and robot.end_effector == "arm_tool_link"
+    assert robot.joints[0] == "torso_lift_joint" and len(robot.joints) == 10
+    assert robot.gripper is not None and len(robot.gripper.joints) == 2
+    report = json.loads((kitchen_run / "imported" / "import-report.json").read_text())
+    # the problem lists glass.urdf twice: both are Kautham's "glass"
+    assert any("'glass' is in the problem twice" in d["message"] for d in report["defects"])
+    assert any("torso_lift_joint 0.9 cm higher" in m for m in report["mapped"])
+    summary = json.loads((kitchen_run / "run" / "summary.json").read_text())
+    reference = Plan.parse((KITCHEN / "ff-domains" / "manipulation_problem_redcan.ff")
+                           .read_text())
+    assert summary["outcome"] == "success" and summary["goal_verified"]
+    assert len(summary["plan"]) <= len(reference) == 3
+    assert summary["unplanned_contacts"] == [] and summary["replans"]["motion"] == 0
+
+
+def test_tiago_kitchen_trees_load_in_btcpp(kitchen_run: Path) -> None:
+    assert_trees_load_in_btcpp(btcpp_harness(), kitchen_run / "run" / "bt")
 
 
 # ------------------------------------------------------------------ errors

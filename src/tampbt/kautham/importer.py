@@ -18,6 +18,7 @@ import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 from xml.sax.saxutils import quoteattr
 
 from tampbt.errors import InputError, read_text_file
@@ -31,6 +32,9 @@ from tampbt.kautham.resolve import read_xml
 from tampbt.kautham.tampconfig import ActionEntry, Defect, pose_defects
 from tampbt.task import load_task
 from tampbt.task.problem import PlanningTask
+
+if TYPE_CHECKING:
+    from tampbt.geometry.world import CollisionWorld
 
 # Kautham planner names -> OMPL geometric planners the scene takes.
 PLANNERS = {"omplrrtconnect": "RRTConnect", "omplrrt": "RRT", "omplrrtstar": "RRTstar",
@@ -298,7 +302,7 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
     robot_pddl = cfg.robots[0].name.lower()
     for at in (a for a in task.init if a.predicate == "at" and a.args[:1] == (robot_pddl,)):
         regions.base.setdefault(at.args[1], []).append(home[:2])
-    grasp_qs: list[tuple[ActionEntry, str, tuple[float, ...]]] = []
+    grasp_qs: list[tuple[ActionEntry, _Configured, tuple[float, ...]]] = []
     for entry in cfg.actions:
         c = entry_confs[id(entry)]
         if entry.kind == "Move":
@@ -343,7 +347,7 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
                 source=f"line {entry.line}")
         imp.configured.append(configured)
         arm_q = arm_values(grasp) if not base_only else ()
-        grasp_qs.append((entry, action, (*base, *arm_q)))
+        grasp_qs.append((entry, configured, (*base, *arm_q)))
     # -- scene.xml ------------------------------------------------------------------------
     planner = loaded.problem.planner
     lines = ['<?xml version="1.0"?>',
@@ -381,7 +385,12 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
             if key == "_max planning time":
                 attrs["time_limit"] = _fmt(min(3600.0, float(par.value)))
             elif key == "range":
-                params.append(("range", _fmt(float(par.value) * unit)))
+                # Kautham plans over its normalised controls ([0, 1] each): its Range is not
+                # a length nor an angle. OMPL's default range is kept.
+                report.drop(f"planner parameter {par.name!r} = {par.value} "
+                            f"({loaded.problem.file.name}:{par.line}): a step in Kautham's "
+                            "normalised control space, no counterpart (OMPL's default range)")
+                continue
             elif key == "_simplify solution":
                 attrs["simplify"] = "false" if float(par.value) == 0 else "true"
             else:
@@ -406,7 +415,11 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
             lines.append("  </planner>")
         else:
             lines.append(f"  <planner name=\"{ompl_name}\"{attrs_text}/>")
-    tail = ['  <collision self_samples="0"/>', "</scene>"]
+    # A view from above the robot's workspace: the demos' rooms have walls all round.
+    span = max(xs[-1] - xs[0], ys[-1] - ys[0])
+    camera = (f'  <camera yaw="0" pitch="-65" distance="{_fmt(min(1.2 * span, 10000.0))}" '
+              f'target="{_fmt((xs[0] + xs[-1]) / 2)} {_fmt((ys[0] + ys[-1]) / 2)} 0"/>')
+    tail = ['  <collision self_samples="0"/>', camera, "</scene>"]
 
     def write_scene(region_lines: list[str], reach: float) -> None:
         bodies = []
@@ -424,7 +437,7 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
     # Objects Kautham leaves in the air (it has no gravity) are put on their support,
     # then the geometry the regions and the reach need: where each object is held, put.
     write_scene([], 1.0)
-    _settle(imp, out, placed)
+    lowered = _settle(imp, out, placed)
     for p in placed:
         if p.pddl is None:
             continue
@@ -433,7 +446,7 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
                 regions.objects.setdefault(args[1], []).append(p.pose.position)
 
     write_scene([], 1.0)
-    reach = _measure(imp, out, grasp_qs, regions, base_only)
+    reach = _measure(imp, out, grasp_qs, regions, base_only, lowered)
     region_lines: list[str] = []
     region_names: dict[str, tuple[str, str | None]] = {}
     for location in sorted(task.objects_of_type("location")):
@@ -577,12 +590,15 @@ MEET_M = 0.3
 
 
 def _measure(imp: _Importer, out: Path,
-             grasp_qs: Sequence[tuple[ActionEntry, str, tuple[float, ...]]],
-             regions: _Regions, base_only: bool) -> float:
+             grasp_qs: Sequence[tuple[ActionEntry, _Configured, tuple[float, ...]]],
+             regions: _Regions, base_only: bool, lowered: dict[str, float]) -> float:
     """Load the scene written so far and, at each configured grasp: report collisions (other
     than with the object taken) and a grasp that does not meet its object; find where each
-    object is held (the hand in its frame) and so where each place puts it. Returns the
-    attach gripper's reach: the largest gap at a grasp that meets its object, plus 2 cm."""
+    object is held (the hand in its frame) and so where each place puts it. A place of an
+    object lowered onto its support (``lowered``: label -> metres) raises the hand by as
+    much with a prismatic joint that lifts it straight up (TIAGo's torso), so that the
+    object is released where ktmpb releases it. Returns the attach gripper's reach: the
+    largest gap at a grasp that meets its object, plus 2 cm."""
     from tampbt.geometry.scene import read_scene
     from tampbt.geometry.world import CollisionWorld
 
@@ -591,34 +607,37 @@ def _measure(imp: _Importer, out: Path,
     gaps: list[float] = []
     held: dict[str, Pose] = {}
     with CollisionWorld(scene) as world:
-        for entry, action, q in grasp_qs:
+        for entry, configured, q in grasp_qs:
             obj = cfg.object_named(entry.role("object"))
             if obj is None or len(q) != world.dof:
                 continue
             label = obj.kthname
-            world.set_configuration(q)
-            hits = [c for c in world.collisions()
-                    if label not in (c.body_a, c.body_b)]
-            if hits:
-                report.warn(f"{action} (tampconfig line {entry.line}): the configuration is in "
-                            f"collision: {hits[0]}" + (f" and {len(hits) - 1} more"
-                                                       if len(hits) > 1 else ""))
             if entry.kind != "Pick":
                 continue
+            world.set_configuration(q)
+            _report_collisions(imp, world, q, label, configured, entry)
             gap = world.object_distance(label, limit=2.0)
             if gap > MEET_M:
                 report.defect(Defect(cfg.file, entry.grasps[0].line if entry.grasps else
                                      entry.line,
-                                     f"{action}: the grasp does not meet {label}: the robot is "
-                                     f"{gap:.3f} m from it at the grasp configuration"))
+                                     f"{configured.action}: the grasp does not meet {label}: "
+                                     f"the robot is {gap:.3f} m from it at the grasp "
+                                     "configuration"))
                 continue
             gaps.append(gap)
             held.setdefault(entry.role("object"),
                             world.object_pose(label).inverse() @ world.end_effector_pose())
-        for entry, _action, q in grasp_qs:
+        for entry, configured, q in grasp_qs:
+            obj = cfg.object_named(entry.role("object"))
             grasp = held.get(entry.role("object"))
-            if entry.kind != "Place" or grasp is None or len(q) != world.dof:
+            if entry.kind != "Place" or grasp is None or obj is None or len(q) != world.dof:
                 continue
+            drop = lowered.get(obj.kthname, 0.0)
+            if drop > 0.0 and not base_only:
+                q = _raise_hand(imp, world, q, drop, configured)
+            world.set_configuration(q)
+            world.set_object_pose(obj.kthname, world.end_effector_pose(q) @ grasp.inverse())
+            _report_collisions(imp, world, q, obj.kthname, configured, entry)
             put = world.end_effector_pose(q) @ grasp.inverse()
             regions.objects.setdefault(entry.role("region"), []).append(put.position)
     if base_only and gaps:
@@ -629,14 +648,51 @@ def _measure(imp: _Importer, out: Path,
     return 0.05
 
 
-def _settle(imp: _Importer, out: Path, placed: list[_Placed]) -> None:
+def _report_collisions(imp: _Importer, world: CollisionWorld, q: Sequence[float], label: str,
+                       configured: _Configured, entry: ActionEntry) -> None:
+    hits = [c for c in world.collisions(q) if label not in (c.body_a, c.body_b)]
+    if hits:
+        more = f" and {len(hits) - 1} more" if len(hits) > 1 else ""
+        imp.report.warn(f"{configured.action} (tampconfig line {entry.line}): the configured "
+                        f"configuration is in collision: {hits[0]}{more}")
+
+
+def _raise_hand(imp: _Importer, world: CollisionWorld, q: Sequence[float], drop: float,
+                configured: _Configured) -> tuple[float, ...]:
+    """``q`` with the hand ``drop`` metres higher by a prismatic joint that moves it straight
+    up, written into ``configured.configuration``; ``q`` unchanged (and said) without one."""
+    nb = 3
+    base = world.end_effector_pose(q).position
+    for i in range(nb, world.dof):
+        trial = list(q)
+        trial[i] += drop
+        moved = world.end_effector_pose(trial).position
+        shift = [m - b for m, b in zip(moved, base, strict=True)]
+        if abs(shift[2] - drop) < 1e-4 and abs(shift[0]) + abs(shift[1]) < 1e-4 \
+                and world.within_limits(trial):
+            assert configured.configuration is not None
+            values = list(configured.configuration)
+            values[i - nb] += drop
+            configured.configuration = tuple(values)
+            imp.report.map(f"{configured.action}: {world.names[i]} {drop * 100:.1f} cm higher "
+                           "than configured: the object rests that much lower than in the "
+                           "Kautham scene, and is released where ktmpb releases it")
+            return tuple(trial)
+    imp.report.warn(f"{configured.action}: the object rests {drop * 100:.1f} cm lower than in "
+                    "the Kautham scene and no joint lifts the hand straight up: it is released "
+                    "that much lower")
+    return tuple(q)
+
+
+def _settle(imp: _Importer, out: Path, placed: list[_Placed]) -> dict[str, float]:
     """Lower each object that floats above what is under it onto it (Kautham has no
-    gravity; the simulation has), and say so in the report."""
+    gravity; the simulation has), and say so in the report. Returns label -> metres."""
     from tampbt.geometry.bullet import pybullet
     from tampbt.geometry.scene import read_scene
     from tampbt.geometry.world import CollisionWorld
 
     p = pybullet()
+    lowered: dict[str, float] = {}
     with CollisionWorld(read_scene(out / "scene.xml")) as world:
         ids = {name: body for body, name in world.body_names().items()}
         skip = {world.robot_id, *([world.platform] if world.platform is not None else [])}
@@ -663,3 +719,5 @@ def _settle(imp: _Importer, out: Path, placed: list[_Placed]) -> None:
                                     item.pose.quaternion), True, item.pddl, item.line)
                 imp.report.map(f"object {item.name!r}: {gap * 100:.1f} cm above its support in "
                                f"the Kautham scene (no gravity there); lowered onto it")
+                lowered[item.name] = gap
+    return lowered
