@@ -14,6 +14,7 @@ from conftest import assert_one_line_error, assert_trees_load_in_btcpp, btcpp_ha
 from tampbt.errors import InputError
 from tampbt.geometry.scene import read_scene
 from tampbt.kautham.importer import import_kautham
+from tampbt.tamp.manager import solve_tamp
 from tampbt.tamp.problem import load_tamp_problem
 from tampbt.task import Plan
 
@@ -22,6 +23,7 @@ IOC = KAUTHAM / "iocroblab-kautham"
 ROOMS = (KAUTHAM / "andacas-task_and_motion_planning@b48ebbe1" / "ktmpb" / "ktmpb_interfaces"
          / "demos" / "OMPL_geo_demos" / "Table_Rooms_R2")
 ROOMS_IOC = IOC / "demos" / "OMPL_geo_demos" / "Table_Rooms_R2"
+WAREHOUSE = IOC / "demos" / "OMPL_geo_demos" / "Tiago_warehouse"
 KITCHEN = (KAUTHAM / "andacas-task_and_motion_planning@b48ebbe1" / "ktmpb" / "ktmpb_interfaces"
            / "demos" / "OMPL_geo_demos" / "Tiago-kitchen")
 
@@ -96,7 +98,9 @@ def kitchen_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_tiago_kitchen_imported_and_run(kitchen_run: Path) -> None:
     scene = read_scene(kitchen_run / "imported" / "scene.xml")
     (robot,) = scene.robots
-    assert robot.mobile_base is not None and robot.end_effector == "arm_tool_link"
+    # arm_tool_link (ktmpb's <Link> 14) points x at the fingers; tampbt approaches along z:
+    # a fixed frame turned a quarter turn is added and planned
+    assert robot.mobile_base is not None and robot.end_effector == "tampbt_tool"
     assert robot.joints[0] == "torso_lift_joint" and len(robot.joints) == 10
     assert robot.gripper is not None and len(robot.gripper.joints) == 2
     report = json.loads((kitchen_run / "imported" / "import-report.json").read_text())
@@ -113,6 +117,28 @@ def test_tiago_kitchen_imported_and_run(kitchen_run: Path) -> None:
 
 def test_tiago_kitchen_trees_load_in_btcpp(kitchen_run: Path) -> None:
     assert_trees_load_in_btcpp(btcpp_harness(), kitchen_run / "run" / "bt")
+
+
+def test_tiago_warehouse_imported_and_planned(tmp_path: Path) -> None:
+    # IK-based entries: <Grasptransf> -> the can's grasps, <Poseregion> -> counter C's region
+    result = import_kautham(WAREHOUSE / "tampconfig_warehouse_can.xml", tmp_path / "w")
+    scene = read_scene(result.scene)
+    (can,) = scene.objects
+    assert [g.name for g in can.grasps] == ["lateralgrasp1", "lateralgrasp2", "lateralgrasp3"]
+    region = next(r for r in scene.regions if r.name == "counterc")
+    assert region.size[:2] == pytest.approx((0.2, 0.2))
+    assert region.pose.position[:2] == pytest.approx((4.3875, 4.9225))
+    report = result.report
+    # ktmpb reads <Pose> 1 0 0 0 as a quaternion: the can upside down, unlike <Initial>
+    assert any("180 deg from the <Initial> one" in d.message for d in report.defects)
+    problem = load_tamp_problem(str(result.tamp))
+    assert problem.config.configurations is not None
+    assert not problem.config.configurations.only  # the pick and place are planned by IK
+    solution = solve_tamp(problem)
+    reference = Plan.parse((WAREHOUSE / "ff-domains" / "manipulation_problem_warehouse_can.ff")
+                           .read_text())
+    assert len(solution.plan) <= len(reference) == 4
+    assert [s.kind for s in solution.steps] == ["move", "pick", "move", "place"]
 
 
 # ------------------------------------------------------------------ errors

@@ -36,6 +36,9 @@ from tampbt.task.problem import PlanningTask
 if TYPE_CHECKING:
     from tampbt.geometry.world import CollisionWorld
 
+# The frame added to a converted robot whose end effector does not point z at its fingers.
+TOOL_LINK = "tampbt_tool"
+
 # Kautham planner names -> OMPL geometric planners the scene takes.
 PLANNERS = {"omplrrtconnect": "RRTConnect", "omplrrt": "RRT", "omplrrtstar": "RRTstar",
             "omplprm": "PRM", "omplprmstar": "PRMstar", "omplkpiece": "KPIECE1",
@@ -65,6 +68,7 @@ class _Placed:
     movable: bool
     pddl: str | None
     line: int
+    grasps: list[tuple[str, Pose]] = field(default_factory=list)
 
 
 @dataclass
@@ -85,6 +89,10 @@ class _Regions:
 
     base: dict[str, list[tuple[float, float]]] = field(default_factory=dict)
     objects: dict[str, list[tuple[float, float, float]]] = field(default_factory=dict)
+    # ktmpb's <Poseregion> (x and y ranges, the object's label): the place region itself
+    pose_regions: dict[str, tuple[float, float, float, float, str]] = field(
+        default_factory=dict)
+    boxes: dict[str, tuple[list[float], list[float]]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -326,15 +334,14 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
             report.drop(f"{cfg.file.name}:{entry.grasps[1].line}: {action}: grasps after the "
                         f"first ({', '.join(g.name for g in entry.grasps[1:])}) are not tried "
                         "(one configuration per configured action)")
+        if grasp is None:
+            _ik_entry(imp, entry, action, placed, regions)
+            continue
         for tag, value in (("Pose", entry.pose), ("Grasptransf", entry.grasp_transforms),
                            ("Poseregion", entry.pose_region)):
             if value:
                 report.drop(f"{cfg.file.name}:{entry.line}: {action}: <{tag}> not used "
-                            "(the importer maps controls, not IK targets)")
-        if grasp is None:
-            report.drop(f"{cfg.file.name}:{entry.line}: {action} has no <Graspcontrols>: "
-                        "not configured (left to IK)")
-            continue
+                            "(its <Graspcontrols> are)")
         base = imp.base_of(grasp)
         regions.base.setdefault(region, []).append(base[:2])
         reg = c.get("region")
@@ -355,6 +362,23 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
              f"{loaded.problem.file.name}; lengths x {_fmt(unit)} (metres). -->",
              f"<scene name={quoteattr(cfg.file.stem)}>"]
     robot_name = loaded.robot_name
+    tcp = _approach_tcp(robot_urdf, end_effector, [j.link for j in grip]) if grip else None
+    if tcp is not None:
+        # tampbt approaches along the end effector's z axis: a fixed frame turned so that
+        # its z points to the fingers is added to the converted URDF, and planned instead
+        text = robot_urdf.read_text(encoding="utf-8")
+        tool = (f'  <link name="{TOOL_LINK}"><inertial><mass value="0.001"/>'
+                 '<inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/>'
+                 f'</inertial></link>\n  <joint name="{TOOL_LINK}_joint" type="fixed">'
+                 f'<parent link={quoteattr(end_effector)}/><child link="{TOOL_LINK}"/>'
+                 f'<origin xyz="0 0 0" rpy="{_values(_rpy(tcp))}"/></joint>\n')
+        end = text.rindex("</robot>")
+        robot_urdf.write_text(text[:end] + tool + text[end:], encoding="utf-8")
+        report.map(f"end effector {TOOL_LINK!r}: {end_effector} turned so that its z axis "
+                   "points to the fingers (tampbt approaches along z; the grasps turned alike)")
+        for p in placed:
+            p.grasps = [(name, g @ tcp) for name, g in p.grasps]
+        end_effector = TOOL_LINK
     lines.append(f"  <robot name={quoteattr(robot_name)} "
                  f"urdf={quoteattr(str(robot_urdf.relative_to(out)))} xyz=\"0 0 {_fmt(z)}\" "
                  f"end_effector={quoteattr(end_effector)}>")
@@ -368,8 +392,9 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
     if base_only:
         lines.append('    <gripper type="attach" reach="{reach}" lift="0.01"/>')
     else:
-        open_values = [max(confs, key=lambda c: c.joints[robot.joints.index(j)]).joints[
-            robot.joints.index(j)] * (unit if j.kind == "prismatic" else 1.0) for j in grip]
+        # open = the joints' upper limit: a configured half-open gripper (the warehouse's
+        # controls at 0.5) does not fit round the can
+        open_values = [j.upper * (unit if j.kind == "prismatic" else 1.0) for j in grip]
         if grip:
             lines.append(f"    <gripper joints={quoteattr(' '.join(j.joint for j in grip))} "
                          f"open=\"{_values(open_values)}\" "
@@ -425,11 +450,18 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
         bodies = []
         for p in placed:
             tag, key = ("object", "label") if p.movable else ("obstacle", "name")
-            bodies.append(f"  <{tag} {key}={quoteattr(p.name)} "
-                          f"urdf={quoteattr(str(p.urdf.relative_to(out)))} "
-                          f"xyz=\"{_values(p.pose.position)}\" "
-                          f"quat=\"{_values(p.pose.quaternion)}\""
-                          + (' mass="0.1"' if p.movable else "") + "/>")
+            head = (f"  <{tag} {key}={quoteattr(p.name)} "
+                    f"urdf={quoteattr(str(p.urdf.relative_to(out)))} "
+                    f"xyz=\"{_values(p.pose.position)}\" "
+                    f"quat=\"{_values(p.pose.quaternion)}\""
+                    + (' mass="0.1"' if p.movable else ""))
+            if not p.grasps:
+                bodies.append(head + "/>")
+                continue
+            bodies.append(head + ">")
+            bodies += [f"    <grasp name={quoteattr(name)} xyz=\"{_values(g.position)}\" "
+                       f"quat=\"{_values(g.quaternion)}\"/>" for name, g in p.grasps]
+            bodies.append(f"  </{tag}>")
         text = "\n".join([*lines, *region_lines, *tail]) + "\n"
         text = text.replace("{bodies}", "\n".join(bodies)).replace("{reach}", _fmt(reach))
         (out / "scene.xml").write_text(text, encoding="utf-8")
@@ -453,7 +485,12 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
         obj_points = regions.objects.get(location, [])
         base_points = regions.base.get(location, [])
         scene_region = base_region = None
-        if obj_points:
+        if location in regions.boxes:
+            centre, size = regions.boxes[location]
+            scene_region = location
+            region_lines.append(f"  <region name={quoteattr(location)} "
+                                f"xyz=\"{_values(centre)}\" size=\"{_values(size)}\"/>")
+        elif obj_points:
             centre, size = _box(obj_points, 0.1, 3)
             scene_region = location
             region_lines.append(f"  <region name={quoteattr(location)} xyz=\"{_values(centre)}\" "
@@ -507,7 +544,13 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
         kind, mapping = roles
         attrs_text = " ".join(f"{role}=\"{var}\"" for role, var in mapping)
         t.append(f"    <{kind} name={quoteattr(name)} {attrs_text}/>")
-    t += ["  </actions>", '  <configurations only="true">']
+    ik_entries = [e for e in cfg.actions if e.kind != "Move" and not e.grasps]
+    only = "false" if ik_entries else "true"
+    if ik_entries:
+        report.drop(f"<configurations only=\"true\">: {len(ik_entries)} Pick/Place entr"
+                    f"{'y is' if len(ik_entries) == 1 else 'ies are'} planned by IK, so task "
+                    "planning may use every grounding (only=\"false\")")
+    t += ["  </actions>", f'  <configurations only="{only}">']
     seen: set[str] = set()
     for item in imp.configured:
         if item.action in seen:
@@ -640,6 +683,7 @@ def _measure(imp: _Importer, out: Path,
             _report_collisions(imp, world, q, obj.kthname, configured, entry)
             put = world.end_effector_pose(q) @ grasp.inverse()
             regions.objects.setdefault(entry.role("region"), []).append(put.position)
+        _pose_region_boxes(world, regions)
     if base_only and gaps:
         reach = min(1.0, max(gaps) + 0.02)
         report.map(f"attach gripper reach {reach:.3f} m: the largest gap between the robot and "
@@ -696,7 +740,7 @@ def _settle(imp: _Importer, out: Path, placed: list[_Placed]) -> dict[str, float
     with CollisionWorld(read_scene(out / "scene.xml")) as world:
         ids = {name: body for body, name in world.body_names().items()}
         skip = {world.robot_id, *([world.platform] if world.platform is not None else [])}
-        for i, item in enumerate(placed):
+        for item in placed:
             body = ids.get(item.name)
             if not item.movable or body is None:
                 continue
@@ -715,9 +759,128 @@ def _settle(imp: _Importer, out: Path, placed: list[_Placed]) -> dict[str, float
             gap = low[2] - max(h[3][2] for h in hits)
             if gap > 0.002:
                 x, y, z = item.pose.position
-                placed[i] = _Placed(item.name, item.urdf, Pose.of((x, y, z - gap),
-                                    item.pose.quaternion), True, item.pddl, item.line)
+                item.pose = Pose.of((x, y, z - gap), item.pose.quaternion)
                 imp.report.map(f"object {item.name!r}: {gap * 100:.1f} cm above its support in "
                                f"the Kautham scene (no gravity there); lowered onto it")
                 lowered[item.name] = gap
     return lowered
+
+
+def _ik_entry(imp: _Importer, entry: ActionEntry, action: str, placed: list[_Placed],
+              regions: _Regions) -> None:
+    """A Pick or Place without <Graspcontrols>: ktmpb computes its configuration by IK, and
+    so does tampbt's pick or place kind. A Pick's <Grasptransf> become the object's grasps
+    (the hand in the object frame, tried in order); a Place's <Poseregion> is its region."""
+    cfg, report, unit = imp.loaded.config, imp.report, imp.unit
+    obj = cfg.object_named(entry.role("object"))
+    body = next((p for p in placed if obj is not None and p.name == obj.kthname), None)
+    where = f"{cfg.file.name}:{entry.line}"
+    if obj is None or body is None:
+        report.drop(f"{where}: {action}: its object is not in <Initial>: not mapped")
+        return
+    if entry.kind == "Pick":
+        if not entry.grasp_transforms:
+            report.drop(f"{where}: {action} has neither <Graspcontrols> nor <Grasptransf>")
+            return
+        for g in entry.grasp_transforms:
+            v = g.values
+            name = g.name or f"grasp{len(body.grasps) + 1}"
+            if name not in [n for n, _ in body.grasps]:
+                body.grasps.append((name, Pose.of([x * unit for x in v[:3]], v[3:7])))
+                report.map(f"{cfg.file.name}:{g.line}: <Grasptransf grasp={name!r}> -> grasp "
+                           f"{name!r} of {body.name!r} (planned by IK)")
+        if entry.pose is not None:
+            pose = Pose.of(entry.pose[:3], entry.pose[3:7])
+            angle = pose.angle_distance(obj.pose())
+            if angle > 1e-3:
+                report.defect(Defect(cfg.file, entry.line, f"{action}: <Pose> orientation "
+                                     f"{' '.join(f'{x:g}' for x in entry.pose[3:7])} (qx qy qz "
+                                     f"qw, as ktmpb reads it) is {math.degrees(angle):.0f} deg "
+                                     f"from the <Initial> one (line {obj.line}, axis-angle); "
+                                     "the grasps are taken in the <Initial> object frame"))
+        return
+    if entry.pose_region is not None and len(entry.pose_region) >= 5:
+        x0, x1, y0, y1 = (v * unit for v in entry.pose_region[:4])
+        regions.pose_regions[entry.role("region")] = (min(x0, x1), max(x0, x1), min(y0, y1),
+                                                      max(y0, y1), body.name)
+        report.map(f"{where}: {action}: <Poseregion> -> the region {entry.role('region')!r} "
+                   "(its spots planned by IK; its orientation is not used)")
+    elif entry.pose is not None:
+        x, y = entry.pose[0] * unit, entry.pose[1] * unit
+        regions.pose_regions[entry.role("region")] = (x - 0.02, x + 0.02, y - 0.02, y + 0.02,
+                                                      body.name)
+        report.map(f"{where}: {action}: <Pose> -> a 4 cm region {entry.role('region')!r} "
+                   "around it (planned by IK)")
+    else:
+        report.drop(f"{where}: {action} has neither <Graspcontrols> nor <Pose>/<Poseregion>")
+
+
+def _pose_region_boxes(world: CollisionWorld, regions: _Regions) -> None:
+    """Each <Poseregion> as a region box at the height the object's origin has when it
+    stands on what is under the region's centre."""
+    from tampbt.geometry.bullet import pybullet
+
+    p = pybullet()
+    ids = {name: body for body, name in world.body_names().items()}
+    for location, (x0, x1, y0, y1, label) in regions.pose_regions.items():
+        body = ids.get(label)
+        if body is None:
+            continue
+        low, _high = p.getAABB(body, physicsClientId=world.client)
+        above = world.object_pose(label).position[2] - low[2]
+        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+        hits = [h for h in p.rayTestBatch([(cx, cy, 10.0)], [(cx, cy, -10.0)],
+                                          physicsClientId=world.client)
+                if h[0] >= 0 and h[0] not in (body, world.robot_id)]
+        support = max((h[3][2] for h in hits), default=0.0)
+        # tampbt's place puts a URDF object's origin on the region's bottom face
+        regions.boxes[location] = ([cx, cy, support + above + 0.02],
+                                   [max(x1 - x0, 0.04), max(y1 - y0, 0.04), 0.04])
+
+
+def _approach_tcp(urdf: Path, end_effector: str, fingers: Sequence[str]) -> Pose | None:
+    """A rotation of the end-effector frame whose z axis points towards the fingers, when
+    its own z axis does not (TIAGo's arm_tool_link points x at them); None if it does."""
+    from tampbt.geometry.bullet import connect, pybullet
+
+    p = pybullet()
+    client = connect()
+    try:
+        body = p.loadURDF(str(urdf), useFixedBase=True, physicsClientId=client)
+        links = {p.getJointInfo(body, i, physicsClientId=client)[12].decode(): i
+                 for i in range(p.getNumJoints(body, physicsClientId=client))}
+
+        def frame(name: str) -> Pose:
+            if name not in links:
+                return Pose.of(*p.getBasePositionAndOrientation(body, physicsClientId=client))
+            state = p.getLinkState(body, links[name], computeForwardKinematics=True,
+                                   physicsClientId=client)
+            return Pose(state[4], state[5])
+
+        def centre(name: str) -> tuple[float, float, float]:
+            # the finger's geometry, not its frame (at the finger joint, behind the tool)
+            low, high = p.getAABB(body, links[name], physicsClientId=client)
+            return ((low[0] + high[0]) / 2, (low[1] + high[1]) / 2, (low[2] + high[2]) / 2)
+
+        ee = frame(end_effector)
+        points = [ee.inverse().transform_point(centre(f)) for f in fingers if f in links]
+    finally:
+        p.disconnect(physicsClientId=client)
+    if not points:
+        return None
+    d = [sum(pt[i] for pt in points) / len(points) for i in range(3)]
+    axis = max(range(3), key=lambda i: abs(d[i]))
+    if axis == 2 and d[2] > 0:
+        return None
+    half = math.sqrt(0.5)
+    turns = {0: (0.0, half, 0.0, half) if d[0] > 0 else (0.0, -half, 0.0, half),
+             1: (-half, 0.0, 0.0, half) if d[1] > 0 else (half, 0.0, 0.0, half),
+             2: (1.0, 0.0, 0.0, 0.0)}
+    return Pose.of((0.0, 0.0, 0.0), turns[axis])
+
+
+def _rpy(pose: Pose) -> tuple[float, float, float]:
+    """Roll, pitch, yaw (URDF's fixed x, y, z axes) of ``pose``'s rotation."""
+    m = pose.matrix()
+    pitch = math.asin(max(-1.0, min(1.0, -m[2, 0])))
+    return (math.atan2(m[2, 1], m[2, 2]), pitch, math.atan2(m[1, 0], m[0, 0]))
