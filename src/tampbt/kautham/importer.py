@@ -440,11 +440,7 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
             lines.append("  </planner>")
         else:
             lines.append(f"  <planner name=\"{ompl_name}\"{attrs_text}/>")
-    # A view from above the robot's workspace: the demos' rooms have walls all round.
-    span = max(xs[-1] - xs[0], ys[-1] - ys[0])
-    camera = (f'  <camera yaw="0" pitch="-65" distance="{_fmt(min(1.2 * span, 10000.0))}" '
-              f'target="{_fmt((xs[0] + xs[-1]) / 2)} {_fmt((ys[0] + ys[-1]) / 2)} 0"/>')
-    tail = ['  <collision self_samples="0"/>', camera, "</scene>"]
+    tail = ['  <collision self_samples="0"/>', "{camera}", "</scene>"]
 
     def write_scene(region_lines: list[str], reach: float) -> None:
         bodies = []
@@ -464,6 +460,7 @@ def _write(imp: _Importer, out: Path, final: Path) -> ImportReport:
             bodies.append(f"  </{tag}>")
         text = "\n".join([*lines, *region_lines, *tail]) + "\n"
         text = text.replace("{bodies}", "\n".join(bodies)).replace("{reach}", _fmt(reach))
+        text = text.replace("{camera}", _camera(regions, placed))
         (out / "scene.xml").write_text(text, encoding="utf-8")
 
     # Objects Kautham leaves in the air (it has no gravity) are put on their support,
@@ -884,3 +881,17 @@ def _rpy(pose: Pose) -> tuple[float, float, float]:
     m = pose.matrix()
     pitch = math.asin(max(-1.0, min(1.0, -m[2, 0])))
     return (math.atan2(m[2, 1], m[2, 2]), pitch, math.atan2(m[1, 0], m[0, 0]))
+
+
+def _camera(regions: _Regions, placed: Sequence[_Placed]) -> str:
+    """A view from above onto where the task happens (the configured base positions and
+    the objects): the demos' rooms have walls all round, and their limits are far wider."""
+    points = [(x, y) for ps in regions.base.values() for x, y in ps]
+    points += [(p.pose.position[0], p.pose.position[1]) for p in placed if p.movable]
+    if not points:
+        return ""
+    xs = [x for x, _ in points]
+    ys = [y for _, y in points]
+    span = max(max(xs) - min(xs), max(ys) - min(ys)) + 1.0
+    return (f'  <camera yaw="0" pitch="-70" distance="{_fmt(min(1.8 * span, 10000.0))}" '
+            f'target="{_fmt((min(xs) + max(xs)) / 2)} {_fmt((min(ys) + max(ys)) / 2)} 0"/>')
