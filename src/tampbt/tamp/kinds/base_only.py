@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from tampbt.geometry.pose import Pose
+from tampbt.geometry.pose import Pose, wrap_angle
 from tampbt.geometry.regions import scene_region
 from tampbt.tamp.kinds.base import ActionInfeasible, MotionState, MotionTools
 from tampbt.task import GroundAction
@@ -138,7 +138,7 @@ def place(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[s
             break
         search.tried += 1
         for turn in (0.0, math.pi / 2, -math.pi / 2, math.pi):
-            yaw = math.remainder(held.yaw() + turn, 2 * math.pi)
+            yaw = wrap_angle(held.yaw() + turn)
             placement = Pose(position, keep_upright(held, yaw))
             goal = base_configuration(world, start, placement @ base_in_object)
             try:
