@@ -15,8 +15,9 @@ Imports a ktmpb TAMP configuration (<Config>) and the Kautham problem it names (
   OUT/scene.xml           the scene: the robot (a mobile base, its arm and gripper, or a
                           base-only robot with an attach gripper), obstacles, objects,
                           regions sized from the configurations, the planner
-  OUT/tamp.xml            the TAMP configuration: <configurations only="true"> holds the
-                          ktmpb entries' controls as explicit configurations
+  OUT/tamp.xml            the TAMP configuration: <configurations> holds the ktmpb
+                          entries' controls as explicit configurations (entries given as
+                          IK targets become grasps and place regions)
   OUT/domain.pddl, OUT/problem.pddl   copies of the PDDL
   OUT/models/             the models converted for pybullet (.iv, .wrl, .dae -> .obj)
   OUT/import-report.md, .json   what was mapped, what was dropped, the data defects

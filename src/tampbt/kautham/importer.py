@@ -1,10 +1,12 @@
 """``tampbt import-kautham``: a ktmpb configuration and its Kautham problem -> tampbt files.
 
-Writes into the output folder: ``scene.xml`` (docs/scene.md), ``tamp.xml`` with
-``<configurations only="true">`` (the ktmpb entries' controls mapped to explicit
-configurations: ``base=`` for the base, ``pre=``/``configuration=``/``after=`` for the
-arm), ``domain.pddl`` and ``problem.pddl`` (copies), ``models/`` (the converted URDFs) and
-``import-report.md``/``.json`` (what was mapped, what was dropped, the data defects).
+Writes into the output folder: ``scene.xml`` (docs/scene.md), ``tamp.xml`` whose
+``<configurations>`` hold the ktmpb entries' controls as explicit configurations
+(``base=`` for the base, ``pre=``/``configuration=``/``after=`` for the arm; entries given
+by IK targets instead, ``<Grasptransf>``/``<Poseregion>``, become object grasps and place
+regions for tampbt's own pick and place), ``domain.pddl`` and ``problem.pddl`` (copies),
+``models/`` (the converted URDFs) and ``import-report.md``/``.json`` (what was mapped,
+what was dropped, the data defects). docs/kautham.md has the whole mapping.
 
 Nothing is written unless the whole import succeeds: the files are made in a fresh folder
 beside the output and moved into place at the end.
@@ -838,12 +840,13 @@ def _pose_region_boxes(world: CollisionWorld, regions: _Regions) -> None:
 def _approach_tcp(urdf: Path, end_effector: str, fingers: Sequence[str]) -> Pose | None:
     """A rotation of the end-effector frame whose z axis points towards the fingers, when
     its own z axis does not (TIAGo's arm_tool_link points x at them); None if it does."""
-    from tampbt.geometry.bullet import connect, pybullet
+    from tampbt.geometry.bullet import connect, pybullet, quiet_fds
 
     p = pybullet()
     client = connect()
     try:
-        body = p.loadURDF(str(urdf), useFixedBase=True, physicsClientId=client)
+        with quiet_fds():  # pybullet prints its warnings (links without inertia) on stdout
+            body = p.loadURDF(str(urdf), useFixedBase=True, physicsClientId=client)
         links = {p.getJointInfo(body, i, physicsClientId=client)[12].decode(): i
                  for i in range(p.getNumJoints(body, physicsClientId=client))}
 
