@@ -468,9 +468,6 @@ class _Grasp:
 # --------------------------------------------------------------------------- backend
 
 
-ATTACH_ERP = 0.9
-"""Error reduction of an attach gripper's constraint (Bullet's default is 0.2)."""
-
 LIMIT_SLACK = 0.01
 """rad or m: a measured joint this far beyond a limit is reported at the limit."""
 
@@ -1088,10 +1085,6 @@ class SimBackend:
             rid, self._ee_link, body, -1, p.JOINT_FIXED, [0, 0, 0], list(rel.position),
             [0, 0, 0], list(rel.quaternion), [0, 0, 0, 1], physicsClientId=cid)
         p.changeConstraint(constraint, maxForce=self.settings.grasp_max_force, physicsClientId=cid)
-        if self._attaches:
-            # the kinematic base jumps each step: a stiff constraint keeps the carried object
-            # within millimetres of where the plan has it (Bullet's default lagged 1.7 cm)
-            p.changeConstraint(constraint, erp=ATTACH_ERP, physicsClientId=cid)
         # The constraint carries the object; finger contacts would only fight it. The
         # fingers stay where they stopped, around the object.
         self._set_gripper_contacts(body, enabled=False)
