@@ -11,6 +11,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from tampbt.errors import PlanningError
+from tampbt.geometry.bullet import joint_positions, link_state
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.world import CollisionWorld, Contact
 
@@ -48,8 +49,9 @@ def solve_ik(
         raise PlanningError(
             f"IK target at position {' '.join(f'{v:g}' for v in pos_check)} is unreachable: "
             f"beyond {MAX_TARGET_M:g} m", hint="check the scene's poses and units (metres)")
-    p = world._p
-    cid, rid, ee = world.client, world.robot_id, world.ee_link
+    p, cid, rid = world.bullet, world.client, world.robot_id
+    model = world.robot_model
+    ee = model.ee_link
     arm = world.group_indices("arm")
     too_far = _beyond_reach(world, pos_check)
     if too_far is not None:
@@ -65,23 +67,22 @@ def solve_ik(
     else:
         seed_list = [np.asarray(s, dtype=float) for s in seeds]
     # calculateInverseKinematics works over every movable joint, in index order.
-    movable = [j for j in range(p.getNumJoints(rid, physicsClientId=cid))
-               if p.getJointInfo(rid, j, physicsClientId=cid)[2] != p.JOINT_FIXED]
-    slots = [movable.index(j) for j in world.arm_joint_indices]
+    movable = model.movable_joints
+    slots = [movable.index(j) for j in model.arm_joints]
     pos, orn = target.as_lists()
     best = (float("inf"), float("inf"))
     collisions: list[Contact] = []
     q = current.copy()
     # Null-space IK (limits as soft constraints) for every other seed: plain damped least
     # squares plus clipping can stall at a limit that the null-space variant avoids.
-    info = [p.getJointInfo(rid, j, physicsClientId=cid) for j in movable]
-    ll = [float(i[8]) for i in info]
-    ul = [float(i[9]) for i in info]
+    info = [model.joints[j] for j in movable]
+    ll = [float(i.lower_limit) for i in info]
+    ul = [float(i.upper_limit) for i in info]
     jr = [max(1e-3, u - lo) for lo, u in zip(ll, ul, strict=True)]
     for attempt, seed in enumerate(seed_list):
         guess = np.clip(np.asarray(seed, dtype=float), lower, upper)
         use_null_space = attempt % 2 == 1
-        rest = [p.getJointState(rid, j, physicsClientId=cid)[0] for j in movable]
+        rest = joint_positions(p, cid, rid, movable)
         for s, v in zip(slots, guess, strict=True):
             rest[s] = float(v)
         for _ in range(restarts):
@@ -143,13 +144,14 @@ def _beyond_reach(world: CollisionWorld, target: np.ndarray) -> tuple[float, flo
     can stretch, else None. The reach bound is the sum of the (configuration-independent)
     distances between consecutive joint frames along the chain, plus prismatic travel; it
     is only used when every movable joint on the chain is an arm joint."""
-    p, cid, rid = world._p, world.client, world.robot_id
-    arm_joints = list(world.arm_joint_indices)
+    p, cid, rid = world.bullet, world.client, world.robot_id
+    model = world.robot_model
+    arm_joints = list(model.arm_joints)
     chain = []
-    link = world.ee_link
+    link = model.ee_link
     while link >= 0:
         chain.append(link)
-        link = p.getJointInfo(rid, link, physicsClientId=cid)[16]
+        link = model.joints[link].parent_index
     chain.reverse()
     if not arm_joints or any(j not in chain for j in arm_joints):
         return None
@@ -157,16 +159,14 @@ def _beyond_reach(world: CollisionWorld, target: np.ndarray) -> tuple[float, flo
     points = []
     travel = 0.0
     for j in chain[first:]:
-        info = p.getJointInfo(rid, j, physicsClientId=cid)
-        if info[2] != p.JOINT_FIXED:
+        info = model.joints[j]
+        if info.type != p.JOINT_FIXED:
             if j not in arm_joints:
                 return None  # a joint IK moves but the arm does not plan: no bound
-            if info[2] == p.JOINT_PRISMATIC:
-                travel += abs(float(info[9]) - float(info[8]))
-            points.append(np.asarray(p.getLinkState(rid, j, computeForwardKinematics=True,
-                                                    physicsClientId=cid)[4]))
-    points.append(np.asarray(p.getLinkState(rid, world.ee_link, computeForwardKinematics=True,
-                                            physicsClientId=cid)[4]))
+            if info.type == p.JOINT_PRISMATIC:
+                travel += abs(float(info.upper_limit) - float(info.lower_limit))
+            points.append(np.asarray(link_state(p, cid, rid, j).frame_position))
+    points.append(np.asarray(link_state(p, cid, rid, model.ee_link).frame_position))
     reach = travel + sum(float(np.linalg.norm(b - a)) for a, b in itertools.pairwise(points))
     distance = float(np.linalg.norm(target - points[0]))
     # Generous margin: this only has to catch targets that are plainly out of reach.
@@ -200,7 +200,8 @@ def _refine(
 ) -> np.ndarray:
     """Damped least squares steps with the joint limits enforced at every step: finishes
     what pybullet's solver leaves near a limit."""
-    p, cid, rid, ee = world._p, world.client, world.robot_id, world.ee_link
+    p, cid, rid = world.bullet, world.client, world.robot_id
+    ee = world.robot_model.ee_link
     x = q[arm].copy()
     full = q.copy()
     for _ in range(iterations):
@@ -210,7 +211,7 @@ def _refine(
                     _rotation_error(reached, target)]
         if np.linalg.norm(err[:3]) < 1e-5 and np.linalg.norm(err[3:]) < 1e-4:
             break
-        joints = [p.getJointState(rid, j, physicsClientId=cid)[0] for j in movable]
+        joints = joint_positions(p, cid, rid, movable)
         zeros = [0.0] * len(movable)
         lin, ang = p.calculateJacobian(rid, ee, [0, 0, 0], joints, zeros, zeros,
                                        physicsClientId=cid)

@@ -12,7 +12,7 @@ from tampbt.geometry.world import CollisionWorld
 
 
 def _scene_bounds(world: CollisionWorld) -> tuple[np.ndarray, np.ndarray]:
-    p, cid = world._p, world.client
+    p, cid = world.bullet, world.client
     lo = np.full(3, np.inf)
     hi = np.full(3, -np.inf)
     for body in world.body_names():
@@ -37,7 +37,7 @@ def render_image(
     Camera settings not given come from the scene's ``<camera>``; without those the
     camera looks at the centre of everything at a distance that fits it all.
     """
-    p, cid = world._p, world.client
+    p, cid = world.bullet, world.client
     cam = world.scene.camera
     yaw = cam.yaw if yaw is None else yaw
     pitch = cam.pitch if pitch is None else pitch
@@ -65,7 +65,7 @@ def _add_floor(world: CollisionWorld, z: float, centre: np.ndarray, size: float)
     # Visual only (no collision shape), so planning in this world is unaffected.
     if getattr(world, "_floor_visual", None) is not None:
         return
-    p, cid = world._p, world.client
+    p, cid = world.bullet, world.client
     half = max(1.5, size * 0.9)
     vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[half, half, 0.005],
                               rgbaColor=[0.82, 0.80, 0.76, 1], physicsClientId=cid)

@@ -13,22 +13,37 @@ matter. Which pairs can matter is decided once at load with collision groups:
 * robot link pairs that are adjacent, touch at home, or never touched in random samples
   are switched off with ``setCollisionFilterPair``; a grasped object is switched off
   against the gripper links that hold it.
+
+What the world knows about the planned robot (joint indices, limits, speeds, links) is
+its :class:`~tampbt.geometry.robot_model.RobotModel`. How it gets its client and builds
+bodies is a :class:`BodyFactory`: planning's by default; the simulation passes one that
+gives objects their mass and lets every pair collide.
 """
 
 from __future__ import annotations
 
 import contextlib
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from types import ModuleType
 
 import numpy as np
 
-from tampbt.errors import InputError, read_text_file
-from tampbt.geometry.bullet import connect, pybullet, quiet_fds
+from tampbt.errors import InputError
+from tampbt.geometry.bullet import (
+    CONTACT_DISTANCE,
+    base_inertial_frame,
+    closest_points,
+    connect,
+    contact_points,
+    joint_infos,
+    link_state,
+    pybullet,
+    quiet_fds,
+)
 from tampbt.geometry.pose import Floats, Pose
-from tampbt.geometry.scene import BASE_JOINTS, Body, Mimic, RobotSpec, Scene, Shape
-from tampbt.xmlfile import parse_xml
+from tampbt.geometry.robot_model import GripperMimic, RobotModel, urdf_mimics
+from tampbt.geometry.scene import BASE_JOINTS, Body, RobotSpec, Scene, Shape
 
 ROBOT_GROUP = 1
 OBSTACLE_GROUP = 2
@@ -36,6 +51,37 @@ OBJECT_GROUP = 4
 _ALL = ROBOT_GROUP | OBSTACLE_GROUP | OBJECT_GROUP
 
 Checker = Callable[[Floats], bool]
+
+
+class BodyFactory:
+    """How a :class:`CollisionWorld` gets its pybullet client and builds the scene's
+    bodies. This default is planning's: a new DIRECT client, every body static, the
+    collision groups of the module docstring, the robot's self-collision filter.
+
+    A subclass changes any of the hooks; the world calls them while it loads, in scene
+    order, so that body ids (and hence a simulation's results) do not depend on them.
+    """
+
+    filter_self_collisions: bool = True
+    """Whether to switch off robot link pairs that cannot matter (it costs queries at load:
+    a world that never checks collisions, like a display copy, skips it)."""
+
+    def connect(self) -> int:
+        """The pybullet client to load into."""
+        return connect()
+
+    def collision_mask(self, group: int, mask: int) -> int:
+        """The collision mask a body of ``group`` gets (planning's: ``mask``)."""
+        return mask
+
+    def movable_body(self, world: CollisionWorld, body: Body) -> int | None:
+        """A body built for the movable object ``body`` in ``world``'s client, or ``None``
+        to build it as a static one like an obstacle. The world registers it."""
+        return None
+
+
+PLANNING = BodyFactory()
+"""The planning world's factory."""
 
 
 @dataclass(frozen=True)
@@ -59,39 +105,6 @@ class Contact:
         return f"{a} with {b} ({self.depth * 1000:.1f} mm deep)"
 
 
-@dataclass(frozen=True)
-class GripperMimic:
-    """A joint moved with a gripper joint: ``multiplier * values[driver] + offset``."""
-
-    joint: int
-    driver: int  # slot in the gripper's joints
-    multiplier: float = 1.0
-    offset: float = 0.0
-
-    def value(self, gripper_values: Floats) -> float:
-        """This joint's value for the gripper joints at ``gripper_values``."""
-        return self.multiplier * float(gripper_values[self.driver]) + self.offset
-
-
-def urdf_mimics(path: str) -> dict[str, tuple[str, float, float]]:
-    """The URDF's mimic joints: joint -> (joint it mimics, multiplier, offset)."""
-    root = parse_xml(read_text_file(path, "URDF file"), path)
-    found = {}
-    for joint in root.children:
-        if joint.tag != "joint":
-            continue
-        for child in joint.children:
-            if child.tag == "mimic" and "joint" in child.attrib and "name" in joint.attrib:
-                try:
-                    mult = float(child.attrib.get("multiplier", 1.0))
-                    off = float(child.attrib.get("offset", 0.0))
-                except ValueError:
-                    raise InputError("mimic multiplier/offset must be numbers", file=path,
-                                     line=child.line) from None
-                found[joint.attrib["name"]] = (child.attrib["joint"], mult, off)
-    return found
-
-
 @dataclass
 class _Attachment:
     body: int
@@ -104,14 +117,23 @@ class CollisionWorld:
 
     Configurations are vectors over :attr:`names`: ``base_x base_y base_yaw`` for a
     mobile robot, then the planned joints, in the scene's order. Call :meth:`close` (or
-    use ``with``) to free the client.
+    use ``with``) to free the client. ``bodies`` decides how the client is opened and
+    bodies are built (:class:`BodyFactory`; planning's by default).
+
+    Other code may query the client directly through :attr:`bullet` and :attr:`client`
+    (contacts, link states, images) and add bodies of its own there; bodies the world
+    loaded are moved through its methods (:meth:`set_configuration`,
+    :meth:`set_body_pose`, :meth:`place_base`), which keep held objects and the platform
+    in step.
     """
 
-    def __init__(self, scene: Scene, robot: str | None = None) -> None:
+    def __init__(self, scene: Scene, robot: str | None = None, *,
+                 bodies: BodyFactory = PLANNING) -> None:
         self.scene = scene
         self.spec: RobotSpec = self._pick_robot(scene, robot)
         self._p = pybullet()
-        self.client = self._connect()
+        self._factory = bodies
+        self.client: int = bodies.connect()
         self.collision_checks = 0
         self.margin = scene.collision.margin
         self._body_names: dict[int, str] = {}
@@ -120,18 +142,19 @@ class CollisionWorld:
         self._objects: dict[str, int] = {}
         self._attached: dict[str, _Attachment] = {}
         self.platform: int | None = None
+        self.disabled_self_pairs: frozenset[tuple[int, int]] = frozenset()
         try:
             self._load()
         except BaseException:
             self.close()
             raise
 
-    # ------------------------------------------------------------------ loading
+    @property
+    def bullet(self) -> ModuleType:
+        """The pybullet module; pass ``physicsClientId=world.client`` to every call."""
+        return self._p
 
-    def _connect(self) -> int:
-        """The pybullet client this world loads into: a new DIRECT one (the simulation
-        overrides this to open pybullet's window)."""
-        return connect()
+    # ------------------------------------------------------------------ loading
 
     @staticmethod
     def _pick_robot(scene: Scene, robot: str | None) -> RobotSpec:
@@ -161,149 +184,100 @@ class CollisionWorld:
         self.robot_id = self._load_urdf(spec.urdf, spec.base, spec.line, spec.name, 1.0, flags)
         self._set_groups(self.robot_id, ROBOT_GROUP, _ALL)
         rid = self.robot_id
+        self.robot_model = model = RobotModel.build(p, cid, rid, spec, self._error)
+        self._arm = list(model.arm_joints)  # the hot path's argument, made once
         if spec.mobile_base is None:
             # A fixed base never moves: its contact with what it stands on is by design,
             # for the base link and every link fixed to it (a URDF whose root is an empty
             # "world" link carries its real base on a fixed joint). (Pair filters, not a
             # group change: Bullet keeps pairs found before a change.)
-            for base_link in self._fixed_to_base(rid):
+            for base_link in model.fixed_to_base():
                 for body_id in self._body_names:
                     if body_id != rid:
                         for link in self._links(body_id):
                             p.setCollisionFilterPair(rid, body_id, base_link, link, 0,
                                                      physicsClientId=cid)
-        joints: dict[str, int] = {}
-        links: dict[str, int] = {p.getBodyInfo(rid, physicsClientId=cid)[0].decode(): -1}
-        self._joint_info = []
-        for j in range(p.getNumJoints(rid, physicsClientId=cid)):
-            info = p.getJointInfo(rid, j, physicsClientId=cid)
-            joints[info[1].decode()] = j
-            links[info[12].decode()] = j
-            self._joint_info.append(info)
-        self.joint_index = joints
-        self.link_index = links
-        lower, upper, velocity = [], [], []
-        self.arm_joint_indices: list[int] = []
-        for name in spec.joints:
-            if name not in joints:
-                raise self._error(
-                    f"robot {spec.name!r} has no joint {name!r}",
-                    spec.line,
-                    f"joints in the URDF: {', '.join(joints)}",
-                )
-            info = self._joint_info[joints[name]]
-            if info[2] not in (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC):
-                raise self._error(f"joint {name!r} is not revolute or prismatic", spec.line)
-            lo, hi = float(info[8]), float(info[9])
-            if lo >= hi:  # continuous joint: URDF gives no limits
-                lo, hi = -math.pi, math.pi
-            lower.append(lo)
-            upper.append(hi)
-            vmax = float(info[11]) if info[11] > 0 else 1.0
-            velocity.append(vmax * spec.velocity_scale)
-            self.arm_joint_indices.append(joints[name])
-        accel = [spec.acceleration] * len(spec.joints)
         base = spec.mobile_base
-        if base is not None:
-            lower = [base.x_limits[0], base.y_limits[0], base.yaw_limits[0], *lower]
-            upper = [base.x_limits[1], base.y_limits[1], base.yaw_limits[1], *upper]
-            velocity = [base.linear_velocity, base.linear_velocity, base.angular_velocity,
-                        *velocity]
-            accel = [base.acceleration] * 3 + accel
-            if base.shapes:
-                self.platform = self._create_shapes(base.shapes, Pose(), f"{spec.name}_base")
-                self._set_groups(self.platform, ROBOT_GROUP, _ALL)
-                # The platform carries the arm: never a collision between the two bodies'
-                # mounting links.
-                for link in range(-1, p.getNumJoints(rid, physicsClientId=cid)):
-                    p.setCollisionFilterPair(self.platform, rid, -1, link, 0, physicsClientId=cid)
-        self.names: tuple[str, ...] = spec.configuration_names
-        self.lower = np.array(lower)
-        self.upper = np.array(upper)
-        self.max_velocity = np.array(velocity)
-        self.max_acceleration = np.array(accel)
-        self.home = np.array(spec.home_configuration, dtype=float)
-        for i, (lo, hi, v) in enumerate(zip(self.lower, self.upper, self.home, strict=True)):
-            if not lo - 1e-9 <= v <= hi + 1e-9:
-                raise self._error(
-                    f"home value {v} of {self.names[i]} is outside its limits [{lo}, {hi}]",
-                    spec.line,
-                )
-        if spec.end_effector not in links:
-            raise self._error(
-                f"robot {spec.name!r} has no link {spec.end_effector!r} (end_effector)",
-                spec.line,
-                f"links: {', '.join(links)}",
-            )
-        self.ee_link = links[spec.end_effector]
-        if spec.tcp_link is not None:
-            if spec.tcp_link not in links:
-                raise self._error(f"robot {spec.name!r} has no link {spec.tcp_link!r} (tcp)",
-                                  spec.line, f"links: {', '.join(links)}")
-            self.ee_link = links[spec.tcp_link]
-        self.gripper_joint_indices: list[int] = []
-        self.touch_links: list[int] = []
-        self.gripper_mimics: list[GripperMimic] = []
+        if base is not None and base.shapes:
+            self.platform = self._create_shapes(base.shapes, Pose(), f"{spec.name}_base")
+            self._set_groups(self.platform, ROBOT_GROUP, _ALL)
+            # The platform carries the arm: never a collision between the two bodies'
+            # mounting links.
+            for link in self._links(rid):
+                p.setCollisionFilterPair(self.platform, rid, -1, link, 0, physicsClientId=cid)
         if spec.gripper is not None:
-            for name in spec.gripper.joints:
-                if name not in joints:
-                    raise self._error(f"robot {spec.name!r} has no gripper joint {name!r}",
-                                      spec.line)
-                self.gripper_joint_indices.append(joints[name])
-                self.touch_links.append(joints[name])  # a joint's child link has its index
-            for mimic in self._mimics(spec):
-                self.gripper_mimics.append(GripperMimic(
-                    joints[mimic.joint], spec.gripper.joints.index(mimic.driver),
-                    mimic.multiplier, mimic.offset))
-                self.touch_links.append(joints[mimic.joint])
-            for name in spec.gripper.touch_links:
-                if name not in links:
-                    raise self._error(f"robot {spec.name!r} has no link {name!r} (touch_links)",
-                                      spec.line)
-                self.touch_links.append(links[name])
             self.set_gripper("open")
-        self._base_is_moving = base is not None
         self._robot_com_offset = self._com_offset[rid]
         self.set_configuration(self.home)
-        self._filter_self_collisions()
+        if self._factory.filter_self_collisions:
+            self._filter_self_collisions()
 
-    def _fixed_to_base(self, body: int) -> list[int]:
-        """The base link (-1) and the links joined to it through fixed joints only."""
-        p, cid = self._p, self.client
-        fixed = [-1]
-        for j in range(p.getNumJoints(body, physicsClientId=cid)):
-            info = p.getJointInfo(body, j, physicsClientId=cid)
-            if info[2] == p.JOINT_FIXED and info[16] in fixed:
-                fixed.append(j)
-        return fixed
+    # The robot model's fields, under the names planning code has always used.
 
-    def _mimics(self, spec: RobotSpec) -> list[Mimic]:
-        """Declared mimic joints, then the URDF's mimics of the gripper joints (a mimic of
-        a mimic follows the first driver); each must be a joint of the robot."""
-        g = spec.gripper
-        assert g is not None
-        found = {m.joint: m for m in g.mimics}
-        if g.detect_mimics:
-            urdf = urdf_mimics(spec.urdf)
-            changed = True
-            while changed:  # chains: a mimic of a mimic
-                changed = False
-                for joint, (of, mult, off) in urdf.items():
-                    if joint in found or joint in g.joints:
-                        continue
-                    if of in g.joints:
-                        found[joint] = Mimic(joint, of, mult, off)
-                        changed = True
-                    elif of in found:
-                        up = found[of]
-                        found[joint] = Mimic(joint, up.driver, mult * up.multiplier,
-                                             mult * up.offset + off)
-                        changed = True
-        for m in found.values():
-            if m.joint not in self.joint_index:
-                raise self._error(f"robot {spec.name!r} has no joint {m.joint!r} (<mimic>)",
-                                  spec.line)
-        return list(found.values())
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Configuration names: ``base_x base_y base_yaw`` if mobile, then the joints."""
+        return self.robot_model.names
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower limits over :attr:`names`."""
+        return self.robot_model.lower
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper limits over :attr:`names`."""
+        return self.robot_model.upper
+
+    @property
+    def max_velocity(self) -> np.ndarray:
+        """Velocity limits over :attr:`names`."""
+        return self.robot_model.max_velocity
+
+    @property
+    def max_acceleration(self) -> np.ndarray:
+        """Acceleration limits over :attr:`names`."""
+        return self.robot_model.max_acceleration
+
+    @property
+    def home(self) -> np.ndarray:
+        """The scene's home configuration."""
+        return self.robot_model.home
+
+    @property
+    def arm_joint_indices(self) -> list[int]:
+        """pybullet indices of the planned joints."""
+        return list(self.robot_model.arm_joints)
+
+    @property
+    def gripper_joint_indices(self) -> list[int]:
+        """pybullet indices of the gripper joints."""
+        return list(self.robot_model.gripper_joints)
+
+    @property
+    def gripper_mimics(self) -> list[GripperMimic]:
+        """Joints that follow the gripper joints."""
+        return list(self.robot_model.gripper_mimics)
+
+    @property
+    def touch_links(self) -> list[int]:
+        """Links that may touch a grasped object."""
+        return list(self.robot_model.touch_links)
+
+    @property
+    def ee_link(self) -> int:
+        """Link index of the planned end effector (the TCP link if there is one)."""
+        return self.robot_model.ee_link
+
+    @property
+    def joint_index(self) -> dict[str, int]:
+        """Joint name -> pybullet index, for every joint of the robot."""
+        return dict(self.robot_model.joint_index)
+
+    @property
+    def link_index(self) -> dict[str, int]:
+        """Link name -> pybullet index (base link -1), for every link of the robot."""
+        return dict(self.robot_model.link_index)
 
     def _load_urdf(
         self, path: str, pose: Pose, line: int | None, name: str, scale: float, flags: int = 0
@@ -339,8 +313,8 @@ class CollisionWorld:
         body = int(bodies[0])
         self._register(body, name)
         # SDF models come posed by the file: the scene's pose replaces that.
-        self._set_body_pose(body, pose)
-        if p.getDynamicsInfo(body, -1, physicsClientId=cid)[0] > 0:
+        self.set_body_pose(body, pose)
+        if p.getDynamicsInfo(body, -1, physicsClientId=cid)[0] > 0:  # its mass
             com = pose @ self._com_offset[body]
             p.createConstraint(body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
                                list(com.position), [0, 0, 0, 1], list(com.quaternion),
@@ -350,14 +324,12 @@ class CollisionWorld:
     def _register(self, body: int, name: str) -> None:
         p, cid = self._p, self.client
         self._body_names[body] = name
-        names = {-1: p.getBodyInfo(body, physicsClientId=cid)[0].decode()}
-        for j in range(p.getNumJoints(body, physicsClientId=cid)):
-            names[j] = p.getJointInfo(body, j, physicsClientId=cid)[12].decode()
+        names = {-1: p.getBodyInfo(body, physicsClientId=cid)[0].decode()}  # base link
+        names.update({j.joint_index: j.link_name for j in joint_infos(p, cid, body)})
         self._link_names[body] = names
         # resetBasePositionAndOrientation places the base's inertial frame, the scene
         # gives link frames: remember the offset between the two.
-        dyn = p.getDynamicsInfo(body, -1, physicsClientId=cid)
-        self._com_offset[body] = Pose(dyn[3], dyn[4])
+        self._com_offset[body] = Pose(*base_inertial_frame(p, cid, body))
 
     def _create_shapes(self, shapes: Sequence[Shape], pose: Pose, name: str) -> int:
         p, cid = self._p, self.client
@@ -407,6 +379,12 @@ class CollisionWorld:
         return int(body)
 
     def _add_body(self, body: Body, group: int, mask: int) -> int:
+        if body.movable:
+            built = self._factory.movable_body(self, body)
+            if built is not None:
+                self._register(built, body.label)
+                self._set_groups(built, group, mask)
+                return built
         if body.urdf is not None:
             bid = self._load_urdf(body.urdf, body.pose, body.line, body.label, body.scale)
         else:
@@ -416,14 +394,14 @@ class CollisionWorld:
 
     def _set_groups(self, body: int, group: int, mask: int) -> None:
         p, cid = self._p, self.client
+        mask = self._factory.collision_mask(group, mask)
         for link in range(-1, p.getNumJoints(body, physicsClientId=cid)):
             p.setCollisionFilterGroupMask(body, link, group, mask, physicsClientId=cid)
 
     def _set_joints_by_name(self, body: int, names: Sequence[str], values: Sequence[float],
                             line: int | None) -> None:
         p, cid = self._p, self.client
-        index = {p.getJointInfo(body, j, physicsClientId=cid)[1].decode(): j
-                 for j in range(p.getNumJoints(body, physicsClientId=cid))}
+        index = {j.name: j.joint_index for j in joint_infos(p, cid, body)}
         for n, v in zip(names, values, strict=True):
             if n not in index:
                 raise self._error(f"robot has no joint {n!r}", line)
@@ -433,9 +411,9 @@ class CollisionWorld:
         p, cid, rid = self._p, self.client, self.robot_id
         p.performCollisionDetection(physicsClientId=cid)
         pairs = set()
-        for c in p.getContactPoints(rid, rid, physicsClientId=cid):
-            if c[8] < 0:
-                pairs.add((min(c[3], c[4]), max(c[3], c[4])))
+        for c in contact_points(p, cid, bodyA=rid, bodyB=rid):
+            if c.distance < 0:
+                pairs.add((min(c.link_a, c.link_b), max(c.link_a, c.link_b)))
         return pairs
 
     def _filter_self_collisions(self) -> None:
@@ -446,7 +424,7 @@ class CollisionWorld:
             link: bool(p.getCollisionShapeData(rid, link, physicsClientId=cid))
             for link in range(-1, n)
         }
-        parent = {j: int(self._joint_info[j][16]) for j in range(n)}
+        parent = {j.joint_index: int(j.parent_index) for j in self.robot_model.joints}
 
         def geometric_parent(link: int) -> int | None:
             # Links without geometry (flanges, tool frames) pass adjacency on to the next.
@@ -465,7 +443,7 @@ class CollisionWorld:
         samples = self.scene.collision.self_samples
         if samples and self.arm_joint_indices:  # a base-only robot has no joints to sample
             rng = np.random.default_rng(0)
-            idx = self.arm_joint_indices
+            idx = self._arm
             lo, hi = self.lower[-len(idx):], self.upper[-len(idx):]
             seen: set[tuple[int, int]] = set()
             for q in rng.uniform(lo, hi, size=(samples, len(idx))):
@@ -523,19 +501,11 @@ class CollisionWorld:
 
     def group_indices(self, group: str) -> list[int]:
         """Configuration indices of ``arm`` (joints), ``base`` (x, y, yaw) or ``all``."""
-        nb = 3 if self.spec.mobile_base else 0
-        if group == "all":
-            return list(range(self.dof))
-        if group == "arm":
-            return list(range(nb, self.dof))
-        if group == "base":
-            if not nb:
-                raise InputError(f"robot {self.spec.name!r} has no mobile base",
-                                 file=self.scene.path)
-            return [0, 1, 2]
-        raise InputError(f"unknown group {group!r}", hint="arm, base or all")
+        return self.robot_model.group_indices(group, self.scene.path)
 
-    def _place_base(self, x: float, y: float, yaw: float) -> None:
+    def place_base(self, x: float, y: float, yaw: float) -> None:
+        """Put the robot's base frame (and its platform) at (x, y, yaw) on the floor;
+        the joints stay as they are."""
         p, cid = self._p, self.client
         floor = Pose.planar(x, y, yaw)
         com = floor @ self.spec.base @ self._robot_com_offset
@@ -553,9 +523,9 @@ class CollisionWorld:
                              f"got {len(q)}")
         values = [float(v) for v in q]
         if self.spec.mobile_base is not None:
-            self._place_base(values[0], values[1], values[2])
+            self.place_base(values[0], values[1], values[2])
             values = values[3:]
-        self._p.resetJointStatesMultiDof(self.robot_id, self.arm_joint_indices,
+        self._p.resetJointStatesMultiDof(self.robot_id, self._arm,
                                          [[v] for v in values], physicsClientId=self.client)
         self._update_attached()
         self._q = np.array(q, dtype=float)
@@ -571,16 +541,15 @@ class CollisionWorld:
             return
         values: Floats = (g.open if value == "open" else g.closed if value == "closed"
                           else value)  # type: ignore[assignment]
-        for j, v in zip(self.gripper_joint_indices, values, strict=True):
+        for j, v in zip(self.robot_model.gripper_joints, values, strict=True):
             self._p.resetJointState(self.robot_id, j, float(v), physicsClientId=self.client)
-        for m in self.gripper_mimics:
+        for m in self.robot_model.gripper_mimics:
             self._p.resetJointState(self.robot_id, m.joint, m.value(values),
                                     physicsClientId=self.client)
 
     def within_limits(self, q: Floats, tolerance: float = 1e-9) -> bool:
         """Whether every value of ``q`` lies within its joint limits."""
-        a = np.asarray(q, dtype=float)
-        return bool(np.all(a >= self.lower - tolerance) and np.all(a <= self.upper + tolerance))
+        return self.robot_model.within_limits(q, tolerance)
 
     # ------------------------------------------------------------------ collision queries
 
@@ -592,14 +561,16 @@ class CollisionWorld:
         detect = p.performCollisionDetection
         contacts = p.getContactPoints
         limit = -self.margin
-        nb = 3 if self.spec.mobile_base else 0
+        nb = self.robot_model.base_dof
         idx = list(indices)
-        joint_ids = [self.arm_joint_indices[i - nb] for i in idx if i >= nb]
+        arm = self._arm
+        joint_ids = [arm[i - nb] for i in idx if i >= nb]
         base_slots = [i for i in idx if i < nb]
         q = [float(v) for v in self._q]
         attached = self._attached
         update = self._update_attached
-        place = self._place_base
+        place = self.place_base
+        distance = CONTACT_DISTANCE
 
         def free_arm(values: Floats) -> bool:
             self.collision_checks += 1
@@ -607,7 +578,7 @@ class CollisionWorld:
             if attached:
                 update()
             detect(physicsClientId=cid)
-            return all(c[8] >= limit for c in contacts(physicsClientId=cid))
+            return all(c[distance] >= limit for c in contacts(physicsClientId=cid))
 
         def free_any(values: Floats) -> bool:
             self.collision_checks += 1
@@ -616,10 +587,10 @@ class CollisionWorld:
             if base_slots:
                 place(q[0], q[1], q[2])
             if nb < len(q):
-                reset(rid, self.arm_joint_indices, [[v] for v in q[nb:]], physicsClientId=cid)
+                reset(rid, arm, [[v] for v in q[nb:]], physicsClientId=cid)
             update()
             detect(physicsClientId=cid)
-            return all(c[8] >= limit for c in contacts(physicsClientId=cid))
+            return all(c[distance] >= limit for c in contacts(physicsClientId=cid))
 
         # The arm-only case is the hot path: no copy into the full vector.
         if not base_slots and idx == list(range(nb, self.dof)):
@@ -631,24 +602,26 @@ class CollisionWorld:
         p.performCollisionDetection(physicsClientId=cid)
         out = []
         seen = set()
-        for c in p.getContactPoints(physicsClientId=cid):
-            if c[8] >= -self.margin:
+        for c in contact_points(p, cid):
+            if c.distance >= -self.margin:
                 continue
-            key = (c[1], c[3], c[2], c[4])
+            key = (c.body_a, c.link_a, c.body_b, c.link_b)
             if key in seen:
                 continue
             seen.add(key)
             out.append(Contact(
-                self._body_names.get(c[1], str(c[1])),
-                self._link_label(c[1], c[3]),
-                self._body_names.get(c[2], str(c[2])),
-                self._link_label(c[2], c[4]),
-                float(c[8]) * -1.0,
+                self._body_names.get(c.body_a, str(c.body_a)),
+                self.link_name(c.body_a, c.link_a),
+                self._body_names.get(c.body_b, str(c.body_b)),
+                self.link_name(c.body_b, c.link_b),
+                float(c.distance) * -1.0,
             ))
         out.sort(key=lambda k: -k.depth)
         return out
 
-    def _link_label(self, body: int, link: int) -> str | None:
+    def link_name(self, body: int, link: int) -> str | None:
+        """The name of ``link`` of ``body`` (None for a single-link body other than the
+        robot; the index as text for a link the world does not know)."""
         names = self._link_names.get(body, {})
         if len(names) == 1 and body != self.robot_id:
             return None  # single-link body: its name is enough
@@ -672,53 +645,56 @@ class CollisionWorld:
         """Labels of the movable objects."""
         return tuple(self._objects)
 
-    def _object(self, label: str) -> int:
+    def object_body(self, label: str) -> int:
+        """pybullet body id of the movable object ``label`` (KeyError naming the known
+        ones)."""
         if label not in self._objects:
             known = ", ".join(self._objects) or "none"
             raise KeyError(f"no movable object {label!r} (known: {known})")
         return self._objects[label]
 
-    def _body_pose(self, body: int) -> Pose:
+    def body_pose(self, body: int) -> Pose:
+        """World pose of a loaded body's scene frame (not its inertial frame)."""
         pos, orn = self._p.getBasePositionAndOrientation(body, physicsClientId=self.client)
         return Pose(pos, orn) @ self._com_offset[body].inverse()
 
-    def _set_body_pose(self, body: int, pose: Pose) -> None:
+    def set_body_pose(self, body: int, pose: Pose) -> None:
+        """Teleport a loaded body's scene frame to ``pose``."""
         com = pose @ self._com_offset[body]
         self._p.resetBasePositionAndOrientation(body, com.position, com.quaternion,
                                                 physicsClientId=self.client)
 
     def object_pose(self, label: str) -> Pose:
         """World pose of the movable object ``label`` (its scene frame)."""
-        return self._body_pose(self._object(label))
+        return self.body_pose(self.object_body(label))
 
     def set_object_pose(self, label: str, pose: Pose) -> None:
         """Move the object ``label`` to ``pose`` (detach it first if it is held)."""
         if label in self._attached:
             raise ValueError(f"object {label!r} is attached; detach it first")
-        self._set_body_pose(self._object(label), pose)
+        self.set_body_pose(self.object_body(label), pose)
 
     def end_effector_pose(self, q: Floats | None = None) -> Pose:
         """World pose of the end-effector link frame at ``q`` (or as currently set)."""
         if q is not None:
             self.set_configuration(q)
-        return self.link_frame(self.ee_link)
+        return self.link_frame(self.robot_model.ee_link)
 
     def link_frame(self, link: int) -> Pose:
         """World pose of a robot link's frame (``-1``: the URDF's root link, which
         ``getLinkState`` does not answer for: a base-only robot's end effector)."""
         if link == -1:
-            return self._body_pose(self.robot_id)
-        s = self._p.getLinkState(self.robot_id, link, computeForwardKinematics=True,
-                                 physicsClientId=self.client)
-        return Pose(s[4], s[5])
+            return self.body_pose(self.robot_id)
+        s = link_state(self._p, self.client, self.robot_id, link)
+        return Pose(s.frame_position, s.frame_orientation)
 
     def object_distance(self, label: str, limit: float = 1.0) -> float:
         """Closest distance (m) between the robot (its links and platform) and object
         ``label`` as currently placed; ``limit`` when farther than that."""
-        body = self._object(label)
+        body = self.object_body(label)
         p, cid = self._p, self.client
-        gaps = [float(c[8]) for robot in (self.robot_id, self.platform) if robot is not None
-                for c in p.getClosestPoints(robot, body, limit, physicsClientId=cid)]
+        gaps = [float(c.distance) for robot in (self.robot_id, self.platform)
+                if robot is not None for c in closest_points(p, cid, robot, body, limit)]
         return min(gaps, default=limit)
 
     def attach(self, label: str, grasp: Pose | None = None) -> None:
@@ -728,9 +704,9 @@ class CollisionWorld:
         ``grasp`` is the end-effector pose in the object frame (as in the scene's
         ``<grasp>``); ``None`` keeps the current relative pose.
         """
-        body = self._object(label)
+        body = self.object_body(label)
         if grasp is None:
-            grasp = self._body_pose(body).inverse() @ self.end_effector_pose()
+            grasp = self.body_pose(body).inverse() @ self.end_effector_pose()
         self._set_held_pairs(body, held=True)
         self._attached[label] = _Attachment(body, grasp.inverse(), self._com_offset[body])
         self._update_attached()
@@ -752,7 +728,7 @@ class CollisionWorld:
                 continue
             for link in self._links(other):
                 p.setCollisionFilterPair(body, other, -1, link, on, physicsClientId=cid)
-        for link in [*self.touch_links, self.ee_link]:
+        for link in [*self.robot_model.touch_links, self.robot_model.ee_link]:
             p.setCollisionFilterPair(body, self.robot_id, -1, link, 1 - on, physicsClientId=cid)
         gripper = self.spec.gripper
         if self.platform is not None and gripper is not None and gripper.attaches:
@@ -773,15 +749,49 @@ class CollisionWorld:
         if not self._attached:
             return
         p, cid = self._p, self.client
-        ee = self.link_frame(self.ee_link)
+        ee = self.link_frame(self.robot_model.ee_link)
         for a in self._attached.values():
             com = ee @ a.grasp_inverse @ a.com_offset
             p.resetBasePositionAndOrientation(a.body, com.position, com.quaternion,
                                               physicsClientId=cid)
 
+    # ------------------------------------------------------------------ bodies
+
     def body_names(self) -> dict[int, str]:
         """pybullet body id -> scene name (robot, obstacles, objects)."""
         return dict(self._body_names)
 
+    def body_id(self, name: str) -> int:
+        """pybullet body id of the body the scene calls ``name`` (the robot, an obstacle,
+        an object, the platform ``<robot>_base``); KeyError if there is none."""
+        for body, known in self._body_names.items():
+            if known == name:
+                return body
+        raise KeyError(f"no body {name!r} (known: {', '.join(self._body_names.values())})")
 
-__all__ = ["BASE_JOINTS", "Checker", "CollisionWorld", "Contact", "GripperMimic", "urdf_mimics"]
+    def add_box(self, name: str, size: Sequence[float], pose: Pose,
+                rgba: Sequence[float] = (0.8, 0.2, 0.2, 1.0)) -> int:
+        """A static box obstacle called ``name`` (full extents ``size``, centred at
+        ``pose``), checked like the scene's obstacles; returns its body id."""
+        if name in self._body_names.values():
+            raise ValueError(f"there is already a body called {name!r}")
+        shape = Shape("box", size=(float(size[0]), float(size[1]), float(size[2])),
+                      rgba=(float(rgba[0]), float(rgba[1]), float(rgba[2]), float(rgba[3])))
+        body = self._create_shapes((shape,), pose, name)
+        self._set_groups(body, OBSTACLE_GROUP, ROBOT_GROUP)
+        return body
+
+    def remove_object(self, label: str) -> None:
+        """Take the movable object ``label`` out of the world (detached first if held)."""
+        body = self.object_body(label)
+        if label in self._attached:
+            self.detach(label)
+        del self._objects[label]
+        self._body_names.pop(body, None)
+        self._link_names.pop(body, None)
+        self._com_offset.pop(body, None)
+        self._p.removeBody(body, physicsClientId=self.client)
+
+
+__all__ = ["BASE_JOINTS", "PLANNING", "BodyFactory", "Checker", "CollisionWorld", "Contact",
+           "GripperMimic", "urdf_mimics"]

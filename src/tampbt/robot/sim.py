@@ -1,9 +1,10 @@
 """A pybullet simulation of a scene's robot: the :class:`~tampbt.robot.backend.RobotBackend`
 the executor runs against when there is no real robot.
 
-The scene is loaded by the geometry layer's own code (:class:`_SimWorld` is a
-:class:`~tampbt.geometry.world.CollisionWorld` that builds movable objects as dynamic
-bodies and lets every body collide with every other), in its own DIRECT client. Then:
+The scene is loaded by the geometry layer's own code (a
+:class:`~tampbt.geometry.world.CollisionWorld` whose body factory, :class:`_PhysicsBodies`,
+builds movable objects as dynamic bodies and lets every body collide with every other), in
+its own DIRECT client. Then:
 
 * obstacles are static, movable objects dynamic with their scene mass; a ground plane at
   z = 0 catches whatever falls;
@@ -36,15 +37,24 @@ import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import numpy as np
 
-from tampbt.errors import UsageError
-from tampbt.geometry.bullet import pybullet, quiet_fds
+from tampbt.errors import InputError, UsageError
+from tampbt.geometry.bullet import (
+    closest_points,
+    contact_points,
+    joint_positions,
+    joint_states,
+    link_state,
+    pybullet,
+    quiet_fds,
+)
 from tampbt.geometry.pose import Pose, wrap_angle
 from tampbt.geometry.scene import Body, Camera, Scene, Shape
-from tampbt.geometry.world import CollisionWorld
+from tampbt.geometry.world import BodyFactory, CollisionWorld
 from tampbt.motion.trajectory import Trajectory
 from tampbt.robot.backend import RobotContact, SkillState, SkillStatus, nanosecond_time
 
@@ -127,138 +137,97 @@ def _open_window(width: int, height: int) -> int:
     return cid
 
 
-class _SimWorld(CollisionWorld):
+class _PhysicsBodies(BodyFactory):
     """The collision world's loading, for physics: movable objects get their mass, and
     collision groups do not filter anything (the robot's own filtered link pairs, and the
     fixed base against what it stands on, stay off)."""
 
-    def _set_groups(self, body: int, group: int, mask: int) -> None:
-        super()._set_groups(body, group, _EVERYTHING)
+    def collision_mask(self, group: int, mask: int) -> int:
+        return _EVERYTHING
 
-    def link_name(self, body: int, link: int) -> str | None:
-        """The name of ``link`` of ``body`` (None for a single-link body)."""
-        return self._link_label(body, link)
-
-    def _add_body(self, body: Body, group: int, mask: int) -> int:
-        if not body.movable or body.mass <= 0:
-            return super()._add_body(body, group, mask)
-        p, cid = self._p, self.client
-        if body.urdf is not None:
-            pos, orn = body.pose.as_lists()
-            try:
-                with quiet_fds():
-                    bid = int(p.loadURDF(body.urdf, pos, orn, useFixedBase=False,
-                                         globalScaling=body.scale, physicsClientId=cid))
-            except p.error:
-                raise self._error(f"cannot load URDF {body.urdf}", body.line) from None
-            p.changeDynamics(bid, -1, mass=body.mass, physicsClientId=cid)
-        else:
-            bid = self._dynamic_shapes(body)
-        self._register(bid, body.label)
-        self._set_groups(bid, group, mask)
-        return bid
-
-    def _dynamic_shapes(self, body: Body) -> int:
-        """One rigid body of the object's shapes; its centre of mass is at the first
-        shape's centre, its link frame the object frame."""
-        p, cid = self._p, self.client
-        kinds = {"box": p.GEOM_BOX, "cylinder": p.GEOM_CYLINDER, "sphere": p.GEOM_SPHERE}
-
-        def geometry(s: Shape, visual: bool) -> dict[str, Any]:
-            if s.kind == "box":
-                return {"halfExtents": list(s.half_extents())}
-            out: dict[str, Any] = {"radius": s.radius}
-            if s.kind == "cylinder":
-                out["length" if visual else "height"] = s.length
-            return out
-
-        shapes = body.shapes
-        if len(shapes) == 1:
-            s = shapes[0]
-            pos, orn = s.pose.as_lists()
-            col = p.createCollisionShape(kinds[s.kind], collisionFramePosition=pos,
-                                         collisionFrameOrientation=orn, physicsClientId=cid,
-                                         **geometry(s, False))
-            vis = p.createVisualShape(kinds[s.kind], rgbaColor=list(s.rgba),
-                                      visualFramePosition=pos, visualFrameOrientation=orn,
-                                      physicsClientId=cid, **geometry(s, True))
-        else:
-            col = p.createCollisionShapeArray(
-                shapeTypes=[kinds[s.kind] for s in shapes],
-                radii=[s.radius for s in shapes],
-                halfExtents=[list(s.half_extents()) for s in shapes],
-                lengths=[s.length for s in shapes],
-                collisionFramePositions=[list(s.pose.position) for s in shapes],
-                collisionFrameOrientations=[list(s.pose.quaternion) for s in shapes],
-                physicsClientId=cid)
-            vis = p.createVisualShapeArray(
-                shapeTypes=[kinds[s.kind] for s in shapes],
-                radii=[s.radius for s in shapes],
-                halfExtents=[list(s.half_extents()) for s in shapes],
-                lengths=[s.length for s in shapes],
-                visualFramePositions=[list(s.pose.position) for s in shapes],
-                visualFrameOrientations=[list(s.pose.quaternion) for s in shapes],
-                physicsClientId=cid)
-        first = shapes[0].pose
+    def movable_body(self, world: CollisionWorld, body: Body) -> int | None:
+        if body.mass <= 0:
+            return None  # static, as planned
+        p, cid = world.bullet, world.client
+        if body.urdf is None:
+            return _dynamic_shapes(p, cid, body)
         pos, orn = body.pose.as_lists()
-        bid = int(p.createMultiBody(
-            baseMass=body.mass, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
-            basePosition=pos, baseOrientation=orn,
-            baseInertialFramePosition=list(first.position),
-            baseInertialFrameOrientation=list(first.quaternion), physicsClientId=cid))
-        if len(shapes) > 1:
-            for i, s in enumerate(shapes):
-                with contextlib.suppress(p.error):
-                    p.changeVisualShape(bid, -1, shapeIndex=i, rgbaColor=list(s.rgba),
-                                        physicsClientId=cid)
+        try:
+            with quiet_fds():
+                bid = int(p.loadURDF(body.urdf, pos, orn, useFixedBase=False,
+                                     globalScaling=body.scale, physicsClientId=cid))
+        except p.error:
+            raise InputError(f"cannot load URDF {body.urdf}", file=world.scene.path,
+                             line=body.line) from None
+        p.changeDynamics(bid, -1, mass=body.mass, physicsClientId=cid)
         return bid
 
-    # Bookkeeping the backend needs when bodies come and go.
 
-    def add_static_box(self, name: str, size: Sequence[float], pose: Pose,
-                       rgba: Sequence[float]) -> int:
-        """A static box obstacle called ``name``, registered like the scene's."""
-        shape = Shape("box", size=(float(size[0]), float(size[1]), float(size[2])),
-                      rgba=(float(rgba[0]), float(rgba[1]), float(rgba[2]), float(rgba[3])))
-        bid = self._create_shapes((shape,), pose, name)
-        self._set_groups(bid, 0, 0)
-        return bid
+def _dynamic_shapes(p: ModuleType, cid: int, body: Body) -> int:
+    """One rigid body of the object's shapes; its centre of mass is at the first shape's
+    centre, its link frame the object frame."""
+    kinds = {"box": p.GEOM_BOX, "cylinder": p.GEOM_CYLINDER, "sphere": p.GEOM_SPHERE}
 
-    def forget_object(self, label: str) -> int:
-        """Drop object ``label`` from the bookkeeping; returns its body id (still loaded)."""
-        body = self._objects.pop(label)
-        self._body_names.pop(body, None)
-        self._link_names.pop(body, None)
-        return body
+    def geometry(s: Shape, visual: bool) -> dict[str, Any]:
+        if s.kind == "box":
+            return {"halfExtents": list(s.half_extents())}
+        out: dict[str, Any] = {"radius": s.radius}
+        if s.kind == "cylinder":
+            out["length" if visual else "height"] = s.length
+        return out
 
-    def object_body(self, label: str) -> int:
-        """Body id of the movable object ``label`` (KeyError naming the known ones)."""
-        return self._object(label)
+    shapes = body.shapes
+    if len(shapes) == 1:
+        s = shapes[0]
+        pos, orn = s.pose.as_lists()
+        col = p.createCollisionShape(kinds[s.kind], collisionFramePosition=pos,
+                                     collisionFrameOrientation=orn, physicsClientId=cid,
+                                     **geometry(s, False))
+        vis = p.createVisualShape(kinds[s.kind], rgbaColor=list(s.rgba),
+                                  visualFramePosition=pos, visualFrameOrientation=orn,
+                                  physicsClientId=cid, **geometry(s, True))
+    else:
+        col = p.createCollisionShapeArray(
+            shapeTypes=[kinds[s.kind] for s in shapes],
+            radii=[s.radius for s in shapes],
+            halfExtents=[list(s.half_extents()) for s in shapes],
+            lengths=[s.length for s in shapes],
+            collisionFramePositions=[list(s.pose.position) for s in shapes],
+            collisionFrameOrientations=[list(s.pose.quaternion) for s in shapes],
+            physicsClientId=cid)
+        vis = p.createVisualShapeArray(
+            shapeTypes=[kinds[s.kind] for s in shapes],
+            radii=[s.radius for s in shapes],
+            halfExtents=[list(s.half_extents()) for s in shapes],
+            lengths=[s.length for s in shapes],
+            visualFramePositions=[list(s.pose.position) for s in shapes],
+            visualFrameOrientations=[list(s.pose.quaternion) for s in shapes],
+            physicsClientId=cid)
+    first = shapes[0].pose
+    pos, orn = body.pose.as_lists()
+    bid = int(p.createMultiBody(
+        baseMass=body.mass, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
+        basePosition=pos, baseOrientation=orn,
+        baseInertialFramePosition=list(first.position),
+        baseInertialFrameOrientation=list(first.quaternion), physicsClientId=cid))
+    if len(shapes) > 1:
+        for i, s in enumerate(shapes):
+            with contextlib.suppress(p.error):
+                p.changeVisualShape(bid, -1, shapeIndex=i, rgbaColor=list(s.rgba),
+                                    physicsClientId=cid)
+    return bid
 
-    def body_pose(self, body: int) -> Pose:
-        """World pose of a body's scene frame."""
-        return self._body_pose(body)
 
-    def set_body_pose(self, body: int, pose: Pose) -> None:
-        """Teleport a body's scene frame to ``pose``."""
-        self._set_body_pose(body, pose)
-
-    def place_base(self, x: float, y: float, yaw: float) -> None:
-        """Put the robot's base frame (and its platform) at (x, y, yaw) on the floor."""
-        self._place_base(x, y, yaw)
-
-
-class _WindowWorld(_SimWorld):
+class _WindowBodies(_PhysicsBodies):
     """The scene loaded into pybullet's window, to be looked at: it is never stepped, its
     bodies are put where the simulation's are (:class:`_Window`)."""
 
-    def _connect(self) -> int:
-        return _open_window(*GUI_SIZE)
+    # Nothing collides in a world that never steps; each query would cost a round trip to
+    # the window's thread.
+    filter_self_collisions = False
 
-    def _filter_self_collisions(self) -> None:
-        # Nothing collides in a world that never steps; each query would cost a round trip
-        # to the window's thread.
-        self.disabled_self_pairs = frozenset()
+    def connect(self) -> int:
+        return _open_window(*GUI_SIZE)
 
 
 class _Window:
@@ -268,11 +237,10 @@ class _Window:
     copy costs a few calls per frame, and the physics is the DIRECT one, unchanged."""
 
     def __init__(self, sim: SimBackend) -> None:
-        self.world = _WindowWorld(sim.scene)
-        p, cid = self.world._p, self.world.client
-        self._joints = [j for j in range(p.getNumJoints(sim.robot_id, physicsClientId=cid))
-                        if p.getJointInfo(sim.robot_id, j, physicsClientId=cid)[2]
-                        in (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC)]
+        self.world = CollisionWorld(sim.scene, bodies=_WindowBodies())
+        p, cid = self.world.bullet, self.world.client
+        self._joints = [j.joint_index for j in self.world.robot_model.joints
+                        if j.type in (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC)]
         self._shown: dict[str, tuple[float, ...]] = {}
         self.shown_at = sim.time  # simulated time of the frame on screen
         self._floor_and_camera()
@@ -286,7 +254,7 @@ class _Window:
         from tampbt.geometry.render import _add_floor, _scene_bounds
 
         w = self.world
-        p, cid = w._p, w.client
+        p, cid = w.bullet, w.client
         lo, hi = _scene_bounds(w)
         centre = (lo + hi) / 2
         _add_floor(w, float(lo[2]), centre, float(np.max(hi - lo)))  # snapshot()'s floor
@@ -324,13 +292,13 @@ class _Window:
         """Pose the window's copy like the simulation: robot base and joints, objects;
         only what moved since the last frame (each call is a round trip)."""
         w = self.world
-        p, cid = w._p, w.client
+        p, cid = w.bullet, w.client
         self.shown_at = sim.time
         base = sim._placed_base  # where the simulation's kinematic base was put
         if base and self._changed("base", base):
             w.place_base(*base)
-        states = sim._p.getJointStates(sim.robot_id, self._joints, physicsClientId=sim._cid)
-        joints = tuple(float(s[0]) for s in states)
+        joints = tuple(float(v) for v in joint_positions(sim._p, sim._cid, sim.robot_id,
+                                                         self._joints))
         if self._changed("joints", joints):
             p.resetJointStatesMultiDof(w.robot_id, self._joints, [[q] for q in joints],
                                        physicsClientId=cid)
@@ -342,12 +310,11 @@ class _Window:
     def add_static_box(self, name: str, size: Sequence[float], pose: Pose,
                        rgba: Sequence[float]) -> None:
         """The simulation's new obstacle, in the window too."""
-        self.world.add_static_box(name, size, pose, rgba)
+        self.world.add_box(name, size, pose, rgba)
 
     def remove_object(self, label: str) -> None:
         """An object taken out of the simulation goes from the window too."""
-        body = self.world.forget_object(label)
-        self.world._p.removeBody(body, physicsClientId=self.world.client)
+        self.world.remove_object(label)
         self._shown.pop(label, None)
 
     def close(self) -> None:
@@ -527,8 +494,8 @@ class SimBackend:
         self.rng = np.random.default_rng(seed)
         if gui:
             require_display()  # before anything: without one pybullet ends the process
-        self._world = _SimWorld(scene)
-        self._p = self._world._p
+        self._world = CollisionWorld(scene, bodies=_PhysicsBodies())
+        self._p = self._world.bullet
         self._cid = self._world.client
         self._steps = 0
         self._motion: _FollowSkill | None = None
@@ -570,8 +537,7 @@ class SimBackend:
         # does not couple them, so each is driven to follow its driver as measured.
         self._mimics = list(w.gripper_mimics)
         self._finger_links = [*self._fingers, *(m.joint for m in self._mimics)]
-        self._arm_force = [float(p.getJointInfo(rid, j, physicsClientId=cid)[10]) or 100.0
-                           for j in self._arm]
+        self._arm_force = [f or 100.0 for f in w.robot_model.max_force]
         for j in range(-1, p.getNumJoints(rid, physicsClientId=cid)):
             # No default velocity motors fighting ours; no joint damping from the URDF.
             p.changeDynamics(rid, j, linearDamping=0, angularDamping=0, jointDamping=0,
@@ -633,7 +599,6 @@ class SimBackend:
         in place only while the fingers close or open (:meth:`_tie_jaws`): a constraint
         costs every physics step (29% of an idle bartender step), and open or holding
         fingers stand still."""
-        p, cid, rid = self._p, self._cid, self.robot_id
         moving = [i for i in range(len(self._fingers))
                   if abs(self._finger_open[i] - self._finger_closed[i]) > 1e-9]
         pair: tuple[int, int, float, float] | None = None  # joint a, joint b, ratio, target
@@ -647,16 +612,19 @@ class SimBackend:
                         ratio * float(self._finger_open[a]) + float(self._finger_open[b]))
         elif len(moving) == 1 and self._mimics:
             driver = self._fingers[moving[0]]
-            info = p.getJointInfo(rid, driver, physicsClientId=cid)
-            parent, origin = info[16], np.asarray(info[14], dtype=float)
+            joints = self._world.robot_model.joints
+            info = joints[driver]
+            parent, origin = info.parent_index, np.asarray(info.parent_frame_position,
+                                                           dtype=float)
             # The opposite jaw's driven joint: a mimic hanging on the same link as the
             # driver, the farthest from it (the inner knuckles sit beside their outer one).
             siblings = []
             for m in self._mimics:
-                mi = p.getJointInfo(rid, m.joint, physicsClientId=cid)
-                if (m.driver == moving[0] and mi[16] == parent
+                mi = joints[m.joint]
+                if (m.driver == moving[0] and mi.parent_index == parent
                         and abs(abs(m.multiplier) - 1.0) < 1e-9):
-                    siblings.append((float(np.linalg.norm(np.asarray(mi[14]) - origin)), m))
+                    offset = np.asarray(mi.parent_frame_position) - origin
+                    siblings.append((float(np.linalg.norm(offset)), m))
             if siblings:
                 far = max(siblings, key=lambda sm: sm[0])[1]
                 pair = (driver, far.joint, -far.multiplier, far.offset)
@@ -873,15 +841,16 @@ class SimBackend:
                 forces=[self._finger_force] * m, positionGains=[0.2] * m,
                 velocityGains=[1.0] * m, physicsClientId=cid)
         if self._mimics:
-            states = p.getJointStates(rid, self._fingers, physicsClientId=cid)
-            drivers = [s[0] for s in states]
+            states = joint_states(p, cid, rid, self._fingers)
+            drivers = [s.position for s in states]
             k = len(self._mimics)
             # Followed in position and velocity: a velocity target of 0 would brake the
             # driver through the jaws' gear (the xArm then opened at 0.1 rad/s).
             p.setJointMotorControlArray(
                 rid, [mm.joint for mm in self._mimics], p.POSITION_CONTROL,
                 targetPositions=[mm.value(drivers) for mm in self._mimics],
-                targetVelocities=[mm.multiplier * states[mm.driver][1] for mm in self._mimics],
+                targetVelocities=[mm.multiplier * states[mm.driver].velocity
+                                  for mm in self._mimics],
                 forces=[self._finger_force] * k, positionGains=[0.5] * k,
                 velocityGains=[1.0] * k, physicsClientId=cid)
 
@@ -938,8 +907,7 @@ class SimBackend:
         for body, name in self._world.body_names().items():
             if body in skip:
                 continue
-            if any(c[8] < depth for c in p.getClosestPoints(platform, body, 0.0,
-                                                            physicsClientId=cid)):
+            if any(c.distance < depth for c in closest_points(p, cid, platform, body, 0.0)):
                 return name
         return None
 
@@ -956,24 +924,24 @@ class SimBackend:
     def _record_contacts(self) -> None:
         p, cid, rid = self._p, self._cid, self.robot_id
         held = self._grasp.body if self._grasp is not None else None
-        points = list(p.getContactPoints(bodyA=rid, physicsClientId=cid))
+        points = contact_points(p, cid, bodyA=rid)
         if held is not None:
-            points += p.getContactPoints(bodyA=held, physicsClientId=cid)
+            points += contact_points(p, cid, bodyA=held)
         if not points:
             return
         names = self._world.body_names()
         threshold = -self.settings.contact_depth
         for c in points:
-            if c[8] > threshold or (c[2] in (rid, held) and c[1] in (rid, held)):
+            if c.distance > threshold or (c.body_b in (rid, held) and c.body_a in (rid, held)):
                 continue
-            a_held = c[1] == held
+            a_held = c.body_a == held
             part = self._grasp.label if a_held and self._grasp else self._world.link_name(
-                rid, c[3]) or "base"
-            other_body = names.get(c[2], str(c[2]))
-            link = self._world.link_name(c[2], c[4]) if c[2] == rid else None
+                rid, c.link_a) or "base"
+            other_body = names.get(c.body_b, str(c.body_b))
+            link = self._world.link_name(c.body_b, c.link_b) if c.body_b == rid else None
             other = f"{other_body}:{link}" if link else other_body
-            self._add_contact(part, a_held, other, other_body, -float(c[8]),
-                              resting=a_held and float(c[7][2]) > 0.7)
+            self._add_contact(part, a_held, other, other_body, -float(c.distance),
+                              resting=a_held and float(c.normal_on_b[2]) > 0.7)
 
     def _add_contact(self, part: str, held: bool, other: str, other_body: str, depth: float,
                      resting: bool = False) -> None:
@@ -998,9 +966,9 @@ class SimBackend:
 
     def _update_gripper(self, skill: _GripperSkill) -> None:
         p, cid, rid = self._p, self._cid, self.robot_id
-        states = p.getJointStates(rid, self._fingers, physicsClientId=cid)
-        pos = np.array([s[0] for s in states])
-        vel = np.array([s[1] for s in states])
+        states = joint_states(p, cid, rid, self._fingers)
+        pos = np.array([s.position for s in states])
+        vel = np.array([s.velocity for s in states])
         elapsed = self.time - skill.started
         target = self._finger_closed if skill.closing else self._finger_open
         span = np.abs(self._finger_open - self._finger_closed).max() or 1.0
@@ -1041,9 +1009,9 @@ class SimBackend:
             body = w.object_body(label)
             normals: list[tuple[int, np.ndarray]] = []
             for f in self._finger_links:
-                for c in p.getClosestPoints(rid, body, self.settings.grasp_gap, linkIndexA=f,
-                                            physicsClientId=cid):
-                    normals.append((f, np.asarray(c[7], dtype=float)))
+                for c in closest_points(p, cid, rid, body, self.settings.grasp_gap,
+                                        linkIndexA=f):
+                    normals.append((f, np.asarray(c.normal_on_b, dtype=float)))
             if any(fa != fb and float(na @ nb) < -0.5
                    for i, (fa, na) in enumerate(normals) for fb, nb in normals[i + 1:]):
                 return label
@@ -1075,9 +1043,8 @@ class SimBackend:
         if self._ee_link == -1:  # the root link (a base-only robot): its inertial frame
             link_com = Pose(*p.getBasePositionAndOrientation(rid, physicsClientId=cid))
         else:
-            s = p.getLinkState(rid, self._ee_link, computeForwardKinematics=True,
-                               physicsClientId=cid)
-            link_com = Pose(s[0], s[1])
+            s = link_state(p, cid, rid, self._ee_link)
+            link_com = Pose(s.com_position, s.com_orientation)
         obj_com = Pose(*p.getBasePositionAndOrientation(body, physicsClientId=cid))
         obj_com = Pose((0.0, 0.0, lift), (0.0, 0.0, 0.0, 1.0)) @ obj_com
         rel = link_com.inverse() @ obj_com
@@ -1119,10 +1086,10 @@ class SimBackend:
         p, cid, rid = self._p, self._cid, self.robot_id
         for body in sorted(self._letting_go):
             platform = self._world.platform
-            if not any(p.getClosestPoints(rid, body, 0.0, linkIndexA=link, physicsClientId=cid)
+            if not any(closest_points(p, cid, rid, body, 0.0, linkIndexA=link)
                        for link in self._gripper_links) and not (
                     self._attaches and platform is not None
-                    and p.getClosestPoints(platform, body, 0.0, physicsClientId=cid)):
+                    and closest_points(p, cid, platform, body, 0.0)):
                 self._set_gripper_contacts(body, enabled=True)
                 self._letting_go.discard(body)
 
@@ -1131,8 +1098,7 @@ class SimBackend:
     def _measured_arm(self) -> np.ndarray:
         if not self._arm:  # a base-only robot (pybullet answers None for no joints)
             return np.zeros(0)
-        states = self._p.getJointStates(self.robot_id, self._arm, physicsClientId=self._cid)
-        q = np.array([s[0] for s in states])
+        q = np.array(joint_positions(self._p, self._cid, self.robot_id, self._arm))
         # Bullet's joint limits are soft: a joint driven to its limit overshoots it by a
         # hair, and a plan would then start "outside the limits". A real joint stops at its
         # hard stop: report values within LIMIT_SLACK of a limit as at the limit.
@@ -1143,8 +1109,7 @@ class SimBackend:
     def _measured_fingers(self) -> np.ndarray:
         if not self._fingers:  # no finger joints (an attach gripper, or none)
             return np.zeros(0)
-        states = self._p.getJointStates(self.robot_id, self._fingers, physicsClientId=self._cid)
-        return np.array([s[0] for s in states])
+        return np.array(joint_positions(self._p, self._cid, self.robot_id, self._fingers))
 
     def configuration(self) -> np.ndarray:
         """Measured configuration: base pose (if mobile, as placed; yaw in (-pi, pi])
@@ -1195,8 +1160,7 @@ class SimBackend:
         if self._grasp is not None and self._grasp.label == label:
             self._release()
         self._letting_go.discard(body)
-        self._world.forget_object(label)
-        self._p.removeBody(body, physicsClientId=self._cid)
+        self._world.remove_object(label)
         self._removed.add(label)
         if self._window is not None:
             self._window.remove_object(label)
@@ -1221,7 +1185,7 @@ class SimBackend:
             raise ValueError(f"there is already a body called {name!r}")
         if len(box_size) != 3 or min(box_size) <= 0:
             raise ValueError(f"box_size needs three positive values, got {list(box_size)}")
-        self._extra_obstacles[name] = self._world.add_static_box(name, box_size, pose, rgba)
+        self._extra_obstacles[name] = self._world.add_box(name, box_size, pose, rgba)
         if self._window is not None:
             self._window.add_static_box(name, box_size, pose, rgba)
 
