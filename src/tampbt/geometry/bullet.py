@@ -184,6 +184,16 @@ Vector3 = tuple[float, float, float]
 Quaternion = tuple[float, float, float, float]
 
 
+def base_link_name(p: ModuleType, client: int, body: int) -> str:
+    """Name of ``body``'s base link (``getBodyInfo``'s first field)."""
+    return str(p.getBodyInfo(body, physicsClientId=client)[0].decode())
+
+
+def base_mass(p: ModuleType, client: int, body: int) -> float:
+    """Mass of ``body``'s base link (``getDynamicsInfo`` field 0; 0 for a static body)."""
+    return float(p.getDynamicsInfo(body, -1, physicsClientId=client)[0])
+
+
 def base_inertial_frame(p: ModuleType, client: int, body: int) -> tuple[Vector3, Quaternion]:
     """(position, orientation) of the base's inertial frame in its link frame
     (``getDynamicsInfo`` fields 3 and 4)."""

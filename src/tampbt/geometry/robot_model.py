@@ -17,7 +17,7 @@ from types import MappingProxyType, ModuleType
 import numpy as np
 
 from tampbt.errors import InputError, read_text_file
-from tampbt.geometry.bullet import JointInfo, joint_infos
+from tampbt.geometry.bullet import JointInfo, base_link_name, joint_infos
 from tampbt.geometry.pose import Floats
 from tampbt.geometry.scene import Mimic, MobileBase, RobotSpec
 from tampbt.xmlfile import parse_xml
@@ -144,7 +144,7 @@ class RobotModel:
         not match in the URDF are :class:`InputError` (made by ``error``)."""
         infos = joint_infos(p, client, body)
         joints = {j.name: j.joint_index for j in infos}
-        links = {p.getBodyInfo(body, physicsClientId=client)[0].decode(): -1}
+        links = {base_link_name(p, client, body): -1}
         links.update({j.link_name: j.joint_index for j in infos})
         lower, upper, velocity, arm, force = [], [], [], [], []
         for name in spec.joints:

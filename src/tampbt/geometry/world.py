@@ -33,6 +33,8 @@ from tampbt.errors import InputError
 from tampbt.geometry.bullet import (
     CONTACT_DISTANCE,
     base_inertial_frame,
+    base_link_name,
+    base_mass,
     closest_points,
     connect,
     contact_points,
@@ -314,7 +316,7 @@ class CollisionWorld:
         self._register(body, name)
         # SDF models come posed by the file: the scene's pose replaces that.
         self.set_body_pose(body, pose)
-        if p.getDynamicsInfo(body, -1, physicsClientId=cid)[0] > 0:  # its mass
+        if base_mass(p, cid, body) > 0:
             com = pose @ self._com_offset[body]
             p.createConstraint(body, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
                                list(com.position), [0, 0, 0, 1], list(com.quaternion),
@@ -324,7 +326,7 @@ class CollisionWorld:
     def _register(self, body: int, name: str) -> None:
         p, cid = self._p, self.client
         self._body_names[body] = name
-        names = {-1: p.getBodyInfo(body, physicsClientId=cid)[0].decode()}  # base link
+        names = {-1: base_link_name(p, cid, body)}
         names.update({j.joint_index: j.link_name for j in joint_infos(p, cid, body)})
         self._link_names[body] = names
         # resetBasePositionAndOrientation places the base's inertial frame, the scene
