@@ -1,4 +1,5 @@
-"""Access to pybullet without its chatter: one DIRECT client per owner, quiet loading.
+"""Access to pybullet without its chatter: one DIRECT client per owner, quiet loading;
+and pybullet's answers with named fields (``joint_info(...).lower_limit``, not ``[8]``).
 
 pybullet prints a build banner on import and warnings while parsing URDFs straight to
 the C file descriptors; the CLI promises clean stdout (``--json``) and one-line errors on
