@@ -365,7 +365,7 @@ def check_trajectory(
     q = world.configuration()
     vmax = world.max_velocity[idx]
     lower, upper = world.lower[idx], world.upper[idx]
-    yaw_slot = idx.index(2) if world.spec.mobile_base is not None and 2 in idx else None
+    yaw_slot = idx.index(2) if world.robot_model.base_dof and 2 in idx else None
     for k in range(len(pos)):
         p = pos[k].copy()
         if yaw_slot is not None:
