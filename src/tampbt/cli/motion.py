@@ -5,11 +5,13 @@ from __future__ import annotations
 import argparse
 import math
 import re
+import tempfile
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from tampbt.cli.common import Progress, print_json
+from tampbt.cli.kautham import add_direct_arguments, import_scene
 from tampbt.errors import InputError, UsageError
 
 if TYPE_CHECKING:
@@ -49,9 +51,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     s = subparsers.add_parser(
         "snapshot",
         help="render a scene to a PNG picture (offscreen)",
-        description="Render SCENE (file or built-in name) with pybullet's TinyRenderer.",
+        description="Render SCENE (file or built-in name) with pybullet's TinyRenderer. A "
+        "ktmpb tampconfig or a Kautham problem file is imported into a temporary folder "
+        "first (a problem file: its scene alone, the robot at its query's init; "
+        "docs/kautham.md).",
     )
     s.add_argument("scene", metavar="SCENE")
+    add_direct_arguments(s)
     s.add_argument("-o", "--output", default="scene.png", metavar="FILE.png")
     s.add_argument("--at", metavar="CONF", help="robot configuration (all values; default home)")
     s.add_argument("--width", type=int, default=1024)
@@ -234,8 +240,11 @@ def snapshot(args: argparse.Namespace) -> int:
 
     if args.width < 16 or args.height < 16 or args.width > 4096 or args.height > 4096:
         raise UsageError("--width and --height must be between 16 and 4096")
-    scene = load_scene(args.scene)
-    with CollisionWorld(scene) as world:
+    with tempfile.TemporaryDirectory(prefix="tampbt-kautham-") as tmp:
+        # a Kautham file's import is only needed while the scene loads its models
+        scene = load_scene(import_scene(args.scene, args, Path(tmp) / "imported"))
+        world = CollisionWorld(scene)
+    with world:
         if args.at:
             world.set_configuration(_conf(args.at, world.dof, "--at", world.names))
         camera = {k: v for k, v in (("yaw", args.yaw), ("pitch", args.pitch),

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from tampbt.cli.common import Progress, non_negative_float, positive_float, print_json
+from tampbt.cli.kautham import add_direct_arguments, import_tampconfig
 from tampbt.cli.tamp import EXAMPLES, resolve_config
 from tampbt.execution.context import STRATEGIES
 from tampbt.execution.observe import RunObserver
@@ -17,7 +18,9 @@ pybullet simulation of the scene. Perception derives the symbolic state from the
 simulated geometry; when the world changes the trees replan the motion of one action
 (ReplanMotion) or the whole task (ReplanTasks), edit themselves and go on.
 
-SCENARIO is a TAMP configuration file (docs/tamp.md) or a built-in example:
+SCENARIO is a TAMP configuration file (docs/tamp.md), a ktmpb tampconfig (imported into
+RECORD/imported/ first, with --search and --problem as import-kautham takes them;
+docs/kautham.md) or a built-in example:
   {", ".join(EXAMPLES)}
 
 perturbations (--perturb KIND[:OBJECT][@TIME_S] or KIND[:OBJECT]#TICK, repeatable;
@@ -107,6 +110,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                         "robot over ROS 1 on ROS_MASTER_URI, e.g. tampbt sim-server "
                         "(docs/ros.md)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_direct_arguments(parser)
     parser.set_defaults(handler=run)
 
 
@@ -125,12 +129,13 @@ def run(args: argparse.Namespace) -> int:
     from tampbt.execution.runner import RunOptions, run_scenario
 
     perturbations = [Perturbation.parse(text) for text in args.perturb]
-    config = resolve_config(args.scenario)
     if args.gui:  # before planning and before the record folder is made
         from tampbt.robot.sim import require_display
 
         require_display()
     progress = Progress(quiet=args.json)
+    config = import_tampconfig(resolve_config(args.scenario), args,
+                               Path(args.record) / "imported", progress)
     options = RunOptions(perturbations=perturbations, seed=args.seed,
                          record_dir=Path(args.record), gif=args.gif,
                          position_noise=args.noise, max_sim_s=args.max_sim_time,

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from tampbt.cli.common import Progress, print_json
+from tampbt.cli.kautham import add_direct_arguments, import_tampconfig
 from tampbt.errors import UsageError
 from tampbt.task import PLANNERS
 
@@ -30,7 +31,9 @@ without a feasible motion back to task planning, then writes the behavior trees:
   OUT/report.md           a plan report to read
   OUT/main.png, OUT/<first pick>.png   diagrams of the main tree and one action tree
 
-CONFIG is a TAMP configuration file (docs/tamp.md) or a built-in example:
+CONFIG is a TAMP configuration file (docs/tamp.md), a ktmpb tampconfig (imported into
+OUT/imported/ first, with --search and --problem as import-kautham takes them;
+docs/kautham.md) or a built-in example:
   bartender   a mobile Panda serves drinks from a shelf to a counter (Move, Pick, Place)
   rearrange   a fixed Panda tidies cubes from the table onto two shelves
   xarm        an xArm6 with its linkage gripper puts boxes on trays (pybullet_data's URDF)
@@ -53,7 +56,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
                                    description=PLAN_HELP,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("config", metavar="CONFIG_OR_EXAMPLE",
-                        help="TAMP configuration file, or: " + ", ".join(EXAMPLES))
+                        help="TAMP configuration file, ktmpb tampconfig, or: "
+                        + ", ".join(EXAMPLES))
     parser.add_argument("-o", "--output", required=True, metavar="OUT", help="output folder")
     parser.add_argument("--planner", choices=list(PLANNERS), default="ff")
     parser.add_argument("--single-file", action="store_true", help="all trees in main.xml")
@@ -62,6 +66,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--templates", metavar="DIR", help="folder overriding BT templates")
     parser.add_argument("--no-pictures", action="store_true", help="skip the PNG diagrams")
     parser.add_argument("--json", action="store_true", help="print a JSON summary")
+    add_direct_arguments(parser)
     parser.set_defaults(handler=plan)
 
 
@@ -84,7 +89,8 @@ def plan(args: argparse.Namespace) -> int:
     from tampbt.tamp.report import plan_report
 
     progress = Progress(quiet=args.json)
-    config = resolve_config(args.config)
+    config = import_tampconfig(resolve_config(args.config), args,
+                               Path(args.output) / "imported", progress)
     progress(f"reading {config}")
     problem = load_tamp_problem(config)
     for warning in problem.task.warnings:

@@ -699,12 +699,21 @@ def _regions_on_objects(r: _Reader, regions: list[Region], nodes: list[_Node],
     return placed
 
 
+# What to do with the original framework's files where a scene is required.
+_KAUTHAM_HINTS = {
+    "Config": "a ktmpb tampconfig: run tampbt import-kautham FILE -o DIR, or pass it to "
+              "plan/run/snapshot directly",
+    "Problem": "a Kautham problem file: run tampbt import-kautham on the ktmpb tampconfig "
+               "that names it, or pass it to snapshot directly"}
+
+
 def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) -> Scene:
     """Parse scene XML ``text``; relative URDF paths resolve against ``base_dir``."""
     root = _parse_xml(text, file)
     r = _Reader(file, base_dir or Path.cwd())
     if root.tag != "scene":
-        raise r.error(root, f"the root element must be <scene>, not <{root.tag}>")
+        raise r.error(root, f"the root element must be <scene>, not <{root.tag}>",
+                      hint=_KAUTHAM_HINTS.get(root.tag))
     r.check(root, ("name",), ("robot", "obstacle", "object", "region", "planner", "query", "collision",
                           "camera"))
     robots: list[RobotSpec] = []
