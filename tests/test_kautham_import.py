@@ -73,14 +73,17 @@ def test_table_rooms_plans_within_the_reference(rooms: Path, tmp_path: Path) -> 
     reference = Plan.parse((ROOMS / "ff-domains" / "manipulation_problem_AB.ff").read_text())
     # The reference (FF) takes smallbox first: its transport passes through bigbox (the
     # carried box hangs 31-39 cm high, bigbox stands 26-40 cm), which Kautham does not
-    # check and tampbt does; ff here finds the same order, the failed move is forbidden for
-    # good and no plan is left. lama-first takes bigbox first (docs/kautham.md).
+    # check and tampbt does. ff (the default) finds the same order; the blocked move is
+    # forbidden in that state only, and the next plan takes bigbox first (docs/kautham.md).
     result = run_cli("plan", str(rooms / "tamp.xml"), "-o", str(tmp_path / "out"),
-                     "--planner", "lama-first", "--no-pictures", "--json", timeout=300)
+                     "--no-pictures", "--json", timeout=300)
     assert result.returncode == 0, result.stderr
     summary = json.loads(result.stdout)
     assert summary["length"] <= len(reference) == 8
     assert summary["plan"][:2] == ["(move rob room1 room2)", "(pick rob obja room2)"]
+    assert summary["plan"].count("(move rob room2 room1)") == 2  # allowed once bigbox left
+    (blocked,) = summary["backtracking"]
+    assert blocked.startswith("(move rob room2 room1) infeasible")
     assert (tmp_path / "out" / "main.xml").is_file()
 
 

@@ -1,20 +1,42 @@
 """Feeding geometric failures back to task planning: forbid grounded actions.
 
-An action found geometrically infeasible (``(pick rob cola shelf)``: no reachable grasp)
-is forbidden in a rewritten task: its schema gets the precondition
-``(not (tampbt-forbidden-pick ?r ?d ?p))`` and the problem lists the forbidden groundings.
-The rewritten files are ordinary PDDL, so every planner backend reads them.
+Two kinds of forbid, both written into a rewritten task:
+
+* **everywhere** (static): ``(pick rob cola shelf)`` can never be applied. Its schema gets
+  the precondition ``(not (tampbt-forbidden-pick ?r ?d ?p))`` and the problem lists the
+  forbidden groundings. Used for ``<configurations only="true">`` (an unconfigured action
+  has no motion in any state) and with backends that cannot read the state form.
+* **in a state**: the action had no feasible motion in the symbolic state ``S`` in which it
+  was tried; it stays allowed elsewhere (a move blocked by a box is feasible once the box
+  has gone). Each such forbid ``i`` gets a static fact ``(tampbt-forbidden-move-in-i rob a
+  b)``; the derived predicate ``(tampbt-blocked-move ?r ?f ?t)`` holds when one of the facts
+  holds together with ``S``'s description, and the schema gets ``(not (tampbt-blocked-move
+  ?r ?f ?t))``. ``S`` is described by its fluent atoms only (those some action changes; the
+  static ones are the same in every state): the reachable fluent atoms true in ``S``, and
+  the negation of those false in it, so the guard matches ``S`` exactly. A derived
+  predicate keeps the rewritten task linear in the number of forbids (a disjunctive
+  precondition would be split into exponentially many action copies). Fast Downward
+  (``ff``, ``lama-first``) reads it; pyperplan (STRIPS) does not: see
+  :data:`STATE_FORBID_PLANNERS`.
 """
 
 from __future__ import annotations
 
+import contextlib
+import copy
+import io
 import tempfile
 from collections import defaultdict
 from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 
-from tampbt.task import GroundAction, PlanningTask, load_task, problem_text
+from tampbt.task import Atom, GroundAction, PlanningTask, State, load_task, problem_text
 from tampbt.task.sexpr import SList, Symbol, parse, to_text
+
+STATE_FORBID_PLANNERS = frozenset({"ff", "lama-first"})
+"""Backends that read the state-dependent forbid (derived predicates, negative and
+disjunctive conditions: Fast Downward). The others get the static forbid instead."""
 
 
 def _symbol(text: str) -> Symbol:
@@ -65,3 +87,133 @@ def forbid_actions(task: PlanningTask, actions: Sequence[GroundAction],
     problem_file.write_text(problem_text(task, task.init).replace("  (:init\n", "  (:init\n" + "".join(
         f"    ({forbidden_predicate(a.name)} {' '.join(a.args)})\n" for a in actions), 1))
     return load_task(domain_file, problem_file)
+
+
+@dataclass(frozen=True)
+class StateForbid:
+    """``action`` forbidden in the symbolic state ``state`` only."""
+
+    action: GroundAction
+    state: State
+
+    def __str__(self) -> str:
+        return f"{self.action} in {self.state}"
+
+
+def blocked_predicate(action_name: str) -> str:
+    return f"tampbt-blocked-{action_name}"
+
+
+def fluent_atoms(task: PlanningTask) -> frozenset[Atom]:
+    """The fluent atoms reachable from the initial state (delete-relaxed, as Fast Downward's
+    translator grounds them): atoms of the predicates some action changes."""
+    from fast_downward.translate import instantiate
+
+    fd_task = copy.deepcopy(task._fd_task)  # the exploration normalises the task in place
+    with contextlib.redirect_stdout(io.StringIO()):  # its timers print
+        _, facts, *_ = instantiate.explore(fd_task)
+    return frozenset(Atom(f.predicate.lower(), tuple(a.lower() for a in f.args))
+                     for f in facts if not f.predicate.startswith("tampbt-"))
+
+
+def state_literals(state: State, fluents: frozenset[Atom]) -> list[str]:
+    """``state`` described by the fluent atoms: the true ones, then the false ones negated
+    (sorted, so that the same forbids give the same files)."""
+    true = {Atom(a.predicate.lower(), tuple(x.lower() for x in a.args)) for a in state}
+    return ([str(a) for a in sorted(fluents & true)]
+            + [f"(not {a})" for a in sorted(fluents - true)])
+
+
+def forbid_in_states(task: PlanningTask, static: Sequence[GroundAction],
+                     in_states: Sequence[StateForbid],
+                     fluents: frozenset[Atom] | None = None) -> PlanningTask:
+    """``task`` with ``static`` forbidden everywhere and each of ``in_states`` forbidden in
+    its state (see the module docstring). The returned task's own model has the static
+    forbids only (the plan validator reads it); the planners get the state guards too
+    (``planner_domain_text``): :func:`violated` checks a plan against them."""
+    base = forbid_actions(task, static) if static else task
+    if not in_states:
+        return base
+    fluents = fluent_atoms(task) if fluents is None else fluents
+    by_schema: dict[str, list[tuple[int, StateForbid]]] = defaultdict(list)
+    for index, forbid in enumerate(in_states, start=1):
+        by_schema[forbid.action.name].append((index, forbid))
+    # Fast Downward's parser takes no object names in the domain: the state's objects are
+    # variables, bound by the forbid's fact (which lists the action's arguments, then them)
+    objects = sorted({x for atom in fluents for x in atom.args})
+    variable = {o: f"?tampbt-o{k}" for k, o in enumerate(objects, start=1)}
+    bound = " ".join(variable[o] for o in objects)
+    domain = parse(base.planner_domain_text, str(base.domain_file))
+    facts = []
+    derived = []
+    for name, entries in by_schema.items():
+        params = [p for p, _ in task.action_parameters(name)]
+        args = " ".join(params)
+        cases = []
+        for index, forbid in entries:
+            fact = f"{forbidden_predicate(name)}-in-{index}"
+            facts.append(f"({fact} {' '.join((*forbid.action.args, *objects))})")
+            literals = " ".join(_lifted(text, variable)
+                                for text in state_literals(forbid.state, fluents))
+            case = f"(and ({fact} {args} {bound}) {literals})"
+            cases.append(f"(exists ({bound}) {case})" if objects else case)
+        derived.append(f"(:derived ({blocked_predicate(name)} {args}) (or {' '.join(cases)}))")
+    for item in domain.items:
+        if not isinstance(item, SList):
+            continue
+        if item.head() == ":predicates":
+            for name, entries in by_schema.items():
+                params = [p for p, _ in task.action_parameters(name)]
+                item.items.append(SList([_symbol(blocked_predicate(name)),
+                                         *map(_symbol, params)]))
+                for index, _ in entries:
+                    item.items.append(SList([_symbol(f"{forbidden_predicate(name)}-in-{index}"),
+                                             *map(_symbol, params),
+                                             *(_symbol(variable[o]) for o in objects)]))
+        if item.head() == ":action" and item.items[1].text in by_schema:  # type: ignore[union-attr]
+            name = item.items[1].text  # type: ignore[union-attr]
+            params = [p for p, _ in task.action_parameters(name)]
+            guard = SList([_symbol("not"), SList([_symbol(blocked_predicate(name)),
+                                                  *map(_symbol, params)])])
+            keys = [getattr(x, "text", None) for x in item.items]
+            if ":precondition" in keys:
+                at = keys.index(":precondition") + 1
+                item.items[at] = SList([_symbol("and"), item.items[at], guard])
+            else:
+                item.items[2:2] = [_symbol(":precondition"), guard]
+        if item.head() == ":requirements":
+            have = {getattr(x, "text", "") for x in item.items}
+            for requirement in (":negative-preconditions", ":disjunctive-preconditions",
+                                ":derived-predicates"):
+                if requirement not in have:
+                    item.items.append(_symbol(requirement))
+    text = to_text(domain)
+    # the derived predicates go after the predicates' declaration: first action's place
+    at = text.find("(:action")
+    domain_text = text[:at] + "\n  ".join(derived) + "\n  " + text[at:]
+    problem = base.planner_problem_text
+    init = problem.lower().find("(:init")
+    if init < 0:
+        raise ValueError(f"{base.problem_file}: no (:init section")
+    at = init + len("(:init")
+    problem = problem[:at] + " " + " ".join(facts) + problem[at:]
+    return replace(base, planner_domain=domain_text, planner_problem=problem)
+
+
+def _lifted(literal: str, variable: dict[str, str]) -> str:
+    """``(not (at rob room2))`` with its objects replaced by their variables."""
+    words = literal.replace("(", " ( ").replace(")", " ) ").split()
+    return " ".join(variable.get(w, w) for w in words).replace("( ", "(").replace(" )", ")")
+
+
+def violated(task: PlanningTask, plan: Sequence[GroundAction],
+             in_states: Sequence[StateForbid], fluents: frozenset[Atom]) -> str | None:
+    """None when no step of ``plan`` (from ``task``'s initial state) applies an action in a
+    state where it is forbidden, else that step."""
+    keys = {(f.action, frozenset(state_literals(f.state, fluents))) for f in in_states}
+    state = task.init
+    for index, action in enumerate(plan, start=1):
+        if (action, frozenset(state_literals(state, fluents))) in keys:
+            return f"step {index} {action}"
+        state = task.apply(state, action)
+    return None

@@ -5,9 +5,13 @@ For each action of the task plan the manager has the action's kind
 configuration) plan its motions (OMPL) in the current geometric state, which it carries
 along: a picked object is attached to the gripper and moves with it; a placed one is
 released where it was put. When an action has no feasible motion (no reachable grasp, no
-free placement, no path within the limits) the grounded action is forbidden in a rewritten
-task and the task is planned again, up to a bound; the chain of reasons is reported when
-no plan survives.
+free placement, no path within the limits) the grounded action is forbidden in the symbolic
+state in which it was tried (the state after the plan prefix that was realised
+geometrically; :mod:`tampbt.tamp.forbid`) and the task is planned again, up to a bound
+(``max_task_replans``); the chain of reasons is reported when no plan survives. The same
+action stays allowed in other states (a move blocked by a box is feasible once the box has
+gone). Backends that cannot read the state form (pyperplan) get the action forbidden
+everywhere, and the progress says so.
 
 Every action's geometric search (grasps, placement spots, paths) runs under a wall-clock
 budget (the action's ``budget`` in tamp.xml, or the manager's ``action_budget_s``), says
@@ -27,7 +31,13 @@ from tampbt.geometry.scene import Region
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.planner import MotionPlanner
 from tampbt.motion.trajectory import Trajectory
-from tampbt.tamp.forbid import forbid_actions
+from tampbt.tamp.forbid import (
+    STATE_FORBID_PLANNERS,
+    StateForbid,
+    fluent_atoms,
+    forbid_in_states,
+    violated,
+)
 from tampbt.tamp.kinds import explicit
 from tampbt.tamp.kinds.base import (
     FAILURE_KINDS,
@@ -78,6 +88,7 @@ class TampManager:
         self.tools = MotionTools(problem, self.world, self.motion, self.progress,
                                  motion_time_limit_s)
         self.home = self.tools.home
+        self._realised = 0  # actions of the current plan whose motions were found
 
     def close(self) -> None:
         self.world.close()
@@ -88,13 +99,31 @@ class TampManager:
         """Plan task and motions from ``start_state`` (default: the scene's initial state);
         raises PlanningError with the chain of reasons."""
         task = task or self.problem.task
-        forbidden: list[GroundAction] = self._restricted(task)
+        forbidden: list[GroundAction] = self._restricted(task)  # everywhere
+        in_states: list[StateForbid] = []  # in the state where each was tried
+        by_state = self.planner in STATE_FORBID_PLANNERS
+        fluents: frozenset | None = None
         reasons: list[str] = []
         timings = {"task_s": 0.0, "motion_s": 0.0}
         for attempt in range(self.problem.config.max_task_replans + 1):
-            planned = forbid_actions(task, forbidden) if forbidden else task
             start = time.perf_counter()
+            if fluents is None and in_states:
+                fluents = fluent_atoms(task)
+            planned = forbid_in_states(task, forbidden, in_states, fluents) \
+                if forbidden or in_states else task
             result = solve(planned, planner=self.planner, timeout_s=self.task_timeout_s)
+            if result.plan is not None and fluents is not None and violated(
+                    task, result.plan.actions, in_states, fluents) is not None:
+                # the plan validator reads the static forbids only; shortening the plan
+                # may put an action back where it is forbidden: the planner's own plan
+                result = solve(planned, planner=self.planner, timeout_s=self.task_timeout_s,
+                               shorten=False)
+                if result.plan is not None:
+                    where = violated(task, result.plan.actions, in_states, fluents)
+                    if where is not None:
+                        raise PlanningError(f"{self.planner} applied a forbidden action "
+                                            f"({where}): a planner bug",
+                                            file=str(task.problem_file))
             timings["task_s"] += time.perf_counter() - start
             if result.status is not PlanStatus.SOLVED or result.plan is None:
                 chain = "; then ".join(reasons) if reasons else ""
@@ -104,18 +133,33 @@ class TampManager:
                     file=str(task.problem_file),
                     hint="the chain says which actions had no feasible motion")
             bound = self.problem.config.max_task_replans + 1
-            forbids = f", {len(forbidden)} action(s) forbidden" if forbidden else ""
+            count = len(forbidden) + len(in_states)
+            only = f" ({len(in_states)} in one state only)" if in_states else ""
+            forbids = f", {count} action(s) forbidden{only}" if count else ""
             self.progress(f"task plan {attempt + 1} (of at most {bound}{forbids}): "
                           f"{len(result.plan)} actions ({result.time_s:.2f} s); planning motions")
             start = time.perf_counter()
+            self._realised = 0
             try:
                 steps = self._plan_motions(task, result.plan.actions, _copy(start_state))
             except ActionInfeasible as infeasible:
                 timings["motion_s"] += time.perf_counter() - start
                 reasons.append(f"{infeasible.action} infeasible: {infeasible.reason}")
-                self.progress(f"  {infeasible.action} has no feasible motion "
-                              f"({infeasible.reason}); forbidding it and replanning")
-                forbidden.append(infeasible.action)
+                if by_state:
+                    state = task.init
+                    for action in result.plan.actions[:self._realised]:
+                        state = task.apply(state, action)
+                    in_states.append(StateForbid(infeasible.action, state))
+                    self.progress(f"  {infeasible.action} has no feasible motion "
+                                  f"({infeasible.reason}); forbidden in this state (after "
+                                  f"{self._realised} realised action(s)): forbidding it and "
+                                  "replanning")
+                else:
+                    forbidden.append(infeasible.action)
+                    self.progress(f"  {infeasible.action} has no feasible motion "
+                                  f"({infeasible.reason}); forbidden in every state (the "
+                                  f"{self.planner} backend cannot read per-state forbids): "
+                                  "forbidding it and replanning")
                 continue
             timings["motion_s"] += time.perf_counter() - start
             return TampSolution(
@@ -164,6 +208,7 @@ class TampManager:
         steps = []
         for index, action in enumerate(plan, start=1):
             step = self._plan_action(index, action, g)
+            self._realised = index  # the symbolic state the next action is tried in
             tries = f", {step.tries} tries" if step.tries > 1 else ""
             self.progress(f"  {index:2d} {action}: {len(step.motions)} motion(s), "
                           f"{step.plan_time_s * 1000:.0f} ms{tries}")

@@ -1,0 +1,102 @@
+"""State-dependent forbids (tampbt.tamp.forbid): an action with no feasible motion in one
+symbolic state stays allowed in the others, where forbidding it everywhere leaves no plan."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from tampbt.tamp.forbid import (
+    StateForbid,
+    fluent_atoms,
+    forbid_actions,
+    forbid_in_states,
+    violated,
+)
+from tampbt.task import Atom, GroundAction, PlanningTask, PlanStatus, load_task, solve
+
+# Two boxes in room 2 to be carried to room 1 (Table_Rooms in miniature). The door is
+# static; the rest changes.
+DOMAIN = """(define (domain boxes)
+  (:requirements :strips :typing)
+  (:types robot room box)
+  (:predicates (at ?r - robot ?x - room) (in ?b - box ?x - room) (holding ?r - robot ?b - box)
+               (free ?r - robot) (door ?x - room ?y - room))
+  (:action move :parameters (?r - robot ?from - room ?to - room)
+    :precondition (and (at ?r ?from) (door ?from ?to))
+    :effect (and (at ?r ?to) (not (at ?r ?from))))
+  (:action pick :parameters (?r - robot ?b - box ?x - room)
+    :precondition (and (at ?r ?x) (in ?b ?x) (free ?r))
+    :effect (and (holding ?r ?b) (not (in ?b ?x)) (not (free ?r))))
+  (:action place :parameters (?r - robot ?b - box ?x - room)
+    :precondition (and (at ?r ?x) (holding ?r ?b))
+    :effect (and (in ?b ?x) (free ?r) (not (holding ?r ?b)))))
+"""
+PROBLEM = """(define (problem two) (:domain boxes)
+  (:objects rob - robot room1 room2 - room small big - box)
+  (:init (at rob room1) (in small room2) (in big room2) (free rob)
+         (door room1 room2) (door room2 room1))
+  (:goal (and (in small room1) (in big room1))))
+"""
+BACK = GroundAction("move", ("rob", "room2", "room1"))
+
+
+@pytest.fixture()
+def task(tmp_path: Path) -> PlanningTask:
+    (tmp_path / "domain.pddl").write_text(DOMAIN)
+    (tmp_path / "problem.pddl").write_text(PROBLEM)
+    return load_task(tmp_path / "domain.pddl", tmp_path / "problem.pddl")
+
+
+def carrying(task: PlanningTask, box: str) -> StateForbid:
+    """``BACK`` forbidden while ``box`` is carried and the other box is still in room 2
+    (the big box blocks the way back, say)."""
+    state = task.init
+    for text in ("(move rob room1 room2)", f"(pick rob {box} room2)"):
+        state = task.apply(state, GroundAction.parse(text))
+    return StateForbid(BACK, state)
+
+
+def test_fluent_atoms_leave_the_static_ones_out(task: PlanningTask) -> None:
+    fluents = fluent_atoms(task)
+    assert Atom("at", ("rob", "room2")) in fluents
+    assert Atom("holding", ("rob", "big")) in fluents
+    assert not any(atom.predicate == "door" for atom in fluents)
+
+
+@pytest.mark.parametrize("planner", ["ff", "lama-first"])
+def test_static_forbid_unsolvable_state_forbid_solves(task: PlanningTask, planner: str
+                                                      ) -> None:
+    assert solve(forbid_actions(task, [BACK]), planner=planner).status is \
+        PlanStatus.UNSOLVABLE
+    unforbidden = solve(task, planner=planner).plan
+    assert unforbidden is not None and unforbidden.lines()[1] == "(pick rob big room2)"
+    forbid = carrying(task, "big")
+    fluents = fluent_atoms(task)
+    result = solve(forbid_in_states(task, [], [forbid], fluents), planner=planner)
+    assert result.status is PlanStatus.SOLVED and result.plan is not None
+    plan = result.plan.lines()
+    # small first: the way back is used twice, never while big is carried with small in
+    # room 2
+    assert plan[:2] == ["(move rob room1 room2)", "(pick rob small room2)"]
+    assert plan.count(str(BACK)) == 2 and len(plan) == 8
+    assert violated(task, result.plan.actions, [forbid], fluents) is None
+    # the plan found without the forbid breaks it, and the check says where
+    assert violated(task, unforbidden.actions, [forbid], fluents) == f"step 3 {BACK}"
+
+
+def test_forbidden_in_both_states_leaves_no_plan(task: PlanningTask) -> None:
+    # exact states: forbidding the way back in both first-carry states is what blocks it
+    both = [carrying(task, "small"), carrying(task, "big")]
+    assert solve(forbid_in_states(task, [], both)).status is PlanStatus.UNSOLVABLE
+    assert solve(forbid_in_states(task, [], both[:1])).status is PlanStatus.SOLVED
+
+
+def test_same_forbids_same_files(task: PlanningTask) -> None:
+    forbids = [carrying(task, "small"), carrying(task, "big")]
+    first = forbid_in_states(task, [], forbids)
+    again = forbid_in_states(task, [], forbids)
+    assert first.planner_domain_text == again.planner_domain_text
+    assert first.planner_problem_text == again.planner_problem_text
+    assert "(:derived (tampbt-blocked-move" in first.planner_domain_text
