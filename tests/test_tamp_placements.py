@@ -75,7 +75,7 @@ def third_cube():
 
 def test_third_cube_fits_on_the_tray_with_the_defaults(third_cube) -> None:
     problem, solution = third_cube
-    assert problem.config.actions["place"].placements == 12  # the documented default
+    assert problem.config.actions["place"].settings.placements == 12  # the documented default
     assert solution.plan == ("(pick panda cube_c table)", "(place panda cube_c tray)")
     assert solution.backtracking == ()
     placed = _place(solution, "cube_c").nominal_pose.position
@@ -236,7 +236,7 @@ def _three_drinks(tmp_path: Path) -> Path:
 @pytest.mark.timeout(300)
 def test_three_drink_bartender_plans_with_the_defaults(tmp_path: Path) -> None:
     problem = load_tamp_problem(str(_three_drinks(tmp_path)))
-    assert problem.config.actions["place"].lift == 0.08  # the default, not the 0.06 of the demo
+    assert problem.config.actions["place"].settings.lift == 0.08  # the default, not the 0.06 of the demo
     solution = solve_tamp(problem)
     assert solution.backtracking == ()
     assert len(solution.plan) == 12

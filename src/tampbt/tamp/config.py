@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from tampbt.errors import read_text_file
 from tampbt.tamp import kinds as registry
@@ -61,20 +61,15 @@ class ActionGeometry:
     """The geometric meaning of one PDDL action schema.
 
     ``roles`` maps a role (object, region, robot, to, from) to the PDDL parameter that
-    fills it. Pick: ``grasps`` tried in order (empty: all grasps of the object in the
-    scene), ``approach`` (m) back along the gripper axis before closing. Place:
-    ``placements`` sampled in the region. Arm (user-defined): move the arm to
-    ``configuration`` (``home`` or joint values).
+    fills it. ``settings`` holds the kind's own attributes as its module reads them (a
+    frozen dataclass of that module, e.g. :class:`tampbt.tamp.kinds.pick.PickSettings`;
+    None for kinds without attributes), so that a kind's attributes live in its module.
     """
 
     name: str
     kind: ActionKind
     roles: dict[str, str]
-    grasps: tuple[str, ...] = ()
-    approach: float = 0.08
-    lift: float = 0.08
-    placements: int = 12
-    configuration: str = "home"
+    settings: Any = None
     budget: float = DEFAULT_ACTION_BUDGET_S
     line: int | None = None
 
@@ -257,7 +252,7 @@ def _action(r: ElementReader, node: XmlNode, kind: Kind) -> ActionGeometry:
         budget=r.number(node, "budget", DEFAULT_ACTION_BUDGET_S, lambda v: 0 < v <= 3600,
                         "in (0, 3600] s"),
         line=node.line,
-        **kind.parse(r, node),
+        settings=kind.parse(r, node),
     )
 
 

@@ -7,7 +7,8 @@ Motion: arm. Template ``generic.xml`` (pre- and post-conditions from the PDDL ac
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from tampbt.tamp.kinds.base import ActionInfeasible, Kind, MotionState, MotionTools
 from tampbt.task import GroundAction
@@ -18,8 +19,15 @@ if TYPE_CHECKING:
     from tampbt.xmlfile import ElementReader, XmlNode
 
 
-def _parse(r: ElementReader, node: XmlNode) -> dict[str, Any]:
-    return {"configuration": node.attrib.get("configuration", "home")}
+@dataclass(frozen=True)
+class ArmSettings:
+    """An arm action's attribute in tamp.xml: ``configuration`` (``home`` or joint values)."""
+
+    configuration: str = "home"
+
+
+def _parse(r: ElementReader, node: XmlNode) -> ArmSettings:
+    return ArmSettings(node.attrib.get("configuration", "home"))
 
 
 def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[str, str],
@@ -29,10 +37,11 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
 
     goal = g.q.copy()
     arm = tools.world.group_indices("arm")
-    if geometry.configuration == "home":
+    own = geometry.settings if isinstance(geometry.settings, ArmSettings) else ArmSettings()
+    if own.configuration == "home":
         goal[arm] = tools.home[arm]
     else:
-        values = [float(v) for v in geometry.configuration.replace(",", " ").split()]
+        values = [float(v) for v in own.configuration.replace(",", " ").split()]
         if len(values) != len(arm):
             raise ActionInfeasible(action, f"configuration needs {len(arm)} values")
         goal[arm] = values

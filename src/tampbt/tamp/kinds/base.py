@@ -240,8 +240,9 @@ Planner = Callable[[MotionTools, int, GroundAction, Mapping[str, str], "ActionGe
 """A kind's motion planning: (tools, step index, ground action, role -> PDDL object, its
 geometry, the state it starts from, updated in place to the state after it)."""
 
-AttributeParser = Callable[["ElementReader", "XmlNode"], dict[str, Any]]
-"""Reads a kind's own attributes of its tamp.xml element into ActionGeometry fields."""
+AttributeParser = Callable[["ElementReader", "XmlNode"], Any]
+"""Reads a kind's own attributes of its tamp.xml element into its settings object (a frozen
+dataclass of the kind's module), stored as ``ActionGeometry.settings``."""
 
 TestFunction = Callable[["TampProblem", Mapping[str, "ObjectBinding"], Mapping[str, str],
                          "GeometricState"], bool]
@@ -278,6 +279,6 @@ class Kind:
         return (*self.required, *self.optional)
 
 
-def no_attributes(r: ElementReader, node: XmlNode) -> dict[str, Any]:
+def no_attributes(r: ElementReader, node: XmlNode) -> None:
     """An :data:`AttributeParser` for kinds without attributes of their own."""
-    return {}
+    return None

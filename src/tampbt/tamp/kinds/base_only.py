@@ -66,7 +66,10 @@ def pick(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
     object_pose = g.poses.get(label)
     if object_pose is None:
         raise ActionInfeasible(action, f"{label} is not perceived")
-    grasps = [body.grasp(n) for n in geometry.grasps] if geometry.grasps else list(body.grasps)
+    from tampbt.tamp.kinds import pick as pick_kind  # pick imports this module
+
+    named = pick_kind.settings(geometry).grasps
+    grasps = [body.grasp(n) for n in named] if named else list(body.grasps)
     search = tools.search()
     search.noun = "grasp"
     failures = []
@@ -127,7 +130,9 @@ def place(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[s
     bottom = region.pose.position[2] - region.size[2] / 2
     spots = free_spots(region, footprint(problem, label), neighbours(problem, label, g.poses),
                        held.position[2] - bottom, (float(start[0]), float(start[1]), 0.0))
-    chosen = spots.chosen(geometry.placements)
+    from tampbt.tamp.kinds import place as place_kind  # place imports this module
+
+    chosen = spots.chosen(place_kind.settings(geometry).placements)
     if not chosen:
         raise ActionInfeasible(action, f"no free spot for {label} in {region.name}: all "
                                f"{spots.total} spots overlap another object")

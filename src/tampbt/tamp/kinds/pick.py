@@ -12,7 +12,8 @@ by driving beside the object and attaching it (:mod:`tampbt.tamp.kinds.base_only
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -63,11 +64,28 @@ def _hand_empty(problem: TampProblem, b: Mapping[str, ObjectBinding],
 
 
 # ---------------------------------------------------------------------- attributes
-def _parse(r: ElementReader, node: XmlNode) -> dict[str, Any]:
-    return {"grasps": r.names(node, "grasps"),
-            "approach": r.number(node, "approach", 0.08, lambda v: 0 <= v <= 0.5,
-                                 "in [0, 0.5] m"),
-            "lift": r.number(node, "lift", 0.08, lambda v: 0 <= v <= 0.5, "in [0, 0.5] m")}
+@dataclass(frozen=True)
+class PickSettings:
+    """A pick's attributes in tamp.xml: ``grasps`` tried in order (empty: every grasp of
+    the object in the scene), ``approach`` (m) back along the gripper axis before closing,
+    ``lift`` (m) straight up after closing."""
+
+    grasps: tuple[str, ...] = ()
+    approach: float = 0.08
+    lift: float = 0.08
+
+
+def settings(geometry: ActionGeometry) -> PickSettings:
+    """The pick attributes of ``geometry`` (the defaults where it has none)."""
+    s = geometry.settings
+    return s if isinstance(s, PickSettings) else PickSettings()
+
+
+def _parse(r: ElementReader, node: XmlNode) -> PickSettings:
+    return PickSettings(
+        grasps=tuple(r.names(node, "grasps")),
+        approach=r.number(node, "approach", 0.08, lambda v: 0 <= v <= 0.5, "in [0, 0.5] m"),
+        lift=r.number(node, "lift", 0.08, lambda v: 0 <= v <= 0.5, "in [0, 0.5] m"))
 
 
 # ---------------------------------------------------------------------- motions
@@ -99,7 +117,8 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
     object_pose = g.poses.get(label)
     if object_pose is None:
         raise ActionInfeasible(action, f"{label} is not perceived")
-    grasps = [body.grasp(n) for n in geometry.grasps] if geometry.grasps else list(body.grasps)
+    own = settings(geometry)
+    grasps = [body.grasp(n) for n in own.grasps] if own.grasps else list(body.grasps)
     search = tools.search()
     search.noun = "grasp"
     failures = []
@@ -110,12 +129,12 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
         target = object_pose @ grasp.pose
         try:
             q_grasp = tools.ik(action, target, g.q, f"grasp '{grasp.name}'", seeds=12)
-            q_pre = pre_grasp(tools, action, target, q_grasp, geometry.approach, grasp.name)
+            q_pre = pre_grasp(tools, action, target, q_grasp, own.approach, grasp.name)
             reach = tools.connect(action, "reach", g.q, q_pre)
             approach = tools.connect(action, "approach", q_pre, q_grasp)
             world.set_configuration(q_grasp)
             world.attach(label, grasp.pose)
-            lifted = Pose((0, 0, geometry.lift), (0, 0, 0, 1)) @ target
+            lifted = Pose((0, 0, own.lift), (0, 0, 0, 1)) @ target
             q_lift = tools.ik(action, lifted, q_grasp, "lift", seeds=12)
             lift = tools.connect(action, "lift", q_grasp, q_lift)
             home = tools.arm_home(q_lift)

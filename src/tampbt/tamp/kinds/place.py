@@ -16,7 +16,7 @@ import math
 from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -80,10 +80,26 @@ def _clear(problem: TampProblem, b: Mapping[str, ObjectBinding], roles: Mapping[
     return object_clear(problem.scene, b["object"].scene, g.object_poses, g.held)
 
 
-def _parse(r: ElementReader, node: XmlNode) -> dict[str, Any]:
-    return {"placements": int(r.number(node, "placements", 12, lambda v: 1 <= v <= 1000,
-                                       "between 1 and 1000")),
-            "lift": r.number(node, "lift", 0.08, lambda v: 0 <= v <= 0.5, "in [0, 0.5] m")}
+@dataclass(frozen=True)
+class PlaceSettings:
+    """A place's attributes in tamp.xml: ``placements`` (free spots of the region tried)
+    and ``lift`` (m: the pose above each spot the object is lowered from)."""
+
+    placements: int = 12
+    lift: float = 0.08
+
+
+def settings(geometry: ActionGeometry) -> PlaceSettings:
+    """The place attributes of ``geometry`` (the defaults where it has none)."""
+    s = geometry.settings
+    return s if isinstance(s, PlaceSettings) else PlaceSettings()
+
+
+def _parse(r: ElementReader, node: XmlNode) -> PlaceSettings:
+    return PlaceSettings(
+        placements=int(r.number(node, "placements", 12, lambda v: 1 <= v <= 1000,
+                                "between 1 and 1000")),
+        lift=r.number(node, "lift", 0.08, lambda v: 0 <= v <= 0.5, "in [0, 0.5] m"))
 
 
 # ---------------------------------------------------------------------- footprints
@@ -144,7 +160,7 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
     others = [n for n in neighbours(tools.problem, label, g.poses) if n[0] not in below]
     spots = free_spots(region, footprint(tools.problem, label), others,
                        rest_height + PLACE_CLEARANCE, arm_base(tools.world, start_q))
-    chosen = spots.chosen(geometry.placements)
+    chosen = spots.chosen(settings(geometry).placements)
     if not chosen:
         blockers = ", ".join(spots.blockers) or "nothing"
         raise ActionInfeasible(
@@ -169,7 +185,7 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
             # stopped mid-motion), turned to the candidate yaw
             placement = Pose(position, keep_upright(body.pose, yaw))
             target = placement @ g.grasp
-            above = Pose((0, 0, geometry.lift), (0, 0, 0, 1)) @ target
+            above = Pose((0, 0, settings(geometry).lift), (0, 0, 0, 1)) @ target
             q_place = start_q
             stage = "placement"
             try:
@@ -204,7 +220,7 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
                 motions=(transport, lower, Motion("open", "gripper", None), lift, retreat))
     hints = []
     if stages and stages["above"] == sum(stages.values()):
-        hints.append(f"lower lift= (now {geometry.lift:g} m): the pose above each spot "
+        hints.append(f"lower lift= (now {settings(geometry).lift:g} m): the pose above each spot "
                      "was out of reach")
     elif stages and search.failures["unreachable"] == stages["placement"] == sum(
             stages.values()):
@@ -214,7 +230,7 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
         hints.append(f"raise budget= (now {search.budget_s:g} s) to try all "
                      f"{len(chosen)} chosen spots")
     elif len(chosen) < len(spots.free):
-        hints.append(f"raise placements= (now {geometry.placements}) to try more of the "
+        hints.append(f"raise placements= (now {settings(geometry).placements}) to try more of the "
                      f"{len(spots.free)} free spots")
     if not hints:
         hints.append("every free spot was tried: place where the arm reaches, or free "
