@@ -10,9 +10,10 @@ anything (``n/a``, not counted), replans, recovery and replanning time. Everythi
 written to bench/results/robustness/ (campaign.json, runs.jsonl, success.png,
 distributions.png); an interrupted run is completed by calling it again with --resume.
 
-``--baseline SRC`` runs the same campaign (same seeds, so the same perturbations) also with
-another checkout's ``src`` folder (e.g. ``git archive HEAD~5 src | tar -x -C /tmp/base``), in
-this one run, and prints both side by side per group: success, replans, simulated time,
+``--baseline SRC`` runs the same campaign (same seeds, so the same perturbations) again, a
+group at a time alternating this checkout's ``src`` and another checkout's (e.g.
+``git archive HEAD~5 src | tar -x -C /tmp/base``), in this one run, and prints both side by
+side per group: success, replans, simulated time,
 the runs whose outcome, replans and simulated time are identical on both sides, and the
 ratio of mean wall time per run (this / baseline). Written to results/robustness-vs-base.json.
 
@@ -70,25 +71,53 @@ def main() -> None:
                                       args.noise)
         stem = "robustness" + (f"-noise{args.noise:g}" if args.noise else "")
     out = args.out or RESULTS / stem
+    if args.baseline:
+        if args.campaign:
+            parser.error("--baseline compares campaigns given by --kinds, not --campaign")
+        compare_with_baseline(args, out, stem)
+        return
     store = CampaignStore(out, campaign, resume=args.resume)
     print(f"{len(campaign.jobs())} runs on {args.workers} workers -> {out}", file=sys.stderr)
     records = execute(campaign, store, Where(workers=args.workers), ProgressBar())
     result, pictures = write_results(campaign, records, out)
     print(text_report(result))
     print(f"wrote {out / 'campaign.json'}, " + ", ".join(str(p) for p in pictures))
-    if args.baseline:
-        base_out = out.with_name(out.name + "-baseline")
-        command = [sys.executable, __file__, *_forwarded(sys.argv[1:]), "--out", str(base_out)]
-        env = {**os.environ, "PYTHONPATH": str(args.baseline.resolve()), "PYTHONHASHSEED": "0"}
-        print(f"baseline {args.baseline} -> {base_out}", file=sys.stderr)
-        subprocess.run(command, env=env, check=True, stdout=subprocess.DEVNULL)
-        base = json.loads((base_out / "campaign.json").read_text())
-        this = json.loads((out / "campaign.json").read_text())
-        rows = side_by_side(this["runs"], base["runs"])
-        print(side_by_side_table(rows))
-        target = RESULTS / f"{stem}-vs-base.json"
-        target.write_text(json.dumps({"baseline": str(args.baseline), "rows": rows}, indent=1))
-        print(f"wrote {target}")
+
+
+def compare_with_baseline(args: argparse.Namespace, out: Path, stem: str) -> None:
+    """The same campaign again, a group at a time, alternating this checkout and the
+    baseline (so that both sides see the same load), then the side-by-side table."""
+    this_src = Path(__file__).resolve().parents[1] / "src"
+    forwarded = _forwarded(sys.argv[1:])
+    records: dict[str, list[dict]] = {"this": [], "base": []}
+    for kind in args.kinds:
+        for side, src in (("this", this_src), ("base", args.baseline.resolve())):
+            folder = out.with_name(f"{out.name}-{side}-{kind.replace('+', '_')}")
+            command = [sys.executable, __file__, *_without_kinds(forwarded), "--kinds", kind,
+                       "--out", str(folder)]
+            env = {**os.environ, "PYTHONPATH": str(src), "PYTHONHASHSEED": "0"}
+            print(f"{side}: {kind} -> {folder}", file=sys.stderr)
+            subprocess.run(command, env=env, check=True, stdout=subprocess.DEVNULL)
+            records[side] += json.loads((folder / "campaign.json").read_text())["runs"]
+    rows = side_by_side(records["this"], records["base"])
+    print(side_by_side_table(rows))
+    target = RESULTS / f"{stem}-vs-base.json"
+    target.write_text(json.dumps({"baseline": str(args.baseline), "rows": rows}, indent=1))
+    print(f"wrote {target}")
+
+
+def _without_kinds(argv: list[str]) -> list[str]:
+    """``argv`` without its --kinds list (the comparison runs one kind at a time)."""
+    kept, skipping = [], False
+    for arg in argv:
+        if arg == "--kinds":
+            skipping = True
+        elif skipping and not arg.startswith("--"):
+            continue
+        else:
+            skipping = False
+            kept.append(arg)
+    return kept
 
 
 def _forwarded(argv: list[str]) -> list[str]:
