@@ -13,9 +13,12 @@ import pytest
 from conftest import assert_one_line_error, assert_trees_load_in_btcpp, btcpp_harness, run_cli
 from tampbt.errors import InputError
 from tampbt.geometry.scene import read_scene
+from tampbt.geometry.world import CollisionWorld
 from tampbt.kautham.importer import import_kautham
+from tampbt.motion.planner import check_trajectory
 from tampbt.tamp.manager import solve_tamp
 from tampbt.tamp.problem import load_tamp_problem
+from tampbt.tamp.solution import TampSolution
 from tampbt.task import Plan
 
 KAUTHAM = Path(__file__).resolve().parents[1].parent / "shared" / "fixtures" / "kautham"
@@ -69,22 +72,63 @@ def test_table_rooms_imported(rooms: Path) -> None:
     assert "centimetres" in (rooms / "import-report.md").read_text()
 
 
-def test_table_rooms_plans_within_the_reference(rooms: Path, tmp_path: Path) -> None:
+@pytest.fixture(scope="module")
+def rooms_planned(rooms: Path) -> tuple[dict, Path]:
+    """Table_Rooms planned with the default planner: the --json summary and the folder."""
+    out = rooms.parent / "planned"
+    result = run_cli("plan", str(rooms / "tamp.xml"), "-o", str(out), "--no-pictures",
+                     "--json", timeout=300)
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stdout), out
+
+
+def test_table_rooms_plans_within_the_reference(rooms_planned: tuple[dict, Path]) -> None:
     reference = Plan.parse((ROOMS / "ff-domains" / "manipulation_problem_AB.ff").read_text())
     # The reference (FF) takes smallbox first: its transport passes through bigbox (the
     # carried box hangs 31-39 cm high, bigbox stands 26-40 cm), which Kautham does not
     # check and tampbt does. ff (the default) finds the same order; the blocked move is
     # forbidden in that state only, and the next plan takes bigbox first (docs/kautham.md).
-    result = run_cli("plan", str(rooms / "tamp.xml"), "-o", str(tmp_path / "out"),
-                     "--no-pictures", "--json", timeout=300)
-    assert result.returncode == 0, result.stderr
-    summary = json.loads(result.stdout)
+    summary, out = rooms_planned
     assert summary["length"] <= len(reference) == 8
     assert summary["plan"][:2] == ["(move rob room1 room2)", "(pick rob obja room2)"]
     assert summary["plan"].count("(move rob room2 room1)") == 2  # allowed once bigbox left
     (blocked,) = summary["backtracking"]
     assert blocked.startswith("(move rob room2 room1) infeasible")
-    assert (tmp_path / "out" / "main.xml").is_file()
+    assert (out / "main.xml").is_file()
+
+
+def test_table_rooms_motions_collision_free(rooms: Path, rooms_planned: tuple[dict, Path]
+                                            ) -> None:
+    # every planned motion replayed densely in the imported scene, the boxes attached and
+    # released as the plan says
+    solution = TampSolution.from_json((rooms_planned[1] / "solution.json").read_text())
+    checked = 0
+    with CollisionWorld(read_scene(rooms / "scene.xml")) as world:
+        for step in solution.steps:
+            for motion in step.motions:
+                if motion.name == "close":
+                    assert step.object and step.nominal_pose and step.grasp_pose
+                    world.set_object_pose(step.object, step.nominal_pose)
+                    world.attach(step.object, step.grasp_pose)
+                elif motion.name == "open":
+                    assert step.object
+                    world.detach(step.object)
+                else:
+                    assert motion.trajectory is not None
+                    check_trajectory(world, motion.trajectory, resolution=0.01)
+                    world.set_configuration(motion.trajectory.positions[-1])
+                    checked += 1
+        assert not world.attached
+    assert checked >= 8
+
+
+def test_table_rooms_runs_with_the_default_planner(rooms: Path, tmp_path: Path) -> None:
+    result = run_cli("run", str(rooms / "tamp.xml"), "--record", str(tmp_path / "run"),
+                     timeout=600)
+    assert result.returncode == 0, result.stdout + result.stderr
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["outcome"] == "success" and summary["goal_verified"]
+    assert len(summary["plan"]) == 8 and summary["unplanned_contacts"] == []
 
 
 @pytest.fixture(scope="module")
