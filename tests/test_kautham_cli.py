@@ -15,6 +15,7 @@ from PIL import Image
 
 from conftest import assert_one_line_error, assert_trees_load_in_btcpp, btcpp_harness, run_cli
 from tampbt.cli.kautham import kautham_root
+from tampbt.kautham.models import read_trimesh
 from tampbt.task import Plan
 
 KAUTHAM = Path(__file__).resolve().parents[1].parent / "shared" / "fixtures" / "kautham"
@@ -65,31 +66,42 @@ def test_warehouse_trees_load_in_btcpp(warehouse_run: Path) -> None:
 
 
 @pytest.fixture(scope="module")
-def rooms_plan(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """``tampbt plan`` on Table_Rooms' tampconfig itself; its Kautham problem, controls and
-    models lie under the other root (--search). lama-first: with ff the reference's order
-    leaves no plan (test_kautham_import.py)."""
-    out = tmp_path_factory.mktemp("rooms") / "plan"
+def rooms_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """``tampbt run`` on Table_Rooms' tampconfig itself, with the default planner; its
+    Kautham problem, controls and models lie under the other root (--search)."""
+    record = tmp_path_factory.mktemp("rooms") / "run"
+    result = run_cli("run", str(ROOMS / "tampconfig_ab.xml"), "--search", str(IOC),
+                     "--record", str(record), "--json", timeout=600)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return record
+
+
+def test_rooms_tampconfig_runs_directly(rooms_run: Path) -> None:
+    summary = json.loads((rooms_run / "summary.json").read_text())
+    assert summary["outcome"] == "success" and summary["goal_verified"]
+    assert summary["unplanned_contacts"] == []
+    reference = Plan.parse((ROOMS / "ff-domains" / "manipulation_problem_AB.ff").read_text())
+    assert len(summary["plan"]) <= len(reference) == 8
+    assert (rooms_run / "imported" / "scene.xml").is_file()
+
+
+def test_rooms_trees_load_in_btcpp(rooms_run: Path) -> None:
+    assert_trees_load_in_btcpp(btcpp_harness(), rooms_run / "bt")
+
+
+def test_rooms_tampconfig_plans_directly(tmp_path: Path) -> None:
+    out = tmp_path / "plan"
+    # lama-first: its first plan is feasible (ff's first one is not, and its feedback
+    # costs seconds that the run above spends already)
     result = run_cli("plan", str(ROOMS / "tampconfig_ab.xml"), "--search", str(IOC),
                      "--planner", "lama-first", "-o", str(out), "--no-pictures", "--json",
                      timeout=300)
     assert result.returncode == 0, result.stdout + result.stderr
     summary = json.loads(result.stdout)
+    # the import goes into OUT/imported/, beside the trees
     assert summary["config"] == str(out / "imported" / "tamp.xml")
-    reference = Plan.parse((ROOMS / "ff-domains" / "manipulation_problem_AB.ff").read_text())
-    assert summary["length"] <= len(reference) == 8
-    return out
-
-
-def test_rooms_tampconfig_plans_directly(rooms_plan: Path) -> None:
-    assert (rooms_plan / "main.xml").is_file()
-    assert (rooms_plan / "imported" / "scene.xml").is_file()
-    solution = json.loads((rooms_plan / "solution.json").read_text())
-    assert solution["plan"][:2] == ["(move rob room1 room2)", "(pick rob obja room2)"]
-
-
-def test_rooms_trees_load_in_btcpp(rooms_plan: Path) -> None:
-    assert_trees_load_in_btcpp(btcpp_harness(), rooms_plan)
+    assert summary["length"] <= 8 and (out / "main.xml").is_file()
+    assert (out / "imported" / "import-report.md").is_file()
 
 
 def test_snapshot_of_a_kautham_problem_file(tmp_path: Path) -> None:
@@ -115,6 +127,17 @@ def test_kautham_root() -> None:
     assert kautham_root(str(ROOMS_PROBLEM)) == "Problem"
     assert kautham_root(str(ROOMS / "ff-domains" / "manipulation_problem_AB")) is None
     assert kautham_root(str(ROOMS / "no-such-file.xml")) is None
+
+
+def test_collada_colours() -> None:
+    # a .dae effect's diffuse colour is kept; a .dae without effects (the can, the kitchen,
+    # TIAGo's meshes) names no colour and gets the default grey, not trimesh's darker one
+    models = IOC / "demos" / "models" / "obstacles"
+    table = read_trimesh(models / "ioclab" / "ioclab_files" / "white_table_995_1195_765.dae")
+    assert table and all(p.rgba == pytest.approx((0.9333333, 0.9333333, 0.9333333, 1.0))
+                         for p in table)
+    can = read_trimesh(models / "kitchen" / "can" / "cokecan2.dae")
+    assert {p.rgba for p in can} == {(0.8, 0.8, 0.8, 1.0)}
 
 
 # ------------------------------------------------------------------ errors

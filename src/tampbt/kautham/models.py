@@ -91,9 +91,11 @@ def read_trimesh(path: Path) -> list[Part]:
         visual = mesh.visual
         material = getattr(visual, "material", None)
         colour = getattr(material, "main_color", None) if material is not None else None
-        if colour is None:
+        if colour is None and getattr(visual, "defined", True):
+            # an undefined ColorVisuals (a .dae without effects, as 30 of the demos' 31)
+            # reports trimesh's own 0.4 grey: the file names no colour, the default is kept
             colour = getattr(visual, "main_color", None)
-        rgba: RGBA = (0.8, 0.8, 0.8, 1.0)
+        rgba: RGBA = (0.8, 0.8, 0.8, 1.0)  # Coin3D's default diffuse, what Kautham shows
         if colour is not None:
             c = [float(v) / 255.0 for v in np.asarray(colour).ravel()[:4]]
             rgba = (c[0], c[1], c[2], c[3] if len(c) > 3 else 1.0)
