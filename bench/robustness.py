@@ -101,6 +101,7 @@ def compare_with_baseline(args: argparse.Namespace, out: Path, stem: str) -> Non
             records[side] += json.loads((folder / "campaign.json").read_text())["runs"]
     rows = side_by_side(records["this"], records["base"])
     print(side_by_side_table(rows))
+    RESULTS.mkdir(exist_ok=True)
     target = RESULTS / f"{stem}-vs-base.json"
     target.write_text(json.dumps({"baseline": str(args.baseline), "rows": rows}, indent=1))
     print(f"wrote {target}")
