@@ -26,8 +26,9 @@ exit codes:
 pipeline:
   plan-task     PDDL domain + problem -> validated action plan
   plan-motion   scene -> collision-free trajectory (OMPL)
-  snapshot      scene -> PNG picture
-  plan          TAMP config -> BehaviorTree.CPP XML with encoded motions
+  snapshot      scene (or a ktmpb tampconfig, a Kautham problem) -> PNG picture
+  plan          TAMP config (or a ktmpb tampconfig) -> BehaviorTree.CPP XML with
+                encoded motions
   run           execute the trees in simulation (or over ROS), with perturbations;
                 --view (browser page), --groot (Groot2), --gui (pybullet's window)
   view          replay a recorded run in the browser page; --screenshot to a PNG
