@@ -100,3 +100,21 @@ def test_same_forbids_same_files(task: PlanningTask) -> None:
     assert first.planner_domain_text == again.planner_domain_text
     assert first.planner_problem_text == again.planner_problem_text
     assert "(:derived (tampbt-blocked-move" in first.planner_domain_text
+
+
+def test_strips_backends_get_the_positive_static_form(task: PlanningTask) -> None:
+    # pyperplan reads STRIPS only: the static forbid as "allowed" facts, the same verdicts
+    positive = forbid_actions(task, [BACK], positive=True)
+    assert ":negative-preconditions" not in positive.domain_text
+    assert "(tampbt-allowed-move rob room1 room2)" in positive.problem_text
+    assert "(tampbt-allowed-move rob room2 room1)" not in positive.problem_text
+    for planner in ("pyperplan", "ff"):
+        assert solve(positive, planner=planner).status is PlanStatus.UNSOLVABLE
+    pick_small = forbid_actions(task, [GroundAction("place", ("rob", "small", "room2"))],
+                                positive=True)
+    result = solve(pick_small, planner="pyperplan")
+    assert result.status is PlanStatus.SOLVED and result.plan is not None
+    assert len(result.plan) == 8
+    # and the state form is beyond it
+    state_form = forbid_in_states(task, [], [carrying(task, "big")])
+    assert solve(state_form, planner="pyperplan").status is PlanStatus.ERROR

@@ -4,8 +4,9 @@ Two kinds of forbid, both written into a rewritten task:
 
 * **everywhere** (static): ``(pick rob cola shelf)`` can never be applied. Its schema gets
   the precondition ``(not (tampbt-forbidden-pick ?r ?d ?p))`` and the problem lists the
-  forbidden groundings. Used for ``<configurations only="true">`` (an unconfigured action
-  has no motion in any state) and with backends that cannot read the state form.
+  forbidden groundings (or, for STRIPS-only backends, ``(tampbt-allowed-pick ?r ?d ?p)``
+  and the other groundings). Used for ``<configurations only="true">`` (an unconfigured
+  action has no motion in any state) and with backends that cannot read the state form.
 * **in a state**: the action had no feasible motion in the symbolic state ``S`` in which it
   was tried; it stays allowed elsewhere (a move blocked by a box is feasible once the box
   has gone). Each such forbid ``i`` gets a static fact ``(tampbt-forbidden-move-in-i rob a
@@ -25,6 +26,7 @@ from __future__ import annotations
 import contextlib
 import copy
 import io
+import itertools
 import tempfile
 from collections import defaultdict
 from collections.abc import Sequence
@@ -47,45 +49,72 @@ def forbidden_predicate(action_name: str) -> str:
     return f"tampbt-forbidden-{action_name}"
 
 
+def _conjoin(action: SList, at: int, guard: SList) -> None:
+    """``guard`` added to the precondition at ``action.items[at]``: into its ``and`` when it
+    is one (pyperplan reads no nested ``and``)."""
+    precondition = action.items[at]
+    if isinstance(precondition, SList) and precondition.head() == "and":
+        precondition.items.append(guard)
+    else:
+        action.items[at] = SList([_symbol("and"), precondition, guard])
+
+
+def allowed_predicate(action_name: str) -> str:
+    return f"tampbt-allowed-{action_name}"
+
+
 def forbid_actions(task: PlanningTask, actions: Sequence[GroundAction],
-                   folder: Path | None = None) -> PlanningTask:
+                   folder: Path | None = None, *, positive: bool = False) -> PlanningTask:
     """The same task in which ``actions`` can never be applied (its files are written
-    into ``folder``, default a temporary one: the task keeps their text in memory)."""
+    into ``folder``, default a temporary one: the task keeps their text in memory).
+
+    With ``positive`` the task stays STRIPS (for pyperplan): instead of ``(not
+    (tampbt-forbidden-pick ...))`` the schema gets ``(tampbt-allowed-pick ?r ?d ?p)`` and
+    the problem lists every well-typed grounding but the forbidden ones."""
     by_schema: dict[str, list[GroundAction]] = defaultdict(list)
     for action in actions:
         by_schema[action.name].append(action)
     domain = parse(task.domain_text, str(task.domain_file))
+    predicate = allowed_predicate if positive else forbidden_predicate
     for item in domain.items:
         if not isinstance(item, SList):
             continue
         if item.head() == ":predicates":
             for name in by_schema:
                 params = [p for p, _ in task.action_parameters(name)]
-                item.items.append(SList([_symbol(forbidden_predicate(name)),
-                                         *map(_symbol, params)]))
+                item.items.append(SList([_symbol(predicate(name)), *map(_symbol, params)]))
         if item.head() == ":action" and item.items[1].text in by_schema:  # type: ignore[union-attr]
             name = item.items[1].text  # type: ignore[union-attr]
             params = [p for p, _ in task.action_parameters(name)]
-            guard = SList([_symbol("not"), SList([_symbol(forbidden_predicate(name)),
-                                                  *map(_symbol, params)])])
+            guard = SList([_symbol(predicate(name)), *map(_symbol, params)])
+            if not positive:
+                guard = SList([_symbol("not"), guard])
             keys = [getattr(x, "text", None) for x in item.items]
             if ":precondition" in keys:
-                at = keys.index(":precondition") + 1
-                item.items[at] = SList([_symbol("and"), item.items[at], guard])
+                _conjoin(item, keys.index(":precondition") + 1, guard)
             else:
                 item.items[2:2] = [_symbol(":precondition"), guard]
-        if item.head() == ":requirements" and not any(
+        if not positive and item.head() == ":requirements" and not any(
                 getattr(x, "text", "") == ":negative-preconditions" for x in item.items):
             item.items.append(_symbol(":negative-preconditions"))
     if folder is None:
         with tempfile.TemporaryDirectory(prefix="tampbt-forbid-") as tmp:
-            return forbid_actions(task, actions, Path(tmp))
+            return forbid_actions(task, actions, Path(tmp), positive=positive)
+    if positive:
+        facts = []
+        for name, forbidden in by_schema.items():
+            domains = [task.objects_of_type(t) for _, t in task.action_parameters(name)]
+            banned = {tuple(a.args) for a in forbidden}
+            facts += [f"    ({predicate(name)} {' '.join(args)})\n"
+                      for args in itertools.product(*domains) if args not in banned]
+    else:
+        facts = [f"    ({predicate(a.name)} {' '.join(a.args)})\n" for a in actions]
     folder.mkdir(parents=True, exist_ok=True)
     domain_file = folder / "domain.pddl"
     domain_file.write_text(to_text(domain) + "\n")
     problem_file = folder / "problem.pddl"
-    problem_file.write_text(problem_text(task, task.init).replace("  (:init\n", "  (:init\n" + "".join(
-        f"    ({forbidden_predicate(a.name)} {' '.join(a.args)})\n" for a in actions), 1))
+    problem_file.write_text(problem_text(task, task.init).replace(
+        "  (:init\n", "  (:init\n" + "".join(facts), 1))
     return load_task(domain_file, problem_file)
 
 
@@ -177,8 +206,7 @@ def forbid_in_states(task: PlanningTask, static: Sequence[GroundAction],
                                                   *map(_symbol, params)])])
             keys = [getattr(x, "text", None) for x in item.items]
             if ":precondition" in keys:
-                at = keys.index(":precondition") + 1
-                item.items[at] = SList([_symbol("and"), item.items[at], guard])
+                _conjoin(item, keys.index(":precondition") + 1, guard)
             else:
                 item.items[2:2] = [_symbol(":precondition"), guard]
         if item.head() == ":requirements":

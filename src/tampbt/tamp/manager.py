@@ -35,6 +35,7 @@ from tampbt.tamp.forbid import (
     STATE_FORBID_PLANNERS,
     StateForbid,
     fluent_atoms,
+    forbid_actions,
     forbid_in_states,
     violated,
 )
@@ -109,8 +110,11 @@ class TampManager:
             start = time.perf_counter()
             if fluents is None and in_states:
                 fluents = fluent_atoms(task)
-            planned = forbid_in_states(task, forbidden, in_states, fluents) \
-                if forbidden or in_states else task
+            if in_states:
+                planned = forbid_in_states(task, forbidden, in_states, fluents)
+            else:  # STRIPS-only backends get the positive form
+                planned = forbid_actions(task, forbidden, positive=not by_state) \
+                    if forbidden else task
             result = solve(planned, planner=self.planner, timeout_s=self.task_timeout_s)
             if result.plan is not None and fluents is not None and violated(
                     task, result.plan.actions, in_states, fluents) is not None:
