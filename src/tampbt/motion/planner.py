@@ -2,7 +2,7 @@
 
 A query plans one group of the robot's configuration (``arm``, ``base`` or ``all``);
 the rest stays where the world has it. The arm plans in a bounded R^n, a mobile base in
-SE2 (yaw wraps). The solution is simplified (shortcutting, time-limited), then
+SE2 (yaw wraps). The solution is simplified (shortcutting, a budget of passes), then
 time-parameterised within the URDF velocity limits and the robot's acceleration limit.
 """
 
@@ -273,7 +273,7 @@ class MotionPlanner:
         before = np.array([to_list(path.getState(i)) for i in range(path.getStateCount())])
         t1 = time.perf_counter()
         if cfg.simplify and cfg.simplify_time > 0:
-            _simplify(ss.getPathSimplifier(), path, cfg.simplify_time, t1)
+            _simplify(ss.getPathSimplifier(), path, cfg.simplify_time)
         simplify_time = time.perf_counter() - t1
         waypoints = np.array([to_list(path.getState(i)) for i in range(path.getStateCount())])
         for what, got, want in (("start", waypoints[0], start_q[idx]),
@@ -311,15 +311,24 @@ class MotionPlanner:
         return trajectory
 
 
-def _simplify(simplifier: Any, path: Any, budget: float, t_start: float) -> None:
-    """Shortcut until nothing improves or ``budget`` seconds pass. (OMPL's own
-    ``simplify`` checks its time limit only between long passes and overruns it.)"""
-    deadline = t_start + budget
+SIMPLIFY_PASS_S = 0.01
+"""The simplification budget's unit of work: ``simplify_time`` / this many shortcut passes."""
+
+
+def simplify_passes(budget: float) -> int:
+    """Shortcut passes a ``simplify_time`` budget buys (at least one). The budget is counted
+    in passes, not measured on the clock, so that a run repeats on a loaded machine (a
+    clock cut different paths at different places)."""
+    return max(1, round(budget / SIMPLIFY_PASS_S))
+
+
+def _simplify(simplifier: Any, path: Any, budget: float) -> None:
+    """Shortcut until nothing improves, at most :func:`simplify_passes` passes."""
     simplifier.reduceVertices(path, 0, 0, 0.33)
-    while time.perf_counter() < deadline and path.getStateCount() > 2:
-        changed = simplifier.ropeShortcutPath(path, 1.0, 0.1)
-        if time.perf_counter() >= deadline:
+    for _ in range(simplify_passes(budget)):
+        if path.getStateCount() <= 2:
             break
+        changed = simplifier.ropeShortcutPath(path, 1.0, 0.1)
         changed = simplifier.reduceVertices(path, 0, 0, 0.33) or changed
         if not changed:
             break
