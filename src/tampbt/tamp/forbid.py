@@ -136,13 +136,16 @@ def blocked_predicate(action_name: str) -> str:
 def fluent_atoms(task: PlanningTask) -> frozenset[Atom]:
     """The fluent atoms reachable from the initial state (delete-relaxed, as Fast Downward's
     translator grounds them): atoms of the predicates some action changes."""
-    from fast_downward.translate import instantiate
+    from fast_downward.translate import instantiate, normalize
 
-    fd_task = copy.deepcopy(task._fd_task)  # the exploration normalises the task in place
+    fd_task = copy.deepcopy(task._fd_task)  # normalised in place below
     with contextlib.redirect_stdout(io.StringIO()):  # its timers print
+        normalize.normalize(fd_task)  # the exploration needs it (an (or ...) goal, say)
         _, facts, *_ = instantiate.explore(fd_task)
+    declared = {name.lower() for name in task.predicates}  # not the translator's axioms
     return frozenset(Atom(f.predicate.lower(), tuple(a.lower() for a in f.args))
-                     for f in facts if not f.predicate.startswith("tampbt-"))
+                     for f in facts if isinstance(f.predicate, str)
+                     and f.predicate.lower() in declared and not f.predicate.startswith("tampbt-"))
 
 
 def state_literals(state: State, fluents: frozenset[Atom]) -> list[str]:

@@ -10,8 +10,9 @@ state in which it was tried (the state after the plan prefix that was realised
 geometrically; :mod:`tampbt.tamp.forbid`) and the task is planned again, up to a bound
 (``max_task_replans``); the chain of reasons is reported when no plan survives. The same
 action stays allowed in other states (a move blocked by a box is feasible once the box has
-gone). Backends that cannot read the state form (pyperplan) get the action forbidden
-everywhere, and the progress says so.
+gone). An action whose every try was out of reach (IK: kinematics alone, no other object
+involved) is forbidden everywhere, and so is every infeasible action with backends that
+cannot read the state form (pyperplan); the progress says which.
 
 Every action's geometric search (grasps, placement spots, paths) runs under a wall-clock
 budget (the action's ``budget`` in tamp.xml, or the manager's ``action_budget_s``), says
@@ -22,6 +23,7 @@ failed and which parameter to change.
 from __future__ import annotations
 
 import time
+from collections import Counter
 
 import numpy as np
 
@@ -90,6 +92,7 @@ class TampManager:
                                  motion_time_limit_s)
         self.home = self.tools.home
         self._realised = 0  # actions of the current plan whose motions were found
+        self._failures: Counter[str] = Counter()  # the last infeasible action's, by kind
 
     def close(self) -> None:
         self.world.close()
@@ -149,7 +152,10 @@ class TampManager:
             except ActionInfeasible as infeasible:
                 timings["motion_s"] += time.perf_counter() - start
                 reasons.append(f"{infeasible.action} infeasible: {infeasible.reason}")
-                if by_state:
+                # every try out of reach: kinematics alone, no other object involved, so
+                # the same in every state
+                reach = set(self._failures) == {"unreachable"}
+                if by_state and not reach:
                     state = task.init
                     for action in result.plan.actions[:self._realised]:
                         state = task.apply(state, action)
@@ -160,9 +166,10 @@ class TampManager:
                                   "replanning")
                 else:
                     forbidden.append(infeasible.action)
+                    why = "every try was out of reach" if reach else \
+                        f"the {self.planner} backend cannot read per-state forbids"
                     self.progress(f"  {infeasible.action} has no feasible motion "
-                                  f"({infeasible.reason}); forbidden in every state (the "
-                                  f"{self.planner} backend cannot read per-state forbids): "
+                                  f"({infeasible.reason}); forbidden in every state ({why}): "
                                   "forbidding it and replanning")
                 continue
             timings["motion_s"] += time.perf_counter() - start
@@ -235,6 +242,9 @@ class TampManager:
             else:
                 step = kind.plan(tools, index, action, roles, geometry, g)
         except ActionInfeasible as error:
+            self._failures = Counter(tools.search_state.failures if tools.search_state else ())
+            if error.kind is not None:
+                self._failures[error.kind] += 1
             if error.kind is None:
                 raise  # a pick/place verdict: it says what was tried already
             # a move or arm motion: one path, no alternatives
