@@ -118,3 +118,18 @@ def test_strips_backends_get_the_positive_static_form(task: PlanningTask) -> Non
     # and the state form is beyond it
     state_form = forbid_in_states(task, [], [carrying(task, "big")])
     assert solve(state_form, planner="pyperplan").status is PlanStatus.ERROR
+
+
+def test_disjunctive_goal_state_forbid(tmp_path: Path) -> None:
+    # an (or ...) goal: the translator compiles it into axioms of its own, which are no
+    # atoms of the state (they were once written into the guard)
+    (tmp_path / "domain.pddl").write_text(DOMAIN.replace(":typing", ":typing :disjunctive-preconditions"))
+    (tmp_path / "problem.pddl").write_text(PROBLEM.replace(
+        "(:goal (and (in small room1) (in big room1)))",
+        "(:goal (or (in small room1) (in big room1)))"))
+    task = load_task(tmp_path / "domain.pddl", tmp_path / "problem.pddl")
+    fluents = fluent_atoms(task)
+    assert {a.predicate for a in fluents} == {"at", "in", "holding", "free"}
+    result = solve(forbid_in_states(task, [], [carrying(task, "big")], fluents))
+    assert result.status is PlanStatus.SOLVED and result.plan is not None
+    assert result.plan.lines()[1] == "(pick rob small room2)" and len(result.plan) == 4
