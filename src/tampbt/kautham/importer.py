@@ -17,7 +17,8 @@ from __future__ import annotations
 import math
 import shutil
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -222,17 +223,15 @@ def _box(points: Sequence[Sequence[float]], margin: float, dims: int) -> tuple[
     return centre, size
 
 
-def import_kautham(tampconfig: Path, out_dir: Path, *, problem: Path | None = None,
-                   search: Sequence[Path] = (), unit: float | None = None) -> ImportResult:
-    """Import ``tampconfig`` (with ``problem`` instead of the one it names) into
-    ``out_dir``; see the module docstring."""
-    loaded = load(Path(tampconfig), Path(problem) if problem else None, search)
-    imp = _Importer(loaded, search, unit)
-    out_dir = Path(out_dir)
+
+@contextmanager
+def _atomic_folder(out_dir: Path) -> Iterator[Path]:
+    """A fresh folder beside ``out_dir`` to write into: when the block ends it replaces
+    ``out_dir`` at once; on an error it is removed, so nothing half-written is left."""
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     work = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
     try:
-        result = _write(imp, work, out_dir)
+        yield work
     except BaseException:
         shutil.rmtree(work, ignore_errors=True)
         raise
@@ -241,6 +240,16 @@ def import_kautham(tampconfig: Path, out_dir: Path, *, problem: Path | None = No
         out_dir.rename(old / "previous")
         shutil.rmtree(old, ignore_errors=True)
     work.rename(out_dir)
+
+def import_kautham(tampconfig: Path, out_dir: Path, *, problem: Path | None = None,
+                   search: Sequence[Path] = (), unit: float | None = None) -> ImportResult:
+    """Import ``tampconfig`` (with ``problem`` instead of the one it names) into
+    ``out_dir``; see the module docstring."""
+    loaded = load(Path(tampconfig), Path(problem) if problem else None, search)
+    imp = _Importer(loaded, search, unit)
+    out_dir = Path(out_dir)
+    with _atomic_folder(out_dir) as work:
+        result = _write(imp, work, out_dir)
     return ImportResult(out_dir, out_dir / "scene.xml", out_dir / "tamp.xml", result)
 
 
@@ -950,9 +959,7 @@ def import_kautham_problem(problem: Path, out_dir: Path, *, search: Sequence[Pat
             if ocs.controlled(oname):
                 obstacle_poses[i] = obstacle_pose(ocs, values, oname, obstacle.base_frame())
     out_dir = Path(out_dir)
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    work = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
-    try:
+    with _atomic_folder(out_dir) as work:
         lines = ['<?xml version="1.0"?>',
                  f"<!-- Imported by tampbt from the Kautham problem {kproblem.file.name} "
                  f"alone (no task); lengths x {_fmt(scale)} (metres). -->",
@@ -994,12 +1001,4 @@ def import_kautham_problem(problem: Path, out_dir: Path, *, search: Sequence[Pat
                      f'target="{_fmt((min(xs) + max(xs)) / 2)} {_fmt((min(ys) + max(ys)) / 2)} 0"/>')
         lines.append("</scene>")
         (work / "scene.xml").write_text("\n".join(lines) + "\n", encoding="utf-8")
-    except BaseException:
-        shutil.rmtree(work, ignore_errors=True)
-        raise
-    if out_dir.exists():
-        old = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old.", dir=out_dir.parent))
-        out_dir.rename(old / "previous")
-        shutil.rmtree(old, ignore_errors=True)
-    work.rename(out_dir)
     return out_dir / "scene.xml"
