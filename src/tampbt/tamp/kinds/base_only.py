@@ -58,18 +58,11 @@ def pick(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
          geometry: ActionGeometry, g: MotionState) -> ActionSolution:
     """Drive the base to the first grasp that gives a collision-free drive and puts the
     object within reach, then attach it."""
+    from tampbt.tamp.kinds import pick as pick_kind  # pick imports this module
     from tampbt.tamp.solution import ActionSolution, Motion
 
-    problem, world = tools.problem, tools.world
-    label = problem.scene_label(roles["object"])
-    body = problem.scene.object(label)
-    object_pose = g.poses.get(label)
-    if object_pose is None:
-        raise ActionInfeasible(action, f"{label} is not perceived")
-    from tampbt.tamp.kinds import pick as pick_kind  # pick imports this module
-
-    named = pick_kind.settings(geometry).grasps
-    grasps = [body.grasp(n) for n in named] if named else list(body.grasps)
+    world = tools.world
+    label, object_pose, grasps = pick_kind.target_and_grasps(tools, action, roles, geometry, g)
     search = tools.search()
     search.noun = "grasp"
     failures = []

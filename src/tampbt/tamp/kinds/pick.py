@@ -29,6 +29,7 @@ from tampbt.tamp.kinds.base import (
 from tampbt.task import GroundAction
 
 if TYPE_CHECKING:
+    from tampbt.geometry.scene import Grasp
     from tampbt.tamp.config import ActionGeometry, ObjectBinding
     from tampbt.tamp.problem import GeometricState, TampProblem
     from tampbt.tamp.solution import ActionSolution
@@ -81,6 +82,20 @@ def settings(geometry: ActionGeometry) -> PickSettings:
     return s if isinstance(s, PickSettings) else PickSettings()
 
 
+def target_and_grasps(tools: MotionTools, action: GroundAction, roles: Mapping[str, str],
+                      geometry: ActionGeometry, g: MotionState
+                      ) -> tuple[str, Pose, list[Grasp]]:
+    """The object's scene label, its pose in ``g`` and the grasps to try in order (those
+    the action names, else all of the object's); infeasible when it is not perceived."""
+    label = tools.problem.scene_label(roles["object"])
+    body = tools.problem.scene.object(label)
+    object_pose = g.poses.get(label)
+    if object_pose is None:
+        raise ActionInfeasible(action, f"{label} is not perceived")
+    named = settings(geometry).grasps
+    return label, object_pose, [body.grasp(n) for n in named] if named else list(body.grasps)
+
+
 def _parse(r: ElementReader, node: XmlNode) -> PickSettings:
     return PickSettings(
         grasps=tuple(r.names(node, "grasps")),
@@ -111,14 +126,9 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
 
     if tools.world.spec.base_only:  # no arm: drive beside the object and attach it
         return base_only.pick(tools, index, action, roles, geometry, g)
-    problem, world = tools.problem, tools.world
-    label = problem.scene_label(roles["object"])
-    body = problem.scene.object(label)
-    object_pose = g.poses.get(label)
-    if object_pose is None:
-        raise ActionInfeasible(action, f"{label} is not perceived")
+    world = tools.world
     own = settings(geometry)
-    grasps = [body.grasp(n) for n in own.grasps] if own.grasps else list(body.grasps)
+    label, object_pose, grasps = target_and_grasps(tools, action, roles, geometry, g)
     search = tools.search()
     search.noun = "grasp"
     failures = []
