@@ -187,22 +187,17 @@ def _dynamic_shapes(p: ModuleType, cid: int, body: Body) -> int:
                                   visualFramePosition=pos, visualFrameOrientation=orn,
                                   physicsClientId=cid, **geometry(s, True))
     else:
-        col = p.createCollisionShapeArray(
-            shapeTypes=[kinds[s.kind] for s in shapes],
-            radii=[s.radius for s in shapes],
-            halfExtents=[list(s.half_extents()) for s in shapes],
-            lengths=[s.length for s in shapes],
-            collisionFramePositions=[list(s.pose.position) for s in shapes],
-            collisionFrameOrientations=[list(s.pose.quaternion) for s in shapes],
-            physicsClientId=cid)
-        vis = p.createVisualShapeArray(
-            shapeTypes=[kinds[s.kind] for s in shapes],
-            radii=[s.radius for s in shapes],
-            halfExtents=[list(s.half_extents()) for s in shapes],
-            lengths=[s.length for s in shapes],
-            visualFramePositions=[list(s.pose.position) for s in shapes],
-            visualFrameOrientations=[list(s.pose.quaternion) for s in shapes],
-            physicsClientId=cid)
+        # the same shapes for both arrays; only the frame keywords are named differently
+        common = {"shapeTypes": [kinds[s.kind] for s in shapes],
+                  "radii": [s.radius for s in shapes],
+                  "halfExtents": [list(s.half_extents()) for s in shapes],
+                  "lengths": [s.length for s in shapes], "physicsClientId": cid}
+        positions = [list(s.pose.position) for s in shapes]
+        orientations = [list(s.pose.quaternion) for s in shapes]
+        col = p.createCollisionShapeArray(collisionFramePositions=positions,
+                                          collisionFrameOrientations=orientations, **common)
+        vis = p.createVisualShapeArray(visualFramePositions=positions,
+                                       visualFrameOrientations=orientations, **common)
     first = shapes[0].pose
     pos, orn = body.pose.as_lists()
     bid = int(p.createMultiBody(
