@@ -15,6 +15,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -335,6 +336,35 @@ def test_halting_a_trajectory_preempts_the_goal(ros_env: dict[str, str]) -> None
             assert np.max(np.abs(robot.configuration() - before)) < 1e-3
             assert np.max(np.abs(before - moving)) < 0.05  # it stopped near where it was
         finally:
+            robot.close()
+
+
+@needs_ros
+def test_lost_lock_step_names_a_dead_server(ros_env: dict[str, str]) -> None:
+    """An advance answered but not followed by joint_states is a lost lock step while the
+    server lives, and a failed service once it has died (the race a kill can hit)."""
+    from tampbt.cli.tamp import resolve_config
+    from tampbt.robot.backend import RobotLost
+    from tampbt.robot.ros import RosBackend
+    from tampbt.robot.ros.backend import RosTimeouts
+    from tampbt.tamp.problem import load_tamp_problem
+
+    scene = load_tamp_problem(resolve_config("bartender")).scene
+    with sim_server(ros_env) as server:
+        robot = RosBackend(scene, timeouts=RosTimeouts(sync=1.5, call=5.0))
+        try:
+            robot.advance(0.05)
+            robot._sub.unregister()  # joint_states stop arriving; the server answers on
+            with pytest.raises(RobotLost, match=r"^lock step lost: after advancing"):
+                robot.advance(0.05)
+            # the server dies while the backend waits for what its answer promised
+            kill = threading.Timer(0.5, os.killpg, (server.pid, signal.SIGKILL))
+            kill.start()
+            with pytest.raises(RobotLost, match=r"^service .* failed"):
+                robot.advance(0.05)
+            kill.join()
+        finally:
+            robot._sub = None
             robot.close()
 
 

@@ -415,11 +415,17 @@ class RosBackend:
             while (self._results < answer.results - self._baseline
                    or self._joint_msg.header.stamp < stamp):
                 if time.monotonic() > deadline:
-                    raise RobotLost(f"lock step lost: after advancing to t={answer.time:.3f} s "
-                                    f"the server's results or joint_states did not arrive "
-                                    f"within {self.timeouts.sync:g} s")
+                    break
                 self._lock.wait(0.05)
-        self._time = float(answer.time)
+            else:
+                self._time = float(answer.time)
+                return
+        # A server that died between its answer and its messages fails this probe, and
+        # the reason names the service instead of the lost lock step.
+        self._call(self._held_srv)
+        raise RobotLost(f"lock step lost: after advancing to t={answer.time:.3f} s the "
+                        f"server's results or joint_states did not arrive within "
+                        f"{self.timeouts.sync:g} s")
 
     def close(self) -> None:
         """Stop the clients (the node stays up: rospy allows one per process)."""
