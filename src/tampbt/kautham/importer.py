@@ -167,7 +167,7 @@ class _Importer:
                 obj = None
             names.setdefault(name, body.line)
             if obj is not None:
-                pose = obj.pose()
+                pose = obj.start.pose()
             elif body.home is not None:
                 pose = body.home.pose()
             else:
@@ -799,7 +799,7 @@ def _ik_entry(imp: _Importer, entry: ActionEntry, action: str, placed: list[_Pla
                            f"{name!r} of {body.name!r} (planned by IK)")
         if entry.pose is not None:
             pose = Pose.of(entry.pose[:3], entry.pose[3:7])
-            angle = pose.angle_distance(obj.pose())
+            angle = pose.angle_distance(obj.start.pose())
             if angle > 1e-3:
                 report.defect(Defect(cfg.file, entry.line, f"{action}: <Pose> orientation "
                                      f"{' '.join(f'{x:g}' for x in entry.pose[3:7])} (qx qy qz "

@@ -27,7 +27,8 @@ from pathlib import Path
 
 from tampbt.errors import InputError
 from tampbt.geometry.pose import Pose
-from tampbt.kautham.controls import BaseFrame, axis_angle_pose
+from tampbt.kautham.axis_angle import AxisAnglePose
+from tampbt.kautham.controls import BaseFrame
 from tampbt.kautham.resolve import attr_float, read_xml, text_floats
 from tampbt.xmlfile import XmlNode
 
@@ -45,27 +46,13 @@ class Limit:
 
 
 @dataclass(frozen=True)
-class Home:
-    """``<Home X Y Z WX WY WZ TH>``: a position and an axis-angle rotation (radians)."""
-
-    position: tuple[float, float, float]
-    axis: tuple[float, float, float]
-    angle: float
-    line: int
-
-    def pose(self) -> Pose:
-        """The Home pose."""
-        return axis_angle_pose(self.position, self.axis, self.angle)
-
-
-@dataclass(frozen=True)
 class Body:
     """A ``<Robot>`` or an ``<Obstacle>``: the model as written, scale, limits, Home."""
 
     model: str
     scale: float
     limits: tuple[Limit, ...]
-    home: Home | None
+    home: AxisAnglePose | None  # <Home>, axis-angle in radians
     kautham_name: str | None
     line: int
     unknown: tuple[str, ...] = ()  # child elements the importer does not map
@@ -174,10 +161,9 @@ class KauthamProblem:
     unknown: tuple[tuple[str, int], ...] = ()  # elements the importer does not map
 
 
-def _home(node: XmlNode, file: Path) -> Home:
-    values = [attr_float(node, k, file, 0.0) for k in ("X", "Y", "Z", "WX", "WY", "WZ", "TH")]
-    return Home((values[0], values[1], values[2]), (values[3], values[4], values[5]),
-                values[6], node.line)
+def _home(node: XmlNode, file: Path) -> AxisAnglePose:
+    return AxisAnglePose.of([attr_float(node, k, file, 0.0)
+                             for k in ("X", "Y", "Z", "WX", "WY", "WZ", "TH")])
 
 
 def _body(node: XmlNode, file: Path, attribute: str) -> Body:

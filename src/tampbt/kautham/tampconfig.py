@@ -33,8 +33,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tampbt.errors import InputError
-from tampbt.geometry.pose import Pose
-from tampbt.kautham.controls import axis_angle_pose
+from tampbt.kautham.axis_angle import AxisAnglePose
 from tampbt.kautham.resolve import read_xml, text_floats
 from tampbt.xmlfile import XmlNode
 
@@ -70,14 +69,8 @@ class InitialObject:
 
     name: str
     kthname: str
-    position: tuple[float, float, float]
-    axis: tuple[float, float, float]
-    angle: float
+    start: AxisAnglePose  # where <Initial> puts it, in the Kautham problem's units
     line: int
-
-    def pose(self) -> Pose:
-        """The object's pose (in the Kautham problem's units)."""
-        return axis_angle_pose(self.position, self.axis, self.angle)
 
 
 @dataclass(frozen=True)
@@ -212,9 +205,8 @@ def _initial(node: XmlNode, file: Path) -> tuple[list[InitialObject], list[Initi
             if not name or not kthname:
                 raise InputError("<Object> needs name= (PDDL) and kthname= (Kautham)",
                                  file=file, line=child.line)
-            v = text_floats(child, file, "x y z + axis-angle", 7)
-            objects.append(InitialObject(name, kthname, (v[0], v[1], v[2]),
-                                         (v[3], v[4], v[5]), v[6], child.line))
+            start = AxisAnglePose.of(text_floats(child, file, "x y z + axis-angle", 7))
+            objects.append(InitialObject(name, kthname, start, child.line))
         elif child.tag == "Robot":
             name = child.attrib.get("name", "").strip()
             control = child.attrib.get("controlfile", "").strip()
@@ -329,7 +321,7 @@ def pose_defects(cfg: TampConfig, initial_regions: Mapping[str, str]) -> list[De
         obj = cfg.object_named(entry.role("object"))
         if obj is None or initial_regions.get(entry.role("object")) != entry.role("region"):
             continue
-        gap = math.dist(entry.pose[:3], obj.position)
+        gap = math.dist(entry.pose[:3], obj.start.position)
         if gap > 1e-6:
             out.append(Defect(cfg.file, entry.line, f"<Pick> {' '.join(entry.key()[1])}: its "
                               f"<Pose> {' '.join(f'{v:g}' for v in entry.pose[:3])} is "
