@@ -10,7 +10,9 @@ from tampbt.cli.common import print_json
 SCENES_HELP = """\
 Lists the built-in scenes (any command taking SCENE takes these names): for each, its
 robots (URDF, planned joints, gripper, mobile base), the movable objects with their
-labels (the names a PDDL problem and tamp.xml use), the obstacles and the regions.
+labels (the names a PDDL problem and tamp.xml use), the obstacles and the regions; a
+region given on an object (<region on="..">, which follows that object) is shown as
+"NAME (on OBJECT)", and in --json under "regions_on" (region name -> object label).
 
 example:
   tampbt scenes --json | python -c 'import json,sys; print(json.load(sys.stdin)[0]["name"])'
@@ -27,7 +29,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
 
 
 def describe_builtin_scenes() -> list[dict[str, Any]]:
-    """One record per built-in scene: name, file, robots, objects, obstacles, regions."""
+    """One record per built-in scene: name, file, robots, objects, obstacles, regions
+    (names) and ``regions_on`` (the regions given on an object: region name -> object
+    label)."""
     from pathlib import Path
 
     from tampbt.geometry.scene import BASE_ONLY_URDF, read_scene
@@ -57,6 +61,7 @@ def describe_builtin_scenes() -> list[dict[str, Any]]:
             "objects": [o.label for o in scene.objects],
             "obstacles": [o.label for o in scene.obstacles],
             "regions": [g.name for g in scene.regions],
+            "regions_on": {g.name: g.on for g in scene.regions if g.on is not None},
         })
     return out
 
@@ -76,6 +81,8 @@ def scenes(args: argparse.Namespace) -> int:
             print(f"  robot    {r['name']}: {urdf}, {r['kind']} base, "
                   f"{len(r['joints'])} joints, gripper: {grip}")
         print(f"  objects  {' '.join(rec['objects']) or '-'}")
-        print(f"  regions  {' '.join(rec['regions']) or '-'}")
+        regions = [f"{g} (on {rec['regions_on'][g]})" if g in rec["regions_on"] else g
+                   for g in rec["regions"]]
+        print(f"  regions  {' '.join(regions) or '-'}")
         print(f"  obstacles {' '.join(rec['obstacles']) or '-'}")
     return 0

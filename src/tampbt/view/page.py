@@ -4,7 +4,9 @@
 regions, the robot from its URDF, a mobile base's platform), the planned path of the
 running step as a polyline, and the side panel: status line, the behavior tree diagram,
 the event log. The live view adds perturbation buttons, the replay a timeline slider;
-both feed the page :class:`Frame` states.
+both feed the page :class:`Frame` states. A region given on an object (``<region on>``)
+is drawn where :func:`tampbt.geometry.regions.region_at` puts it with the frame's object
+poses, so it rides on its object as the object is moved, stacked or nudged.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import numpy as np
 
 from tampbt.errors import InputError, UsageError
 from tampbt.geometry.pose import Pose
+from tampbt.geometry.regions import region_at
 from tampbt.geometry.scene import Body, Scene, Shape
 from tampbt.view.kinematics import load_urdf
 
@@ -29,7 +32,8 @@ if TYPE_CHECKING:
     import viser
     from viser.extras import ViserUrdf
 
-__all__ = ["Frame", "RunPage", "check_port", "start_server", "stop_server"]
+__all__ = ["Frame", "RunPage", "check_port", "moving_region_poses", "start_server",
+           "stop_server"]
 
 EVENT_LINES = 8
 """Events shown in the log panel (the latest ones, newest first)."""
@@ -54,6 +58,15 @@ class Frame:
     held: str | None = None
     step: str = ""  # the running plan step, e.g. "PICK2 (pick rob cola shelf)"
     extra: list[Body] = field(default_factory=list)  # obstacles that appeared during the run
+
+
+def moving_region_poses(scene: Scene, objects: Mapping[str, Pose]) -> dict[str, Pose]:
+    """Where the scene's regions given on an object (``<region on>``) are with the objects
+    at ``objects`` (label -> pose), by region name; fixed regions are left out (they never
+    move). An object missing from ``objects`` (removed) leaves its region where it was
+    declared, as planning and the run-time conditions take it."""
+    return {region.name: region_at(region, objects).pose
+            for region in scene.regions if region.on is not None}
 
 
 def check_port(port: int) -> None:
@@ -122,6 +135,7 @@ class RunPage:
         self._static = {b.label for b in scene.obstacles}
         self._extra: dict[str, viser.FrameHandle] = {}  # obstacles that appeared
         self._objects: dict[str, viser.FrameHandle] = {}
+        self.regions: dict[str, viser.BoxHandle] = {}  # by name: regions on objects move
         server.scene.set_up_direction("+z")
         # no shadows by default: with software WebGL (headless Chromium, a machine without
         # a GPU) drawing shadow maps took Chromium past its 10 s limit per frame on a
@@ -134,9 +148,10 @@ class RunPage:
             self._body("/obstacles", body)
         for region in scene.regions:
             size = (region.size[0], region.size[1], max(region.size[2], 0.004))
-            server.scene.add_box(f"/regions/{region.name}", color=(90, 170, 90),
-                                 dimensions=size, opacity=0.18, position=_xyz(region.pose),
-                                 wxyz=_wxyz(region.pose), cast_shadow=False)
+            self.regions[region.name] = server.scene.add_box(
+                f"/regions/{region.name}", color=(90, 170, 90), dimensions=size,
+                opacity=0.18, position=_xyz(region.pose), wxyz=_wxyz(region.pose),
+                cast_shadow=False)
         for body in scene.objects:
             self._objects[body.label] = self._body("/objects", body)
         robot = scene.robot
@@ -231,7 +246,8 @@ class RunPage:
 
     # ------------------------------------------------------------------ updates
     def show(self, frame: Frame) -> None:
-        """Move robot and objects to ``frame``; add obstacles that appeared."""
+        """Move robot, objects and the regions on objects to ``frame``; add obstacles that
+        appeared."""
         with self._lock, self.server.atomic():
             shown = set()
             for body in frame.extra:
@@ -258,6 +274,9 @@ class RunPage:
                 if pose is not None:
                     handle.position = _xyz(pose)
                     handle.wxyz = _wxyz(pose)
+            for name, pose in moving_region_poses(self.scene, frame.objects).items():
+                self.regions[name].position = _xyz(pose)
+                self.regions[name].wxyz = _wxyz(pose)
 
     def show_path(self, points: np.ndarray | None) -> None:
         """Draw the running step's end-effector path (None or empty: none)."""
