@@ -1,0 +1,72 @@
+"""A tampconfig's action entries whose controls are given (``<Graspcontrols>``, a Move's
+``<InitControls>``/``<GoalControls>``) as configured ground actions, and the base positions
+that say where each PDDL location is; the others are IK entries (:mod:`ik_entries`)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from tampbt.kautham.controls import KauthamConf
+from tampbt.kautham.ik_entries import ik_entry
+from tampbt.kautham.import_state import Configured, GraspConf, Importer, Placed, Regions
+from tampbt.kautham.robot_mapping import RobotMapping
+from tampbt.task.problem import PlanningTask
+
+
+def configure_entries(imp: Importer, task: PlanningTask, robot: RobotMapping,
+                      entry_confs: Mapping[int, dict[str, KauthamConf]],
+                      placed: list[Placed], regions: Regions) -> list[GraspConf]:
+    """Add each entry's configured actions to ``imp.configured`` (a Move in both
+    directions) and its base positions to ``regions`` (``entry_confs``: id of the entry ->
+    its configurations); returns the configured Picks and Places with their whole
+    configurations, for the checks in the scene."""
+    cfg, report = imp.loaded.config, imp.report
+    robot_pddl = cfg.robots[0].name.lower()
+    for at in (a for a in task.init if a.predicate == "at" and a.args[:1] == (robot_pddl,)):
+        regions.base.setdefault(at.args[1], []).append(robot.home[:2])
+    grasp_qs: list[GraspConf] = []
+    for entry in cfg.actions:
+        c = entry_confs[id(entry)]
+        if entry.kind == "Move":
+            init, goal = c.get("init"), c.get("goal")
+            if goal is None or init is None:
+                report.drop(f"{cfg.file.name}:{entry.line}: <Move> without InitControls and "
+                            "GoalControls: not configured")
+                continue
+            src, dst = entry.role("region_from"), entry.role("region_to")
+            regions.base.setdefault(src, []).append(imp.base_of(init)[:2])
+            regions.base.setdefault(dst, []).append(imp.base_of(goal)[:2])
+            for action, conf in ((f"(move {robot_pddl} {src} {dst})", goal),
+                                 (f"(move {robot_pddl} {dst} {src})", init)):
+                imp.configured.append(Configured(action, base=imp.base_of(conf),
+                                                 source=f"line {entry.line}"))
+            continue
+        region, obj_name = entry.role("region"), entry.role("object")
+        action = f"({entry.kind.lower()} {robot_pddl} {obj_name} {region})"
+        grasp = c.get("grasp0")
+        if len(entry.grasps) > 1:
+            report.drop(f"{cfg.file.name}:{entry.grasps[1].line}: {action}: grasps after the "
+                        f"first ({', '.join(g.name for g in entry.grasps[1:])}) are not tried "
+                        "(one configuration per configured action)")
+        if grasp is None:
+            ik_entry(imp, entry, action, placed, regions)
+            continue
+        for tag, value in (("Pose", entry.pose), ("Grasptransf", entry.grasp_transforms),
+                           ("Poseregion", entry.pose_region)):
+            if value:
+                report.drop(f"{cfg.file.name}:{entry.line}: {action}: <{tag}> not used "
+                            "(its <Graspcontrols> are)")
+        base = imp.base_of(grasp)
+        regions.base.setdefault(region, []).append(base[:2])
+        reg = c.get("region")
+        if robot.base_only:
+            configured = Configured(action, base=base, source=f"line {entry.line}")
+        else:
+            configured = Configured(
+                action, base=base, pre=robot.arm_values(reg) if reg else None,
+                configuration=robot.arm_values(grasp),
+                after=robot.arm_values(reg) if reg else None, source=f"line {entry.line}")
+        imp.configured.append(configured)
+        arm_q = robot.arm_values(grasp) if not robot.base_only else ()
+        grasp_qs.append((entry, configured, (*base, *arm_q)))
+    return grasp_qs

@@ -1,0 +1,169 @@
+"""What the import of a ktmpb tampconfig carries from one step to the next: the files read,
+the report, the scene bodies placed so far, the configured actions and the points that say
+where each PDDL location is (docs/kautham.md)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from tampbt.errors import InputError, read_text_file
+from tampbt.geometry.pose import Pose
+from tampbt.kautham.controls import KauthamConf
+from tampbt.kautham.load import Loaded
+from tampbt.kautham.models import convert_urdf
+from tampbt.kautham.problem import Body
+from tampbt.kautham.report import ImportReport
+from tampbt.kautham.tampconfig import ActionEntry, Defect
+from tampbt.kautham.writing import body_name, metres_per_unit
+from tampbt.task import load_task
+from tampbt.task.problem import PlanningTask
+
+
+@dataclass
+class Placed:
+    """A scene body (obstacle or object) made from a Kautham obstacle."""
+
+    name: str
+    urdf: Path
+    pose: Pose
+    movable: bool
+    pddl: str | None
+    line: int
+    grasps: list[tuple[str, Pose]] = field(default_factory=list)
+
+
+@dataclass
+class Configured:
+    """One ``<configured>`` element of ``tamp.xml``."""
+
+    action: str
+    base: tuple[float, float, float] | None = None
+    pre: tuple[float, ...] | None = None
+    configuration: tuple[float, ...] | None = None
+    after: tuple[float, ...] | None = None
+    source: str = ""
+
+
+# A configured Pick or Place, and its whole configuration (base x y yaw, then the arm).
+GraspConf = tuple[ActionEntry, Configured, tuple[float, ...]]
+
+
+@dataclass
+class Regions:
+    """Points that say where a PDDL location is: base positions and object positions."""
+
+    base: dict[str, list[tuple[float, float]]] = field(default_factory=dict)
+    objects: dict[str, list[tuple[float, float, float]]] = field(default_factory=dict)
+    # ktmpb's <Poseregion> (x and y ranges, the object's label): the place region itself
+    pose_regions: dict[str, tuple[float, float, float, float, str]] = field(
+        default_factory=dict)
+    boxes: dict[str, tuple[list[float], list[float]]] = field(default_factory=dict)
+
+
+class Importer:
+    """One import of a loaded tampconfig: its unit scale, report and configured actions."""
+
+    def __init__(self, loaded: Loaded, search: Sequence[Path], unit: float | None) -> None:
+        self.loaded = loaded
+        self.search = tuple(search)
+        self.unit = unit if unit is not None else metres_per_unit(loaded.robot_body)
+        self.report = ImportReport(loaded.config.file, loaded.problem.file)
+        self.report.units = self.unit
+        self.configured: list[Configured] = []
+
+    # -- PDDL ----------------------------------------------------------------------------
+    def task(self) -> tuple[PlanningTask, Path, Path]:
+        """The PDDL task and the domain and problem files it was read from."""
+        cfg, resolver = self.loaded.config, self.loaded.resolver
+        domain = resolver.resolve(cfg.files.domain.name, cfg.file, cfg.files.domain.line,
+                                  "PDDL domain")
+        problem = resolver.resolve(cfg.files.problem.name, cfg.file, cfg.files.problem.line,
+                                   "PDDL problem")
+        for path, what in ((domain, "PDDL domain"), (problem, "PDDL problem")):
+            if not read_text_file(path, what).strip():
+                raise InputError(f"empty {what}", file=path, line=1,
+                                 hint=f"the file is empty or truncated: restore the {what}")
+        return load_task(domain, problem), domain, problem
+
+    # -- bodies --------------------------------------------------------------------------
+    def convert(self, model: Path, body: Body, out: Path, static: bool) -> Path:
+        """``model`` converted into ``out/models`` (the report lists it); its URDF."""
+        converted = convert_urdf(model, out / "models", scale=self.unit * body.scale,
+                                 search=self.search, static=static)
+        for warning in converted.warnings:
+            self.report.warn(f"{model.name}: {warning}")
+        self.report.models.append((str(model), str(converted.urdf.relative_to(out))))
+        return converted.urdf
+
+    def bodies(self, out: Path) -> list[Placed]:
+        """The problem's obstacles, converted: those the tampconfig's ``<Initial>`` places
+        are movable objects there, the others static obstacles at their Home."""
+        loaded, cfg = self.loaded, self.loaded.config
+        placed: list[Placed] = []
+        names: dict[str, int] = {}
+        for body in loaded.problem.obstacles:
+            path = loaded.resolver.resolve(body.model, loaded.problem.file, body.line,
+                                           "obstacle model", models=True)
+            name = body_name(body, path)
+            obj = next((o for o in cfg.objects if o.kthname == name), None)
+            if name in names:
+                self.report.defect(Defect(
+                    loaded.problem.file, body.line,
+                    f"obstacle {name!r} is in the problem twice (first at line {names[name]}): "
+                    f"Kautham names both {name!r}; the scene calls this one "
+                    f"{name}_{body.line}"))
+                name = f"{name}_{body.line}"
+                obj = None
+            names.setdefault(name, body.line)
+            if obj is not None:
+                pose = obj.start.pose()
+            elif body.home is not None:
+                pose = body.home.pose()
+            else:
+                pose = Pose()
+            pose = Pose.of([v * self.unit for v in pose.position], pose.quaternion)
+            urdf = self.convert(path, body, out, static=obj is None)
+            placed.append(Placed(name, urdf, pose, obj is not None,
+                                 obj.name.lower() if obj else None, body.line))
+            for unknown in body.unknown:
+                self.report.drop(f"{loaded.problem.file.name}: {unknown} of obstacle {name!r}")
+        for obj in cfg.objects:
+            if not any(p.name == obj.kthname for p in placed):
+                raise InputError(f"<Object kthname={obj.kthname!r}>: the Kautham problem has no "
+                                 f"obstacle of that name", file=cfg.file, line=obj.line,
+                                 hint="obstacles: " + ", ".join(p.name for p in placed))
+        return placed
+
+    # -- configurations ------------------------------------------------------------------
+    def entry_confs(self, entry: ActionEntry) -> dict[str, KauthamConf]:
+        """The configurations an entry's controls give: ``region``, ``init``, ``goal`` and
+        ``grasp0``, ``grasp1``, ... (none without a ``<Cont>``)."""
+        if entry.cont is None:
+            return {}
+        out: dict[str, KauthamConf] = {}
+        what = f"<{entry.kind}> {' '.join(entry.key()[1])}"
+        for name, values in (("region", entry.region_controls), ("init", entry.init_controls),
+                             ("goal", entry.goal_controls)):
+            if values is not None:
+                out[name] = self.loaded.conf(entry.cont, values, entry.line, f"{what} {name}")
+        for i, grasp in enumerate(entry.grasps):
+            out[f"grasp{i}"] = self.loaded.conf(entry.cont, grasp.values, grasp.line,
+                                                f"{what} grasp {grasp.name!r}")
+        return out
+
+    def initial_conf(self) -> KauthamConf:
+        """The configuration of ``<Initial>``'s robot controls."""
+        cfg = self.loaded.config
+        if not cfg.robots:
+            raise InputError("<Initial> has no <Robot> (its control file and controls)",
+                             file=cfg.file, line=1)
+        robot = cfg.robots[0]
+        return self.loaded.conf(robot.control_file, robot.controls, robot.line,
+                                "the initial robot controls")
+
+    def base_of(self, conf: KauthamConf) -> tuple[float, float, float]:
+        """The planar base (x, y in metres, yaw) of a configuration."""
+        p = conf.base.position
+        return (p[0] * self.unit, p[1] * self.unit, conf.base.yaw())
