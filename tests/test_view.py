@@ -32,7 +32,7 @@ from tampbt.execution.runner import RunOptions, run_scenario
 from tampbt.geometry.scene import load_scene
 from tampbt.geometry.world import CollisionWorld
 from tampbt.view.diagram import NodeRow, diagram_dot, render_svg
-from tampbt.view.kinematics import RobotModel, resolve_mesh_path
+from tampbt.view.kinematics import RobotModel, resolve_mesh_path, robot_model
 from tampbt.view.page import PANEL_PX, camera_eye
 from tampbt.view.replay import load_recording
 
@@ -94,10 +94,13 @@ def test_package_mesh_paths_resolve_next_to_the_urdf(tmp_path: Path) -> None:
     assert resolve_mesh_path(f"file://{mesh}", urdf_dir) == str(mesh)
 
 
-@pytest.mark.parametrize("scene_name", ["bartender", "panda-table", "xarm-table"])
+@pytest.mark.parametrize("scene_name", ["bartender", "panda-table", "xarm-table",
+                                        "kuka-gripper"])
 def test_forward_kinematics_matches_pybullet(scene_name: str) -> None:
+    """The view's kinematics (yourdfpy for a URDF, its own pybullet client for kuka-gripper's
+    SDF) put the end effector where the collision world does."""
     scene = load_scene(scene_name)
-    model = RobotModel(scene.robot)
+    model = robot_model(scene.robot)
     rng = np.random.default_rng(0)
     with CollisionWorld(scene) as world:
         names = world.names
@@ -111,16 +114,51 @@ def test_forward_kinematics_matches_pybullet(scene_name: str) -> None:
             assert np.allclose(ours, theirs, atol=1e-6), (ours, theirs)
 
 
-def test_a_robot_the_view_cannot_read_is_said_not_drawn() -> None:
-    """kuka-gripper's robot is an SDF file (yourdfpy reads URDF): the page still builds,
-    without the robot, and says so; a run is never stopped by its view."""
-    from tampbt.view.page import RunPage, start_server, stop_server
+def test_an_sdf_robot_is_drawn_from_pybullet_and_an_unreadable_one_said_not_drawn(
+        tmp_path: Path) -> None:
+    """kuka-gripper's robot is an SDF file (yourdfpy reads URDF only): the page draws it
+    from what pybullet reads, its links following the joints; a robot file nothing reads
+    leaves the page up without the robot, saying so (a run is never stopped by its view)."""
+    from dataclasses import replace
 
+    import pybullet_data
+
+    from tampbt.geometry.pose import Pose
+    from tampbt.geometry.scene import Body
+    from tampbt.view.page import Frame, RunPage, start_server, stop_server
+
+    # the table left out (turning its textured mesh into glTF takes seconds); an SDF
+    # obstacle instead: pybullet_data's WSG-50 gripper, drawn at its joints' zero
+    gripper = Path(pybullet_data.getDataPath()) / "gripper" / "wsg50_one_motor_gripper_new.sdf"
+    scene = load_scene("kuka-gripper")
+    scene = replace(scene, obstacles=(Body("wsg50", Pose.of((0.5, 0.3, 0.7)), str(gripper)),))
     server = start_server(_free_port())
     try:
-        page = RunPage(server, load_scene("kuka-gripper"), "kuka")
-        assert page.urdf is None
-        assert "robot not drawn: kuka_with_gripper2.sdf is not a URDF file" in page.note
+        page = RunPage(server, scene, "kuka")
+        assert page.urdf is None and page.bullet is not None and page.note == ""
+        assert len(page._links) == 15  # the base link and 14 more
+        # its 9 links' frames, posed, and its 10 visuals (7 meshes, 3 boxes) in them
+        handle = server.scene.get_handle_by_name
+        assert all(handle(f"/obstacles/wsg50/link_{i}") is not None for i in range(9))
+        assert handle("/obstacles/wsg50/link_1/visual_0") is not None  # WSG50_110.stl
+        assert handle("/obstacles/wsg50/link_8/visual_9") is not None  # a finger tip
+        tip = page._links[6]  # lbr_iiwa_link_7, the end effector
+        home = dict(zip(scene.robot.joints, scene.robot.home, strict=True))
+        page.show(Frame(0.0, home, None, {}))
+        at_home = np.array(tip.position)
+        page.show(Frame(1.0, {**home, "J0": 1.0}, None, {}))
+        turned = np.array(tip.position)
+        # J0 turns the arm about the base's vertical axis: same height, 1 rad round it
+        assert turned[2] == pytest.approx(at_home[2], abs=1e-6)
+        a, b = at_home[:2], turned[:2]
+        angle = np.arctan2(a[0] * b[1] - a[1] * b[0], a @ b)
+        assert angle == pytest.approx(1.0, abs=1e-6)
+        broken = tmp_path / "broken.sdf"
+        broken.write_text("<sdf version='1.6'></sdf>\n")
+        unreadable = replace(scene, robots=(replace(scene.robot, urdf=str(broken)),))
+        page = RunPage(server, unreadable, "broken")
+        assert page.urdf is None and page.bullet is None
+        assert page.note == "robot not drawn: broken.sdf holds 0 models"
     finally:
         stop_server(server)
 

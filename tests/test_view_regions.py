@@ -77,9 +77,15 @@ def test_replay_and_live_page_draw_regions_on_their_blocks(tmp_path: Path,
     start = {o.label: [*o.pose.position, *o.pose.quaternion] for o in tower.objects}
     stacked = dict(start, block_a=[0.47, -0.14, 0.65, 0, 0, 0, 1],
                    block_b=[0.47, -0.14, 0.70, 0, 0, 0, 1])
+    # the tower scene without its table: turning the table's textured mesh into glTF takes
+    # seconds and the regions do not need it
+    scene_file = tmp_path / "tower_table.xml"
+    text = scene_path("tower-table").read_text()
+    table = next(line for line in text.splitlines() if '<obstacle name="table"' in line)
+    scene_file.write_text(text.replace(table, ""))
     names = list(tower.robot.configuration_names)
     home = list(tower.robot.home_configuration)
-    lines = [{"type": "header", "version": FORMAT_VERSION, "scene": str(scene_path("tower-table")),
+    lines = [{"type": "header", "version": FORMAT_VERSION, "scene": str(scene_file),
               "names": names, "fingers": [], "objects": list(start), "steps": []}]
     lines += [{"type": "state", "t": t, "q": home, "fingers": [], "base": None,
                "objects": objects, "held": None, "step": None, "segment": 0}

@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     from tampbt.execution.runner import RunResult
     from tampbt.robot.backend import RobotBackend
     from tampbt.view.diagram import NodeRow
-    from tampbt.view.kinematics import RobotModel
+    from tampbt.view.kinematics import BulletModel, RobotModel
     from tampbt.view.page import RunPage
 
 __all__ = ["BUTTONS", "BUTTON_ROWS", "FRAME_HZ", "TREE_HZ", "LiveView"]
@@ -116,7 +116,7 @@ class LiveView(RunObserver):
         self._requests: queue.Queue[Perturbation] = queue.Queue()
         self._events: list[dict] = []
         self._backend: RobotBackend | None = None
-        self._model: RobotModel | None = None
+        self._model: RobotModel | BulletModel | None = None
         self._painter: _TreePainter | None = None
         self._rows: list[NodeRow] = []
         self._steps: list[str] = []
@@ -136,14 +136,15 @@ class LiveView(RunObserver):
 
     # ------------------------------------------------------------------ hooks
     def started(self, ctx: ExecutionContext, backend: RobotBackend) -> None:
-        from tampbt.view.kinematics import RobotModel
+        from tampbt.view.kinematics import robot_model
         from tampbt.view.page import RunPage, start_server
 
         self._backend = backend
         self.server = start_server(self.port)
         scene = ctx.problem.scene
         self.page = RunPage(self.server, scene, f"tampbt run: {Path(ctx.problem.config.path).stem}")
-        self._model = RobotModel(scene.robot) if self.page.urdf is not None else None
+        drawn = self.page.urdf is not None or self.page.bullet is not None
+        self._model = robot_model(scene.robot) if drawn else None
         self._painter = _TreePainter(self.page.show_tree)
         self._controls()
         self._show(ctx, None, "waiting for a browser")

@@ -1,7 +1,8 @@
 """The browser page of a run, shared by the live view and the replay (docs/live.md).
 
 :class:`RunPage` builds, on a viser server, the 3D scene (obstacles, movable objects,
-regions, the robot from its URDF, a mobile base's platform), the planned path of the
+regions, the robot from its URDF, or from what pybullet reads of an SDF robot, a mobile
+base's platform), the planned path of the
 running step as a polyline, and the side panel: status line, the behavior tree diagram,
 the event log. The live view adds perturbation buttons, the replay a timeline slider;
 both feed the page :class:`Frame` states. A region given on an object (``<region on>``)
@@ -18,6 +19,7 @@ import socket
 import threading
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -26,7 +28,7 @@ from tampbt.errors import InputError, UsageError
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.regions import region_at
 from tampbt.geometry.scene import Body, Scene, Shape
-from tampbt.view.kinematics import load_urdf
+from tampbt.view.kinematics import BulletBody, BulletModel, load_urdf
 
 if TYPE_CHECKING:
     import viser
@@ -131,6 +133,7 @@ class RunPage:
 
         self.server = server
         self.scene = scene
+        self.note = ""  # what the page cannot show, said in the status line
         self._lock = threading.Lock()
         self._static = {b.label for b in scene.obstacles}
         self._extra: dict[str, viser.FrameHandle] = {}  # obstacles that appeared
@@ -162,10 +165,16 @@ class RunPage:
         server.scene.add_frame("/robot/arm", show_axes=False, position=_xyz(robot.base),
                                wxyz=_wxyz(robot.base))
         self.urdf: ViserUrdf | None = None
-        self.note = ""  # what the page cannot show, said in the status line
+        self.bullet: BulletModel | None = None  # the robot as pybullet reads it (an SDF)
+        self._links: dict[int, viser.FrameHandle] = {}
         try:
-            self.urdf = ViserUrdf(server, load_urdf(robot.urdf), root_node_name="/robot/arm")
-        except InputError as error:  # e.g. an SDF robot: the run goes on, undrawn
+            if Path(robot.urdf).suffix.lower() == ".urdf":
+                self.urdf = ViserUrdf(server, load_urdf(robot.urdf),
+                                      root_node_name="/robot/arm")
+            else:
+                self.bullet = BulletModel(robot)
+                self._links = self._bullet_links("/robot/arm", self.bullet.body)
+        except InputError as error:  # a file neither reads: the run goes on, undrawn
             self.note = f"robot not drawn: {error.message}"
         self._joint_names = tuple(self.urdf.get_actuated_joint_names()) if self.urdf else ()
         self._path: viser.SceneNodeHandle | None = None
@@ -221,12 +230,52 @@ class RunPage:
         name = f"{folder}/{body.label}"
         frame = self.server.scene.add_frame(name, show_axes=False, position=_xyz(body.pose),
                                             wxyz=_wxyz(body.pose))
-        if body.urdf is not None:
+        if body.urdf is not None and Path(body.urdf).suffix.lower() == ".urdf":
             ViserUrdf(self.server, load_urdf(body.urdf), scale=body.scale,
                       root_node_name=name)
+        elif body.urdf is not None:  # an SDF model: as pybullet reads it
+            model = BulletBody(body.urdf, body.scale)
+            try:
+                self._bullet_links(name, model)
+            finally:
+                model.close()
         for i, shape in enumerate(body.shapes):
             self._shape(f"{name}/shape_{i}", shape)
         return frame
+
+    def _bullet_links(self, root: str, model: BulletBody) -> dict[int, viser.FrameHandle]:
+        """A frame per link of ``model`` under ``root`` holding its visual shapes, posed at
+        the joints' zero (the robot's are posed by :meth:`show`); meshes are read with
+        trimesh (one that fails is left out, said in :attr:`note`)."""
+        import trimesh
+
+        frames = {}
+        for i, matrix in model.link_matrices({}).items():
+            link = Pose.from_matrix(matrix)
+            frames[i] = self.server.scene.add_frame(f"{root}/link_{i + 1}", show_axes=False,
+                                                    position=_xyz(link), wxyz=_wxyz(link))
+        missing = []
+        for n, visual in enumerate(model.visuals()):
+            name = f"{root}/link_{visual.link + 1}/visual_{n}"
+            if visual.kind == "mesh" and visual.mesh is not None:
+                try:
+                    mesh = trimesh.load_mesh(visual.mesh)
+                    vertices = np.asarray(mesh.vertices) * np.asarray(visual.scale)
+                    faces = np.asarray(mesh.faces)
+                except Exception:  # trimesh raises whatever its readers meet
+                    missing.append(Path(visual.mesh).name)
+                    continue
+                self.server.scene.add_mesh_simple(
+                    name, vertices, faces, color=_rgb(visual.rgba),
+                    position=_xyz(visual.local), wxyz=_wxyz(visual.local))
+                continue
+            kind = "cylinder" if visual.kind == "capsule" else visual.kind
+            self._shape(name, Shape(kind, size=visual.size, radius=visual.radius,  # type: ignore[arg-type]
+                                    length=visual.length, rgba=visual.rgba,
+                                    pose=visual.local))
+        if missing:
+            self.note = " ".join((self.note, f"meshes not drawn: {', '.join(missing)}")).strip()
+        return frames
 
     def add_visibility_toggles(self) -> None:
         """Checkboxes that show or hide the robot and the planned path (in the current
@@ -268,6 +317,11 @@ class RunPage:
             if self.urdf is not None:
                 self.urdf.update_cfg(np.array([frame.joints.get(n, 0.0)
                                                for n in self._joint_names]))
+            if self.bullet is not None:
+                for index, matrix in self.bullet.body.link_matrices(frame.joints).items():
+                    link = Pose.from_matrix(matrix)
+                    self._links[index].position = _xyz(link)
+                    self._links[index].wxyz = _wxyz(link)
             for label, handle in self._objects.items():
                 pose = frame.objects.get(label)
                 handle.visible = pose is not None

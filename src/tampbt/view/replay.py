@@ -31,7 +31,7 @@ from tampbt.view.page import Frame, RunPage
 if TYPE_CHECKING:
     import viser
 
-    from tampbt.view.kinematics import RobotModel
+    from tampbt.view.kinematics import BulletModel, RobotModel
 
 __all__ = ["Recording", "ReplayView", "load_recording"]
 
@@ -73,7 +73,8 @@ class Recording:
         self.names: list[str] = list(header["names"])
         self.fingers: list[str] = list(header.get("fingers", []))
         self._traces: dict[int, tuple[list[float], list[tuple[int, str]]]] = {}
-        self._model: RobotModel | None = None
+        self._model: RobotModel | BulletModel | None = None
+        self._unreadable = False  # a robot file the view cannot read: no paths
         self._points: dict[int, np.ndarray] = {}
 
     @property
@@ -145,11 +146,11 @@ class Recording:
 
     def path_at(self, t: float) -> np.ndarray | None:
         """End-effector path of the step running at ``t`` (None if no step runs)."""
-        from tampbt.view.kinematics import RobotModel, rows_to_points
+        from tampbt.view.kinematics import robot_model, rows_to_points
 
         state = self.state_at(t)
-        if state.get("step") is None or Path(self.scene.robot.urdf).suffix.lower() != ".urdf":
-            return None  # no step runs, or a robot the view cannot compute (not a URDF)
+        if state.get("step") is None or self._unreadable:
+            return None  # no step runs, or a robot the view cannot compute
         index = None
         for i, path in enumerate(self.paths):
             if float(path["t"]) > state["t"] + 1e-9:
@@ -162,7 +163,11 @@ class Recording:
             path = self.paths[index]
             at = self.state_at(float(path["t"]))
             if self._model is None:
-                self._model = RobotModel(self.scene.robot)
+                try:
+                    self._model = robot_model(self.scene.robot)
+                except InputError:  # the page says the robot is not drawn
+                    self._unreadable = True
+                    return None
             fingers = dict(zip(self.fingers, at.get("fingers", []), strict=False))
             self._points[index] = rows_to_points(self._model, path["joints"], path["samples"],
                                                  at["q"], at.get("base"), fingers)
