@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -43,6 +43,9 @@ class Part:
     rgba: RGBA
     convex: bool
     line: int
+    # defects of the source met while building it (``FILE:LINE: ...``): the model is
+    # still usable, and convert_urdf lists them among its warnings
+    defects: list[str] = field(default_factory=list)
 
 
 # --------------------------------------------------------------------------- tokens
@@ -389,35 +392,262 @@ def sphere(radius: float) -> trimesh.Trimesh:
     return trimesh.creation.icosphere(subdivisions=2, radius=radius)
 
 
-def face_set(points: np.ndarray, index: list[float], f: Fields, name: str
-             ) -> tuple[np.ndarray, list[int]]:
-    """Triangles (fans over each polygon) of a ``coordIndex`` list, and for each triangle
-    the number of the polygon it comes from."""
+# --------------------------------------------------------------------------- polygons
+
+# A cross product (twice a triangle's area) below this fraction of the polygon's squared
+# size counts as zero: three points on one line, a triangle without area. Doubles carry
+# about 1e-16; the demos' thinnest triangle (cangoal.wrl) is at 3e-3.
+_FLAT = 1e-10
+# A polygon with a point farther than this fraction of its size from its plane is
+# reported (and triangulated in its projection onto that plane).
+_NON_PLANAR = 1e-3
+
+
+@dataclass(frozen=True)
+class Triangulation:
+    """The triangles of one polygon (indices into the point list, wound as the polygon),
+    and what was wrong with it: ``None``, or a short phrase for the import report."""
+
+    triangles: list[tuple[int, int, int]]
+    defect: str | None = None
+
+
+def _cross2(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """z of (a - o) x (b - o) for 2D points (the arrays broadcast)."""
+    return ((a[..., 0] - o[..., 0]) * (b[..., 1] - o[..., 1])
+            - (a[..., 1] - o[..., 1]) * (b[..., 0] - o[..., 0]))
+
+
+@dataclass(frozen=True)
+class _Planes:
+    """Polygons (G of k points each) in 2D coordinates of their planes."""
+
+    xy: np.ndarray  # (G, k, 2), turning counterclockwise
+    twice_area: np.ndarray  # (G,)
+    off_plane: np.ndarray  # (G,) the farthest point's distance from the plane
+    size: np.ndarray  # (G,) the largest extent along x, y or z
+    flat: np.ndarray  # (G,) the cross products that count as zero
+
+
+def _planes(p: np.ndarray) -> _Planes:
+    """Newell's plane of each polygon of ``p`` (G, k, 3): normal along its vector area
+    (the best-fit plane of a planar or nearly planar polygon), through its centroid;
+    coordinates (u, v) with u x v = normal, so the polygon turns counterclockwise."""
+    centred = p - p.mean(axis=1, keepdims=True)
+    vector = np.cross(centred, np.roll(centred, -1, axis=1)).sum(axis=1)
+    twice_area = np.linalg.norm(vector, axis=1)
+    normal = np.where(twice_area[:, None] > 0, vector, [0.0, 0.0, 1.0])
+    normal = normal / np.linalg.norm(normal, axis=1, keepdims=True)
+    # u: normal x the axis least along it (never parallel), unit
+    axis = np.eye(3)[np.argmin(np.abs(normal), axis=1)]
+    u = np.cross(normal, axis)
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    v = np.cross(normal, u)
+    xy = np.stack([np.einsum("gkc,gc->gk", centred, u),
+                   np.einsum("gkc,gc->gk", centred, v)], axis=2)
+    off = np.abs(np.einsum("gkc,gc->gk", centred, normal)).max(axis=1)
+    size = np.ptp(p, axis=1).max(axis=1)
+    return _Planes(xy, twice_area, off, size, _FLAT * size * size)
+
+
+def _turns_once(xy: np.ndarray) -> np.ndarray:
+    """Whether each polygon (G, k, 2) turns through 2 pi in all: with no right turn, it is
+    convex (a pentagram turns left only, but twice)."""
+    a = xy - np.roll(xy, 1, axis=1)
+    b = np.roll(xy, -1, axis=1) - xy
+    turns = np.arctan2(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0], (a * b).sum(axis=2))
+    return np.abs(turns.sum(axis=1) - 2 * math.pi) < 1e-6
+
+
+def _plain_fans(p: np.ndarray) -> np.ndarray:
+    """Which polygons of ``p`` (G, k, 3) are fanned from their first point as they are:
+    no point repeated next to itself, planar, strictly convex (every corner and every
+    triangle of the fan has area). The rest need :func:`triangulate_polygon`'s care."""
+    planes = _planes(p)
+    xy, flat = planes.xy, planes.flat[:, None]
+    repeated = np.all(p == np.roll(p, -1, axis=1), axis=2).any(axis=1)
+    corners = _cross2(np.roll(xy, 1, axis=1), xy, np.roll(xy, -1, axis=1))
+    fan = _cross2(xy[:, :1], xy[:, 1:-1], xy[:, 2:])
+    plain: np.ndarray = (~repeated & (planes.off_plane <= _NON_PLANAR * planes.size)
+                         & (corners > flat).all(axis=1) & (fan > flat).all(axis=1)
+                         & _turns_once(xy))
+    return plain
+
+
+def _distinct(points: np.ndarray, polygon: Sequence[int]) -> list[int]:
+    """The polygon without consecutive repeats (same index or same point), cyclically: a
+    closing repeat of the first point (``0 1 2 3 0``) is one of them."""
+    out: list[int] = []
+    for i in polygon:
+        if out and (i == out[-1] or np.array_equal(points[i], points[out[-1]])):
+            continue
+        out.append(i)
+    while len(out) > 1 and (out[-1] == out[0] or np.array_equal(points[out[-1]],
+                                                                 points[out[0]])):
+        out.pop()
+    return out
+
+
+def _edges_cross(xy: np.ndarray) -> bool:
+    """Whether two edges that share no end cross each other at an inner point of both."""
+    a, b = xy, np.roll(xy, -1, axis=0)
+    n = len(xy)
+    i, j = np.triu_indices(n, 2)
+    keep = ~((i == 0) & (j == n - 1))  # the last edge meets the first
+    i, j = i[keep], j[keep]
+    d1, d2 = _cross2(a[i], b[i], a[j]), _cross2(a[i], b[i], b[j])
+    d3, d4 = _cross2(a[j], b[j], a[i]), _cross2(a[j], b[j], b[i])
+    return bool(np.any((d1 * d2 < 0) & (d3 * d4 < 0)))
+
+
+def _fan(order: Sequence[int], xy: np.ndarray, flat: float) -> list[tuple[int, int, int]]:
+    """The fan from the first point, less its triangles without area (straight corners)."""
+    return [(order[0], order[k], order[k + 1]) for k in range(1, len(order) - 1)
+            if _cross2(xy[0], xy[k], xy[k + 1]) > flat]
+
+
+def _ear_clip(xy: np.ndarray, flat: float) -> tuple[list[tuple[int, int, int]], bool]:
+    """Ear clipping of a counterclockwise polygon: triangles as positions in ``xy``, and
+    False if it got stuck (no ear: the polygon is not simple) and fanned the rest.
+
+    An ear is a left turn (prev, i, next) with no other remaining point in or on its
+    triangle (points that coincide with one of its corners excepted: a polygon may touch
+    itself at a point). A corner where the boundary goes straight on, or back on itself,
+    is removed without a triangle: the region is the same without it.
+    """
+    remaining = list(range(len(xy)))
     tris: list[tuple[int, int, int]] = []
-    owner: list[int] = []
+    start = 0
+    while len(remaining) > 3:
+        p = xy[remaining]
+        prev, nxt = np.roll(p, 1, axis=0), np.roll(p, -1, axis=0)
+        cross = _cross2(prev, p, nxt)
+        straight = np.flatnonzero(np.abs(cross) <= flat)
+        if len(straight):
+            del remaining[int(straight[0])]
+            continue
+        m = len(remaining)
+        for step in range(m):
+            k = (start + step) % m
+            if cross[k] <= flat:
+                continue
+            a, b, c = prev[k], p[k], nxt[k]
+            corner = (np.all(p == a, axis=1) | np.all(p == b, axis=1)
+                      | np.all(p == c, axis=1))
+            inside = ((_cross2(a, b, p) >= -flat) & (_cross2(b, c, p) >= -flat)
+                      & (_cross2(c, a, p) >= -flat) & ~corner)
+            if not inside.any():
+                tris.append((remaining[(k - 1) % m], remaining[k], remaining[(k + 1) % m]))
+                del remaining[k]
+                start = k % (m - 1)  # go on from the ear's next corner
+                break
+        else:
+            return tris + _fan(remaining, xy[remaining], flat), False
+    if _cross2(*xy[remaining]) > flat:
+        tris.append((remaining[0], remaining[1], remaining[2]))
+    return tris, True
+
+
+def triangulate_polygon(points: np.ndarray, polygon: Sequence[int]) -> Triangulation:
+    """Triangles covering a planar polygon of 3D ``points`` (``polygon`` indexes them, in
+    order), wound as the polygon is.
+
+    A convex polygon is fanned from its first point, as the reader always did (triangles
+    without area left out); any other is projected onto its plane (Newell's normal) and
+    ear-clipped, which is right for every simple polygon. Repeated points are skipped.
+    A polygon with fewer than three distinct points, or without area (all its points on
+    one line), gives no triangles and a defect; one whose edges cross, or that is far from
+    planar, is triangulated all the same and reported.
+    """
+    order = _distinct(points, polygon)
+    if len(order) < 3:
+        return Triangulation([], f"fewer than 3 distinct points ({len(order)})")
+    p = np.asarray(points, dtype=float)[order][None]
+    if _plain_fans(p)[0]:
+        return Triangulation([(order[0], order[k], order[k + 1])
+                              for k in range(1, len(order) - 1)])
+    planes = _planes(p)
+    xy, flat = planes.xy[0], float(planes.flat[0])
+    if planes.twice_area[0] <= flat:
+        return Triangulation([], "no area (its points are on one line)" if len(order) == 3
+                             else "no area (its points are on one line, or its loops cancel)")
+    defect = None
+    if (_cross2(np.roll(xy, 1, axis=0), xy, np.roll(xy, -1, axis=0)) >= -flat).all() \
+            and _turns_once(xy[None])[0]:
+        tris = _fan(order, xy, flat)
+    else:
+        local, unstuck = _ear_clip(xy, flat)
+        tris = [(order[a], order[b], order[c]) for a, b, c in local]
+        if not unstuck or _edges_cross(xy):
+            defect = "its edges cross (not a simple polygon): the triangles may not match it"
+    off, size = float(planes.off_plane[0]), float(planes.size[0])
+    if defect is None and off > _NON_PLANAR * size:
+        defect = f"not planar (a point {off:.3g} off its plane): triangulated in its projection"
+    return Triangulation(tris, defect)
+
+
+def triangulate_polygons(points: np.ndarray, polygons: Sequence[Sequence[int]]
+                         ) -> list[Triangulation]:
+    """:func:`triangulate_polygon` of each polygon, the plain convex ones (most faces of a
+    mesh) fanned in one batch per number of points."""
+    out: list[Triangulation | None] = [None] * len(polygons)
+    by_size: dict[int, list[int]] = {}
+    for k, poly in enumerate(polygons):
+        if len(poly) >= 3:
+            by_size.setdefault(len(poly), []).append(k)
+    pts = np.asarray(points, dtype=float)
+    for n, faces in by_size.items():
+        index = np.array([polygons[k] for k in faces], dtype=np.int64)
+        fans = np.stack([index[:, [0, j, j + 1]] for j in range(1, n - 1)], axis=1)
+        for k, plain, tris in zip(faces, _plain_fans(pts[index]), fans.tolist(), strict=True):
+            if plain:
+                out[k] = Triangulation([(a, b, c) for a, b, c in tris])
+    return [t if t is not None else triangulate_polygon(pts, polygons[k])
+            for k, t in enumerate(out)]
+
+
+def face_set(points: np.ndarray, index: list[float], f: Fields, name: str
+             ) -> tuple[np.ndarray, list[int], list[str]]:
+    """Triangles of a ``coordIndex`` list (:func:`triangulate_polygons`), for each triangle
+    the number of the polygon it comes from, and the defects found (``FILE:LINE: ...``,
+    one per kind of defect, naming the faces)."""
+    polygons: list[list[int]] = []
     poly: list[int] = []
-    face = 0
     for raw in [*index, -1.0]:
         i = int(raw)
         if i != raw:
             raise f.error(name, f"index {raw:g} is not an integer")
         if i < 0:
-            if poly:
-                for k in range(1, len(poly) - 1):
-                    tris.append((poly[0], poly[k], poly[k + 1]))
-                    owner.append(face)
-                face += 1
+            if poly:  # an empty polygon (-1 -1) is no face
+                polygons.append(poly)
             poly = []
             continue
         if i >= len(points):
             raise f.error(name, f"index {i} is beyond the {len(points)} points")
         poly.append(i)
-    return np.array(tris, dtype=np.int64).reshape(-1, 3), owner
+    tris: list[tuple[int, int, int]] = []
+    owner: list[int] = []
+    defects: dict[str, list[int]] = {}
+    for face, result in enumerate(triangulate_polygons(points, polygons)):
+        tris += result.triangles
+        owner += [face] * len(result.triangles)
+        if result.defect is not None:
+            defects.setdefault(result.defect, []).append(face)
+    line = f.node.field_lines.get(name, f.node.line)
+    messages = []
+    for defect, faces in defects.items():
+        listed = ", ".join(str(k) for k in faces[:5]) + (", ..." if len(faces) > 5 else "")
+        what = f"face {listed}" if len(faces) == 1 else f"{len(faces)} faces ({listed})"
+        dropped = "; dropped" if defect.startswith(("fewer", "no area")) else ""
+        messages.append(f"{f.file}:{line}: {f.node.type} {name}: {what} of "
+                        f"{len(polygons)}, counting from 0: {defect}{dropped}")
+    return np.array(tris, dtype=np.int64).reshape(-1, 3), owner, messages
 
 
-def colour_parts(points: np.ndarray, tris: np.ndarray, colours: list[RGBA], line: int
-                 ) -> list[Part]:
-    """One part per distinct colour of a face set (faces in order of first appearance)."""
+def colour_parts(points: np.ndarray, tris: np.ndarray, colours: list[RGBA], line: int,
+                 defects: Sequence[str] = ()) -> list[Part]:
+    """One part per distinct colour of a face set (faces in order of first appearance);
+    the face set's ``defects`` go with the first."""
     parts: list[Part] = []
     by_colour: dict[RGBA, list[int]] = {}
     for k, c in enumerate(colours):
@@ -425,7 +655,7 @@ def colour_parts(points: np.ndarray, tris: np.ndarray, colours: list[RGBA], line
     for rgba, faces in by_colour.items():
         mesh = trimesh.Trimesh(points, tris[faces], process=False)
         mesh.remove_unreferenced_vertices()
-        parts.append(Part(mesh, rgba, False, line))
+        parts.append(Part(mesh, rgba, False, line, [] if parts else list(defects)))
     return parts
 
 
@@ -459,6 +689,7 @@ class InventorReader:
     def __init__(self, file: str | Path) -> None:
         self.file = file
         self.parts: list[Part] = []
+        self.defects: list[str] = []  # of face sets that gave no triangles at all
         self.handlers: dict[str, Callable[[Node, _State], None]] = {
             "Separator": self._separator, "Group": self._group,
             "Transform": self._transform, "Translation": self._translation,
@@ -473,7 +704,7 @@ class InventorReader:
         state = _State(np.eye(4), [DEFAULT_RGBA[:3]], [0.0])  # type: ignore[list-item]
         for node in nodes:
             self.visit(node, state)
-        return self.parts
+        return finish_parts(self.parts, self.defects, self.file)
 
     def visit(self, node: Node, state: _State) -> None:
         handler = self.handlers.get(node.type)
@@ -578,8 +809,10 @@ class InventorReader:
     def _face_set(self, node: Node, state: _State) -> None:
         f = self._leaf(node, dict.fromkeys(
             ["coordIndex", "materialIndex", "normalIndex", "textureCoordIndex"], ""))
-        tris, owner = face_set(state.points, f.floats("coordIndex", []), f, "coordIndex")
+        tris, owner, defects = face_set(state.points, f.floats("coordIndex", []), f,
+                                        "coordIndex")
         if len(tris) == 0:
+            self.defects += defects
             return
         binding = state.binding
         if binding in ("PER_FACE_INDEXED", "PER_PART_INDEXED"):
@@ -597,7 +830,7 @@ class InventorReader:
         else:  # OVERALL, DEFAULT; per-vertex colours are drawn with the first colour
             colours = [state.rgba()] * len(owner)
         points = trimesh.transform_points(state.points, state.matrix)
-        self.parts.extend(colour_parts(points, tris, colours, node.line))
+        self.parts.extend(colour_parts(points, tris, colours, node.line, defects))
 
 
 def check_header(text: str, file: str | Path, headers: tuple[str, ...]) -> str:
@@ -610,14 +843,21 @@ def check_header(text: str, file: str | Path, headers: tuple[str, ...]) -> str:
                      line=1, hint="expected one of: " + ", ".join(repr(h) for h in headers))
 
 
+def finish_parts(parts: list[Part], defects: list[str], file: str | Path) -> list[Part]:
+    """``parts``, the ``defects`` of face sets left without triangles given to the first;
+    no parts at all is an error (naming the first such defect, if any)."""
+    if not parts:
+        raise InputError("the model has no shapes", file=file, line=1,
+                         hint=f"its faces were dropped: {defects[0]}" if defects else None)
+    parts[0].defects[:0] = defects
+    return parts
+
+
 def read_inventor_text(text: str, file: str | Path) -> list[Part]:
     """The parts of an Inventor 2.1 ascii or VRML 1.0 text."""
     check_header(text, file, ("#Inventor V2.1 ascii", "#Inventor V2.0 ascii",
                               "#VRML V1.0 ascii"))
-    parts = InventorReader(file).read(parse_nodes(text, file))
-    if not parts:
-        raise InputError("the model has no shapes", file=file, line=1)
-    return parts
+    return InventorReader(file).read(parse_nodes(text, file))
 
 
 def read_inventor(path: Path) -> list[Part]:

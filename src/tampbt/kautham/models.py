@@ -235,6 +235,8 @@ class _Converter:
     def source_parts(self, path: Path) -> list[Part]:
         if path not in self.parts:
             self.parts[path] = read_parts(path)
+            # the mesh's defects (faces dropped or doubtful), once per mesh file
+            self.warnings += [d for part in self.parts[path] for d in part.defects]
         return self.parts[path]
 
     def new_material(self, rgba: RGBA) -> XmlNode:

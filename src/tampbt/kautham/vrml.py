@@ -33,6 +33,7 @@ from tampbt.kautham.inventor import (
     cone,
     cylinder,
     face_set,
+    finish_parts,
     parse_nodes,
     read_inventor_text,
     sphere,
@@ -51,6 +52,7 @@ class Vrml2Reader:
     def __init__(self, file: str | Path) -> None:
         self.file = file
         self.parts: list[Part] = []
+        self.defects: list[str] = []  # of face sets that gave no triangles at all
         self.handlers: dict[str, Callable[[Node, np.ndarray], None]] = {
             "Transform": self._transform, "Group": self._group, "Shape": self._shape,
         }
@@ -69,7 +71,7 @@ class Vrml2Reader:
     def read(self, nodes: list[Node]) -> list[Part]:
         for node in nodes:
             self.visit(node, np.eye(4))
-        return self.parts
+        return finish_parts(self.parts, self.defects, self.file)
 
     def visit(self, node: Node, matrix: np.ndarray) -> None:
         handler = self.handlers.get(node.type)
@@ -151,13 +153,15 @@ class Vrml2Reader:
             raise self.unsupported(coord, ["Coordinate"])
         c = self.fields(coord, {"point": ""})
         points = np.array(c.floats("point", [], multiple=3)).reshape(-1, 3)
-        tris, owner = face_set(points, f.floats("coordIndex", []), f, "coordIndex")
+        tris, owner, defects = face_set(points, f.floats("coordIndex", []), f, "coordIndex")
         if len(tris) == 0:
+            self.defects += defects
             return
         if f.word("ccw", "TRUE") == "FALSE":
             tris = tris[:, ::-1]
         world = trimesh.transform_points(points, matrix)
-        self.parts.extend(colour_parts(world, tris, [rgba] * len(owner), node.line))
+        self.parts.extend(colour_parts(world, tris, [rgba] * len(owner), node.line,
+                                       defects))
 
 
 def read_vrml_text(text: str, file: str | Path) -> list[Part]:
@@ -165,10 +169,7 @@ def read_vrml_text(text: str, file: str | Path) -> list[Part]:
     header = check_header(text, file, ("#VRML V1.0 ascii", "#VRML V2.0 utf8"))
     if header.startswith("#VRML V1.0"):
         return read_inventor_text(text, file)
-    parts = Vrml2Reader(file).read(parse_nodes(text, file))
-    if not parts:
-        raise InputError("the model has no shapes", file=file, line=1)
-    return parts
+    return Vrml2Reader(file).read(parse_nodes(text, file))
 
 
 def read_vrml(path: Path) -> list[Part]:
