@@ -345,6 +345,28 @@ def test_source_is_never_overwritten(tmp_path: Path) -> None:
     assert urdf.read_text() == before and not (tmp_path / "t_meshes").exists()
 
 
+def test_one_model_at_two_scales_in_one_folder(tmp_path: Path, bullet: int) -> None:
+    """Converting one URDF again into the same folder keeps its name when the conversion is
+    the same (the kitchen's two glasses); a second scale, the static variant or another
+    model with the same stem get a name of their own instead of overwriting the first."""
+    urdf = write_model(tmp_path / "a")
+    other = write_model(tmp_path / "b", CUBES_IV.replace("width 4", "width 6"))
+    out = tmp_path / "out"
+    converted = [convert_urdf(urdf, out), convert_urdf(urdf, out, scale=0.01),
+                 convert_urdf(urdf, out), convert_urdf(urdf, out, static=True),
+                 convert_urdf(other, out), convert_urdf(urdf, out, scale=0.01)]
+    assert [m.urdf.name for m in converted] == ["t.urdf", "t_2.urdf", "t.urdf", "t_3.urdf",
+                                                "t_4.urdf", "t_2.urdf"]
+    assert converted[1].meshes[0].parent.name == "t_2_meshes"
+    assert 'concave="yes"' in converted[3].urdf.read_text()
+    assert 'concave="yes"' not in converted[0].urdf.read_text()
+    boxes = {0: [[-2.0, -1.0, -0.5], [2.0, 1.0, 4.0]],
+             1: [[-0.02, -0.01, -0.005], [0.02, 0.01, 0.04]],
+             4: [[-3.0, -1.0, -0.5], [3.0, 1.0, 4.0]]}
+    for k, box in boxes.items():
+        np.testing.assert_allclose(aabb(load(converted[k], bullet), bullet), box, atol=MARGIN)
+
+
 def test_converter_reads_the_urdf_safely(tmp_path: Path) -> None:
     urdf = tmp_path / "bomb.urdf"
     urdf.write_text('<?xml version="1.0"?>\n<!DOCTYPE r [<!ENTITY a "aaaa">]>\n'

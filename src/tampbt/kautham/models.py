@@ -25,6 +25,7 @@ written unless the whole model converts.
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 from collections.abc import Sequence
@@ -162,6 +163,7 @@ class _Converter:
     warnings: list[str] = field(default_factory=list)
     files: dict[Path, bytes] = field(default_factory=dict)
     parts: dict[Path, list[Part]] = field(default_factory=dict)
+    reported: set[Path] = field(default_factory=set)
     names: dict[Path, str] = field(default_factory=dict)
     materials: int = 0
 
@@ -235,7 +237,8 @@ class _Converter:
     def source_parts(self, path: Path) -> list[Part]:
         if path not in self.parts:
             self.parts[path] = read_parts(path)
-            # the mesh's defects (faces dropped or doubtful), once per mesh file
+        if path not in self.reported:  # the mesh's defects (faces dropped...), once
+            self.reported.add(path)
             self.warnings += [d for part in self.parts[path] for d in part.defects]
         return self.parts[path]
 
@@ -417,11 +420,23 @@ def _serialise(node: XmlNode, depth: int) -> str:
     return f"{pad}<{node.tag}{attrs}>\n{body}{pad}</{node.tag}>\n"
 
 
+def _clashes(files: dict[Path, bytes]) -> bool:
+    """Whether one of ``files`` exists with other contents (another model, or the same one
+    at another scale or as a static body, was converted there under that name)."""
+    return any(path.exists() and (not path.is_file() or path.read_bytes() != data)
+               for path, data in files.items())
+
+
 def convert_urdf(src: Path, out_dir: Path, *, scale: float = 1.0, search: Sequence[Path] = (),
                  static: bool = False) -> ConvertedModel:
-    """Convert Kautham URDF ``src`` into ``out_dir/<name>.urdf`` (``name`` = the file's
-    stem) and its meshes into ``out_dir/<name>_meshes/``, loadable by pybullet.
+    """Convert Kautham URDF ``src`` into ``out_dir/<name>.urdf`` and its meshes into
+    ``out_dir/<name>_meshes/``, loadable by pybullet.
 
+    ``name`` is the file's stem, unless ``out_dir`` already holds a different conversion
+    under it: then ``<stem>_2``, ``<stem>_3``, ... (the first that is free or holds this very
+    conversion). One model converted at two scales (Kautham's per-body ``scale``), or both
+    as a moving and a static body, or two models with one stem, thus land side by side,
+    while converting the same model alike twice (the kitchen's two glasses) gives one file.
     ``scale`` multiplies every length (Kautham's ``scale`` attribute of a robot or
     obstacle); ``search`` lists folders where meshes are also looked for; ``static`` marks
     an environment whose mesh collisions must be concave triangle meshes.
@@ -431,13 +446,19 @@ def convert_urdf(src: Path, out_dir: Path, *, scale: float = 1.0, search: Sequen
     if not (math.isfinite(scale) and scale > 0):
         raise InputError(f"model scale must be a positive number, got {scale}", file=src)
     root = parse_xml(read_text_file(src, "URDF"), str(src))
-    converter = _Converter(src, out_dir, scale, [Path(s) for s in search], static,
-                           re.sub(r"[^A-Za-z0-9_.-]", "_", src.stem))
-    text = converter.run(root)
-    urdf = out_dir / f"{converter.name}.urdf"
-    if urdf.resolve() == src.resolve():
-        raise InputError("the converted URDF would overwrite its source", file=src,
-                         hint="choose another output folder")
+    stem = re.sub(r"[^A-Za-z0-9_.-]", "_", src.stem)
+    parts: dict[Path, list[Part]] = {}  # meshes read once, whatever the name tried
+    for k in itertools.count(1):
+        converter = _Converter(src, out_dir, scale, [Path(s) for s in search], static,
+                               stem if k == 1 else f"{stem}_{k}", parts=parts)
+        text = converter.run(_copy(root))  # run() scales the tree it is given
+        urdf = out_dir / f"{converter.name}.urdf"
+        if urdf.resolve() == src.resolve():
+            raise InputError("the converted URDF would overwrite its source", file=src,
+                             hint="choose another output folder")
+        files = {**converter.files, urdf: text.encode("utf-8")}
+        if not _clashes(files):
+            break
     # Everything converted: only now is anything written.
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
