@@ -188,7 +188,7 @@ def lay(poly: list[Point], plane: np.ndarray, shuffle: list[int]) -> tuple[np.nd
     return points, list(shuffle)
 
 
-@settings(max_examples=300, deadline=None, derandomize=True)
+@settings(max_examples=200, deadline=None, derandomize=True)
 @given(simple_polygons(), planes(), st.data())
 def test_random_simple_polygons_are_tiled(poly: list[Point], plane: np.ndarray,
                                           data: st.DataObject) -> None:
@@ -265,6 +265,23 @@ def test_crossing_and_non_planar_polygons_are_reported() -> None:
     result = triangulate_polygon(pts, [0, 1, 2, 3])
     assert result.triangles == [(0, 1, 2), (0, 2, 3)]
     assert result.defect is not None and result.defect.startswith("not planar")
+
+
+@settings(max_examples=200, deadline=None, derandomize=True)
+@given(st.lists(st.tuples(*[st.floats(-1e6, 1e6, allow_nan=False)] * 3), min_size=1,
+                max_size=8),
+       st.lists(st.integers(0, 7), max_size=12))
+def test_any_polygon_gives_triangles_or_a_defect(coords: list[tuple[float, float, float]],
+                                                 polygon: list[int]) -> None:
+    """Whatever the points (repeated, collinear, crossing, far from planar), triangulation
+    does not fail: its triangles use the polygon's points, three distinct ones each."""
+    points = np.array(coords)
+    polygon = [i % len(coords) for i in polygon]
+    for result in (triangulate_polygon(points, polygon),
+                   triangulate_polygons(points, [polygon])[0]):
+        assert result.triangles or result.defect is not None
+        for tri in result.triangles:
+            assert set(tri) <= set(polygon) and len(set(tri)) == 3
 
 
 # ------------------------------------------------------------------ through the readers

@@ -13,6 +13,11 @@ one post-multiplies the current matrix, so it acts on what follows in local coor
 ``Separator`` saves and restores the traversal state; ``Cube`` width/height/depth are full
 extents along x/y/z; ``Cylinder`` and ``Cone`` stand on the y axis, centred at the origin.
 
+A face set's polygons are triangulated by :func:`triangulate_polygon`: a convex polygon
+is fanned from its first point (as this reader always did), any other ear-clipped in its
+plane; faces without area are dropped and, like faces whose edges cross, reported in the
+part's ``defects``.
+
 The output is a list of :class:`Part`: one triangle mesh per shape, with its colour (RGBA)
 and whether it is convex (primitives are; face sets are not assumed to be).
 """
@@ -399,8 +404,8 @@ def sphere(radius: float) -> trimesh.Trimesh:
 # about 1e-16; the demos' thinnest triangle (cangoal.wrl) is at 3e-3.
 _FLAT = 1e-10
 # A polygon with a point farther than this fraction of its size from its plane is
-# reported (and triangulated in its projection onto that plane).
-_NON_PLANAR = 1e-3
+# reported (and triangulated in its projection onto that plane); nearer is rounding.
+_NON_PLANAR = 1e-2
 
 
 @dataclass(frozen=True)

@@ -18,9 +18,11 @@ colour, each with a named material.
 Other repairs: materials without a name get one (pybullet refuses them); materials inside
 ``<collision>`` (not URDF) are dropped; ``scale`` multiplies every length (origins, mesh
 scales, primitive sizes, prismatic joint limits and velocities, inertias by its square).
-A missing visual mesh is dropped with a warning; a missing collision mesh, or a model that
-cannot be read, is an :class:`~tampbt.errors.InputError` naming the file. Nothing is
-written unless the whole model converts.
+A missing visual mesh is dropped with a warning, and so are a mesh's faces without area
+(the reader's defects); a missing collision mesh, or a model that cannot be read, is an
+:class:`~tampbt.errors.InputError` naming the file. Nothing is written unless the whole
+model converts. A folder that already holds a different conversion under the model's name
+(the same URDF at another scale) gets this one as ``<stem>_2`` (see :func:`convert_urdf`).
 """
 
 from __future__ import annotations
