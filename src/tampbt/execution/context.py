@@ -72,6 +72,28 @@ class RunEvent:
     message: str
 
 
+@dataclass(frozen=True)
+class ReplanAttempt:
+    """Where a ReplanMotion started from: its step, the robot's configuration and the
+    perceived object poses."""
+
+    step: int
+    configuration: np.ndarray
+    poses: dict[str, Pose]
+
+    def repeats(self, earlier: ReplanAttempt | None) -> bool:
+        """Whether this attempt starts where ``earlier`` did: the same step, the robot
+        within 1 mm/mrad and every object within SETTLE_M. Replanning again from there
+        would give the same motions and fail the same way; an object still settling (a
+        drop) or a robot that moved is progress."""
+        if earlier is None or earlier.step != self.step or set(earlier.poses) != set(self.poses):
+            return False
+        if np.max(np.abs(self.configuration - earlier.configuration), initial=0.0) > 1e-3:
+            return False
+        return all(pose.translation_distance(earlier.poses[label]) <= SETTLE_M
+                   for label, pose in self.poses.items())
+
+
 @dataclass
 class ExecutionContext:
     """Shared run-time state of one execution (see module docstring)."""
@@ -91,13 +113,14 @@ class ExecutionContext:
     tick: int = 0
     current_step: int | None = None  # the plan step the task level found last tick
     world_version: int = 0  # +1 each time the perceived world changes (see observe)
-    last_motion_replan: tuple[int, int, bytes] | None = None  # step, world, where the robot was
+    last_motion_replan: ReplanAttempt | None = None
     decoded: dict[str, Trajectory] = field(default_factory=dict)
     strategy: str = "trees"  # one of STRATEGIES (open-loop runs never build a context's tree)
     planned_world: int = 0  # the world version the plan being executed was made in
     still_ticks: int = 0  # ticks in a row in which no object that is not held moved
     changed_at_tick: int | None = None  # replan-always: first tick of an unplanned change
     model: State | None = None  # bookkeeping atoms as the executed steps left them (None: init)
+    hand_closed: bool = False  # the tree's last gripper command was close (it may hold nothing)
     _observed_tick: int = -1
     _observation: Observation | None = None
     _symbolic: State | None = None
@@ -270,7 +293,8 @@ class ExecutionContext:
             if held_pose is not None and ee is not None:
                 grasp = self._planned_grasp(obs.held, held_pose.inverse() @ ee)
         return MotionState(np.asarray(obs.configuration, dtype=float), obs.held, grasp,
-                           dict(obs.object_poses))
+                           dict(obs.object_poses),
+                           hand_open=obs.held is None and not self.hand_closed)
 
     def _planned_grasp(self, label: str, measured: Pose) -> Pose:
         """The grasp the plan used for ``label`` when the measured one is close to it.

@@ -20,7 +20,7 @@ import numpy as np
 from tampbt.bt import ConditionNode, Factory, NodeStatus, StatefulActionNode, TreeNode
 from tampbt.bt.node import NodeExecutionError, remapped_key
 from tampbt.errors import PlanningError
-from tampbt.execution.context import ExecutionContext, TreeEdit
+from tampbt.execution.context import ExecutionContext, ReplanAttempt, TreeEdit
 from tampbt.execution.lookahead import (
     place_target_moved,
     remaining_path_blocked,
@@ -284,10 +284,10 @@ def replan_motion(ctx: ExecutionContext, index: int, why: str) -> NodeStatus:
                        f"{index} ({why})")
         ctx.note("failure", ctx.failure)
         return FAILURE
-    attempt = (index, ctx.world_version, np.round(ctx.observe().configuration, 3).tobytes())
-    if attempt == ctx.last_motion_replan:
-        # the same step, the same world, the robot where it was: replanning again would
-        # give the same motions and fail the same way
+    obs = ctx.observe()
+    attempt = ReplanAttempt(index, np.asarray(obs.configuration, dtype=float).copy(),
+                            dict(obs.object_poses))
+    if attempt.repeats(ctx.last_motion_replan):
         ctx.failure = (f"ReplanMotion of step {index} made no progress: {why}, again, right "
                        "after replanning it from the same configuration in the same world")
         ctx.note("failure", ctx.failure)
@@ -481,6 +481,7 @@ class CloseGripper(_SkillNode):
     """Close the gripper on the object."""
 
     def on_start(self) -> NodeStatus:
+        self.context.hand_closed = True
         self._handle = self.context.backend.close_gripper()
         return RUNNING
 
@@ -489,6 +490,7 @@ class OpenGripper(_SkillNode):
     """Open the gripper, releasing the object."""
 
     def on_start(self) -> NodeStatus:
+        self.context.hand_closed = False
         self._handle = self.context.backend.open_gripper()
         return RUNNING
 

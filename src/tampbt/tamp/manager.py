@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import time
 from collections import Counter
+from dataclasses import replace
 
 import numpy as np
 
@@ -64,7 +65,7 @@ from tampbt.tamp.kinds.place import (
     neighbours,
 )
 from tampbt.tamp.problem import TampProblem
-from tampbt.tamp.solution import ActionSolution, TampSolution
+from tampbt.tamp.solution import ActionSolution, Motion, TampSolution
 from tampbt.task import GroundAction, PlanningTask, PlanStatus, solve
 
 __all__ = ["EDGE_MARGIN", "FAILURE_KINDS", "FINGER_CLEARANCE", "MAX_SPOTS", "PLACE_CLEARANCE",
@@ -210,7 +211,7 @@ class TampManager:
         q = self.home.copy() if start.configuration is None else np.asarray(
             start.configuration, dtype=float)
         grasp = None if start.grasp is None else Pose.of(start.grasp[:3], start.grasp[3:])
-        return MotionState(q, start.held, grasp, poses)
+        return MotionState(q, start.held, grasp, poses, hand_open=start.held is None)
 
     def _plan_motions(self, task: PlanningTask, plan: tuple[GroundAction, ...],
                       state: MotionState | None = None) -> list[ActionSolution]:
@@ -236,6 +237,7 @@ class TampManager:
         tools.search_state = Search(f"{index} {action}", budget, self.progress, started)
         configurations = self.problem.config.configurations
         configured = configurations.get(action) if configurations is not None else None
+        hand_open = g.hand_open
         try:
             if configured is not None:  # given its configurations: no IK
                 step = explicit.plan(tools, index, action, geometry.kind, roles, configured, g)
@@ -257,12 +259,13 @@ class TampManager:
         finally:
             tried = tools.search_state.tried if tools.search_state else 0
             tools.search_state = None
+        step = open_hand_first(step, hand_open)
+        g.hand_open = hand_open_after(step, hand_open)
         return step.with_time(time.perf_counter() - started).with_tries(max(1, tried))
 
     def set_state(self, state: MotionState) -> None:
         """Put the planning world in ``state`` (for checks against the perceived world)."""
-        self._reset_world(MotionState(np.asarray(state.q, dtype=float).copy(), state.held,
-                                      state.grasp, dict(state.poses)))
+        self._reset_world(state.copy())
 
     def trajectory_collision(self, trajectory: Trajectory, state: MotionState,
                              step_s: float = 0.05) -> str | None:
@@ -287,8 +290,7 @@ class TampManager:
         Returns the solution and the state after the action; raises
         :class:`ActionInfeasible` with the reason when there is no feasible motion.
         """
-        g = MotionState(np.asarray(state.q, dtype=float).copy(), state.held, state.grasp,
-                        dict(state.poses))
+        g = state.copy()
         self._reset_world(g)
         return self._plan_action(index, action, g), g
 
@@ -317,6 +319,21 @@ class TampManager:
         self.world.set_configuration(g.q)
         if g.held is not None and g.grasp is not None:
             self.world.attach(g.held, g.grasp)
+
+def open_hand_first(step: ActionSolution, hand_open: bool) -> ActionSolution:
+    """``step`` with an ``open`` gripper command first when it grasps (its first gripper
+    command is ``close``) from a closed hand: its motions were planned with open fingers."""
+    gripper = [m.name for m in step.motions if m.group == "gripper"]
+    if hand_open or not gripper or gripper[0] != "close":
+        return step
+    return replace(step, motions=(Motion("open", "gripper", None), *step.motions))
+
+
+def hand_open_after(step: ActionSolution, hand_open: bool) -> bool:
+    """Whether the hand is open once ``step`` is done (its last gripper command says)."""
+    gripper = [m.name for m in step.motions if m.group == "gripper"]
+    return hand_open if not gripper else gripper[-1] == "open"
+
 
 def _copy(state: MotionState | None) -> MotionState | None:
     return None if state is None else state.copy()

@@ -102,16 +102,19 @@ class Search:
 @dataclass
 class MotionState:
     """The geometric state motions are planned in: robot configuration, held object and
-    its grasp (end-effector pose in the object frame), object poses by scene label."""
+    its grasp (end-effector pose in the object frame), object poses by scene label, and
+    whether the hand is open. Planning assumes open fingers, so a step that grasps from a
+    closed hand (a grasp that failed or was halted) opens it first."""
 
     q: np.ndarray
     held: str | None = None
     grasp: Pose | None = None
     poses: dict[str, Pose] = field(default_factory=dict)
+    hand_open: bool = True
 
     def copy(self) -> MotionState:
         return MotionState(np.asarray(self.q, dtype=float).copy(), self.held, self.grasp,
-                           dict(self.poses))
+                           dict(self.poses), self.hand_open)
 
 
 class MotionTools:
