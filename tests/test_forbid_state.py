@@ -133,3 +133,31 @@ def test_disjunctive_goal_state_forbid(tmp_path: Path) -> None:
     result = solve(forbid_in_states(task, [], [carrying(task, "big")], fluents))
     assert result.status is PlanStatus.SOLVED and result.plan is not None
     assert result.plan.lines()[1] == "(pick rob small room2)" and len(result.plan) == 4
+
+
+def test_state_descriptions_are_ground(task: PlanningTask) -> None:
+    # the objects move to the domain's :constants, so each forbid's fact lists the action's
+    # arguments only and its state is ground atoms (with the objects as variables bound by
+    # the fact the translator's exploration grew as forbids x atoms x reachable atoms)
+    forbidden = forbid_in_states(task, [], [carrying(task, "small"), carrying(task, "big")])
+    domain, problem = forbidden.planner_domain_text, forbidden.planner_problem_text
+    assert "(:constants rob - robot room1 - room room2 - room small - box big - box)" in domain
+    assert "(:objects" not in problem
+    assert "(tampbt-forbidden-move-in-1 rob room2 room1)" in problem
+    assert "exists" not in domain and "?tampbt" not in domain
+    assert "(and (tampbt-forbidden-move-in-2 ?r ?from ?to) (at rob room2) (holding rob big)" \
+        in domain
+
+
+def test_domain_constants_kept_with_the_moved_objects(tmp_path: Path) -> None:
+    # a domain that names its robot as a constant: the problem's objects join it there
+    (tmp_path / "domain.pddl").write_text(DOMAIN.replace(
+        "(:types robot room box)", "(:types robot room box)\n  (:constants rob - robot)"))
+    (tmp_path / "problem.pddl").write_text(PROBLEM.replace("rob - robot ", ""))
+    task = load_task(tmp_path / "domain.pddl", tmp_path / "problem.pddl")
+    forbidden = forbid_in_states(task, [], [carrying(task, "big")])
+    assert "(:constants rob - robot room1 - room room2 - room small - box big - box)" in \
+        forbidden.planner_domain_text
+    result = solve(forbidden)
+    assert result.status is PlanStatus.SOLVED and result.plan is not None
+    assert result.plan.lines()[:2] == ["(move rob room1 room2)", "(pick rob small room2)"]

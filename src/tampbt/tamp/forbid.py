@@ -14,7 +14,9 @@ Two kinds of forbid, both written into a rewritten task:
   holds together with ``S``'s description, and the schema gets ``(not (tampbt-blocked-move
   ?r ?f ?t))``. ``S`` is described by its fluent atoms only (those some action changes; the
   static ones are the same in every state): the reachable fluent atoms true in ``S``, and
-  the negation of those false in it, so the guard matches ``S`` exactly. A derived
+  the negation of those false in it, so the guard matches ``S`` exactly: ground atoms,
+  for which the planner's files declare the problem's objects as the domain's
+  ``:constants`` (Fast Downward reads object names in a domain only there). A derived
   predicate keeps the rewritten task linear in the number of forbids (a disjunctive
   precondition would be split into exponentially many action copies). Fast Downward
   (``ff``, ``lama-first``) reads it; pyperplan (STRIPS) does not: see
@@ -170,12 +172,19 @@ def forbid_in_states(task: PlanningTask, static: Sequence[GroundAction],
     by_schema: dict[str, list[tuple[int, StateForbid]]] = defaultdict(list)
     for index, forbid in enumerate(in_states, start=1):
         by_schema[forbid.action.name].append((index, forbid))
-    # Fast Downward's parser takes no object names in the domain: the state's objects are
-    # variables, bound by the forbid's fact (which lists the action's arguments, then them)
-    objects = sorted({x for atom in fluents for x in atom.args})
-    variable = {o: f"?tampbt-o{k}" for k, o in enumerate(objects, start=1)}
-    bound = " ".join(variable[o] for o in objects)
-    domain = parse(base.planner_domain_text, str(base.domain_file))
+    # The state descriptions name objects, which Fast Downward reads in the domain only as
+    # :constants: the problem's objects move there (same order, so the same grounding).
+    # Ground descriptions keep the translator's exploration linear in their size; with the
+    # objects as variables bound by the forbid's fact its join order made it
+    # forbids x atoms x reachable atoms (seconds on bartender with 40 drinks, bench/forbid.py).
+    problem = parse(base.planner_problem_text, str(base.problem_file))
+    objects = [item for item in problem.items if isinstance(item, SList)
+               and item.head() == ":objects"]
+    problem.items = [item for item in problem.items if all(item is not o for o in objects)]
+    inits = [item for item in problem.items if isinstance(item, SList)
+             and item.head() == ":init"]
+    if not inits:
+        raise ValueError(f"{base.problem_file}: no (:init section")
     facts = []
     derived = []
     for name, entries in by_schema.items():
@@ -184,12 +193,22 @@ def forbid_in_states(task: PlanningTask, static: Sequence[GroundAction],
         cases = []
         for index, forbid in entries:
             fact = f"{forbidden_predicate(name)}-in-{index}"
-            facts.append(f"({fact} {' '.join((*forbid.action.args, *objects))})")
-            literals = " ".join(_lifted(text, variable)
-                                for text in state_literals(forbid.state, fluents))
-            case = f"(and ({fact} {args} {bound}) {literals})"
-            cases.append(f"(exists ({bound}) {case})" if objects else case)
+            facts.append(SList([_symbol(fact), *map(_symbol, forbid.action.args)]))
+            literals = " ".join(state_literals(forbid.state, fluents))
+            cases.append(f"(and ({fact} {args}) {literals})")
         derived.append(f"(:derived ({blocked_predicate(name)} {args}) (or {' '.join(cases)}))")
+    inits[0].items[1:1] = facts
+    domain = parse(base.planner_domain_text, str(base.domain_file))
+    moved = [x for section in objects for x in section.items[1:]]
+    constants = [item for item in domain.items if isinstance(item, SList)
+                 and item.head() == ":constants"]
+    if constants:
+        constants[0].items.extend(moved)
+    elif moved:
+        at = next((i for i, item in enumerate(domain.items) if isinstance(item, SList)
+                   and item.head() in (":predicates", ":functions", ":action", ":derived")),
+                  len(domain.items))
+        domain.items.insert(at, SList([_symbol(":constants"), *moved]))
     for item in domain.items:
         if not isinstance(item, SList):
             continue
@@ -200,8 +219,7 @@ def forbid_in_states(task: PlanningTask, static: Sequence[GroundAction],
                                          *map(_symbol, params)]))
                 for index, _ in entries:
                     item.items.append(SList([_symbol(f"{forbidden_predicate(name)}-in-{index}"),
-                                             *map(_symbol, params),
-                                             *(_symbol(variable[o]) for o in objects)]))
+                                             *map(_symbol, params)]))
         if item.head() == ":action" and item.items[1].text in by_schema:  # type: ignore[union-attr]
             name = item.items[1].text  # type: ignore[union-attr]
             params = [p for p, _ in task.action_parameters(name)]
@@ -222,19 +240,7 @@ def forbid_in_states(task: PlanningTask, static: Sequence[GroundAction],
     # the derived predicates go after the predicates' declaration: first action's place
     at = text.find("(:action")
     domain_text = text[:at] + "\n  ".join(derived) + "\n  " + text[at:]
-    problem = base.planner_problem_text
-    init = problem.lower().find("(:init")
-    if init < 0:
-        raise ValueError(f"{base.problem_file}: no (:init section")
-    at = init + len("(:init")
-    problem = problem[:at] + " " + " ".join(facts) + problem[at:]
-    return replace(base, planner_domain=domain_text, planner_problem=problem)
-
-
-def _lifted(literal: str, variable: dict[str, str]) -> str:
-    """``(not (at rob room2))`` with its objects replaced by their variables."""
-    words = literal.replace("(", " ( ").replace(")", " ) ").split()
-    return " ".join(variable.get(w, w) for w in words).replace("( ", "(").replace(" )", ")")
+    return replace(base, planner_domain=domain_text, planner_problem=to_text(problem) + "\n")
 
 
 def violated(task: PlanningTask, plan: Sequence[GroundAction],
