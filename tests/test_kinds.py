@@ -229,11 +229,25 @@ def test_explicit_configurations_plan_without_ik_and_restrict_the_task(
     assert pick.grasp == "configured" and pick.grasp_pose is not None
 
 
+def _final_objects(record: Path) -> dict[str, list[float]]:
+    return json.loads((record / "states.jsonl").read_text().splitlines()[-1])["objects"]
+
+
 def test_explicit_configuration_task_runs_end_to_end(tmp_path: Path) -> None:
     result = run_cli("run", "bar-configured", "--record", str(tmp_path / "run"), timeout=600)
     assert result.returncode == 0, result.stdout + result.stderr
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["outcome"] == "success", summary
+    # nudged before the configured pick: its configurations are carried along with the
+    # can by IK, and the configured place still puts it where the nominal run did
+    result = run_cli("run", "bar-configured", "--perturb", "nudge@1", "--record",
+                     str(tmp_path / "nudge"), timeout=600)
+    assert result.returncode == 0, result.stdout + result.stderr
+    nudged = json.loads((tmp_path / "nudge" / "summary.json").read_text())
+    assert nudged["outcome"] == "success" and not nudged["unplanned_contacts"], nudged
+    assert nudged["perturbations"][0]["applied"] and nudged["replans"]["motion"] >= 1
+    placed = _final_objects(tmp_path / "nudge")["drink_cola"][:3]
+    assert placed == pytest.approx(_final_objects(tmp_path / "run")["drink_cola"][:3], abs=0.01)
 
 
 def test_restriction_forbids_what_is_not_configured(tmp_path: Path) -> None:

@@ -131,6 +131,9 @@ class MotionTools:
         self.home = np.asarray(world.spec.home_configuration, dtype=float)
         self.ik_seeds = 6  # alternatives (grasps, placements) are cheaper than deep IK search
         self.search_state: Search | None = None
+        # a configured pick's object pose and a configured place's grasp, as first planned:
+        # what the given configurations were made for (kinds/explicit.py)
+        self.configured_for: dict[str, Pose] = {}
 
     def search(self) -> Search:
         """The running action's search (a fresh unlimited one outside an action)."""

@@ -23,11 +23,12 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from tampbt.geometry.pose import Pose
 from tampbt.tamp.kinds import move
 from tampbt.tamp.kinds.base import ActionInfeasible, MotionState, MotionTools
 from tampbt.task import GroundAction
@@ -151,15 +152,16 @@ def plan(tools: MotionTools, index: int, action: GroundAction, kind: str,
     region = problem.scene_label(roles["region"]) if "region" in roles else None
     first = {"pick": ("reach", "approach"), "place": ("transport", "lower")}.get(
         kind, ("arm", "arm"))
+    nominal = g.poses.get(label) if kind == "pick" and label is not None else None
+    if kind == "pick" and label is not None and nominal is None:
+        raise ActionInfeasible(action, f"{label} is not perceived")
+    configured = _adapted(tools, action, kind, label, configured, g)
     if configured.pre is not None:
         arm_to(configured.pre, first[0])
     if configured.configuration is not None:
         arm_to(configured.configuration, first[1] if configured.pre is not None else first[0])
-    grasp_pose = nominal = None
-    if kind == "pick" and label is not None:
-        nominal = g.poses.get(label)
-        if nominal is None:
-            raise ActionInfeasible(action, f"{label} is not perceived")
+    grasp_pose = None
+    if kind == "pick" and label is not None and nominal is not None:
         if world.spec.base_only:
             _check_reach(action, world, label, configured)
         grasp_pose = nominal.inverse() @ world.end_effector_pose(g.q)
@@ -184,6 +186,56 @@ def plan(tools: MotionTools, index: int, action: GroundAction, kind: str,
                           grasp_pose=grasp_pose, nominal_pose=nominal,
                           motions=tuple(motions),
                           template=problem.kind_template(kind))
+
+
+MOVED_M, MOVED_RAD = 1e-3, 1e-2
+"""An object (pick) or a grasp (place) this far from what its configurations were first
+planned for: the configurations are carried along (IK), not used as given."""
+
+
+def _adapted(tools: MotionTools, action: GroundAction, kind: str, label: str | None,
+             configured: ConfiguredAction, g: MotionState) -> ConfiguredAction:
+    """``configured`` as given, or, when the world differs from the one it was first
+    planned in, its arm configurations carried along by IK (seeded at the given values):
+    a pick's with the object's displacement (a nudge), a place's with the change of grasp
+    (the object re-grasped elsewhere), so the object still ends where it was meant to.
+    A robot without an arm, or a base-only configuration, is used as given."""
+    world = tools.world
+    if label is None or not world.group_indices("arm") or configured.configuration is None:
+        return configured
+    key = str(action)
+    if kind == "pick":
+        now = g.poses[label]
+    elif kind == "place" and g.held == label and g.grasp is not None:
+        now = g.grasp
+    else:
+        return configured
+    first = tools.configured_for.setdefault(key, now)
+    if first.translation_distance(now) <= MOVED_M and first.angle_distance(now) <= MOVED_RAD:
+        return configured
+    # the end effector's target: left @ (pose at the given values) @ right
+    left, right = (now @ first.inverse(), Pose.identity()) if kind == "pick" else (
+        Pose.identity(), first.inverse() @ now)
+    why = (f"{label} moved {first.translation_distance(now) * 100:.1f} cm from where it was "
+           "planned" if kind == "pick" else f"{label} is held "
+           f"{first.translation_distance(now) * 100:.1f} cm from the planned grasp")
+    arm = world.group_indices("arm")
+
+    def carried(values: tuple[float, ...], name: str) -> tuple[float, ...]:
+        if len(values) != len(arm):
+            return values  # arm_to reports the arity error
+        seed = g.q.copy()
+        seed[arm] = values
+        target = left @ world.end_effector_pose(seed) @ right
+        solved = tools.ik(action, target, seed, f"configured {name} carried along ({why}; "
+                          f"tamp.xml line {configured.line})")
+        return tuple(float(v) for v in solved[arm])
+
+    after = configured.after
+    return replace(configured, configuration=carried(configured.configuration, "configuration"),
+                   pre=None if configured.pre is None else carried(configured.pre, "pre"),
+                   after=after if after is None or isinstance(after, str)
+                   else carried(after, "after"))
 
 
 def _check_reach(action: GroundAction, world: CollisionWorld, label: str,
