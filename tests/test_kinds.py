@@ -209,9 +209,17 @@ def test_explicit_configurations_plan_without_ik_and_restrict_the_task(
         return real(*args, **kwargs)
 
     monkeypatch.setattr(ik, "solve_ik", counted)
-    manager = TampManager(problem, progress=lines.append)
+    manager = TampManager(problem, planner="lama-first", progress=lines.append)
     try:
         solution = manager.solve()
+        # what the configurations were made for: the can where it stands, the grasp the
+        # pick made; a manager rebuilt for a changed scene (an obstacle) keeps both
+        first = dict(manager.tools.configured_for)
+        cola = next(o.pose for o in problem.scene.objects if o.label == "drink_cola")
+        assert first["(pick rob cola shelf)"] == cola
+        assert first["(place rob cola counter)"] == solution.steps[1].grasp_pose
+        manager = manager.for_scene(problem)
+        assert manager.tools.configured_for == first and manager.planner == "lama-first"
     finally:
         manager.close()
     assert not calls, "a configured action asked IK"

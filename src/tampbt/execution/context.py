@@ -333,9 +333,7 @@ class ExecutionContext:
         body = Body(label=name, pose=pose, shapes=(Shape("box", size=size),))
         scene = replace(self.problem.scene, obstacles=(*self.problem.scene.obstacles, body))
         self.problem = replace(self.problem, scene=scene)
-        progress = self.manager.progress
-        self.manager.close()
-        self.manager = TampManager(self.problem, progress=progress)
+        self.manager = self.manager.for_scene(self.problem)
         self.world_version += 1
 
     # ------------------------------------------------------------------ events

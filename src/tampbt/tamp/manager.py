@@ -263,6 +263,17 @@ class TampManager:
         g.hand_open = hand_open_after(step, hand_open)
         return step.with_time(time.perf_counter() - started).with_tries(max(1, tried))
 
+    def for_scene(self, problem: TampProblem) -> TampManager:
+        """A manager of ``problem`` (this one's with a changed scene: an obstacle
+        appeared) with this one's settings, that keeps what the configured actions were
+        first planned for; this one is closed."""
+        manager = TampManager(problem, planner=self.planner, task_timeout_s=self.task_timeout_s,
+                              motion_time_limit_s=self.motion_time_limit_s,
+                              progress=self.progress, action_budget_s=self.action_budget_s)
+        manager.tools.configured_for.update(self.tools.configured_for)
+        self.close()
+        return manager
+
     def set_state(self, state: MotionState) -> None:
         """Put the planning world in ``state`` (for checks against the perceived world)."""
         self._reset_world(state.copy())
