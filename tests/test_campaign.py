@@ -229,6 +229,60 @@ def test_bundled_scenario_runs_without_its_files(tmp_path: Path) -> None:
     assert record["applied"] is True
 
 
+def test_bundle_carries_the_models_meshes(tmp_path: Path) -> None:
+    """A scene's own URDF travels with its meshes, binary ones byte for byte (an imported
+    Kautham problem: models/NAME.urdf and models/NAME_meshes/)."""
+    import pybullet
+    import trimesh
+
+    source = REPO / "src" / "tampbt" / "scenarios"
+    mine = tmp_path / "mine"
+    (mine / "models" / "crate_meshes").mkdir(parents=True)
+    for name in ("bartender_domain.pddl", "bartender_problem.pddl"):
+        shutil.copy(source / "tasks" / name, mine / name)
+    config = (source / "tasks" / "bartender_tamp.xml").read_text()
+    (mine / "t.xml").write_text(config.replace('scene="bartender"', 'scene="scene.xml"'))
+    scene = (source / "bartender.xml").read_text()
+    scene = scene.replace("</scene>", '  <obstacle name="crate" urdf="models/crate.urdf" '
+                          'xyz="3 3 0"/>\n</scene>')
+    (mine / "scene.xml").write_text(scene)
+    stl = trimesh.creation.box((0.2, 0.2, 0.2)).export(file_type="stl")
+    assert isinstance(stl, bytes) and b"\x00" in stl
+    (mine / "models" / "crate_meshes" / "crate.stl").write_bytes(stl)
+    link = ('<link name="l"><collision><geometry><mesh filename="crate_meshes/crate.stl"/>'
+            '</geometry></collision><inertial><mass value="0"/><inertia ixx="0" ixy="0" '
+            'ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>')
+    (mine / "models" / "crate.urdf").write_text(f'<robot name="crate">{link}</robot>')
+    bundle = bundle_scenario(str(mine / "t.xml"))
+    assert sorted(f for f, _ in bundle.files) == [
+        "bartender_domain.pddl", "bartender_problem.pddl", "models/crate.urdf",
+        "models/crate_meshes/crate.stl", "scene.xml", "t.xml"]
+    shutil.rmtree(mine)
+    materialized = bundle.materialize(tmp_path / "job")
+    assert (materialized.parent / "models/crate_meshes/crate.stl").read_bytes() == stl
+    client = pybullet.connect(pybullet.DIRECT)
+    try:
+        body = pybullet.loadURDF(str(materialized.parent / "models/crate.urdf"),
+                                 physicsClientId=client)
+        low, high = pybullet.getAABB(body, -1, physicsClientId=client)
+        assert high[0] - low[0] == pytest.approx(0.2, abs=0.01)
+    finally:
+        pybullet.disconnect(client)
+
+
+def test_a_group_whose_every_run_crashed_is_plotted(tmp_path: Path) -> None:
+    """0 of 6: the Wilson interval's lower end is 0 up to rounding, never a negative bar."""
+    from tampbt.evaluation.report import write_results
+
+    campaign = Campaign("bartender", tuple(range(6)), ("trees",), (Group("nudge", kinds=("nudge",)),))
+    records = [{"id": job.id, "group": "nudge", "strategy": "trees", "seed": job.seed,
+                "outcome": "crash", "reason": "InputError: x", "wall_s": 0.1}
+               for job in campaign.jobs()]
+    result, pictures = write_results(campaign, records, tmp_path)
+    assert result["groups"][0]["crashes"] == 6 and result["groups"][0]["success"] == 0
+    assert {p.name for p in pictures} >= {"success.png"}
+
+
 def test_bundle_stays_inside_its_folder(tmp_path: Path) -> None:
     """Files above the configuration's folder keep their relative places, and no bundle
     writes outside the worker's folder."""

@@ -133,9 +133,10 @@ def plot(campaign: Campaign, rows: list[dict], records: list[dict], folder: Path
     for i, strategy in enumerate(strategies):
         mine = {r["group"]: r for r in rows if r["strategy"] == strategy}
         values = [100 * mine[g]["success"] if g in mine else 0.0 for g in groups]
-        low = [values[k] - 100 * mine[g]["success_low"] if g in mine else 0.0
+        # clamped: at 0 % or 100 % the interval's end differs from the rate by rounding
+        low = [max(0.0, values[k] - 100 * mine[g]["success_low"]) if g in mine else 0.0
                for k, g in enumerate(groups)]
-        high = [100 * mine[g]["success_high"] - values[k] if g in mine else 0.0
+        high = [max(0.0, 100 * mine[g]["success_high"] - values[k]) if g in mine else 0.0
                 for k, g in enumerate(groups)]
         ax.bar(x - 0.4 + width * (i + 0.5), values, width=width, label=strategy,
                color=COLOURS.get(strategy), yerr=[low, high], capsize=2,

@@ -35,7 +35,7 @@ class Bundle:
     configuration's folder (``..`` allowed), as text."""
 
     config: str  # relative path of the TAMP configuration
-    files: tuple[tuple[str, str], ...]
+    files: tuple[tuple[str, str | bytes], ...]  # bytes: meshes and other binary files
 
     def materialize(self, folder: Path) -> Path:
         """Write the files under ``folder`` (never outside it); returns the
@@ -50,7 +50,10 @@ class Bundle:
             if Path(relative).is_absolute() or not target.is_relative_to(top):
                 raise ValueError(f"bundle file {relative!r} lies outside the scenario")
             target.parent.mkdir(parents=True, exist_ok=True)
-            target.write_text(text, encoding="utf-8")
+            if isinstance(text, bytes):
+                target.write_bytes(text)
+            else:
+                target.write_text(text, encoding="utf-8")
         return (root / self.config).resolve()
 
 
@@ -63,11 +66,15 @@ def _climb(relative: str) -> int:
     return -deepest
 
 
-_REFERENCE = re.compile(r'\b(?:urdf|filename)="([^":]+\.(?:urdf|xml|obj|stl|dae))"')
+_REFERENCE = re.compile(
+    r'\b(?:urdf|filename|file)="([^":]+\.(?:urdf|sdf|xml|obj|stl|dae|ply|mtl|png|jpg))"',
+    re.IGNORECASE)
+_MODEL_SUFFIXES = {".urdf", ".sdf", ".xml"}  # read for their own references (meshes)
 
 
 def bundle_scenario(config_path: str) -> Bundle:
-    """The files ``config_path`` needs, read now (on the machine that submits)."""
+    """The files ``config_path`` needs, read now (on the machine that submits): the
+    configuration, its PDDL, the scene and the models it names, and their meshes."""
     from tampbt.tamp.config import read_config
 
     config = read_config(config_path)
@@ -75,17 +82,33 @@ def bundle_scenario(config_path: str) -> Bundle:
     paths = [Path(config_path).resolve(), config.domain.resolve(), config.problem.resolve()]
     scene = Path(config.scene)
     if scene.is_file():
-        paths.append(scene.resolve())
-        text = scene.read_text(encoding="utf-8")
-        for ref in _REFERENCE.findall(text):
-            candidate = (scene.parent / ref).resolve()
-            if candidate.is_file():
-                paths.append(candidate)
-    files = []
+        paths.extend(_referenced(scene.resolve()))
+    files: list[tuple[str, str | bytes]] = []
     for path in dict.fromkeys(paths):
         relative = Path(_relative(path, base))
-        files.append((str(relative), path.read_text(encoding="utf-8")))
+        data = path.read_bytes()
+        try:
+            files.append((str(relative), data.decode("utf-8")))
+        except UnicodeDecodeError:
+            files.append((str(relative), data))
     return Bundle(str(Path(config_path).resolve().relative_to(base)), tuple(files))
+
+
+def _referenced(scene: Path) -> list[Path]:
+    """``scene`` and every file it names, and what those name in turn (a URDF's
+    meshes), each once; references to missing files are left to the loader's error."""
+    found = [scene]
+    pending = [scene]
+    while pending:
+        path = pending.pop()
+        text = path.read_text(encoding="utf-8", errors="replace")
+        for ref in _REFERENCE.findall(text):
+            candidate = (path.parent / ref).resolve()
+            if candidate.is_file() and candidate not in found:
+                found.append(candidate)
+                if candidate.suffix.lower() in _MODEL_SUFFIXES:
+                    pending.append(candidate)
+    return found
 
 
 def _relative(path: Path, base: Path) -> str:
