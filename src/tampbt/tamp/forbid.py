@@ -175,8 +175,9 @@ def forbid_in_states(task: PlanningTask, static: Sequence[GroundAction],
     # The state descriptions name objects, which Fast Downward reads in the domain only as
     # :constants: the problem's objects move there (same order, so the same grounding).
     # Ground descriptions keep the translator's exploration linear in their size; with the
-    # objects as variables bound by the forbid's fact its join order made it
-    # forbids x atoms x reachable atoms (seconds on bartender with 40 drinks, bench/forbid.py).
+    # objects as variables bound by the forbid's fact, each state atom's join was tried on
+    # every reachable atom of its predicate: forbids x atoms x reachable atoms (31x the
+    # unforbidden time on bartender with 40 drinks and 20 forbids, bench/forbid.py).
     problem = parse(base.planner_problem_text, str(base.problem_file))
     objects = [item for item in problem.items if isinstance(item, SList)
                and item.head() == ":objects"]
