@@ -190,8 +190,9 @@ def measure(family: str, n: int, repeat: int, timeout: float, tmp: Path) -> dict
         for who in ("tampbt", "raw"):
             base = cells[f"{who}:none"][clock]
             ratios[f"{who}_{clock}"] = {
-                name: cells[f"{who}:{name}"][clock] / base if cells[f"{who}:{name}"][clock]
-                is not None else None for name in variants if name != "none"}
+                name: cells[f"{who}:{name}"][clock] / base
+                if base and cells[f"{who}:{name}"][clock] is not None else None
+                for name in variants if name != "none"}
     return {"family": family, "n": n, "objects": len(task.objects),
             "fluent_atoms": len(fluents), "fluent_atoms_s": fluent_s,
             "plan_length": len(first.plan), "sizes": sizes, "cells": cells, "ratios": ratios}
