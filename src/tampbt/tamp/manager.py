@@ -50,6 +50,7 @@ from tampbt.tamp.kinds.base import (
     MotionTools,
     Progress,
     Search,
+    reset_world,
 )
 from tampbt.tamp.kinds.explicit import unconfigured
 from tampbt.tamp.kinds.place import (
@@ -318,18 +319,7 @@ class TampManager:
         return self.solve(task, start_state=state)
 
     def _reset_world(self, g: MotionState) -> None:
-        for label in list(self.world.attached):
-            self.world.detach(label)
-        for label in self.world.object_labels:
-            # an object no longer perceived is parked far away, out of every motion's way
-            pose = g.poses.get(label, Pose((100.0, 100.0, -100.0), (0.0, 0.0, 0.0, 1.0)))
-            self.world.set_object_pose(label, pose)
-        # fingers stay open in the planning world: the held object is attached and exempt
-        # from finger contacts, and solve_ik misbehaves with the fingers at their limit
-        self.world.set_gripper("open")
-        self.world.set_configuration(g.q)
-        if g.held is not None and g.grasp is not None:
-            self.world.attach(g.held, g.grasp)
+        reset_world(self.world, g)
 
 def open_hand_first(step: ActionSolution, hand_open: bool) -> ActionSolution:
     """``step`` with an ``open`` gripper command first when it grasps (its first gripper

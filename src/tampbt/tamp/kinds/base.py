@@ -117,6 +117,23 @@ class MotionState:
                            dict(self.poses), self.hand_open)
 
 
+def reset_world(world: CollisionWorld, g: MotionState) -> None:
+    """Put the planning ``world`` in state ``g``: objects at their poses (one no longer
+    perceived parked far away, out of every motion's way), the robot at ``g.q``, the held
+    object attached with its grasp."""
+    for label in list(world.attached):
+        world.detach(label)
+    for label in world.object_labels:
+        world.set_object_pose(label, g.poses.get(label, Pose((100.0, 100.0, -100.0),
+                                                             (0.0, 0.0, 0.0, 1.0))))
+    # fingers stay open in the planning world: the held object is attached and exempt
+    # from finger contacts, and solve_ik misbehaves with the fingers at their limit
+    world.set_gripper("open")
+    world.set_configuration(g.q)
+    if g.held is not None and g.grasp is not None:
+        world.attach(g.held, g.grasp)
+
+
 class MotionTools:
     """The planning services a kind uses: the collision world, IK, connections between
     configurations (OMPL), and the running action's search (budget, failure counts)."""

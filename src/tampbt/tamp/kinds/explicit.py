@@ -30,7 +30,7 @@ import numpy as np
 
 from tampbt.geometry.pose import Pose
 from tampbt.tamp.kinds import move
-from tampbt.tamp.kinds.base import ActionInfeasible, MotionState, MotionTools
+from tampbt.tamp.kinds.base import ActionInfeasible, MotionState, MotionTools, reset_world
 from tampbt.task import GroundAction
 
 if TYPE_CHECKING:
@@ -115,7 +115,40 @@ def unconfigured(task: PlanningTask, names: list[str], configured: Configuration
 def plan(tools: MotionTools, index: int, action: GroundAction, kind: str,
          roles: dict[str, str], configured: ConfiguredAction, g: MotionState
          ) -> ActionSolution:
-    """Motions through the given configurations (no IK): base first, then the arm."""
+    """Motions through the given configurations (no IK): base first, then the arm. When
+    the object (pick) or the grasp (place) differs from what they were first planned
+    for, through the configurations carried along with it (IK), else, if those fail,
+    through the configurations as given (the object may still be within their reach)."""
+    label = tools.problem.scene_label(roles["object"]) if "object" in roles else None
+    if kind == "pick" and label is not None and label not in g.poses:
+        raise ActionInfeasible(action, f"{label} is not perceived")
+    start = g.copy()
+    try:
+        carried = _adapted(tools, action, kind, label, configured, g)
+    except ActionInfeasible as error:  # no IK solution for a carried configuration
+        carried_failed = error
+    else:
+        if carried is configured:
+            return _plan_through(tools, index, action, kind, roles, configured, g)
+        try:
+            return _plan_through(tools, index, action, kind, roles, carried, g)
+        except ActionInfeasible as error:
+            carried_failed = error
+    # the configurations as given, from the state the action started in
+    tools.progress(f"  {action}: {carried_failed.reason}; trying the configurations as given")
+    restored = start.copy()
+    g.q, g.held, g.grasp, g.poses = restored.q, restored.held, restored.grasp, restored.poses
+    reset_world(tools.world, g)
+    try:
+        return _plan_through(tools, index, action, kind, roles, configured, g)
+    except ActionInfeasible:
+        raise carried_failed from None
+
+
+def _plan_through(tools: MotionTools, index: int, action: GroundAction, kind: str,
+                  roles: dict[str, str], configured: ConfiguredAction, g: MotionState
+                  ) -> ActionSolution:
+    """The motions through ``configured``'s configurations."""
     from tampbt.tamp.solution import ActionSolution, Motion
 
     problem, world = tools.problem, tools.world
@@ -153,9 +186,6 @@ def plan(tools: MotionTools, index: int, action: GroundAction, kind: str,
     first = {"pick": ("reach", "approach"), "place": ("transport", "lower")}.get(
         kind, ("arm", "arm"))
     nominal = g.poses.get(label) if kind == "pick" and label is not None else None
-    if kind == "pick" and label is not None and nominal is None:
-        raise ActionInfeasible(action, f"{label} is not perceived")
-    configured = _adapted(tools, action, kind, label, configured, g)
     if configured.pre is not None:
         arm_to(configured.pre, first[0])
     if configured.configuration is not None:
