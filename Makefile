@@ -13,7 +13,7 @@ demo: $(VENV)/.installed
 	$(BIN)/tampbt demo
 
 test: $(VENV)/.installed
-	PYTHONHASHSEED=0 $(BIN)/python -m pytest
+	PYTHONHASHSEED=0 $(BIN)/python -m pytest -n auto --dist loadgroup
 
 lint: $(VENV)/.installed
 	$(BIN)/ruff check .

@@ -16,6 +16,21 @@ SHARED = REPO.parent / "shared"
 KAUTHAM = SHARED / "fixtures" / "kautham"
 
 
+# Files that hold machine-wide resources (the CI's ROS master on 11311, network
+# namespaces, a Ray cluster, browsers and X servers, Ctrl-C timing, worker pools of their
+# own): under pytest-xdist (`make test` runs `-n auto --dist loadgroup`) they run one
+# after another on one worker while the other workers take the rest.
+ONE_AT_A_TIME = {"test_ros.py", "test_campaign_ray.py", "test_campaign.py", "test_view.py",
+                 "test_screenshot.py", "test_gui.py", "test_groot2.py",
+                 "test_hardening_inputs.py"}
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    for item in items:
+        if item.path.name in ONE_AT_A_TIME:
+            item.add_marker(pytest.mark.xdist_group("one-at-a-time"))
+
+
 @pytest.fixture(autouse=True)
 def _seed_everything() -> None:
     random.seed(0)
