@@ -13,7 +13,7 @@ demo: $(VENV)/.installed
 	$(BIN)/tampbt demo
 
 test: $(VENV)/.installed
-	PYTHONHASHSEED=0 $(BIN)/python -m pytest -n auto --dist loadgroup
+	PYTHONHASHSEED=0 $(BIN)/python -m pytest -n 2 --dist loadgroup
 
 lint: $(VENV)/.installed
 	$(BIN)/ruff check .
