@@ -18,7 +18,7 @@ KAUTHAM = SHARED / "fixtures" / "kautham"
 
 # Files that hold machine-wide resources (the CI's ROS master on 11311, network
 # namespaces, a Ray cluster, browsers and X servers, Ctrl-C timing, worker pools of their
-# own): under pytest-xdist (`make test` runs `-n auto --dist loadgroup`) they run one
+# own): under pytest-xdist (`make test` runs `-n 2 --dist loadgroup`) they run one
 # after another on one worker while the other workers take the rest.
 ONE_AT_A_TIME = {"test_ros.py", "test_campaign_ray.py", "test_campaign.py", "test_view.py",
                  "test_screenshot.py", "test_gui.py", "test_groot2.py",
