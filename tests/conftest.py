@@ -103,3 +103,34 @@ def assert_trees_load_in_btcpp(harness: Path, folder: Path) -> None:
                          text=True, timeout=300, check=False)
     assert run.returncode == 0, run.stdout + run.stderr
     assert run.stdout.count("REGISTERED OK") == len(files), run.stdout
+
+
+def replay_motions_collision_free(scene_file: Path, solution: object, group: str | None = None
+                                  ) -> int:
+    """Every planned motion of ``solution`` (a TampSolution), with objects attached and
+    detached as its gripper commands say, within limits and collision-free in the scene
+    (dense check); ``group``: every trajectory must be of it. Returns how many were
+    checked; nothing is left attached."""
+    from tampbt.geometry.scene import read_scene
+    from tampbt.geometry.world import CollisionWorld
+    from tampbt.motion.planner import check_trajectory
+
+    checked = 0
+    with CollisionWorld(read_scene(scene_file)) as world:
+        for step in solution.steps:  # type: ignore[attr-defined]
+            for motion in step.motions:
+                if motion.name == "close":
+                    assert step.object and step.nominal_pose and step.grasp_pose
+                    world.set_object_pose(step.object, step.nominal_pose)
+                    world.attach(step.object, step.grasp_pose)
+                elif motion.name == "open":
+                    assert step.object
+                    world.detach(step.object)
+                else:
+                    assert motion.trajectory is not None
+                    assert group is None or motion.group == group, motion
+                    check_trajectory(world, motion.trajectory, resolution=0.01)
+                    world.set_configuration(motion.trajectory.positions[-1])
+                    checked += 1
+        assert not world.attached
+    return checked

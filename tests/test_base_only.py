@@ -18,6 +18,7 @@ from conftest import (
     assert_one_line_error,
     assert_trees_load_in_btcpp,
     btcpp_harness,
+    replay_motions_collision_free,
     run_cli,
 )
 from tampbt.errors import InputError
@@ -35,27 +36,6 @@ TASKS = SCENARIOS / "tasks"
 PLAN = ["(move cart room1 room2)", "(pick cart crate1 room2)", "(move cart room2 room1)",
         "(place cart crate1 room1)", "(move cart room1 room2)", "(pick cart crate2 room2)",
         "(move cart room2 room1)", "(place cart crate2 room1)"]
-
-
-def _replay_collision_free(solution: TampSolution) -> None:
-    """Every planned motion, with the crates attached and detached as the plan says, is
-    within limits and collision-free in the scene (dense check)."""
-    scene = read_scene(ROOMS)
-    with CollisionWorld(scene) as world:
-        for step in solution.steps:
-            for motion in step.motions:
-                if motion.name == "close":
-                    assert step.object and step.nominal_pose and step.grasp_pose
-                    world.set_object_pose(step.object, step.nominal_pose)
-                    world.attach(step.object, step.grasp_pose)
-                elif motion.name == "open":
-                    assert step.object
-                    world.detach(step.object)
-                else:
-                    assert motion.trajectory is not None and motion.group == "base"
-                    check_trajectory(world, motion.trajectory, resolution=0.01)
-                    world.set_configuration(motion.trajectory.positions[-1])
-        assert not world.attached
 
 
 @pytest.fixture(scope="module")
@@ -78,7 +58,7 @@ def test_rooms_plans_eight_actions_with_collision_free_base_motions(rooms_plan: 
             region = read_scene(ROOMS).region("room1_area")
             assert step.nominal_pose is not None
             assert region.contains(step.nominal_pose.position, 0.01)
-    _replay_collision_free(solution)
+    replay_motions_collision_free(ROOMS, solution, group="base")
 
 
 def test_rooms_trees_load_in_behaviortree_cpp(rooms_plan: Path) -> None:

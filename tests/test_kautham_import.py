@@ -10,12 +10,16 @@ from pathlib import Path
 
 import pytest
 
-from conftest import assert_one_line_error, assert_trees_load_in_btcpp, btcpp_harness, run_cli
+from conftest import (
+    assert_one_line_error,
+    assert_trees_load_in_btcpp,
+    btcpp_harness,
+    replay_motions_collision_free,
+    run_cli,
+)
 from tampbt.errors import InputError
 from tampbt.geometry.scene import read_scene
-from tampbt.geometry.world import CollisionWorld
 from tampbt.kautham.importer import import_kautham
-from tampbt.motion.planner import check_trajectory
 from tampbt.tamp.manager import solve_tamp
 from tampbt.tamp.problem import load_tamp_problem
 from tampbt.tamp.solution import TampSolution
@@ -102,24 +106,7 @@ def test_table_rooms_motions_collision_free(rooms: Path, rooms_planned: tuple[di
     # every planned motion replayed densely in the imported scene, the boxes attached and
     # released as the plan says
     solution = TampSolution.from_json((rooms_planned[1] / "solution.json").read_text())
-    checked = 0
-    with CollisionWorld(read_scene(rooms / "scene.xml")) as world:
-        for step in solution.steps:
-            for motion in step.motions:
-                if motion.name == "close":
-                    assert step.object and step.nominal_pose and step.grasp_pose
-                    world.set_object_pose(step.object, step.nominal_pose)
-                    world.attach(step.object, step.grasp_pose)
-                elif motion.name == "open":
-                    assert step.object
-                    world.detach(step.object)
-                else:
-                    assert motion.trajectory is not None
-                    check_trajectory(world, motion.trajectory, resolution=0.01)
-                    world.set_configuration(motion.trajectory.positions[-1])
-                    checked += 1
-        assert not world.attached
-    assert checked >= 8
+    assert replay_motions_collision_free(rooms / "scene.xml", solution) >= 8
 
 
 def test_table_rooms_runs_with_the_default_planner(rooms: Path, tmp_path: Path) -> None:
