@@ -1,4 +1,4 @@
-"""Per-state forbids (tampbt.tamp.forbid) on growing tasks: their size, and what they cost
+"""Per-state forbids (tampbt.task.forbid) on growing tasks: their size, and what they cost
 the planner against the global forbid and no forbid, side by side in one run.
 
 Families (generated, seeded: the same tasks on every run), in the style of the built-in
@@ -42,8 +42,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from tampbt.tamp.forbid import StateForbid, fluent_atoms, forbid_actions, forbid_in_states
 from tampbt.task import Plan, PlanningTask, PlanStatus, load_task, solve
+from tampbt.task.forbid import StateForbid, fluent_atoms, forbid_actions, forbid_in_states
 from tampbt.task.planners import LAZY_GREEDY_FF_SEARCH, fast_downward_driver
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -22,9 +22,9 @@ import numpy as np
 from tampbt.errors import PlanningError
 from tampbt.geometry.ik import solve_ik
 from tampbt.geometry.pose import Pose
-from tampbt.geometry.scene import load_scene
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.planner import MotionPlanner
+from tampbt.scenarios import load_scene
 
 DEFAULT_PLANNERS = "RRTConnect,RRT,PRM,KPIECE1,BKPIECE1,BITstar,RRTstar"
 RESULTS = Path(__file__).parent / "results" / "motion.json"

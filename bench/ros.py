@@ -159,10 +159,10 @@ def main() -> int:
     parser.add_argument("--runs", type=int, default=2)
     args = parser.parse_args()
 
-    from tampbt.cli.tamp import resolve_config
     from tampbt.robot.ros import check_master
     from tampbt.robot.ros.backend import RosBackend
     from tampbt.robot.sim import SimBackend
+    from tampbt.scenarios import resolve_config
     from tampbt.tamp.problem import load_tamp_problem
 
     port = _free_port()

@@ -8,7 +8,7 @@ Cases, each timed per call on the bar task's real plan and generated literals:
   port that parses its literals each tick, as StateHolds did before (its character loop);
 * ``step lookup``: what a running skill node did per tick to find its plan step and the
   step's action (a name table built from every step, the action text split) against
-  ``ctx.step_index`` and ``ctx.action`` (table per solution, actions parsed once).
+  its ``step`` port and ``ctx.action`` (the port parsed once, actions typed).
 
 Before and after are measured alternately ``--rounds`` times, best batch of each kept, so
 that a load change on a shared machine hits both alike. Prints a table (ns per call and
@@ -131,15 +131,18 @@ def measure(ctx: ExecutionContext, seconds: float, rounds: int) -> dict[str, dic
         steps = {s.node_name: s.index for s in solution.steps}
         for part in reversed(path.split("/")):
             if part in steps:
-                return GroundAction.parse(solution.plan[steps[part] - 1])
+                planned = solution.plan[steps[part] - 1]  # text before the typed solution
+                return planned if isinstance(planned, GroundAction) else GroundAction.parse(planned)
         return None
 
+    # now: the node's ``step`` port (an int parsed once, when the tree was built)
+    port_tree = execution_factory(ctx).create_tree_from_text(
+        '<root BTCPP_format="4" main_tree_to_execute="T"><BehaviorTree ID="T">'
+        f'<ReplanMotion name="r" step="{last.index}"/></BehaviorTree></root>')
+    port_node = port_tree.nodes[0]
+
     def new_lookup() -> GroundAction | None:
-        for part in reversed(path.split("/")):
-            index = ctx.step_index(part)
-            if index is not None:
-                return ctx.action(index)
-        return None
+        return ctx.action(int(port_node.get_input("step")))
 
     assert old_lookup() == new_lookup()
     cases = {"StateHolds": (before_tree.tick_once, after_tree.tick_once),

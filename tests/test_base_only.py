@@ -48,7 +48,7 @@ def rooms_plan(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_rooms_plans_eight_actions_with_collision_free_base_motions(rooms_plan: Path) -> None:
     solution = TampSolution.from_json((rooms_plan / "solution.json").read_text())
-    assert [a.action for a in solution.steps] == PLAN
+    assert [str(a.action) for a in solution.steps] == PLAN
     for step in solution.steps:
         if step.kind == "pick":  # drive beside the crate, attach it: no arm motions
             assert [m.name for m in step.motions] == ["approach", "close"]

@@ -18,10 +18,10 @@ from tampbt.geometry.bullet import (
     link_state,
 )
 from tampbt.geometry.pose import Pose
-from tampbt.geometry.scene import Body, load_scene
+from tampbt.geometry.scene import Body
 from tampbt.geometry.world import PLANNING, BodyFactory, CollisionWorld
 from tampbt.robot.sim import SimBackend
-from tampbt.scenarios import scene_path
+from tampbt.scenarios import load_scene, scene_path
 
 PANDA_JOINTS = tuple(f"panda_joint{i}" for i in range(1, 8))
 

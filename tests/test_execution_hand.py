@@ -16,6 +16,7 @@ from tampbt.geometry.pose import Pose
 from tampbt.motion.trajectory import Trajectory
 from tampbt.tamp.manager import hand_open_after, open_hand_first
 from tampbt.tamp.solution import ActionSolution, Motion
+from tampbt.task import GroundAction
 
 BARTENDER = (Path(__file__).resolve().parents[1] / "src" / "tampbt" / "scenarios" / "tasks"
              / "bartender_tamp.xml")
@@ -25,7 +26,7 @@ def _pick(*gripper_first: str) -> ActionSolution:
     reach = Motion("reach", "arm", Trajectory(("j1",), ((0.0,), (1.0,)), (0.0, 1.0)))
     motions = (*(Motion(c, "gripper", None) for c in gripper_first), reach,
                Motion("close", "gripper", None), reach)
-    return ActionSolution(2, "(pick rob cola shelf)", "pick", "drink_cola", "shelf", None,
+    return ActionSolution(2, GroundAction.parse("(pick rob cola shelf)"), "pick", "drink_cola", "shelf", None,
                           None, None, motions)
 
 
@@ -40,7 +41,7 @@ def test_a_grasp_from_a_closed_hand_opens_it_first() -> None:
     assert open_hand_first(placed, hand_open=False) is placed
     assert hand_open_after(step, hand_open=True) is False
     assert hand_open_after(placed, hand_open=False) is False  # its last command is close
-    drive = ActionSolution(1, "(move rob start shelf)", "move", None, "shelf", None, None,
+    drive = ActionSolution(1, GroundAction.parse("(move rob start shelf)"), "move", None, "shelf", None, None,
                            None, (step.motions[1],))
     assert hand_open_after(drive, hand_open=False) is False
 

@@ -139,11 +139,13 @@ def _contact(part: str, other: str, held: bool = False, resting: bool = False):
 
 def test_planned_contacts_are_the_steps_object_and_the_held_objects_support() -> None:
     from tampbt.tamp.solution import ActionSolution
+    from tampbt.task import GroundAction
 
-    pick = ActionSolution(2, "(pick rob cola shelf)", "pick", "drink_cola", None, "g", None,
-                          None, ())
-    move = ActionSolution(3, "(move rob shelf counter)", "move", None, "at_counter", None,
-                          None, None, ())
+    # the step says what it grasps (its kind's planner records it): that makes the contact planned
+    pick = ActionSolution(2, GroundAction.parse("(pick rob cola shelf)"), "pick", "drink_cola",
+                          None, "g", None, None, (), grasps="drink_cola")
+    move = ActionSolution(3, GroundAction.parse("(move rob shelf counter)"), "move", None,
+                          "at_counter", None, None, None, (), base_goal="at_counter")
     assert planned(_contact("panda_leftfinger", "drink_cola"), pick)
     assert planned(_contact("drink_cola", "shelf", held=True, resting=True), pick)
     assert not planned(_contact("drink_cola", "shelf", held=True, resting=False), pick)

@@ -1,4 +1,4 @@
-"""State-dependent forbids (tampbt.tamp.forbid): an action with no feasible motion in one
+"""State-dependent forbids (tampbt.task.forbid): an action with no feasible motion in one
 symbolic state stays allowed in the others, where forbidding it everywhere leaves no plan."""
 
 from __future__ import annotations
@@ -7,14 +7,15 @@ from pathlib import Path
 
 import pytest
 
-from tampbt.tamp.forbid import (
+from tampbt.task import Atom, GroundAction, PlanningTask, PlanStatus, load_task, solve
+from tampbt.task.forbid import (
     StateForbid,
     fluent_atoms,
     forbid_actions,
     forbid_in_states,
     violated,
 )
-from tampbt.task import Atom, GroundAction, PlanningTask, PlanStatus, load_task, solve
+from tampbt.task.sexpr import SList, parse, to_nested
 
 # Two boxes in room 2 to be carried to room 1 (Table_Rooms in miniature). The door is
 # static; the rest changes.
@@ -99,7 +100,9 @@ def test_same_forbids_same_files(task: PlanningTask) -> None:
     again = forbid_in_states(task, [], forbids)
     assert first.planner_domain_text == again.planner_domain_text
     assert first.planner_problem_text == again.planner_problem_text
-    assert "(:derived (tampbt-blocked-move" in first.planner_domain_text
+    derived = [item for item in parse(first.planner_domain_text, "domain").items
+               if isinstance(item, SList) and item.head() == ":derived"]
+    assert [to_nested(d)[1][0] for d in derived] == ["tampbt-blocked-move"]
 
 
 def test_strips_backends_get_the_positive_static_form(task: PlanningTask) -> None:
@@ -140,7 +143,9 @@ def test_state_descriptions_are_ground(task: PlanningTask) -> None:
     # arguments only and its state is ground atoms (with the objects as variables bound by
     # the fact the translator's exploration grew as forbids x atoms x reachable atoms)
     forbidden = forbid_in_states(task, [], [carrying(task, "small"), carrying(task, "big")])
-    domain, problem = forbidden.planner_domain_text, forbidden.planner_problem_text
+    # the planners' text, laid out by to_text: compared with its whitespace collapsed
+    domain = " ".join(forbidden.planner_domain_text.split())
+    problem = " ".join(forbidden.planner_problem_text.split())
     assert "(:constants rob - robot room1 - room room2 - room small - box big - box)" in domain
     assert "(:objects" not in problem
     assert "(tampbt-forbidden-move-in-1 rob room2 room1)" in problem

@@ -19,7 +19,7 @@ from tampbt.motion.trajectory import Trajectory
 from tampbt.tamp.manager import solve_tamp
 from tampbt.tamp.problem import load_tamp_problem
 from tampbt.tamp.solution import TampSolution
-from tampbt.task.model import Atom, GroundAction, Plan, State
+from tampbt.task.model import Atom, State
 from tampbt.task.monitor import PlanMonitor
 from tampbt.task.problem import PlanningTask
 
@@ -37,14 +37,14 @@ class World:
 
     def __init__(self, solution: TampSolution, task: PlanningTask) -> None:
         self.task = task
-        self.monitor = PlanMonitor(task, Plan.parse("\n".join(solution.plan)))
-        self.robot = GroundAction.parse(solution.plan[0]).args[0]
+        self.monitor = PlanMonitor(task, solution.plan)
+        self.robot = solution.plan[0].args[0]
         # Scene region -> PDDL object, and where each place step puts its object.
         self.symbol: dict[str, str] = {}
         self.targets: dict[str, list[str]] = {}
         self.where: dict[str, str] = {}
         for step in solution.steps:
-            args = GroundAction.parse(step.action).args
+            args = step.action.args
             if step.kind == "pick" and step.object is not None:
                 self.where.setdefault(step.object, args[2])
                 self.symbol[args[2]] = args[2]

@@ -27,7 +27,7 @@ from tampbt.motion.trajectory import Trajectory
 from tampbt.tamp.manager import solve_tamp
 from tampbt.tamp.problem import load_tamp_problem
 from tampbt.tamp.solution import ActionSolution, Motion, TampSolution
-from tampbt.task.model import GroundAction
+from tampbt.task.model import Plan
 from tampbt.task.problem import PlanningTask, load_task
 
 TASKS = Path(__file__).resolve().parents[1] / "src/tampbt/scenarios/tasks"
@@ -108,6 +108,9 @@ def test_generate_text_matches_written_files(solved, out) -> None:
         assert (out / rel).read_text(encoding="utf-8") == text
 
 
+STEP_PORTS = [("step", "input", int), ("last", "input", bool)]
+
+
 def test_catalogue_is_exactly_the_specified_nodes() -> None:
     spec = {
         "PlanConsistent": [("plan_step", "output", int), ("reason", "output", str)],
@@ -121,9 +124,9 @@ def test_catalogue_is_exactly_the_specified_nodes() -> None:
         "RobotAtRegion": [("region", "input", str)],
         "StateHolds": [("literals", "input", str)],
         "ReplanMotion": [("step", "input", int)],
-        "FollowTrajectory": [("trajectory", "input", str)],
-        "CloseGripper": [("object", "input", str)],
-        "OpenGripper": [("object", "input", str)],
+        "FollowTrajectory": [("trajectory", "input", str), *STEP_PORTS],
+        "CloseGripper": [("object", "input", str), *STEP_PORTS],
+        "OpenGripper": [("object", "input", str), *STEP_PORTS],
     }
     assert {n.id: [(p.name, p.direction, p.type) for p in n.ports] for n in CATALOGUE} == spec
     conditions = {"PlanConsistent", "GoalReached", "ObjectAtPose", "IsHolding", "HandEmpty",
@@ -168,7 +171,7 @@ def test_execute_action_plan_order_equals_the_plan(solved, out) -> None:
         assert child.attributes["_while"] == f"plan_step <= {index + 1}"
         called.append(by_name[child.subtree_id].action)
         assert by_name[child.subtree_id].index == index
-    assert tuple(called) == solution.plan
+    assert tuple(called) == solution.plan.actions
     assert "plan_step &gt; 1" in (out / "execute_plan.xml").read_text()
 
 
@@ -219,13 +222,18 @@ def test_pick_action_level_behavior_node_by_node(solved, out) -> None:
     action = post.children[1]
     _check(action, "Sequence", {"name": "pick"}, len(step.motions))
     assert [m.name for m in step.motions] == ["reach", "approach", "close", "lift", "retreat"]
-    for node, motion in zip(action.children, step.motions, strict=True):
+    # each motion names its step (by port: no node path is parsed), the last one says so
+    last = {"last": "true"}
+    for i, (node, motion) in enumerate(zip(action.children, step.motions, strict=True)):
+        ports = {"step": str(step.index), **(last if i == len(step.motions) - 1 else {})}
         if motion.group == "gripper":
-            _check(node, "CloseGripper", {"name": "close_gripper", "object": step.object}, 0)
+            _check(node, "CloseGripper", {"name": "close_gripper", "object": step.object,
+                                          **ports}, 0)
         else:
             assert motion.trajectory is not None
             _check(node, "FollowTrajectory", {"name": motion.name,
-                                              "trajectory": motion.trajectory.encode()}, 0)
+                                              "trajectory": motion.trajectory.encode(),
+                                              **ports}, 0)
 
 
 def test_place_action_level_behavior(solved, out) -> None:
@@ -258,18 +266,20 @@ def bartender() -> tuple[TampSolution, PlanningTask]:
     drink = task.objects_of_type("drink")[0]
     robot = task.objects_of_type("robot")[0]
     places = task.objects_of_type("place")
-    plan = (f"(move {robot} {places[0]} {places[1]})", f"(pick {robot} {drink} {places[1]})",
-            f"(move {robot} {places[1]} {places[0]})")
+    plan = Plan.parse(f"(move {robot} {places[0]} {places[1]})\n"
+                      f"(pick {robot} {drink} {places[1]})\n"
+                      f"(move {robot} {places[1]} {places[0]})")
     pose = Pose((1.0, 2.0, 0.8), (0.0, 0.0, 0.0, 1.0))
     steps = (
         ActionSolution(1, plan[0], "move", None, "at_shelf", None, None, None,
-                       (Motion("drive", "base", _traj(4)),)),
+                       (Motion("drive", "base", _traj(4)),), base_goal="at_shelf"),
         ActionSolution(2, plan[1], "pick", drink, None, "side", None, pose,
                        (Motion("reach", "arm", _traj(3)), Motion("close", "gripper", None),
-                        Motion("retreat", "arm", _traj(2)))),
-        ActionSolution(3, plan[2], "move", None, "at_counter", None, None, None, ()),
+                        Motion("retreat", "arm", _traj(2))), grasps=drink),
+        ActionSolution(3, plan[2], "move", None, "at_counter", None, None, None, (),
+                       base_goal="at_counter"),
     )
-    return TampSolution("bartender_tamp.xml", plan, steps, ()), task
+    return TampSolution("bartender_tamp.xml", plan, steps, task.init), task
 
 
 def test_move_behavior_uses_base_regions_and_always_success_without_base(bartender) -> None:
@@ -297,14 +307,14 @@ def test_generic_template_for_arm_and_user_kinds_from_the_pddl(bartender, tmp_pa
     root = doc.trees[step.node_name].root
     pre = root.children[0].children[0]
     post = root.children[1].children[0]
-    robot, drink, place = GroundAction.parse(step.action).args
+    robot, drink, place = step.action.args
     assert (pre.id, pre.attributes["literals"]) == (
         "StateHolds", f"(robot-at {robot} {place}) (on {drink} {place}) (hand-empty {robot})")
     assert (post.id, post.attributes["literals"]) == (
         "StateHolds", f"(holding {robot} {drink}) (not (on {drink} {place})) "
                       f"(not (hand-empty {robot}))")
     assert root.children[1].children[1].name == "arm"
-    assert ground_conditions(task, GroundAction.parse(step.action)) == (
+    assert ground_conditions(task, step.action) == (
         pre.attributes["literals"], post.attributes["literals"])
     # A user-defined kind with its own template (here: the generic one, copied).
     generic = (Path(generator_module.__file__).parent / "templates" / "generic.xml").read_text()
@@ -403,7 +413,7 @@ def test_kind_without_template_is_one_clear_error(solved, tmp_path) -> None:
 def test_solution_not_matching_its_plan_is_rejected(solved) -> None:
     solution, task = solved
     with pytest.raises(InputError, match="plan's step 1"):
-        generate_text(replace(solution, plan=tuple(reversed(solution.plan))), task)
+        generate_text(replace(solution, plan=Plan(tuple(reversed(solution.plan)))), task)
     with pytest.raises(InputError, match="step"):
         generate_text(replace(solution, steps=solution.steps[:-1]), task)
     with pytest.raises(InputError, match="format"):

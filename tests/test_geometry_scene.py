@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 from tampbt.errors import InputError
-from tampbt.geometry.scene import load_scene, parse_scene
+from tampbt.geometry.scene import parse_scene
+from tampbt.scenarios import load_scene
 
 MINIMAL = """<?xml version="1.0"?>
 <scene name="mini">

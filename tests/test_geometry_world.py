@@ -10,8 +10,8 @@ import pytest
 from tampbt.errors import PlanningError
 from tampbt.geometry.ik import solve_ik
 from tampbt.geometry.pose import Pose
-from tampbt.geometry.scene import load_scene
 from tampbt.geometry.world import CollisionWorld
+from tampbt.scenarios import load_scene
 
 THROUGH_TABLE = [0.0, 1.5, 0.0, -0.5, 0.0, 1.5, 0.0]
 SELF_COLLIDING = [1.08, 1.17, -0.42, -0.76, 2.25, 0.31, 2.08]

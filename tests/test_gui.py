@@ -20,11 +20,11 @@ from PIL import ImageGrab
 
 from conftest import REPO, assert_one_line_error, run_cli
 from tampbt.errors import UsageError
-from tampbt.geometry.scene import load_scene
 from tampbt.motion.trajectory import Trajectory
 from tampbt.robot import sim as sim_module
 from tampbt.robot.backend import SkillStatus
 from tampbt.robot.sim import GUI_SIZE, SimBackend
+from tampbt.scenarios import load_scene
 
 SCREEN = f"{GUI_SIZE[0]}x{GUI_SIZE[1]}x24"
 

@@ -109,8 +109,8 @@ def test_limits_are_documented() -> None:
 
 def test_ik_refuses_absurd_and_unreachable_targets_at_once() -> None:
     from tampbt.geometry.ik import solve_ik
-    from tampbt.geometry.scene import load_scene
     from tampbt.geometry.world import CollisionWorld
+    from tampbt.scenarios import load_scene
 
     with CollisionWorld(load_scene("panda-table")) as world:
         home = world.configuration()

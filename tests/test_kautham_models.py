@@ -25,7 +25,7 @@ from tampbt.kautham.inventor import (
     parse_nodes,
     parse_number,
     read_inventor_text,
-    tokenize,
+    tokenize_inventor,
 )
 from tampbt.kautham.models import ConvertedModel, convert_urdf
 from tampbt.kautham.vrml import read_vrml_text
@@ -493,7 +493,7 @@ def test_point_lists_whatever_the_separators(points: list[tuple[float, float, fl
     text = f"Coordinate3 {{ point [ {body} ] }}\n"
     node = parse_nodes(text, "t.iv")[0]
     assert node.fields["point"] == numbers
-    lines = [token.line for token in tokenize(text, "t.iv")]
+    lines = [token.line for token in tokenize_inventor(text, "t.iv")]
     assert lines == sorted(lines) and lines[0] == 1 and lines[-1] == text.count("\n")
 
 

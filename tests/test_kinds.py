@@ -83,7 +83,7 @@ def bar_plan(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_bar_plans_with_user_kinds_and_generic_trees(bar_plan: Path) -> None:
     solution = TampSolution.from_json((bar_plan / "solution.json").read_text())
-    assert [a.split()[0].strip("(") for a in solution.plan] == [
+    assert [a.name for a in solution.plan] == [
         "move", "pick", "move", "approach", "pour", "retract", "place"]
     kinds = {s.kind: s for s in solution.steps}
     assert kinds["pour"].template == "generic.xml"
@@ -223,8 +223,8 @@ def test_explicit_configurations_plan_without_ik_and_restrict_the_task(
     finally:
         manager.close()
     assert not calls, "a configured action asked IK"
-    assert solution.plan == ("(move rob start shelf)", "(pick rob cola shelf)",
-                             "(move rob shelf counter)", "(place rob cola counter)")
+    assert solution.plan.lines() == ["(move rob start shelf)", "(pick rob cola shelf)",
+                                     "(move rob shelf counter)", "(place rob cola counter)"]
     assert any("restricted to the 4 configured ground action(s): 36 other(s) forbidden"
                in line for line in lines), lines
     configured = problem.config.configurations

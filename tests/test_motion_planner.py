@@ -9,10 +9,10 @@ import pytest
 
 from tampbt.errors import InputError, PlanningError
 from tampbt.geometry.ik import solve_ik
-from tampbt.geometry.scene import load_scene
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.planner import MotionPlanner, available_planners, check_trajectory
 from tampbt.motion.trajectory import Trajectory
+from tampbt.scenarios import load_scene
 
 
 @pytest.fixture(scope="module")

@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 
 from tampbt.geometry.pose import Pose
-from tampbt.geometry.scene import load_scene
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.planner import MotionPlanner
 from tampbt.motion.trajectory import Trajectory
 from tampbt.robot.backend import SkillHandle, SkillState, SkillStatus
 from tampbt.robot.perception import SimPerception
 from tampbt.robot.sim import SimBackend
+from tampbt.scenarios import load_scene
 from tampbt.tamp.manager import solve_tamp
 from tampbt.tamp.problem import load_tamp_problem
 from tampbt.tamp.solution import Motion, TampSolution

@@ -20,11 +20,12 @@ from tampbt.execution.perturb import Perturbation
 from tampbt.execution.runner import RunOptions, run_scenario
 from tampbt.geometry.ik import solve_ik
 from tampbt.geometry.pose import Pose
-from tampbt.geometry.scene import load_scene, parse_scene
+from tampbt.geometry.scene import parse_scene
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.trajectory import Trajectory
 from tampbt.robot.backend import SkillStatus
 from tampbt.robot.sim import SimBackend
+from tampbt.scenarios import load_scene
 
 TASKS = Path(__file__).resolve().parents[1] / "src" / "tampbt" / "scenarios" / "tasks"
 
@@ -123,10 +124,8 @@ def test_revolute_mimic_fingers_close_on_an_object_and_hold_it() -> None:
         assert backend.held_object() == "box_red"
         opening = float(backend.gripper_opening()[0])
         assert 0.2 < opening < 0.8  # stopped on the 4 cm box, not fully closed (0.85)
-        linkage = backend._p.getJointStates(backend.robot_id,
-                                            [m.joint for m in backend.world.gripper_mimics],
-                                            physicsClientId=backend._cid)
-        assert np.allclose([j[0] for j in linkage], opening, atol=0.01)  # mimics follow
+        linkage = backend.world.joint_positions([m.joint for m in backend.world.gripper_mimics])
+        assert np.allclose(linkage, opening, atol=0.01)  # mimics follow
         # lift: the held box follows the gripper up
         before = backend.object_pose("box_red").position[2]
         q = backend.configuration()

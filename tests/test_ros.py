@@ -169,9 +169,9 @@ class _Recorded(SimBackend):
 
 
 def _in_process(perturb: list[str], seed: int, record: Path) -> tuple[dict, dict[str, Pose]]:
-    from tampbt.cli.tamp import resolve_config
     from tampbt.execution.perturb import Perturbation
     from tampbt.execution.runner import Runner, RunOptions
+    from tampbt.scenarios import resolve_config
     from tampbt.tamp.problem import load_tamp_problem
 
     problem = load_tamp_problem(resolve_config("bartender"))
@@ -302,10 +302,10 @@ def test_runs_in_a_row_against_one_server_start_afresh(ros_env: dict[str, str],
 def test_halting_a_trajectory_preempts_the_goal(ros_env: dict[str, str]) -> None:
     """Cancelling a running FollowJointTrajectory goal: the server reports it preempted
     and the arm stands still within 0.2 s of simulated time."""
-    from tampbt.cli.tamp import resolve_config
     from tampbt.motion.trajectory import Trajectory
     from tampbt.robot.backend import SkillStatus
     from tampbt.robot.ros import RosBackend
+    from tampbt.scenarios import resolve_config
     from tampbt.tamp.problem import load_tamp_problem
 
     scene = load_tamp_problem(resolve_config("bartender")).scene
@@ -343,10 +343,10 @@ def test_halting_a_trajectory_preempts_the_goal(ros_env: dict[str, str]) -> None
 def test_lost_lock_step_names_a_dead_server(ros_env: dict[str, str]) -> None:
     """An advance answered but not followed by joint_states is a lost lock step while the
     server lives, and a failed service once it has died (the race a kill can hit)."""
-    from tampbt.cli.tamp import resolve_config
     from tampbt.robot.backend import RobotLost
     from tampbt.robot.ros import RosBackend
     from tampbt.robot.ros.backend import RosTimeouts
+    from tampbt.scenarios import resolve_config
     from tampbt.tamp.problem import load_tamp_problem
 
     scene = load_tamp_problem(resolve_config("bartender")).scene
@@ -515,9 +515,9 @@ class _RealRobotLike(SimBackend):
 
 
 def _real_robot_runner(perturb: list[str], record: Path):  # type: ignore[no-untyped-def]
-    from tampbt.cli.tamp import resolve_config
     from tampbt.execution.perturb import Perturbation
     from tampbt.execution.runner import Runner, RunOptions
+    from tampbt.scenarios import resolve_config
     from tampbt.tamp.problem import load_tamp_problem
 
     problem = load_tamp_problem(resolve_config("bartender"))

@@ -5,10 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tampbt.geometry.scene import load_scene
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.planner import MotionPlanner, check_trajectory
-from tampbt.scenarios import builtin_scene_names, scene_path
+from tampbt.scenarios import builtin_scene_names, load_scene, scene_path
 
 
 @pytest.mark.parametrize("name", builtin_scene_names())

@@ -25,9 +25,10 @@ def rearrange():
 
 def test_rearrangement_solution(rearrange) -> None:
     problem, solution = rearrange
-    assert solution.plan == ("(pick panda cube_red table)", "(place panda cube_red shelf_left)",
-                             "(pick panda cube_blue table)",
-                             "(place panda cube_blue shelf_right)")
+    assert solution.plan.lines() == ["(pick panda cube_red table)",
+                                     "(place panda cube_red shelf_left)",
+                                     "(pick panda cube_blue table)",
+                                     "(place panda cube_blue shelf_right)"]
     assert [s.kind for s in solution.steps] == ["pick", "place", "pick", "place"]
     assert [s.node_name for s in solution.steps] == ["PICK1", "PLACE2", "PICK3", "PLACE4"]
     pick = solution.steps[0]
@@ -96,7 +97,7 @@ def test_backtracking_finds_another_plan_when_a_grasp_is_unreachable(tmp_path: P
     solution = solve_tamp(load_tamp_problem(config))
     assert len(solution.backtracking) == 1
     assert "(pick panda cube_red table) infeasible: no reachable grasp" in solution.backtracking[0]
-    assert "cube_red" not in " ".join(solution.plan)
+    assert "cube_red" not in " ".join(solution.plan.lines())
     assert len(solution.plan) == 4
 
 

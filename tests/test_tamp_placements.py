@@ -76,7 +76,7 @@ def third_cube():
 def test_third_cube_fits_on_the_tray_with_the_defaults(third_cube) -> None:
     problem, solution = third_cube
     assert problem.config.actions["place"].settings.placements == 12  # the documented default
-    assert solution.plan == ("(pick panda cube_c table)", "(place panda cube_c tray)")
+    assert solution.plan.lines() == ["(pick panda cube_c table)", "(place panda cube_c tray)"]
     assert solution.backtracking == ()
     placed = _place(solution, "cube_c").nominal_pose.position
     assert problem.scene.region("tray_area").contains(placed, 0.01)

@@ -23,9 +23,10 @@ from conftest import assert_one_line_error, assert_trees_load_in_btcpp, btcpp_ha
 from tampbt.errors import InputError
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.regions import region_at, scene_region, supports, upright_frame
-from tampbt.geometry.scene import load_scene, parse_scene
+from tampbt.geometry.scene import parse_scene
 from tampbt.geometry.world import CollisionWorld
 from tampbt.robot.sim import SimBackend
+from tampbt.scenarios import load_scene
 from tampbt.tamp.solution import TampSolution
 
 PLAN = ["(pick panda block_a table)", "(place panda block_a tower_base)",
@@ -46,7 +47,7 @@ def planned(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_tower_plans_six_collision_free_actions(planned: Path) -> None:
     solution = TampSolution.from_json((planned / "solution.json").read_text())
-    assert list(solution.plan) == PLAN
+    assert solution.plan.lines() == PLAN
     assert [s.kind for s in solution.steps] == ["pick", "place"] * 3
     scene = load_scene("tower-table")
     # each stack lands on the block below where that block was put, not where it started
@@ -96,9 +97,9 @@ class _Settled(SimBackend):
 
 
 def _run(record: Path, *perturb: str) -> tuple[dict, dict[str, Pose]]:
-    from tampbt.cli.tamp import resolve_config
     from tampbt.execution.perturb import Perturbation
     from tampbt.execution.runner import Runner, RunOptions
+    from tampbt.scenarios import resolve_config
     from tampbt.tamp.problem import load_tamp_problem
 
     problem = load_tamp_problem(resolve_config("tower"))
@@ -244,7 +245,7 @@ def test_any_on_attribute_is_an_object_or_an_error_at_its_line(on: str) -> None:
 
 
 def test_clear_is_perceived_from_the_regions_on_a_block() -> None:
-    from tampbt.cli.tamp import resolve_config
+    from tampbt.scenarios import resolve_config
     from tampbt.tamp.kinds.place import object_clear
     from tampbt.tamp.problem import GeometricState, load_tamp_problem
 

@@ -7,6 +7,7 @@ context (the rearrange task's scene in the simulation, perceived with no noise).
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -22,7 +23,7 @@ from tampbt.robot.sim import SimBackend
 from tampbt.tamp.manager import TampManager
 from tampbt.tamp.problem import load_tamp_problem
 from tampbt.tamp.solution import ActionSolution, TampSolution
-from tampbt.task import Atom, GroundAction, Literal, parse_literals
+from tampbt.task import Atom, GroundAction, Literal, Plan, State, parse_literals
 
 TASKS = Path(__file__).resolve().parents[1] / "src" / "tampbt" / "scenarios" / "tasks"
 REARRANGE = TASKS / "rearrange_tamp.xml"
@@ -84,29 +85,36 @@ def test_any_text_parses_or_is_a_value_error(text: str) -> None:
 
 # ---------------------------------------------------------------------- solutions
 def _solution() -> TampSolution:
-    steps = tuple(ActionSolution(index=i, action=a.upper() if i == 1 else a, kind=kind,
+    plan = Plan.parse("\n".join(PLAN))
+    steps = tuple(ActionSolution(index=i, action=a, kind=kind,
                                  object="cube_red", region=None, grasp=None, grasp_pose=None,
                                  nominal_pose=None, motions=())
-                  for i, (a, kind) in enumerate(zip(PLAN, ("pick", "place"), strict=True),
+                  for i, (a, kind) in enumerate(zip(plan, ("pick", "place"), strict=True),
                                                 start=1))
-    return TampSolution(config_path=str(REARRANGE), plan=PLAN, steps=steps,
-                        initial_state=("(hand-empty panda)", "(in cube_red table)"))
+    return TampSolution(config_path=str(REARRANGE), plan=plan, steps=steps,
+                        initial_state=State.of(["(hand-empty panda)", "(in cube_red table)"]))
 
 
-def test_a_solution_parses_its_ground_actions_once() -> None:
+def test_a_solution_holds_typed_values_and_records_text() -> None:
     solution = _solution()
-    assert solution.ground_plan.actions == (
+    assert solution.plan.actions == (
         GroundAction("pick", ("panda", "cube_red", "table")),
         GroundAction("place", ("panda", "cube_red", "shelf_left")))
-    first = solution.steps[0]
-    assert first.ground_action == solution.ground_plan[0]  # "(PICK ...)" lower-cased
+    assert solution.steps[0].action == solution.plan[0]
     assert [s.node_name for s in solution.steps] == ["PICK1", "PLACE2"]
-    again = TampSolution.from_json(solution.to_json())
-    assert again == solution and again.ground_plan == solution.ground_plan
-    assert again.steps[1].ground_action == solution.steps[1].ground_action
-    with pytest.raises(ValueError, match="not an action"):
-        ActionSolution(index=1, action="()", kind="pick", object=None, region=None,
-                       grasp=None, grasp_pose=None, nominal_pose=None, motions=())
+    record = json.loads(solution.to_json())  # the record is text
+    assert record["plan"] == [str(a) for a in solution.plan]
+    assert record["steps"][0]["action"] == "(pick panda cube_red table)"
+    assert record["initial_state"] == ["(hand-empty panda)", "(in cube_red table)"]
+    record["plan"][0] = record["plan"][0].upper()  # read back lower-cased, as PDDL is
+    record["steps"][0]["action"] = record["steps"][0]["action"].upper()
+    again = TampSolution.from_json(json.dumps(record))
+    assert again == solution and again.plan == solution.plan
+    assert again.initial_state == solution.initial_state
+    with pytest.raises(TypeError, match="GroundAction"):
+        ActionSolution(index=1, action="(pick panda cube_red table)",  # type: ignore[arg-type]
+                       kind="pick", object=None, region=None, grasp=None, grasp_pose=None,
+                       nominal_pose=None, motions=())
 
 
 # ---------------------------------------------------------------------- StateHolds nodes
@@ -140,9 +148,8 @@ def _state_holds(tree) -> StateHolds:
 
 
 def test_the_context_reads_the_parsed_plan(ctx: ExecutionContext) -> None:
-    assert ctx.plan is ctx.solution.ground_plan
-    assert ctx.action(2) is ctx.solution.ground_plan[1]
-    assert ctx.step_index("PLACE2") == 2 and ctx.step_index("PLACE1") is None
+    assert ctx.plan is ctx.solution.plan
+    assert ctx.action(2) is ctx.solution.plan[1]
 
 
 @pytest.mark.parametrize(("literals", "status"), [

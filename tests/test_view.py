@@ -29,10 +29,10 @@ from tampbt.errors import TampbtError
 from tampbt.execution.perturb import Perturbation
 from tampbt.execution.record import PATH_SAMPLES, STATES_FILE
 from tampbt.execution.runner import RunOptions, run_scenario
-from tampbt.geometry.scene import load_scene
 from tampbt.geometry.world import CollisionWorld
+from tampbt.scenarios import load_scene
 from tampbt.view.diagram import NodeRow, diagram_dot, render_svg
-from tampbt.view.kinematics import RobotModel, resolve_mesh_path, robot_model
+from tampbt.view.kinematics import UrdfKinematics, resolve_mesh_path, robot_model
 from tampbt.view.page import PANEL_PX, camera_eye
 from tampbt.view.replay import load_recording
 
@@ -251,7 +251,7 @@ def test_recording_replays_world_path_and_tree_statuses(recorded: tuple[Path, di
     points = rec.path_at(t)
     assert points is not None and points.shape[1] == 3 and len(points) > 10
     start = rec.state_at(next(p["t"] for p in rec.paths if p["step"] == 2))
-    model = RobotModel(rec.scene.robot)
+    model = UrdfKinematics(rec.scene.robot)
     hand = model.link_position(rec.scene.robot.end_effector,
                                dict(zip(rec.names, start["q"], strict=True)), None)
     assert np.linalg.norm(points[0] - hand) < 0.02

@@ -16,8 +16,8 @@ import pytest
 from tampbt.execution.record import FORMAT_VERSION, STATES_FILE
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.regions import region_at
-from tampbt.geometry.scene import Scene, load_scene
-from tampbt.scenarios import scene_path
+from tampbt.geometry.scene import Scene
+from tampbt.scenarios import load_scene, scene_path
 from tampbt.view.page import Frame, moving_region_poses, start_server, stop_server
 from tampbt.view.replay import ReplayView, load_recording
 

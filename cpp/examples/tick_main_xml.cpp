@@ -351,7 +351,9 @@ public:
 
   static BT::PortsList providedPorts()
   {
-    return { BT::InputPort<tampbt::Trajectory>("trajectory", "encoded trajectory (tj1:...)") };
+    return { BT::InputPort<tampbt::Trajectory>("trajectory", "encoded trajectory (tj1:...)"),
+             BT::InputPort<int>("step", 0, "plan step (1-based) the motion belongs to"),
+             BT::InputPort<bool>("last", false, "the step's last motion: when it is done, so is the step") };
   }
 
   BT::NodeStatus tick() override

@@ -82,9 +82,16 @@ static void registerCatalogue(BehaviorTreeFactory& f)
   cond("RobotAtRegion", { InputPort<std::string>("region", "scene label of the base region (empty: anywhere)") });
   cond("StateHolds", { InputPort<std::string>("literals", "ground PDDL literals") });
   act("ReplanMotion", { InputPort<int>("step", "plan step (1-based) whose motions are replanned") });
-  act("FollowTrajectory", { InputPort<std::string>("trajectory", "encoded trajectory") });
-  act("CloseGripper", { InputPort<std::string>("object", "scene label of the object grasped") });
-  act("OpenGripper", { InputPort<std::string>("object", "scene label of the object released") });
+  // every motion names its plan step and whether it is the step's last motion
+  act("FollowTrajectory", { InputPort<std::string>("trajectory", "encoded trajectory"),
+                            InputPort<int>("step", 0, "plan step (1-based) the motion belongs to"),
+                            InputPort<bool>("last", false, "the step's last motion") });
+  act("CloseGripper", { InputPort<std::string>("object", "scene label of the object grasped"),
+                        InputPort<int>("step", 0, "plan step (1-based) the motion belongs to"),
+                        InputPort<bool>("last", false, "the step's last motion") });
+  act("OpenGripper", { InputPort<std::string>("object", "scene label of the object released"),
+                       InputPort<int>("step", 0, "plan step (1-based) the motion belongs to"),
+                       InputPort<bool>("last", false, "the step's last motion") });
 }
 
 static size_t countNodes(Tree& tree)

@@ -13,7 +13,12 @@ from typing import TYPE_CHECKING, Any
 from tampbt.bt import types as T
 from tampbt.bt.blackboard import Blackboard, BlackboardError
 from tampbt.bt.decorators import SubTreeNode
-from tampbt.bt.factory import is_allowed_port_name, model_name_error, port_name_error
+from tampbt.bt.factory import (
+    NodeManifest,
+    is_allowed_port_name,
+    model_name_error,
+    port_name_error,
+)
 from tampbt.bt.model import Document, NodeModel
 from tampbt.bt.node import (
     INPUT,
@@ -235,35 +240,9 @@ class Builder:
         assert type_id is not None
         instance_name = element.instance_name if not is_subtree else (
             element.name if element.name is not None else type_id)
-        for c in instance_name:
-            if (ord(c) < 32 and c not in "\t\n\r") or ord(c) == 127:
-                raise _error(f"Instance name '{instance_name}' contains invalid control "
-                             f"character (ASCII {ord(c)})", element)
+        _check_instance_name(instance_name, element)
         manifest = None if is_subtree else factory.manifests.get(type_id)
-        port_remap: dict[str, str] = {}
-        other: dict[str, str] = {}
-        for name, value in element.attributes.items():
-            if is_allowed_port_name(name):
-                if manifest is not None:
-                    port = manifest.ports.get(name)
-                    if port is None:
-                        declared = ", ".join(sorted(manifest.ports)) or "none"
-                        at = f" at line {element.line}" if element.attribute_lines else ""
-                        raise _error(f"a port with name [{name}] is found in the XML "
-                                     f"(<{element.id}>{at}) but not in the ports of its "
-                                     f"registered node type '{type_id}'", element,
-                                     hint=f"declared ports: {declared}", attribute=name)
-                    if not is_blackboard_pointer(value) and value not in ("=", "{=}") and \
-                            port.type is not None and T.can_convert_from_string(port.type):
-                        try:
-                            T.convert_from_string(value, port.type)
-                        except T.ConversionError:
-                            raise _error(f'The port with name "{name}" and value "{value}" can '
-                                         f"not be converted to {port.type_name}",
-                                         element, attribute=name) from None
-                port_remap[name] = value
-            elif name not in RESERVED_ATTRIBUTES:
-                other[name] = value
+        port_remap, other = _split_attributes(element, manifest, type_id)
         tree = self.tree
         uid = tree._next_uid()
         path = prefix + instance_name
@@ -278,38 +257,10 @@ class Builder:
             if name in element.attributes:
                 config.post_conditions[name] = element.attributes[name]
         if is_subtree:
-            config.input_ports = port_remap
-            config.manifest = factory.manifests["SubTree"]
-            sub_manifest = factory.manifests["SubTree"]
-            assert sub_manifest.builder is not None
-            node = self._instantiate(sub_manifest.builder, instance_name, config, element)
-            assert isinstance(node, SubTreeNode)
-            node.subtree_id = type_id
+            node = self._subtree_node(type_id, instance_name, config, port_remap, element)
         else:
             assert manifest is not None
-            try:
-                self._create_port_entries(manifest, port_remap, bb)
-            except BlackboardError as error:
-                raise _error(str(error), element) from None
-            for name, value in port_remap.items():
-                direction = manifest.ports[name].direction
-                if direction != OUTPUT:
-                    config.input_ports[name] = value
-                if direction != INPUT:
-                    config.output_ports[name] = value
-            for name, port in manifest.ports.items():
-                if not port.has_default or not isinstance(port.default, _SIMPLE_DEFAULTS):
-                    continue
-                default = port.default_string
-                if not default:
-                    continue
-                if port.direction != OUTPUT and name not in config.input_ports:
-                    config.input_ports[name] = default
-                if port.direction != INPUT and name not in config.output_ports and \
-                        is_blackboard_pointer(default):
-                    config.output_ports[name] = default
-            assert manifest.builder is not None
-            node = self._instantiate(manifest.builder, instance_name, config, element)
+            node = self._leaf_node(manifest, instance_name, config, port_remap, bb, element)
         node.registration_id = "SubTree" if is_subtree else type_id
         node._wake = tree.wake_up
         node._pre = self._scripts(config.pre_conditions, PRE_CONDITIONS, element)
@@ -322,6 +273,46 @@ class Builder:
             elif isinstance(parent, DecoratorNode):
                 parent.set_child(node)
         return node
+
+    def _subtree_node(self, type_id: str, instance_name: str, config: NodeConfig,
+                      port_remap: dict[str, str], element: NodeModel) -> TreeNode:
+        """A ``<SubTree>`` node: its remappings are its input ports."""
+        config.input_ports = port_remap
+        config.manifest = self.factory.manifests["SubTree"]
+        sub_manifest = self.factory.manifests["SubTree"]
+        assert sub_manifest.builder is not None
+        node = self._instantiate(sub_manifest.builder, instance_name, config, element)
+        assert isinstance(node, SubTreeNode)
+        node.subtree_id = type_id
+        return node
+
+    def _leaf_node(self, manifest: NodeManifest, instance_name: str, config: NodeConfig,
+                   port_remap: dict[str, str], bb: Blackboard, element: NodeModel) -> TreeNode:
+        """A registered node: blackboard entries of its ports, the remapped ports by
+        direction, then the simple defaults of the ports left out."""
+        try:
+            self._create_port_entries(manifest, port_remap, bb)
+        except BlackboardError as error:
+            raise _error(str(error), element) from None
+        for name, value in port_remap.items():
+            direction = manifest.ports[name].direction
+            if direction != OUTPUT:
+                config.input_ports[name] = value
+            if direction != INPUT:
+                config.output_ports[name] = value
+        for name, port in manifest.ports.items():
+            if not port.has_default or not isinstance(port.default, _SIMPLE_DEFAULTS):
+                continue
+            default = port.default_string
+            if not default:
+                continue
+            if port.direction != OUTPUT and name not in config.input_ports:
+                config.input_ports[name] = default
+            if port.direction != INPUT and name not in config.output_ports and \
+                    is_blackboard_pointer(default):
+                config.output_ports[name] = default
+        assert manifest.builder is not None
+        return self._instantiate(manifest.builder, instance_name, config, element)
 
     def _instantiate(self, builder: Any, name: str, config: NodeConfig,
                      element: NodeModel) -> TreeNode:
@@ -372,3 +363,46 @@ class Builder:
                 raise _error(f'Error in the script "{source}" of {name}: {error}',
                              element) from None
         return tuple(scripts)
+
+
+def _check_instance_name(instance_name: str, element: NodeModel) -> None:
+    for c in instance_name:
+        if (ord(c) < 32 and c not in "\t\n\r") or ord(c) == 127:
+            raise _error(f"Instance name '{instance_name}' contains invalid control "
+                         f"character (ASCII {ord(c)})", element)
+
+
+def _split_attributes(element: NodeModel, manifest: NodeManifest | None,
+                      type_id: str) -> tuple[dict[str, str], dict[str, str]]:
+    """The element's port remappings (each checked against the manifest's ports and
+    their types) and its other, non-reserved attributes."""
+    port_remap: dict[str, str] = {}
+    other: dict[str, str] = {}
+    for name, value in element.attributes.items():
+        if is_allowed_port_name(name):
+            if manifest is not None:
+                _check_port(element, manifest, type_id, name, value)
+            port_remap[name] = value
+        elif name not in RESERVED_ATTRIBUTES:
+            other[name] = value
+    return port_remap, other
+
+
+def _check_port(element: NodeModel, manifest: NodeManifest, type_id: str, name: str,
+                value: str) -> None:
+    port = manifest.ports.get(name)
+    if port is None:
+        declared = ", ".join(sorted(manifest.ports)) or "none"
+        at = f" at line {element.line}" if element.attribute_lines else ""
+        raise _error(f"a port with name [{name}] is found in the XML "
+                     f"(<{element.id}>{at}) but not in the ports of its "
+                     f"registered node type '{type_id}'", element,
+                     hint=f"declared ports: {declared}", attribute=name)
+    if not is_blackboard_pointer(value) and value not in ("=", "{=}") and \
+            port.type is not None and T.can_convert_from_string(port.type):
+        try:
+            T.convert_from_string(value, port.type)
+        except T.ConversionError:
+            raise _error(f'The port with name "{name}" and value "{value}" can '
+                         f"not be converted to {port.type_name}",
+                         element, attribute=name) from None

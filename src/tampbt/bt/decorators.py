@@ -351,7 +351,7 @@ class Precondition(DecoratorNode):
         if not self._running:
             self._running = self._script_bool(self._script, self._env())
         if not self._running:
-            return else_status  # type: ignore[no-any-return]
+            return else_status
         st = _child(self).execute_tick()
         if st is SUCCESS or st is FAILURE:
             self.reset_child()

@@ -61,7 +61,7 @@ import uuid
 from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import zmq
 
@@ -337,6 +337,24 @@ def _uid16(value: Any) -> int:
     return value
 
 
+@dataclass(frozen=True)
+class _Request:
+    """A request's frames: the header, then (for some types) one payload part."""
+
+    frames: list[bytes]
+
+    def second(self) -> bytes:
+        if len(self.frames) != 2:
+            raise _RequestError("must be 2 parts message")
+        return self.frames[1]
+
+    def second_json(self) -> Any:
+        try:
+            return json.loads(self.second())
+        except ValueError as error:
+            raise _RequestError(f"invalid JSON: {error}") from None
+
+
 @dataclass
 class _Served:
     """Everything derived from one tree; replaced as a whole by ``set_tree``."""
@@ -521,83 +539,109 @@ class Groot2Publisher:
             served = self._served
         assert served is not None
         reply = [_HEADER.pack(PROTOCOL_ID, kind, request_id) + served.tree_id]
-
-        def second() -> bytes:
-            if len(frames) != 2:
-                raise _RequestError("must be 2 parts message")
-            return frames[1]
-
-        def second_json() -> Any:
-            try:
-                return json.loads(second())
-            except ValueError as error:
-                raise _RequestError(f"invalid JSON: {error}") from None
-
-        if kind == RequestType.FULLTREE:
-            reply.append(served.xml)
-        elif kind == RequestType.STATUS:
-            reply.append(bytes(served.status))  # one atomic copy
-        elif kind == RequestType.BLACKBOARD:
-            names = second().decode("utf-8", "replace").split(";")
-            dump: dict[str, Any] = {name: blackboard_json(served.blackboards[name])
-                                    for name in names if name in served.blackboards}
-            # nlohmann::json() stays null when no name matched
-            reply.append(msgpack_encode(dump if dump else None))
-        elif kind == RequestType.HOOK_INSERT:
-            data = second_json()
-            for item in data if isinstance(data, list) else [data]:
-                self._insert_hook(served, item)
-        elif kind == RequestType.BREAKPOINT_UNLOCK:
-            data = second_json()
-            try:
-                uid, desired = data["uid"], data["desired_status"]
-                position, remove = data["position"], data["remove_when_done"]
-            except (KeyError, TypeError) as error:
-                raise _RequestError(f"breakpoint_unlock: missing {error}") from None
-            # BT.CPP: SUCCESS or FAILURE, anything else SKIPPED (tick the node itself)
-            status = {"SUCCESS": SUCCESS, "FAILURE": FAILURE}.get(desired, NodeStatus.SKIPPED)
-            if not self._unlock(served, _uid16(uid), int(position), status, bool(remove)):
-                raise _RequestError("Node ID not found")
-        elif kind == RequestType.REMOVE_ALL_HOOKS:
-            self.remove_all_hooks()
-        elif kind == RequestType.DISABLE_ALL_HOOKS:
-            self._enable_all_hooks(False)
-        elif kind == RequestType.HOOK_REMOVE:
-            data = second_json()
-            try:
-                uid, position = data["uid"], data["position"]
-            except (KeyError, TypeError) as error:
-                raise _RequestError(f"hook_remove: missing {error}") from None
-            if not self._remove_hook(served, _uid16(uid), int(position)):
-                raise _RequestError("Node ID not found")
-        elif kind == RequestType.HOOKS_DUMP:
-            with self._hooks_lock:
-                hooks = [h.to_json() for h in self._hooks.values()]
-            reply.append(json.dumps(hooks, sort_keys=True, separators=(",", ":")).encode())
-        elif kind == RequestType.TOGGLE_RECORDING:
-            command = second()
-            if command == b"start":
-                now = time.time()
-                with self._lock:
-                    self._recording_start = now
-                    self._transitions.clear()
-                    self._recording = True
-                reply.append(str(int(now * 1e6)).encode())
-            elif command == b"stop":
-                with self._lock:
-                    self._recording = False
-        elif kind == RequestType.GET_TRANSITIONS:
-            with self._lock:
-                records, start = list(self._transitions), self._recording_start
-                self._transitions.clear()
-            buffer = bytearray()
-            for timestamp, uid, status_value in records:
-                delta = max(int((timestamp - start) * 1e6), 0)
-                buffer += delta.to_bytes(8, "little")[:6] + struct.pack("<HB", uid, status_value)
-            reply.append(bytes(buffer))
-        else:
+        handler = self._HANDLERS.get(kind)
+        if handler is None:
             raise _RequestError("Request not recognized")
+        part = handler(self, served, _Request(frames))
+        if part is not None:
+            reply.append(part)
         return reply
+
+    # -- request handlers: each answers one RequestType, with the reply's second part or
+    # None (a reply of the header alone); _RequestError for a malformed request ---------
+    def _fulltree(self, served: _Served, request: _Request) -> bytes | None:
+        return served.xml
+
+    def _status(self, served: _Served, request: _Request) -> bytes | None:
+        return bytes(served.status)  # one atomic copy
+
+    def _blackboard(self, served: _Served, request: _Request) -> bytes | None:
+        names = request.second().decode("utf-8", "replace").split(";")
+        dump: dict[str, Any] = {name: blackboard_json(served.blackboards[name])
+                                for name in names if name in served.blackboards}
+        # nlohmann::json() stays null when no name matched
+        return msgpack_encode(dump if dump else None)
+
+    def _hook_insert(self, served: _Served, request: _Request) -> bytes | None:
+        data = request.second_json()
+        for item in data if isinstance(data, list) else [data]:
+            self._insert_hook(served, item)
+        return None
+
+    def _breakpoint_unlock(self, served: _Served, request: _Request) -> bytes | None:
+        data = request.second_json()
+        try:
+            uid, desired = data["uid"], data["desired_status"]
+            position, remove = data["position"], data["remove_when_done"]
+        except (KeyError, TypeError) as error:
+            raise _RequestError(f"breakpoint_unlock: missing {error}") from None
+        # BT.CPP: SUCCESS or FAILURE, anything else SKIPPED (tick the node itself)
+        status = {"SUCCESS": SUCCESS, "FAILURE": FAILURE}.get(desired, NodeStatus.SKIPPED)
+        if not self._unlock(served, _uid16(uid), int(position), status, bool(remove)):
+            raise _RequestError("Node ID not found")
+        return None
+
+    def _remove_all_hooks(self, served: _Served, request: _Request) -> bytes | None:
+        self.remove_all_hooks()
+        return None
+
+    def _disable_all_hooks(self, served: _Served, request: _Request) -> bytes | None:
+        self._enable_all_hooks(False)
+        return None
+
+    def _hook_remove(self, served: _Served, request: _Request) -> bytes | None:
+        data = request.second_json()
+        try:
+            uid, position = data["uid"], data["position"]
+        except (KeyError, TypeError) as error:
+            raise _RequestError(f"hook_remove: missing {error}") from None
+        if not self._remove_hook(served, _uid16(uid), int(position)):
+            raise _RequestError("Node ID not found")
+        return None
+
+    def _hooks_dump(self, served: _Served, request: _Request) -> bytes | None:
+        with self._hooks_lock:
+            hooks = [h.to_json() for h in self._hooks.values()]
+        return json.dumps(hooks, sort_keys=True, separators=(",", ":")).encode()
+
+    def _toggle_recording(self, served: _Served, request: _Request) -> bytes | None:
+        command = request.second()
+        if command == b"start":
+            now = time.time()
+            with self._lock:
+                self._recording_start = now
+                self._transitions.clear()
+                self._recording = True
+            return str(int(now * 1e6)).encode()
+        if command == b"stop":
+            with self._lock:
+                self._recording = False
+        return None
+
+    def _get_transitions(self, served: _Served, request: _Request) -> bytes | None:
+        with self._lock:
+            records, start = list(self._transitions), self._recording_start
+            self._transitions.clear()
+        buffer = bytearray()
+        for timestamp, uid, status_value in records:
+            delta = max(int((timestamp - start) * 1e6), 0)
+            buffer += delta.to_bytes(8, "little")[:6] + struct.pack("<HB", uid, status_value)
+        return bytes(buffer)
+
+    _HANDLERS: ClassVar[dict[int, Callable[[Groot2Publisher, _Served, _Request],
+                                           bytes | None]]] = {
+        RequestType.FULLTREE: _fulltree,
+        RequestType.STATUS: _status,
+        RequestType.BLACKBOARD: _blackboard,
+        RequestType.HOOK_INSERT: _hook_insert,
+        RequestType.BREAKPOINT_UNLOCK: _breakpoint_unlock,
+        RequestType.REMOVE_ALL_HOOKS: _remove_all_hooks,
+        RequestType.DISABLE_ALL_HOOKS: _disable_all_hooks,
+        RequestType.HOOK_REMOVE: _hook_remove,
+        RequestType.HOOKS_DUMP: _hooks_dump,
+        RequestType.TOGGLE_RECORDING: _toggle_recording,
+        RequestType.GET_TRANSITIONS: _get_transitions,
+    }
 
     # -- hooks ---------------------------------------------------------------------------
     # BT.CPP 4.8.2 files every hook, whatever its position, among the pre-tick hooks and

@@ -745,7 +745,7 @@ def _call_simple(fn: Callable[[TreeNode], Any], node: TreeNode) -> NodeStatus:
         return SUCCESS
     if result is False:
         return FAILURE
-    return result  # type: ignore[no-any-return]
+    return result
 
 
 class SimpleConditionNode(ConditionNode):

@@ -41,14 +41,14 @@ class _LineParser(DefusedXMLParser):
         super().__init__(forbid_dtd=True, forbid_entities=True, forbid_external=True)
         self.source = source  # what expat reads (a str is fed to it as UTF-8)
 
-    def _start(self, tag, attr_list):  # type: ignore[no-untyped-def]
+    def _start(self, tag, attr_list):
         element = super()._start(tag, attr_list)
         line = self.parser.CurrentLineNumber
-        element.sourceline = line  # type: ignore[attr-defined]
+        element.sourceline = line
         found = _START_TAG.match(self.source, self.parser.CurrentByteIndex)
         if found is not None and b"\n" in found.group(1):
             attributes = found.group(1)
-            element.attribute_lines = {  # type: ignore[attr-defined]
+            element.attribute_lines = {
                 m.group(1).decode("utf-8", "replace"): line + attributes.count(b"\n", 0, m.start())
                 for m in _ATTRIBUTE.finditer(attributes)}
         return element

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add this stage's subcommands."""
     render = subparsers.add_parser(
         "render", help="BehaviorTree.CPP XML -> PNG/SVG diagram",

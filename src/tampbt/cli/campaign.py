@@ -24,8 +24,8 @@ strategies (--strategies, default all four):
   replan-always  replan the whole task on every change of the perceived world
   open-loop      the planned motions played without checks (the baseline)
 
-kinds (--kinds; join several in one run with '+'): nudge relocate remove drop obstacle
-obstacle:ahead goal, e.g. --kinds nudge drop nudge+drop. Each strikes at a time drawn
+kinds (--kinds; join several in one run with '+'): {kinds},
+e.g. --kinds nudge drop nudge+drop. Each strikes at a time drawn
 per seed in its window; the same seed gives the same times to every strategy.
 
 writes to -o DIR (default out/campaign): runs.jsonl (every run, appended as it finishes),
@@ -41,12 +41,14 @@ examples:
 """
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``campaign``."""
-    from tampbt.evaluation.spec import COMBINATIONS, SINGLE_KINDS, STRATEGIES
+    from tampbt.evaluation.spec import COMBINATIONS, SINGLE_KINDS, STRATEGIES, WINDOWS
 
     parser = subparsers.add_parser("campaign", help="robustness campaign: strategies x "
-                                   "perturbations x seeds", description=CAMPAIGN_HELP,
+                                   "perturbations x seeds",
+                                   description=CAMPAIGN_HELP.replace(
+                                       "{kinds}", " ".join(WINDOWS)),
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("target", metavar="FILE|SCENARIO")
     parser.add_argument("--kinds", nargs="+", metavar="KIND[+KIND]",
@@ -74,10 +76,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.set_defaults(handler=campaign, single_kinds=SINGLE_KINDS, combinations=COMBINATIONS)
 
 
-def _campaign(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+def _campaign(args: argparse.Namespace):
     from dataclasses import replace
 
-    from tampbt.cli.tamp import resolve_config
     from tampbt.errors import UsageError
     from tampbt.evaluation.spec import (
         STRATEGIES,
@@ -85,6 +86,7 @@ def _campaign(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         check_strategies,
         read_campaign,
     )
+    from tampbt.scenarios import resolve_config
 
     if args.target.endswith(".json"):
         if args.kinds:
@@ -101,14 +103,14 @@ def _campaign(args: argparse.Namespace):  # type: ignore[no-untyped-def]
         if args.max_wall is not None:
             changes["max_wall_s"] = args.max_wall
         found = replace(found, **changes)
-        from tampbt.cli.tamp import EXAMPLES
+        from tampbt.scenarios import EXAMPLES
 
         if found.scenario not in EXAMPLES:
             found = replace(found, scenario=resolve_config(found.scenario))
         return found
     kinds = args.kinds or [*args.single_kinds, *args.combinations]
     scenario = resolve_config(args.target)
-    from tampbt.cli.tamp import EXAMPLES
+    from tampbt.scenarios import EXAMPLES
 
     if args.target in EXAMPLES:
         scenario = args.target  # built in: the workers have it

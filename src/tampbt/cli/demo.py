@@ -17,7 +17,7 @@ Equivalent to: tampbt run bartender --perturb nudge@1 --perturb relocate:drink_j
 """
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``demo``."""
     parser = subparsers.add_parser("demo", help="the bartender, perturbed, with pictures",
                                    description=DEMO_HELP,

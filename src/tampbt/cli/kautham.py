@@ -32,7 +32,7 @@ example:
 """
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``import-kautham``."""
     parser = subparsers.add_parser("import-kautham",
                                    help="import a ktmpb/Kautham problem into tampbt files",

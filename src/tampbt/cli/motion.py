@@ -3,22 +3,22 @@
 from __future__ import annotations
 
 import argparse
-import math
 import re
 import tempfile
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from tampbt.cli.common import Progress, print_json
 from tampbt.cli.kautham import add_direct_arguments, import_scene
-from tampbt.errors import InputError, UsageError
+from tampbt.errors import UsageError
 
 if TYPE_CHECKING:
+    from tampbt.geometry.scene import PlannerConfig
     from tampbt.motion.trajectory import Trajectory
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``plan-motion`` and ``snapshot``."""
     p = subparsers.add_parser(
         "plan-motion",
@@ -68,22 +68,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     s.set_defaults(handler=snapshot)
 
 
-def _conf(text: str, n: int, what: str, names: tuple[str, ...]) -> list[float]:
-    try:
-        values = [float(v) for v in text.split(",")]
-    except ValueError:
-        raise UsageError(f"{what} {text!r} is not a comma-separated list of numbers") from None
-    if len(values) != n:
-        raise UsageError(f"{what} needs {n} values ({', '.join(names)}), got {len(values)}")
-    from tampbt.geometry.scene import MAX_JOINT_VALUE
-
-    # the same bound as the scene's joint values: absurd numbers stall pybullet's C code
-    if not all(math.isfinite(v) and abs(v) <= MAX_JOINT_VALUE for v in values):
-        raise UsageError(f"{what} {text!r}: every value must be finite and within "
-                         f"+-{MAX_JOINT_VALUE:g}", hint="values are metres and radians")
-    return values
-
-
 def _params(items: list[str]) -> tuple[tuple[str, float], ...]:
     out = []
     for item in items:
@@ -99,80 +83,25 @@ def _params(items: list[str]) -> tuple[tuple[str, float], ...]:
 
 def plan_motion(args: argparse.Namespace) -> int:
     """Handler of ``plan-motion``."""
-    from tampbt.geometry.ik import solve_ik
-    from tampbt.geometry.scene import load_scene
     from tampbt.geometry.world import CollisionWorld
-    from tampbt.motion.planner import MotionPlanner, available_planners, planner_parameters
+    from tampbt.motion.planner import MotionPlanner
+    from tampbt.motion.queries import resolve_query
+    from tampbt.scenarios import load_scene
 
     progress = Progress(not args.verbose)
     if args.output is not None and not args.output.endswith((".csv", ".json")):
         raise UsageError(f"--output {args.output!r}: the name must end in .csv or .json",
                          hint="e.g. -o reach.csv")
     scene = load_scene(args.scene)
-    config = scene.planner
-    if args.planner is not None:
-        if args.planner not in available_planners():
-            raise UsageError(f"unknown planner {args.planner!r}",
-                             hint=f"available: {', '.join(available_planners())}")
-        keep = tuple((k, v) for k, v in config.params if k in planner_parameters(args.planner))
-        config = replace(config, name=args.planner, params=keep, param_lines=())
-    if args.param:
-        extra = _params(args.param)
-        names = {k for k, _ in extra}
-        config = replace(config, params=tuple((k, v) for k, v in config.params if k not in names)
-                         + extra, param_lines=())
-    if args.seed is not None:
-        config = replace(config, seed=args.seed)
-    if args.time_limit is not None:
-        if args.time_limit <= 0:
-            raise UsageError("--time-limit must be positive")
-        config = replace(config, time_limit=args.time_limit)
+    config = _planner_config(scene.planner, args)
     scene = replace(scene, planner=config)
     progress(f"loading scene {scene.name}")
     with CollisionWorld(scene) as world:
         planner = MotionPlanner(world, config)
-        query = None
-        goal_text = args.goal
-        if goal_text is None:
-            if not scene.queries:
-                raise UsageError("--to is needed: the scene has no <query>")
-            query = scene.queries[0]
-        else:
-            query = next((q for q in scene.queries if q.name == goal_text), None)
-        group = args.group or (query.group if query else "arm")
-        idx = world.group_indices(group)
-        group_names = tuple(world.names[i] for i in idx)
-        start = world.home.copy()
-        if args.start != "home":
-            start[idx] = _conf(args.start, len(idx), "--from", group_names)
-        elif query is not None and query.start is not None:
-            start[idx] = _conf(",".join(map(str, query.start)), len(idx), "query start",
-                               group_names)
-        goal = start.copy()
-        target: dict[str, Any] | None = None
-        if query is not None:
-            goal[idx] = _conf(",".join(map(str, query.goal)), len(idx),
-                              f"goal of query {query.name!r}", group_names)
-        elif ":" in goal_text and not re.fullmatch(r"[-+0-9.,eE\s]+", goal_text):
-            label, _, grasp_name = goal_text.partition(":")
-            try:
-                body = scene.object(label)
-                grasp = body.grasp(grasp_name)
-            except KeyError as error:
-                raise InputError(str(error.args[0]), file=scene.path) from None
-            world.set_configuration(start)
-            pose = world.object_pose(label) @ grasp.pose
-            progress(f"IK for {label}:{grasp_name}")
-            goal = solve_ik(world, pose, rng_seed=config.seed)
-            group = "arm"
-            idx = world.group_indices("arm")
-            group_names = tuple(world.names[i] for i in idx)
-            target = {"object": label, "grasp": grasp_name,
-                      "position": list(pose.position), "quaternion": list(pose.quaternion)}
-        else:
-            goal[idx] = _conf(goal_text, len(idx), "--to", group_names)
-        progress(f"planning {group} with {config.name}")
-        trajectory = planner.plan(start, goal, group=group)
+        query = resolve_query(scene, world, args.goal, args.start, args.group, config.seed,
+                              progress)
+        progress(f"planning {query.group} with {config.name}")
+        trajectory = planner.plan(query.start, query.goal, group=query.group)
         stats = planner.last_stats
         assert stats is not None
         progress(f"found: {stats.waypoints_after} waypoints, {trajectory.duration:.2f} s motion")
@@ -180,10 +109,10 @@ def plan_motion(args: argparse.Namespace) -> int:
         "scene": scene.name,
         "planner": config.name,
         "seed": config.seed,
-        "group": group,
-        "start": [float(v) for v in start[idx]],
-        "goal": [float(v) for v in goal[idx]],
-        "target": target,
+        "group": query.group,
+        "start": [float(v) for v in query.start[query.idx]],
+        "goal": [float(v) for v in query.goal[query.idx]],
+        "target": query.target,
         "stats": {
             "planning_time_s": stats.planning_time,
             "simplify_time_s": stats.simplify_time,
@@ -212,6 +141,30 @@ def plan_motion(args: argparse.Namespace) -> int:
     return 0
 
 
+def _planner_config(config: PlannerConfig, args: argparse.Namespace) -> PlannerConfig:
+    """The scene's planner with ``--planner``, ``--param``, ``--seed``, ``--time-limit``."""
+    from tampbt.motion.planner import available_planners, planner_parameters
+
+    if args.planner is not None:
+        if args.planner not in available_planners():
+            raise UsageError(f"unknown planner {args.planner!r}",
+                             hint=f"available: {', '.join(available_planners())}")
+        keep = tuple((k, v) for k, v in config.params if k in planner_parameters(args.planner))
+        config = replace(config, name=args.planner, params=keep, param_lines=())
+    if args.param:
+        extra = _params(args.param)
+        names = {k for k, _ in extra}
+        config = replace(config, params=tuple((k, v) for k, v in config.params if k not in names)
+                         + extra, param_lines=())
+    if args.seed is not None:
+        config = replace(config, seed=args.seed)
+    if args.time_limit is not None:
+        if args.time_limit <= 0:
+            raise UsageError("--time-limit must be positive")
+        config = replace(config, time_limit=args.time_limit)
+    return config
+
+
 def _write_trajectory(trajectory: Trajectory, path: str) -> None:
     """``trajectory`` as CSV or JSON at ``path``, written whole or not at all."""
     if path.endswith(".json"):
@@ -235,8 +188,9 @@ def _write_trajectory(trajectory: Trajectory, path: str) -> None:
 def snapshot(args: argparse.Namespace) -> int:
     """Handler of ``snapshot``."""
     from tampbt.geometry.render import save_snapshot
-    from tampbt.geometry.scene import load_scene
     from tampbt.geometry.world import CollisionWorld
+    from tampbt.motion.queries import parse_conf
+    from tampbt.scenarios import load_scene
 
     if args.width < 16 or args.height < 16 or args.width > 4096 or args.height > 4096:
         raise UsageError("--width and --height must be between 16 and 4096")
@@ -246,7 +200,7 @@ def snapshot(args: argparse.Namespace) -> int:
         world = CollisionWorld(scene)
     with world:
         if args.at:
-            world.set_configuration(_conf(args.at, world.dof, "--at", world.names))
+            world.set_configuration(parse_conf(args.at, world.dof, "--at", world.names))
         camera = {k: v for k, v in (("yaw", args.yaw), ("pitch", args.pitch),
                                      ("distance", args.distance)) if v is not None}
         path = save_snapshot(world, args.output, args.width, args.height, **camera)

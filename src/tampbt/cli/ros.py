@@ -6,7 +6,7 @@ import argparse
 import signal
 import threading
 
-from tampbt.cli.tamp import EXAMPLES, resolve_config
+from tampbt.scenarios import EXAMPLES, resolve_config
 
 SERVER_HELP = f"""\
 Loads SCENARIO's scene into the pybullet simulation and serves it on the ROS master of
@@ -29,7 +29,7 @@ exit codes: 0 stopped by a signal, 2 bad input, 4 the ROS master is unreachable.
 """
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``sim-server``."""
     parser = subparsers.add_parser("sim-server", help="serve the simulation over ROS 1",
                                    description=SERVER_HELP,

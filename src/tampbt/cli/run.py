@@ -7,12 +7,12 @@ from pathlib import Path
 
 from tampbt.cli.common import Progress, non_negative_float, positive_float, print_json
 from tampbt.cli.kautham import add_direct_arguments, import_tampconfig
-from tampbt.cli.tamp import EXAMPLES, resolve_config
 from tampbt.execution.context import STRATEGIES
 from tampbt.execution.observe import RunObserver
-from tampbt.execution.perturb import KINDS, Perturbation
+from tampbt.execution.perturbations import PERTURBATIONS, Perturbation, help_lines
+from tampbt.scenarios import EXAMPLES, resolve_config
 
-RUN_HELP = f"""\
+RUN_HELP = """\
 Plans the task and motions, generates the behavior trees, and ticks them against a
 pybullet simulation of the scene. Perception derives the symbolic state from the
 simulated geometry; when the world changes the trees replan the motion of one action
@@ -21,17 +21,11 @@ simulated geometry; when the world changes the trees replan the motion of one ac
 SCENARIO is a TAMP configuration file (docs/tamp.md), a ktmpb tampconfig (imported into
 RECORD/imported/ first, with --search and --problem as import-kautham takes them;
 docs/kautham.md) or a built-in example:
-  {", ".join(EXAMPLES)}
+  {EXAMPLES}
 
 perturbations (--perturb KIND[:OBJECT][@TIME_S] or KIND[:OBJECT]#TICK, repeatable;
-time in simulated seconds):
-  nudge      the next object to pick slides 3.5 cm             -> ReplanMotion
-  relocate   the next object to pick moves to another region   -> ReplanTasks
-  remove     the next object to pick disappears                -> clean FAILURE if needed
-  drop       the gripper lets go just after grasping           -> the pick is redone
-  obstacle   a box appears on a later base motion's path       -> those drives replanned
-  obstacle:ahead   a box on the running drive, ahead of the robot -> stop, ReplanMotion
-  goal       someone else achieves the goal                    -> SUCCESS, nothing more to do
+time in simulated seconds; what each does -> the recovery expected):
+{PERTURBATION_LINES}
 A perturbation with nothing to act on (a relocate with no other region, an obstacle for
 a fixed arm, a drop when nothing is grasped) is reported as not applied.
 
@@ -76,17 +70,17 @@ being grasped and its support) makes it a failure. Exit code 0 on success, 1 on 
 
 example:
   tampbt run bartender --perturb nudge@1 --perturb relocate:drink_juice@8 --record out/run
-"""
+""".format(EXAMPLES=", ".join(EXAMPLES), PERTURBATION_LINES="\n".join(help_lines()))
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``run``."""
     parser = subparsers.add_parser("run", help="execute the trees in simulation",
                                    description=RUN_HELP,
                                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("scenario", metavar="SCENARIO")
     parser.add_argument("--perturb", action="append", default=[], metavar="KIND[@T|#TICK]",
-                        help="inject a perturbation (" + ", ".join(KINDS) + ")")
+                        help="inject a perturbation (" + ", ".join(PERTURBATIONS) + ")")
     parser.add_argument("--strategy", choices=STRATEGIES, default="trees", metavar="NAME",
                         help="how execution reacts to the world: " + ", ".join(STRATEGIES)
                         + " (default trees; see above)")

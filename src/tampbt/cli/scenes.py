@@ -19,7 +19,7 @@ example:
 """
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``scenes``."""
     parser = subparsers.add_parser("scenes", help="list the built-in scenes",
                                    description=SCENES_HELP,

@@ -3,22 +3,14 @@
 from __future__ import annotations
 
 import argparse
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
+from tampbt.atomic import write_bytes_atomic
 from tampbt.cli.common import Progress, print_json
 from tampbt.cli.kautham import add_direct_arguments, import_tampconfig
-from tampbt.errors import UsageError
+from tampbt.scenarios import EXAMPLES, resolve_config
 from tampbt.task import PLANNERS
-
-TASKS = Path(__file__).resolve().parents[1] / "scenarios" / "tasks"
-EXAMPLES = {"bartender": TASKS / "bartender_tamp.xml", "rearrange": TASKS / "rearrange_tamp.xml",
-            "xarm": TASKS / "xarm_tamp.xml", "kuka": TASKS / "kuka_tamp.xml",
-            "bar": TASKS / "bar_tamp.xml", "bar-configured": TASKS / "bar_configured_tamp.xml",
-            "tower": TASKS / "tower_tamp.xml",
-            "rooms": TASKS / "rooms_tamp.xml"}
 
 PLAN_HELP = """\
 Plans the task (FF-style planner) and every action's motions (OMPL), feeding actions
@@ -50,7 +42,7 @@ example:
 """
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``plan``."""
     parser = subparsers.add_parser("plan", help="plan a TAMP problem and write its BTs",
                                    description=PLAN_HELP,
@@ -68,16 +60,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[ty
     parser.add_argument("--json", action="store_true", help="print a JSON summary")
     add_direct_arguments(parser)
     parser.set_defaults(handler=plan)
-
-
-def resolve_config(name: str) -> str:
-    """A built-in example's configuration path, or ``name`` itself."""
-    if name in EXAMPLES:
-        return str(EXAMPLES[name])
-    if not Path(name).exists():
-        raise UsageError(f"no TAMP configuration or built-in example called {name!r}",
-                         hint="built-in: " + ", ".join(EXAMPLES))
-    return name
 
 
 def plan(args: argparse.Namespace) -> int:
@@ -104,7 +86,7 @@ def plan(args: argparse.Namespace) -> int:
     written = write_files(files, args.output)
     pictures = []
     if not args.no_pictures:
-        first_pick = next((s.node_name for s in solution.steps if s.kind == "pick"),
+        first_pick = next((s.node_name for s in solution.steps if s.grasps is not None),
                           solution.steps[0].node_name if solution.steps else None)
         document = read_file(written.main)
         for tree_id, name in (("MainTree", "main.png"), (first_pick, f"{first_pick}.png")):
@@ -112,13 +94,10 @@ def plan(args: argparse.Namespace) -> int:
                 continue
             png = to_graphviz(document, main_tree_id=tree_id).pipe(format="png")
             target = Path(args.output) / name
-            fd, tmp = tempfile.mkstemp(dir=target.parent, suffix=".png.tmp")
-            with os.fdopen(fd, "wb") as handle:
-                handle.write(png)
-            os.replace(tmp, target)
+            write_bytes_atomic(target, png)
             pictures.append(str(target))
     summary: dict[str, Any] = {
-        "status": "solved", "config": config, "plan": list(solution.plan),
+        "status": "solved", "config": config, "plan": solution.plan.lines(),
         "length": len(solution.plan), "main": str(written.main),
         "files": [str(p) for p in written.files] + pictures,
         "timings": {k: round(v, 4) for k, v in solution.timings.items()},

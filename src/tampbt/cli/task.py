@@ -31,7 +31,7 @@ _EXIT = {PlanStatus.SOLVED: 0, PlanStatus.UNSOLVABLE: 1, PlanStatus.TIMEOUT: 3,
          PlanStatus.ERROR: 3}
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``plan-task``."""
     parser = subparsers.add_parser(
         "plan-task", help="plan a PDDL task (validated plan out)", description=PLAN_TASK_HELP,

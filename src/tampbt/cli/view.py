@@ -25,7 +25,7 @@ examples:
 """
 
 
-def register(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``view``."""
     parser = subparsers.add_parser("view", help="replay a recorded run in the browser",
                                    description=VIEW_HELP,

@@ -130,7 +130,7 @@ def execute(campaign: Campaign, store: CampaignStore, where: Where,
 
 def _bundle(scenario: str) -> Bundle | None:
     """Ship the scenario's files with each job unless it is a built-in example."""
-    from tampbt.cli.tamp import EXAMPLES
+    from tampbt.scenarios import EXAMPLES
 
     return None if scenario in EXAMPLES else bundle_scenario(scenario)
 
@@ -259,7 +259,7 @@ class ProgressBar:
     """``[#####.....] 37/120 runs  2 crashed  1m10s, about 2m left`` on stderr: one line
     redrawn on a terminal, a line every 10 runs otherwise."""
 
-    def __init__(self, quiet: bool = False, stream=sys.stderr) -> None:  # type: ignore[no-untyped-def]
+    def __init__(self, quiet: bool = False, stream=sys.stderr) -> None:
         self.quiet = quiet
         self.stream = stream
         self.start = time.perf_counter()

@@ -155,7 +155,7 @@ def _head(job: Job) -> dict:
 
 
 def _builtin(scenario: str) -> str:
-    from tampbt.cli.tamp import resolve_config
+    from tampbt.scenarios import resolve_config
 
     return resolve_config(scenario)
 

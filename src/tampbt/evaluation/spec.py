@@ -13,31 +13,34 @@ from __future__ import annotations
 import hashlib
 import json
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from tampbt.errors import InputError, UsageError
-from tampbt.execution.perturb import Perturbation
+from tampbt.execution.perturbations import KINDS, PERTURBATIONS, Perturbation
 from tampbt.execution.runner import STRATEGIES
+
+if TYPE_CHECKING:
+    from tampbt.tamp.problem import TampProblem
 
 FORMAT = "tampbt-campaign/1"
 
 
-WINDOWS: dict[str, tuple[float, float]] = {
-    # when (simulated s) each kind strikes, drawn per seed; fitted to the bartender's
-    # timeline (a campaign file can give its own "windows")
-    "nudge": (0.5, 2.5), "relocate": (3.0, 12.0), "remove": (0.5, 10.0),
-    "drop": (1.0, 15.0), "obstacle": (0.5, 5.0), "goal": (2.0, 25.0),
-    "obstacle:ahead": (6.0, 20.0),
-}
-SINGLE_KINDS = ("nudge", "relocate", "remove", "drop", "obstacle", "goal")
+WINDOWS: dict[str, tuple[float, float]] = {name: k.window for name, k in PERTURBATIONS.items()}
+"""When (simulated s) each kind strikes, drawn per seed: each kind's window, fitted to the
+bartender's timeline (a campaign file can give its own ``"windows"``)."""
+SINGLE_KINDS = KINDS
+"""The groups of a campaign file without ``"runs"``: each kind alone (variants left out)."""
 COMBINATIONS = (
     "obstacle+obstacle:ahead", "nudge+drop", "nudge+obstacle", "relocate+obstacle:ahead",
     "nudge+obstacle+drop", "obstacle+obstacle:ahead+nudge",
 )
-UNRECOVERABLE = frozenset({"remove"})
+UNRECOVERABLE = frozenset(name for name, k in PERTURBATIONS.items() if not k.recoverable(None, None))
+"""The kinds whose usual target leaves the goal out of reach (``remove``)."""
 
 
 @dataclass(frozen=True)
@@ -50,9 +53,17 @@ class Group:
 
     @property
     def recoverable(self) -> bool:
-        """Whether the goal can still be reached (a removed drink cannot be served)."""
-        specs = self.kinds or tuple(p.split("@")[0].split("#")[0] for p in self.perturb)
-        return not any(s.split(":")[0] in UNRECOVERABLE for s in specs)
+        """Whether the goal can still be reached (a removed drink cannot be served), not
+        knowing the task: see :meth:`recoverable_in`."""
+        return self.recoverable_in(None)
+
+    def recoverable_in(self, problem: TampProblem | None) -> bool:
+        """Whether the goal of ``problem`` can still be reached after every perturbation
+        of the group (with ``problem``, a removed object its goal does not need counts as
+        recoverable; without it, a removal does not)."""
+        specs = [Perturbation.parse(k) for k in self.kinds] or [
+            Perturbation.parse(p) for p in self.perturb]
+        return all(p.recoverable(problem) for p in specs)
 
 
 @dataclass(frozen=True)
@@ -158,22 +169,11 @@ def campaign_from_args(scenario: str, kinds: list[str], seeds: int,
                     noise, max_wall_s)
 
 
-def read_campaign(path: str | Path, warn=print) -> Campaign:  # type: ignore[no-untyped-def]
+def read_campaign(path: str | Path, warn=print) -> Campaign:
     """Read a campaign file. A file without ``"format"`` (the first bench files) is read
     as this format, with a warning saying what to add; errors name the file and line."""
     file = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError("campaign file not found", file=file,
-                         hint="give a campaign JSON file or a scenario name") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise InputError(f"cannot read the campaign file: {error}", file=file) from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise InputError(f"not valid JSON: {error.msg}", file=file, line=error.lineno,
-                         column=error.colno) from None
+    text, data = _read_json(path, file)
 
     def fail(message: str, key: str | None = None, hint: str | None = None) -> InputError:
         return InputError(message, file=file, line=_line_of(text, key), hint=hint)
@@ -185,42 +185,89 @@ def read_campaign(path: str | Path, warn=print) -> Campaign:  # type: ignore[no-
     for key in data:
         if key not in known:
             raise fail(f"unknown key {key!r}", key, "keys: " + ", ".join(sorted(known)))
-    version = data.get("format")
-    if version is None:
-        strategies = ["trees", "open-loop"] if data.get("baseline", True) else ["trees"]
-        warn(f"warning: {file}: no \"format\": read as {FORMAT}; add "
-             f"\"format\": \"{FORMAT}\" and replace \"baseline\" by "
-             f"\"strategies\": {json.dumps(strategies)}")
-    elif version != FORMAT:
-        raise fail(f"unknown campaign format {version!r}", "format", f"this tampbt reads {FORMAT}")
-    else:
-        if "baseline" in data:
-            raise fail("\"baseline\" is the unversioned files' key", "baseline",
-                       'use "strategies": ["trees", "open-loop"]')
-        strategies = data.get("strategies", list(STRATEGIES))
-    if "scenario" not in data or not isinstance(data["scenario"], str):
-        raise fail("\"scenario\" is required: a TAMP configuration or a built-in example",
-                   "scenario")
-    scenario = data["scenario"]
-    candidate = Path(file).parent / scenario
-    if candidate.is_file():
-        scenario = str(candidate.resolve())  # relative to the campaign file
-    seeds_raw = data.get("seeds", 20)
-    if isinstance(seeds_raw, int) and not isinstance(seeds_raw, bool) and seeds_raw >= 1:
-        seeds = tuple(range(seeds_raw))
-    elif (isinstance(seeds_raw, list) and seeds_raw
-          and all(isinstance(s, int) and s >= 0 for s in seeds_raw)):
-        seeds = tuple(dict.fromkeys(seeds_raw))
-    else:
-        raise fail("\"seeds\" is a count >= 1 or a list of seeds >= 0", "seeds")
+    strategies = _strategies_given(data, file, warn, fail)
+    scenario = _scenario(data, file, fail)
+    seeds = _seeds(data.get("seeds", 20), fail)
     if not isinstance(strategies, list):
         raise fail("\"strategies\" is a list of names", "strategies")
     try:
         strategies_t = check_strategies(strategies, f"{file}: \"strategies\"")
     except UsageError as error:
         raise fail(error.message, "strategies", error.hint) from None
+    windows = _windows(data.get("windows") or {}, fail)
+    groups = _groups(data.get("runs"), windows, fail)
+    noise = data.get("noise", 0.0)
+    max_wall = data.get("max_wall_s", 120.0)
+    for key, value in (("noise", noise), ("max_wall_s", max_wall)):
+        if not isinstance(value, int | float) or isinstance(value, bool) or value < 0:
+            raise fail(f"\"{key}\" must be a number >= 0", key)
+    return Campaign(scenario, seeds, strategies_t, tuple(groups), float(noise),
+                    float(max_wall), windows, source=file)
+
+
+_Fail = Callable[..., InputError]
+"""``fail(message, key=None, hint=None)``: the InputError at the line of ``key``."""
+
+
+def _read_json(path: str | Path, file: str) -> tuple[str, Any]:
+    """The campaign file's text and its JSON value."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError("campaign file not found", file=file,
+                         hint="give a campaign JSON file or a scenario name") from None
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputError(f"cannot read the campaign file: {error}", file=file) from None
+    try:
+        return text, json.loads(text)
+    except json.JSONDecodeError as error:
+        raise InputError(f"not valid JSON: {error.msg}", file=file, line=error.lineno,
+                         column=error.colno) from None
+
+
+def _strategies_given(data: dict, file: str, warn: Callable[[str], Any], fail: _Fail) -> Any:
+    """The ``"strategies"`` as written, after the ``"format"`` check (an unversioned file:
+    from its ``"baseline"``, with a warning)."""
+    version = data.get("format")
+    if version is None:
+        strategies = ["trees", "open-loop"] if data.get("baseline", True) else ["trees"]
+        warn(f"warning: {file}: no \"format\": read as {FORMAT}; add "
+             f"\"format\": \"{FORMAT}\" and replace \"baseline\" by "
+             f"\"strategies\": {json.dumps(strategies)}")
+        return strategies
+    if version != FORMAT:
+        raise fail(f"unknown campaign format {version!r}", "format", f"this tampbt reads {FORMAT}")
+    if "baseline" in data:
+        raise fail("\"baseline\" is the unversioned files' key", "baseline",
+                   'use "strategies": ["trees", "open-loop"]')
+    return data.get("strategies", list(STRATEGIES))
+
+
+def _scenario(data: dict, file: str, fail: _Fail) -> str:
+    """The scenario: a file relative to the campaign file, or as written."""
+    if "scenario" not in data or not isinstance(data["scenario"], str):
+        raise fail("\"scenario\" is required: a TAMP configuration or a built-in example",
+                   "scenario")
+    scenario: str = data["scenario"]
+    candidate = Path(file).parent / scenario
+    if candidate.is_file():
+        scenario = str(candidate.resolve())  # relative to the campaign file
+    return scenario
+
+
+def _seeds(seeds_raw: Any, fail: _Fail) -> tuple[int, ...]:
+    if isinstance(seeds_raw, int) and not isinstance(seeds_raw, bool) and seeds_raw >= 1:
+        return tuple(range(seeds_raw))
+    if (isinstance(seeds_raw, list) and seeds_raw
+            and all(isinstance(s, int) and s >= 0 for s in seeds_raw)):
+        return tuple(dict.fromkeys(seeds_raw))
+    raise fail("\"seeds\" is a count >= 1 or a list of seeds >= 0", "seeds")
+
+
+def _windows(given: dict, fail: _Fail) -> dict[str, tuple[float, float]]:
+    """The default windows with those of ``"windows"``."""
     windows = dict(WINDOWS)
-    for kind, window in (data.get("windows") or {}).items():
+    for kind, window in given.items():
         if (not isinstance(window, list) or len(window) != 2
                 or not all(isinstance(v, int | float) for v in window)
                 or not 0 <= window[0] <= window[1]):
@@ -231,7 +278,11 @@ def read_campaign(path: str | Path, warn=print) -> Campaign:  # type: ignore[no-
         except UsageError as error:
             raise fail(f"window of {kind!r}: {error.message}", "windows", error.hint) from None
         windows[kind] = (float(window[0]), float(window[1]))
-    runs = data.get("runs")
+    return windows
+
+
+def _groups(runs: Any, windows: dict[str, tuple[float, float]], fail: _Fail) -> list[Group]:
+    """The ``"runs"`` (by default one group per single kind)."""
     groups: list[Group] = []
     if runs is None:
         groups = [Group(k, kinds=(k,)) for k in SINGLE_KINDS]
@@ -246,30 +297,28 @@ def read_campaign(path: str | Path, warn=print) -> Campaign:  # type: ignore[no-
             raise fail(f"run name {name!r} given twice", name)
         if ("kinds" in entry) == ("perturb" in entry):
             raise fail(f"run {name!r}: give \"kinds\" or \"perturb\" (one of them)", name)
-        if "perturb" in entry:
-            specs = entry["perturb"]
-            if not isinstance(specs, list) or not all(isinstance(p, str) for p in specs):
-                raise fail(f"run {name!r}: \"perturb\" is a list of strings", name)
-            for spec in specs:
-                try:
-                    Perturbation.parse(spec)
-                except UsageError as error:
-                    raise fail(f"run {name!r}: {error.message}", name, error.hint) from None
-            groups.append(Group(name, perturb=tuple(specs)))
-        else:
-            kinds = entry["kinds"]
-            if not isinstance(kinds, list) or not kinds or not all(
-                    isinstance(k, str) and k in windows for k in kinds):
-                raise fail(f"run {name!r}: \"kinds\" is a list of kinds with a window",
-                           name, "kinds: " + ", ".join(sorted(windows)))
-            groups.append(Group(name, kinds=tuple(kinds)))
-    noise = data.get("noise", 0.0)
-    max_wall = data.get("max_wall_s", 120.0)
-    for key, value in (("noise", noise), ("max_wall_s", max_wall)):
-        if not isinstance(value, int | float) or isinstance(value, bool) or value < 0:
-            raise fail(f"\"{key}\" must be a number >= 0", key)
-    return Campaign(scenario, seeds, strategies_t, tuple(groups), float(noise),
-                    float(max_wall), windows, source=file)
+        groups.append(_group(name, entry, windows, fail))
+    return groups
+
+
+def _group(name: str, entry: dict, windows: dict[str, tuple[float, float]],
+           fail: _Fail) -> Group:
+    if "perturb" in entry:
+        specs = entry["perturb"]
+        if not isinstance(specs, list) or not all(isinstance(p, str) for p in specs):
+            raise fail(f"run {name!r}: \"perturb\" is a list of strings", name)
+        for spec in specs:
+            try:
+                Perturbation.parse(spec)
+            except UsageError as error:
+                raise fail(f"run {name!r}: {error.message}", name, error.hint) from None
+        return Group(name, perturb=tuple(specs))
+    kinds = entry["kinds"]
+    if not isinstance(kinds, list) or not kinds or not all(
+            isinstance(k, str) and k in windows for k in kinds):
+        raise fail(f"run {name!r}: \"kinds\" is a list of kinds with a window",
+                   name, "kinds: " + ", ".join(sorted(windows)))
+    return Group(name, kinds=tuple(kinds))
 
 
 def _line_of(text: str, key: str | None) -> int | None:

@@ -38,11 +38,11 @@ class UnplannedContact:
 
 def planned(contact: RobotContact, step: ActionSolution | None) -> bool:
     """Whether ``contact`` is one the executing ``step`` is meant to make."""
-    if step is None or step.object is None or step.kind not in ("pick", "place"):
+    if step is None or not step.handles:
         return False
-    if contact.other_body == step.object:
+    if contact.other_body in step.handles:
         return True
-    return contact.held and contact.robot_part == step.object and contact.resting
+    return contact.held and contact.robot_part in step.handles and contact.resting
 
 
 @dataclass

@@ -127,7 +127,6 @@ class ExecutionContext:
     _robot_at: frozenset[Atom] = frozenset()
     _reference_poses: dict[str, Pose] | None = None
     _previous_poses: dict[str, Pose] | None = None
-    _step_names: tuple[TampSolution, dict[str, int]] | None = None
     monitor: PlanMonitor = field(init=False)
     step_monitor: StepMonitor = field(init=False)
 
@@ -140,8 +139,8 @@ class ExecutionContext:
         ``step_monitor``: what the Task Level pre-condition checks, by strategy."""
         self.monitor = PlanMonitor(self.problem.task, self.plan)
         if self.strategy == "literal":
-            init = State.of(self.solution.initial_state)
-            self.step_monitor = LiteralMonitor(self.problem.task, self.plan, init,
+            self.step_monitor = LiteralMonitor(self.problem.task, self.plan,
+                                               self.solution.initial_state,
                                                frozenset(self.problem.config.predicates))
         else:
             self.step_monitor = self.monitor
@@ -149,24 +148,15 @@ class ExecutionContext:
     # ------------------------------------------------------------------ plan
     @property
     def plan(self) -> Plan:
-        """The plan being executed (parsed once, when its solution was made)."""
-        return self.solution.ground_plan
+        """The plan being executed."""
+        return self.solution.plan
 
     def step(self, index: int) -> ActionSolution:
         return self.solution.steps[index - 1]
 
     def action(self, index: int) -> GroundAction:
         """Plan step ``index``'s ground action (1-based)."""
-        return self.solution.ground_plan[index - 1]
-
-    def step_index(self, node_name: str) -> int | None:
-        """The plan step whose Action Level Behavior is called ``node_name`` (``PICK2``),
-        or None; the name table is built once per solution, not on every tick."""
-        names = self._step_names
-        if names is None or names[0] is not self.solution:
-            names = self._step_names = (
-                self.solution, {s.node_name: s.index for s in self.solution.steps})
-        return names[1].get(node_name)
+        return self.solution.plan[index - 1]
 
     def adopt(self, solution: TampSolution) -> None:
         """Make ``solution`` the plan being executed (after ReplanTasks)."""
@@ -182,11 +172,7 @@ class ExecutionContext:
         """Record a replanned step in the solution (after ReplanMotion)."""
         steps = list(self.solution.steps)
         steps[step.index - 1] = step
-        self.solution = TampSolution(
-            config_path=self.solution.config_path, plan=self.solution.plan,
-            steps=tuple(steps), initial_state=self.solution.initial_state,
-            timings=self.solution.timings, backtracking=self.solution.backtracking,
-            planner=self.solution.planner)
+        self.solution = replace(self.solution, steps=tuple(steps))
 
     def step_done(self, index: int) -> None:
         """Step ``index``'s motions all ran: its effects on the predicates no test perceives
@@ -304,7 +290,7 @@ class ExecutionContext:
         released. Within 3 cm and 0.2 rad the planned grasp is the better model.
         """
         for step in reversed(self.solution.steps):
-            if step.kind == "pick" and step.object == label and step.grasp_pose is not None:
+            if step.grasps == label and step.grasp_pose is not None:
                 planned = step.grasp_pose
                 if (planned.translation_distance(measured) < 0.03
                         and planned.angle_distance(measured) < 0.2):

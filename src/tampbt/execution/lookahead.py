@@ -102,9 +102,9 @@ def place_target_moved(ctx: ExecutionContext, step: ActionSolution,
     that region with the objects at ``poses`` (the object under it moved since the place
     was planned), or None. Its motions may well be collision-free: the spot is just no
     longer on top of the object."""
-    if step.kind != "place" or step.region is None or step.nominal_pose is None:
+    if step.releases_into is None or step.nominal_pose is None:
         return None
-    declared = ctx.problem.scene.region(step.region)
+    declared = ctx.problem.scene.region(step.releases_into)
     if declared.on is None:
         return None
     region = region_at(declared, poses)

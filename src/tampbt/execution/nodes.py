@@ -363,13 +363,10 @@ class _SkillNode(StatefulActionNode, _ContextNode):
         self._handle: SkillHandle | None = None
 
     def _step_index(self) -> int | None:
-        """The plan step whose Action Level Behavior this node is in (its SubTree instance
-        carries the step's name, e.g. ``.../ExecuteActionPlan/PICK2/reach``)."""
-        for part in reversed(self.path.split("/")):
-            index = self.context.step_index(part)
-            if index is not None:
-                return index
-        return None
+        """The plan step this motion belongs to (its ``step`` port; 0 or absent: none, a
+        hand-written tree's motion)."""
+        index = int(self.get_input("step", 0) or 0)
+        return index if 0 < index <= len(self.context.solution.steps) else None
 
     def _recover(self, why: str) -> NodeStatus:
         index = self._step_index()
@@ -391,14 +388,10 @@ class _SkillNode(StatefulActionNode, _ContextNode):
         return self._recover(state.message or "skill failed")
 
     def _note_step_done(self) -> None:
-        """The step's last motion finished: its bookkeeping effects hold now."""
+        """The step's last motion (its ``last`` port) finished: its bookkeeping effects
+        hold now."""
         index = self._step_index()
-        if index is None:
-            return
-        motions = self.context.step(index).motions
-        last = motions[-1] if motions else None
-        if last is not None and self.name == (
-                last.name if last.group != "gripper" else f"{last.name}_gripper"):
+        if index is not None and self.get_input("last", False) is True:
             self.context.step_done(index)
 
     def on_halted(self) -> None:
@@ -445,7 +438,7 @@ class FollowTrajectory(_SkillNode):
         if index is None:
             return None
         step, obs = self.context.step(index), self.context.observe()
-        if step.object is None or obs.held != step.object:
+        if step.releases is None or obs.held != step.releases:
             return None
         return place_target_moved(self.context, step, obs.object_poses)
 

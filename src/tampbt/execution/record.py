@@ -13,7 +13,7 @@ per line, each with a ``type``:
   null), ``node`` (its node name), ``action``, ``plan_step`` (the task level's step),
   ``segment`` (the trace-N.jsonl / run-N.btlog the tree's statuses are in);
 * ``tree`` at each new segment: ``segment``, ``t``, ``nodes`` (rows ``[uid, parent, label,
-  shape, name]``, see :mod:`tampbt.view.diagram`), ``statuses`` (uid -> status of the
+  shape, name]``, see :mod:`tampbt.bt.shape`), ``statuses`` (uid -> status of the
   nodes not IDLE then: the segment's trace logs changes only), ``steps``;
 * ``path`` when the running step or its motions change: ``t``, ``step``, ``joints`` and
   ``samples`` (at most :data:`PATH_SAMPLES` rows per trajectory of the step);
@@ -51,7 +51,7 @@ def _pose(pose: Any) -> list[float]:
 def executing_step(tree: Tree, ctx: ExecutionContext) -> int | None:
     """The plan step being executed: the one whose Action Level Behavior runs, else the
     task level's current step (None past the plan's end)."""
-    from tampbt.view.diagram import running_step
+    from tampbt.bt.shape import running_step
 
     steps = ctx.solution.steps
     step = running_step(tree, [s.node_name for s in steps])
@@ -111,7 +111,7 @@ class StateRecorder(RunObserver):
         self._state(ctx)
 
     def tree_changed(self, tree: Tree, ctx: ExecutionContext) -> None:
-        from tampbt.view.diagram import statuses_of, tree_shape
+        from tampbt.bt.shape import statuses_of, tree_shape
 
         self._segment += 1
         self._path_key = None  # a new tree may carry new motions for the running step
@@ -166,7 +166,7 @@ class StateRecorder(RunObserver):
             "objects": objects, "held": backend.held_object(),
             "step": step if running else None, "plan_step": ctx.current_step,
             "node": running.node_name if running else None,
-            "action": running.action if running else None,
+            "action": str(running.action) if running else None,
             "segment": self._segment})
 
     def event(self, event: RunEvent) -> None:

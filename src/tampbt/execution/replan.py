@@ -1,23 +1,31 @@
-"""ReplanTasks: rewrite the problem from perception, plan again, write it all down.
+"""ReplanTasks: plan again from the perceived world, in memory, and write it all down.
 
-Each task replanning writes ``RUN/replan-N/``: ``problem.pddl`` (the perceived initial
-state, readable and diffable against the original), ``scene.xml`` (object poses as
-perceived, removed objects commented out), ``tamp.xml`` (pointing at both) and the new
-behavior trees under ``bt/``.
+The new task is the old one from the perceived symbolic state
+(:meth:`~tampbt.task.PlanningTask.with_init`), planned with the current scene (added
+obstacles included) from the robot's perceived configuration, held object and grasp; no
+file is read. Each task replanning then leaves a record, ``RUN/replan-N/``, written from
+the same typed values: ``domain.pddl`` (the domain as read), ``problem.pddl`` (the
+perceived initial state, readable and diffable against the original), ``scene.xml`` (the scene as perceived: objects where they
+were seen, added obstacles), ``tamp.xml`` (pointing at both, with the robot's ``<start>``
+and the objects no longer seen as ``absent``) and the new behavior trees under ``bt/``.
+Planning that folder again on its own gives the plan the run switched to.
 """
 
 from __future__ import annotations
 
-import re
 from dataclasses import replace
 from pathlib import Path
 
+from tampbt.atomic import write_text_atomic
 from tampbt.errors import PlanningError, TampbtError
 from tampbt.execution.context import ExecutionContext
-from tampbt.geometry.pose import Pose
 from tampbt.geometry.regions import region_at
+from tampbt.geometry.scene import Scene
+from tampbt.geometry.scene_writer import scene_xml
+from tampbt.tamp.config import StartState, TampConfig
+from tampbt.tamp.config_writer import config_xml
 from tampbt.tamp.solution import TampSolution
-from tampbt.task import load_task, write_problem
+from tampbt.task import Plan, State, write_problem
 
 
 def lost_goal_objects(ctx: ExecutionContext) -> list[str]:
@@ -50,24 +58,18 @@ def replan_tasks(ctx: ExecutionContext, reason: str) -> TampSolution | None:
     ctx.replans.task += 1
     ctx.note("replan_tasks", f"replanning the task: {reason}")
     folder = ctx.run_dir / f"replan-{ctx.replans.task}"
-    folder.mkdir(parents=True, exist_ok=True)
-    task = ctx.problem.task
     state = ctx.symbolic_state()
-    problem_file = write_problem(task, state, folder / "problem.pddl",
-                                 comment=f"perceived at t={ctx.backend.time:.2f} s: {reason}")
-    _write_scene(ctx, folder / "scene.xml")
-    _write_config(ctx, folder / "tamp.xml", problem_file)
+    problem_file = write_record(ctx, folder, state, reason)
+    task = ctx.problem.task.with_init(state, problem_file=problem_file)
     if task.goal_holds(state):
         # someone else finished the task (the literal pre-condition replans on any state
         # but the expected one): the empty plan, no planner needed
         ctx.note("replan_tasks", "the goal already holds in the perceived state: "
                  "nothing left to plan")
-        return replace(ctx.solution, plan=(), steps=(),
-                       initial_state=tuple(str(a) for a in sorted(state.atoms)))
+        return replace(ctx.solution, plan=Plan(()), steps=(), initial_state=state)
     lost = lost_goal_objects(ctx)
     try:
-        new_task = load_task(task.domain_file, problem_file)
-        solution = ctx.manager.solve_from(new_task, ctx.motion_state())
+        solution = ctx.manager.solve_from(task, ctx.motion_state())
     except (PlanningError, TampbtError) as error:
         if lost:
             ctx.failure = "goal unreachable: " + "; ".join(lost)
@@ -80,56 +82,51 @@ def replan_tasks(ctx: ExecutionContext, reason: str) -> TampSolution | None:
     return solution
 
 
-_OBJECT = re.compile(r'(<object\s+label="(?P<label>[^"]+)"[^>]*?)\sxyz="[^"]*"(?P<rest>[^>]*>)')
-
-
-_QUAT = re.compile(r'\squat="[^"]*"')
-
-
-def _write_scene(ctx: ExecutionContext, path: Path) -> None:
-    """The scene file with objects where perception sees them (a readable diff)."""
-    source = ctx.problem.scene.path
-    if source is None:
-        return
-    text = Path(source).read_text()
+def perceived_scene(ctx: ExecutionContext) -> tuple[Scene, tuple[str, ...]]:
+    """The scene as the robot perceives it now: objects where they are seen, the
+    obstacles that appeared included; and the labels of the objects no longer seen (they
+    keep their scene pose, and the record's ``<start absent=...>`` says they are gone)."""
     seen = ctx.observe().object_poses
-
-    def moved(match: re.Match[str]) -> str:
-        pose: Pose | None = seen.get(match.group("label"))
-        if pose is None:
-            return match.group(0)
-        xyz = " ".join(f"{v:.4f}" for v in pose.position)
-        head = _QUAT.sub("", match.group(1))
-        rest = _QUAT.sub("", match.group("rest"))
-        quat = " ".join(f"{v:.4f}" for v in pose.quaternion)
-        return f'{head} xyz="{xyz}" quat="{quat}"{rest}'
-
-    text = _OBJECT.sub(moved, text)
-    removed = [b.label for b in ctx.problem.scene.objects if b.label not in seen]
-    header = f"<!-- perceived at t={ctx.backend.time:.2f} s"
-    header += f"; not seen: {', '.join(removed)} -->\n" if removed else " -->\n"
-    path.write_text(header + text if not text.startswith("<?xml") else
-                    text.replace("?>", "?>\n" + header.rstrip("\n"), 1))
+    scene = ctx.problem.scene
+    objects = tuple(replace(body, pose=seen[body.label]) if body.label in seen else body
+                    for body in scene.objects)
+    absent = tuple(body.label for body in scene.objects if body.label not in seen)
+    return replace(scene, objects=objects), absent
 
 
-_START = re.compile(r"\s*<start\b[^>]*/>")
+def write_record(ctx: ExecutionContext, folder: Path, state: State, reason: str) -> Path:
+    """``folder``'s ``problem.pddl``, ``scene.xml`` and ``tamp.xml``: the task from
+    ``state``, the perceived scene and the robot where it is (see the module docstring).
+    Returns the problem file."""
+    folder.mkdir(parents=True, exist_ok=True)
+    when = f"perceived at t={ctx.backend.time:.2f} s"
+    problem_file = write_problem(ctx.problem.task, state, folder / "problem.pddl",
+                                 comment=f"{when}: {reason}")
+    scene, absent = perceived_scene(ctx)
+    scene_file = folder / "scene.xml"
+    write_text_atomic(scene_file, scene_xml(scene, relative_to=folder))
+    motion = ctx.motion_state()
+    grasp = None if motion.held is None or motion.grasp is None else \
+        (*motion.grasp.position, *motion.grasp.quaternion)
+    start = StartState(configuration=tuple(float(v) for v in motion.q),
+                       held=motion.held if grasp is not None else None, grasp=grasp,
+                       absent=absent)
+    # the domain too (as read, in tampbt's layout): the record stands on its own
+    domain_file = write_text_atomic(folder / "domain.pddl", ctx.problem.task.domain_text)
+    text = config_xml(recorded_config(ctx), domain=domain_file,
+                      problem=problem_file, scene=scene_file, relative_to=folder, start=start)
+    write_text_atomic(folder / "tamp.xml", text)
+    return problem_file
 
 
-def _write_config(ctx: ExecutionContext, path: Path, problem_file: Path) -> None:
-    """The configuration pointing at the rewritten files, with the robot's perceived
-    ``<start>`` (configuration, held object and grasp): planning this folder again on its
-    own starts where the robot was."""
-    source = Path(ctx.problem.config.path)
-    text = _START.sub("", source.read_text())
-    state = ctx.motion_state()
-    start = '  <start configuration="' + " ".join(f"{v:.6f}" for v in state.q) + '"'
-    if state.held is not None and state.grasp is not None:
-        grasp = (*state.grasp.position, *state.grasp.quaternion)
-        start += f' held="{state.held}" grasp="' + " ".join(f"{v:.6f}" for v in grasp) + '"'
-    text = text.replace("</tamp>", start + "/>\n</tamp>", 1)
-    text = re.sub(r'domain="[^"]*"', f'domain="{ctx.problem.task.domain_file.resolve()}"',
-                  text, count=1)
-    text = re.sub(r'problem="[^"]*"', f'problem="{problem_file.name}"', text, count=1)
-    if ctx.problem.scene.path:
-        text = re.sub(r'scene="[^"]*"', 'scene="scene.xml"', text, count=1)
-    path.write_text(text)
+def recorded_config(ctx: ExecutionContext) -> TampConfig:
+    """The configuration as the run uses it now: each configured action with what it was
+    first planned for (``planned_for``), so that its record carries them along alike."""
+    config = ctx.problem.config
+    if config.configurations is None:
+        return config
+    references = ctx.manager.configured_references()
+    actions = {text: replace(c, planned_for=references.get(text, c.planned_for))
+               for text, c in config.configurations.actions.items()}
+    return replace(config, configurations=replace(config.configurations, actions=actions))
+

@@ -241,7 +241,7 @@ class Runner:
         manager = TampManager(self.problem, progress=lambda m: None)
         self.say("planning task and motions")
         solution = manager.solve()
-        self.say(f"plan of {len(solution.plan)} actions: " + " ".join(solution.plan))
+        self.say(f"plan of {len(solution.plan)} actions: " + " ".join(solution.plan.lines()))
         backend = self.backend_factory(self.problem, opts)
         if opts.perturbations and backend.world_control is None:
             backend.close()
@@ -274,13 +274,7 @@ class Runner:
                     looked_ahead = 0  # the world version the later steps were checked in
                     while True:
                         ctx.tick += 1
-                        for observer in self.observers:
-                            injector.add(observer.requested(), backend.time)
-                        for applied in injector.due(backend.time, ctx):
-                            records.append(_PerturbationRecord(applied))
-                            ctx.note("perturbation", f"{applied.perturbation}: {applied.effect}"
-                                     + ("" if applied.changed else " (not applied)"))
-                            self._snapshot(backend, f"perturbation_{applied.perturbation.kind}")
+                        self._apply_due_perturbations(ctx, backend, injector, records)
                         before = (replans.motion, replans.task)
                         t0 = time.perf_counter()
                         status = tree.tick_once()
@@ -366,7 +360,7 @@ class Runner:
             replans={"motion": replans.motion, "task": replans.task},
             sim_time_s=round(sim_time, 3), wall_time_s=round(time.perf_counter() - started, 3),
             ticks=ctx.tick, goal_verified=verified, tree_status=status.name,
-            plan=list(ctx.solution.plan), record_dir=str(self.run_dir),
+            plan=ctx.solution.plan.lines(), record_dir=str(self.run_dir),
             events=[_event(e) for e in ctx.events], replan_motion_ms=motion_ms,
             replan_tasks_s=tasks_s,
             perturbations=[r.to_json(sim_time if ok else None) for r in records],
@@ -414,6 +408,19 @@ class Runner:
             return self._build_tree(ctx, folder)
         raise AssertionError(edit.kind)  # pragma: no cover
 
+    def _apply_due_perturbations(self, ctx: ExecutionContext, backend: RobotBackend,
+                                 injector: Injector,
+                                 records: list[_PerturbationRecord]) -> None:
+        """Queue what the observers ask for, then apply every perturbation that is due:
+        each recorded, noted as an event and photographed (every strategy alike)."""
+        for observer in self.observers:
+            injector.add(observer.requested(), backend.time)
+        for applied in injector.due(backend.time, ctx):
+            records.append(_PerturbationRecord(applied))
+            ctx.note("perturbation", f"{applied.perturbation}: {applied.effect}"
+                     + ("" if applied.changed else " (not applied)"))
+            self._snapshot(backend, f"perturbation_{applied.perturbation.kind}")
+
     def _open_loop(self, ctx: ExecutionContext, backend: RobotBackend, injector: Injector,
                    records: list[_PerturbationRecord], contacts: ContactLog) -> NodeStatus:
         """Baseline: play every planned motion and gripper command in order, no checks."""
@@ -427,11 +434,7 @@ class Runner:
                     handle = backend.open_gripper()
                 while handle.state().status.value == "running":
                     ctx.tick += 1
-                    for observer in self.observers:
-                        injector.add(observer.requested(), backend.time)
-                    for applied in injector.due(backend.time, ctx):
-                        records.append(_PerturbationRecord(applied))
-                        ctx.note("perturbation", f"{applied.perturbation}: {applied.effect}")
+                    self._apply_due_perturbations(ctx, backend, injector, records)
                     backend.advance(self.options.tick_s)
                     contacts.add(_contacts(backend), step, self.options.tick_s)
                     if backend.time >= self.options.max_sim_s:

@@ -20,14 +20,13 @@ so a failure never leaves half-written output.
 from __future__ import annotations
 
 import os
-import shutil
-import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from tampbt.atomic import folder_beside
 from tampbt.bt import BUILTIN_IDS, Document, Factory, NodeKind, input_port, output_port
 from tampbt.bt.factory import model_name_error
 from tampbt.bt.xml_writer import write_document
@@ -109,8 +108,8 @@ def ground_conditions(task: PlanningTask, action: GroundAction) -> tuple[str, st
 def step_values(step: ActionSolution, solution: TampSolution,
                 task: PlanningTask | None = None) -> dict[str, str]:
     """The ``${...}`` values of one plan step (absent keys: the step has no such value)."""
-    action = step.ground_action
-    values = {"tree_id": step.node_name, "step": str(step.index), "action": step.action,
+    action = step.action
+    values = {"tree_id": step.node_name, "step": str(step.index), "action": str(action),
               "action_name": action.name, "kind": step.kind}
     for key, value in (("object", step.object), ("region", step.region),
                        ("grasp", step.grasp)):
@@ -123,8 +122,8 @@ def step_values(step: ActionSolution, solution: TampSolution,
     for earlier in solution.steps:
         if earlier.index >= step.index:
             break
-        if earlier.kind == "move" and earlier.region:
-            values["from_region"] = earlier.region
+        if earlier.base_goal:
+            values["from_region"] = earlier.base_goal
     if task is not None:
         values["preconditions"], values["effects"] = ground_conditions(task, action)
         for (var, _type), arg in zip(task.action_parameters(action.name), action.args,
@@ -134,15 +133,19 @@ def step_values(step: ActionSolution, solution: TampSolution,
 
 
 def motion_elements(step: ActionSolution) -> list[ET.Element]:
-    """The nodes that execute a step's motions, in order (``AlwaysSuccess`` if none)."""
+    """The nodes that execute a step's motions, in order (``AlwaysSuccess`` if none); each
+    names its step, and the last says it is the last."""
     out = []
     obj = step.object or ""
+    index = str(step.index)
     for motion in step.motions:
         if motion.group == "gripper":
             if motion.name == "close":
-                out.append(ET.Element("CloseGripper", {"name": "close_gripper", "object": obj}))
+                out.append(ET.Element("CloseGripper", {"name": "close_gripper", "object": obj,
+                                                       "step": index}))
             elif motion.name == "open":
-                out.append(ET.Element("OpenGripper", {"name": "open_gripper", "object": obj}))
+                out.append(ET.Element("OpenGripper", {"name": "open_gripper", "object": obj,
+                                                      "step": index}))
             else:
                 raise InputError(f"{step.node_name}: unknown gripper command {motion.name!r}",
                                  hint="gripper motions are 'open' or 'close'")
@@ -151,9 +154,11 @@ def motion_elements(step: ActionSolution) -> list[ET.Element]:
                              "no trajectory")
         else:
             out.append(ET.Element("FollowTrajectory", {
-                "name": motion.name, "trajectory": motion.trajectory.encode()}))
+                "name": motion.name, "trajectory": motion.trajectory.encode(), "step": index}))
     if not out:
         out.append(ET.Element("AlwaysSuccess", {"name": "no_motion"}))
+    else:
+        out[-1].set("last", "true")
     return out
 
 
@@ -177,9 +182,9 @@ def _check_solution(solution: TampSolution, templates: TemplateSet) -> None:
                          f"{len(solution.plan)} action(s)", file=solution.config_path)
     names: set[str] = set()
     missing: list[str] = []
-    for position, (step, planned) in enumerate(zip(solution.steps, solution.ground_plan,
+    for position, (step, planned) in enumerate(zip(solution.steps, solution.plan,
                                                    strict=True), start=1):
-        if step.index != position or step.ground_action != planned:
+        if step.index != position or step.action != planned:
             raise InputError(f"solution step {position} is {step.index}: {step.action}, but "
                              f"the plan's step {position} is {planned}",
                              file=solution.config_path)
@@ -385,24 +390,17 @@ def write_files(files: Mapping[str, str], out_dir: str | Path) -> GeneratedTrees
         raise OutputError(f"output folder {out_dir} exists and is not a folder")
     try:
         out_dir.parent.mkdir(parents=True, exist_ok=True)
-        stage = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".tmp",
-                                      dir=out_dir.parent))
+        with folder_beside(out_dir, suffix=".tmp") as stage:
+            new = stage / "new"
+            for rel, text in files.items():
+                _write_file(new / rel, text)
+            if not out_dir.exists():
+                os.replace(new, out_dir)
+            else:
+                _replace_into(new, out_dir, stage / "old", set(files))
     except OSError as error:
         raise OutputError(f"cannot write to output folder {out_dir}: "
                           f"{error.strerror or error}") from None
-    try:
-        new = stage / "new"
-        for rel, text in files.items():
-            _write_file(new / rel, text)
-        if not out_dir.exists():
-            os.replace(new, out_dir)
-        else:
-            _replace_into(new, out_dir, stage / "old", set(files))
-    except OSError as error:
-        raise OutputError(f"cannot write to output folder {out_dir}: "
-                          f"{error.strerror or error}") from None
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
     paths = tuple(out_dir / rel for rel in files)
     return GeneratedTrees(out_dir, out_dir / MAIN_FILE, paths)
 

@@ -83,6 +83,11 @@ def _out(name: str, type_: PortType, description: str) -> PortSpec:
 
 
 ACTION = NodeKind.ACTION
+
+# every motion node names its plan step (its failure replans that step's motions) and
+# whether it is the step's last motion (once it is done, the step's effects hold)
+_STEP = _in("step", int, "plan step (1-based) the motion belongs to", 0)
+_LAST = _in("last", bool, "the step's last motion: when it is done, so is the step", False)
 CONDITION = NodeKind.CONDITION
 
 #: Every custom node type a generated tree may use, in documentation order.
@@ -122,12 +127,13 @@ CATALOGUE: tuple[NodeSpec, ...] = (
         stateful=True),
     NodeSpec("FollowTrajectory", ACTION, (
         _in("trajectory", str, "encoded trajectory (Trajectory.encode(), 'tj1:...')"),
+        _STEP, _LAST,
     ), "execute a joint trajectory (arm or base)", stateful=True),
     NodeSpec("CloseGripper", ACTION, (
-        _in("object", str, "scene label of the object grasped"),
+        _in("object", str, "scene label of the object grasped"), _STEP, _LAST,
     ), "close the gripper on the object", stateful=True),
     NodeSpec("OpenGripper", ACTION, (
-        _in("object", str, "scene label of the object released"),
+        _in("object", str, "scene label of the object released"), _STEP, _LAST,
     ), "open the gripper, releasing the object", stateful=True),
 )
 

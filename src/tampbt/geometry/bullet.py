@@ -199,4 +199,4 @@ def base_inertial_frame(p: ModuleType, client: int, body: int) -> tuple[Vector3,
     """(position, orientation) of the base's inertial frame in its link frame
     (``getDynamicsInfo`` fields 3 and 4)."""
     dyn = p.getDynamicsInfo(body, -1, physicsClientId=client)
-    return tuple(dyn[3]), tuple(dyn[4])  # type: ignore[return-value]
+    return tuple(dyn[3]), tuple(dyn[4])

@@ -44,78 +44,17 @@ def solve_ik(
 
     Raises :class:`PlanningError` saying why when no seed gives such a configuration.
     """
-    pos_check = np.asarray(target.position, dtype=float)
-    if not np.all(np.isfinite(pos_check)) or float(np.max(np.abs(pos_check))) > MAX_TARGET_M:
-        raise PlanningError(
-            f"IK target at position {' '.join(f'{v:g}' for v in pos_check)} is unreachable: "
-            f"beyond {MAX_TARGET_M:g} m", hint="check the scene's poses and units (metres)")
-    p, cid, rid = world.bullet, world.client, world.robot_id
-    model = world.robot_model
-    ee = model.ee_link
-    arm = world.group_indices("arm")
-    too_far = _beyond_reach(world, pos_check)
-    if too_far is not None:
-        raise PlanningError(
-            f"IK target at position {pos_check[0]:.3f} {pos_check[1]:.3f} {pos_check[2]:.3f} "
-            f"is unreachable: {too_far[0]:.3f} m from the arm's first joint, which reaches at "
-            f"most {too_far[1]:.3f} m", hint="move the robot or the target closer")
-    lower, upper = world.lower[arm], world.upper[arm]
+    _check_target(world, target)
+    ik = _Ik(world, target, position_tolerance, orientation_tolerance)
     current = world.configuration()
-    if isinstance(seeds, int):
-        rng = np.random.default_rng(rng_seed)
-        seed_list = [current[arm], *list(rng.uniform(lower, upper, size=(max(0, seeds - 1), len(arm))))]
-    else:
-        seed_list = [np.asarray(s, dtype=float) for s in seeds]
-    # calculateInverseKinematics works over every movable joint, in index order.
-    movable = model.movable_joints
-    slots = [movable.index(j) for j in model.arm_joints]
-    pos, orn = target.as_lists()
-    best = (float("inf"), float("inf"))
+    seed_list = _seeds(seeds, current[ik.arm], ik.lower, ik.upper, rng_seed)
     collisions: list[Contact] = []
     q = current.copy()
-    # Null-space IK (limits as soft constraints) for every other seed: plain damped least
-    # squares plus clipping can stall at a limit that the null-space variant avoids.
-    info = [model.joints[j] for j in movable]
-    ll = [float(i.lower_limit) for i in info]
-    ul = [float(i.upper_limit) for i in info]
-    jr = [max(1e-3, u - lo) for lo, u in zip(ll, ul, strict=True)]
     for attempt, seed in enumerate(seed_list):
-        guess = np.clip(np.asarray(seed, dtype=float), lower, upper)
-        use_null_space = attempt % 2 == 1
-        rest = joint_positions(p, cid, rid, movable)
-        for s, v in zip(slots, guess, strict=True):
-            rest[s] = float(v)
-        for _ in range(restarts):
-            world_q = q.copy()
-            world_q[arm] = guess
-            # IK starts from the state it sees. (Its currentPositions argument would
-            # avoid the reset but then ignores the base pose.)
-            world.set_configuration(world_q)
-            if use_null_space:
-                sol = p.calculateInverseKinematics(
-                    rid, ee, pos, orn, lowerLimits=ll, upperLimits=ul, jointRanges=jr,
-                    restPoses=rest, maxNumIterations=200, residualThreshold=1e-6,
-                    physicsClientId=cid,
-                )
-            else:
-                sol = p.calculateInverseKinematics(
-                    rid, ee, pos, orn, maxNumIterations=200, residualThreshold=1e-6,
-                    physicsClientId=cid,
-                )
-            guess = np.clip(np.array([sol[s] for s in slots]), lower, upper)
-            world_q[arm] = guess
-            reached = world.end_effector_pose(world_q)
-            if reached.translation_distance(target) > position_tolerance * 0.5 or \
-                    reached.angle_distance(target) > orientation_tolerance * 0.5:
-                guess = _refine(world, world_q, arm, slots, movable, target, lower, upper)
-                world_q[arm] = guess
-                reached = world.end_effector_pose(world_q)
-            err = (reached.translation_distance(target), reached.angle_distance(target))
-            if err[0] + err[1] < best[0] + best[1]:
-                best = err
-            if err[0] <= position_tolerance and err[1] <= orientation_tolerance:
-                break
-        else:
+        # Null-space IK (limits as soft constraints) for every other seed: plain damped
+        # least squares plus clipping can stall at a limit that the null-space variant avoids.
+        world_q = ik.converge(q, seed, attempt % 2 == 1, restarts)
+        if world_q is None:
             continue
         if not collision_free:
             return world_q
@@ -132,11 +71,107 @@ def solve_ik(
             f"IK target at {where} is reachable only in collision ({bodies})",
             hint="choose another grasp or move the obstacle",
         )
+    best = ik.best
     raise PlanningError(
         f"IK target at {where} is unreachable: closest approach "
         f"{best[0] * 1000:.1f} mm, {best[1]:.3f} rad after {len(seed_list)} seeds",
         hint="the target may be out of the arm's reach or outside its joint limits",
     )
+
+
+def _check_target(world: CollisionWorld, target: Pose) -> None:
+    """PlanningError for a target pybullet must not see, or beyond the arm's reach."""
+    pos_check = np.asarray(target.position, dtype=float)
+    if not np.all(np.isfinite(pos_check)) or float(np.max(np.abs(pos_check))) > MAX_TARGET_M:
+        raise PlanningError(
+            f"IK target at position {' '.join(f'{v:g}' for v in pos_check)} is unreachable: "
+            f"beyond {MAX_TARGET_M:g} m", hint="check the scene's poses and units (metres)")
+    too_far = _beyond_reach(world, pos_check)
+    if too_far is not None:
+        raise PlanningError(
+            f"IK target at position {pos_check[0]:.3f} {pos_check[1]:.3f} {pos_check[2]:.3f} "
+            f"is unreachable: {too_far[0]:.3f} m from the arm's first joint, which reaches at "
+            f"most {too_far[1]:.3f} m", hint="move the robot or the target closer")
+
+
+def _seeds(seeds: int | Sequence[Sequence[float]], current: np.ndarray, lower: np.ndarray,
+           upper: np.ndarray, rng_seed: int) -> list[np.ndarray]:
+    """The arm seeds: ``seeds`` given, or the current arm configuration and random ones."""
+    if isinstance(seeds, int):
+        rng = np.random.default_rng(rng_seed)
+        size = (max(0, seeds - 1), len(current))
+        return [current, *list(rng.uniform(lower, upper, size=size))]
+    return [np.asarray(s, dtype=float) for s in seeds]
+
+
+class _Ik:
+    """One IK problem: the arm's joints and limits in pybullet's terms, the target, the
+    tolerances, and the best error (m, rad) reached so far."""
+
+    def __init__(self, world: CollisionWorld, target: Pose, position_tolerance: float,
+                 orientation_tolerance: float) -> None:
+        model = world.robot_model
+        self.world, self.target = world, target
+        self.position_tolerance = position_tolerance
+        self.orientation_tolerance = orientation_tolerance
+        self.arm = world.group_indices("arm")
+        self.lower, self.upper = world.lower[self.arm], world.upper[self.arm]
+        # calculateInverseKinematics works over every movable joint, in index order.
+        self.movable = model.movable_joints
+        self.slots = [self.movable.index(j) for j in model.arm_joints]
+        self.pos, self.orn = target.as_lists()
+        info = [model.joints[j] for j in self.movable]
+        self.ll = [float(i.lower_limit) for i in info]
+        self.ul = [float(i.upper_limit) for i in info]
+        self.jr = [max(1e-3, u - lo) for lo, u in zip(self.ll, self.ul, strict=True)]
+        self.best = (float("inf"), float("inf"))
+
+    def converge(self, q: np.ndarray, seed: np.ndarray, use_null_space: bool,
+                 restarts: int) -> np.ndarray | None:
+        """A configuration (``q`` with the arm moved) within the tolerances, from ``seed``
+        in at most ``restarts`` IK calls, or None."""
+        world, target, arm = self.world, self.target, self.arm
+        p, cid, rid = world.bullet, world.client, world.robot_id
+        guess = np.clip(np.asarray(seed, dtype=float), self.lower, self.upper)
+        rest = joint_positions(p, cid, rid, self.movable)
+        for s, v in zip(self.slots, guess, strict=True):
+            rest[s] = float(v)
+        for _ in range(restarts):
+            world_q = q.copy()
+            world_q[arm] = guess
+            # IK starts from the state it sees. (Its currentPositions argument would
+            # avoid the reset but then ignores the base pose.)
+            world.set_configuration(world_q)
+            sol = self._solve(rest, use_null_space)
+            guess = np.clip(np.array([sol[s] for s in self.slots]), self.lower, self.upper)
+            world_q[arm] = guess
+            reached = world.end_effector_pose(world_q)
+            if reached.translation_distance(target) > self.position_tolerance * 0.5 or \
+                    reached.angle_distance(target) > self.orientation_tolerance * 0.5:
+                guess = _refine(world, world_q, arm, self.slots, self.movable, target,
+                                self.lower, self.upper)
+                world_q[arm] = guess
+                reached = world.end_effector_pose(world_q)
+            err = (reached.translation_distance(target), reached.angle_distance(target))
+            if err[0] + err[1] < self.best[0] + self.best[1]:
+                self.best = err
+            if err[0] <= self.position_tolerance and err[1] <= self.orientation_tolerance:
+                return world_q
+        return None
+
+    def _solve(self, rest: list[float], use_null_space: bool) -> Sequence[float]:
+        world = self.world
+        p, cid, rid, ee = world.bullet, world.client, world.robot_id, world.robot_model.ee_link
+        if use_null_space:
+            return p.calculateInverseKinematics(
+                rid, ee, self.pos, self.orn, lowerLimits=self.ll, upperLimits=self.ul,
+                jointRanges=self.jr, restPoses=rest, maxNumIterations=200,
+                residualThreshold=1e-6, physicsClientId=cid,
+            )
+        return p.calculateInverseKinematics(
+            rid, ee, self.pos, self.orn, maxNumIterations=200, residualThreshold=1e-6,
+            physicsClientId=cid,
+        )
 
 
 def _beyond_reach(world: CollisionWorld, target: np.ndarray) -> tuple[float, float] | None:

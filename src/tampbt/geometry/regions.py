@@ -12,7 +12,7 @@ Regions without ``on`` are fixed and come back as they are.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
@@ -67,3 +67,21 @@ def supports(scene: Scene, region: Region, poses: Mapping[str, Pose],
                 current = other
                 break
     return tuple(chain)
+
+
+def support_z(scene: Scene, position: Sequence[float], poses: Mapping[str, Pose],
+              tolerance: float = 0.01) -> float:
+    """The height an object at ``position`` rests on: the bottom of the first scene region
+    (with a height, where it is with the objects at ``poses``) that holds the position;
+    the position's own height when none does."""
+    for region in (region_at(r, poses) for r in scene.regions):
+        if region.size[2] > 0 and region.contains(position, tolerance):
+            return region.pose.position[2] - region.size[2] / 2
+    return float(position[2])
+
+
+def resting_pose_in(region: Region, pose: Pose, support: float) -> Pose:
+    """``pose`` carried to the centre of ``region``: as high above the region's bottom as
+    it is above ``support`` now (see :func:`support_z`), orientation kept."""
+    z = pose.position[2] - support + (region.pose.position[2] - region.size[2] / 2)
+    return Pose((region.pose.position[0], region.pose.position[1], z), pose.quaternion)

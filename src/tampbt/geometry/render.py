@@ -81,5 +81,5 @@ def save_snapshot(world: CollisionWorld, path: str | Path, width: int = 1024,
 
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    Image.fromarray(render_image(world, width, height, **camera)).save(out)  # type: ignore[arg-type]
+    Image.fromarray(render_image(world, width, height, **camera)).save(out)
     return out

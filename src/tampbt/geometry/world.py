@@ -32,6 +32,8 @@ import numpy as np
 from tampbt.errors import InputError
 from tampbt.geometry.bullet import (
     CONTACT_DISTANCE,
+    ContactPoint,
+    JointState,
     base_inertial_frame,
     base_link_name,
     base_mass,
@@ -39,6 +41,8 @@ from tampbt.geometry.bullet import (
     connect,
     contact_points,
     joint_infos,
+    joint_positions,
+    joint_states,
     link_state,
     pybullet,
     quiet_fds,
@@ -793,6 +797,69 @@ class CollisionWorld:
         self._link_names.pop(body, None)
         self._com_offset.pop(body, None)
         self._p.removeBody(body, physicsClientId=self.client)
+
+    # ------------------------------------------------------------------ measuring bodies
+    # What a simulation stepping this client (tampbt.robot.sim) asks of its bodies; a
+    # planning world never steps, so there these answer for the state last set.
+
+    @property
+    def moving_joint_indices(self) -> list[int]:
+        """The robot's revolute and prismatic joints (arm, fingers, mimics), in index
+        order: what must be copied to pose another client's copy of the robot like it."""
+        p = self._p
+        return [j.joint_index for j in self.robot_model.joints
+                if j.type in (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC)]
+
+    def joint_positions(self, joints: Sequence[int]) -> list[float]:
+        """Positions of the robot's ``joints`` (joint indices) as they stand."""
+        return joint_positions(self._p, self.client, self.robot_id, joints)
+
+    def joint_states(self, joints: Sequence[int]) -> list[JointState]:
+        """States (position, velocity, ...) of the robot's ``joints`` as they stand."""
+        return joint_states(self._p, self.client, self.robot_id, joints)
+
+    def set_joint_positions(self, joints: Sequence[int], values: Sequence[float]) -> None:
+        """Put the robot's ``joints`` (any of them, fingers too) at ``values``, at rest; the
+        base, held objects and the configuration last set are not touched."""
+        self._p.resetJointStatesMultiDof(self.robot_id, list(joints), [[q] for q in values],
+                                         physicsClientId=self.client)
+
+    def link_indices(self, body: int) -> range:
+        """Link indices of ``body``: -1 (its base) and one per joint."""
+        return self._links(body)
+
+    def inertial_pose(self, body: int, link: int = -1) -> Pose:
+        """World pose of the inertial frame (centre of mass) of a body's base (``link``
+        -1) or of one of the robot's links (``body`` the robot)."""
+        if link == -1:
+            return Pose(*self._p.getBasePositionAndOrientation(body,
+                                                               physicsClientId=self.client))
+        s = link_state(self._p, self.client, body, link)
+        return Pose(s.com_position, s.com_orientation)
+
+    def contact_points(self, body: int) -> list[ContactPoint]:
+        """The contacts ``body`` (as body A) has, from the last collision detection (a
+        physics step)."""
+        return contact_points(self._p, self.client, bodyA=body)
+
+    def closest_points(self, body_a: int, body_b: int, distance: float,
+                       link_a: int | None = None) -> list[ContactPoint]:
+        """Points of ``body_a`` (only its link ``link_a`` if given) within ``distance`` of
+        ``body_b``, as placed now (negative distances: penetrations)."""
+        if link_a is None:
+            return closest_points(self._p, self.client, body_a, body_b, distance)
+        return closest_points(self._p, self.client, body_a, body_b, distance,
+                              linkIndexA=link_a)
+
+    def set_collision_pair(self, body_a: int, body_b: int, link_a: int, link_b: int,
+                           enabled: bool) -> None:
+        """Let a link of ``body_a`` and one of ``body_b`` collide (``enabled``) or not."""
+        self._p.setCollisionFilterPair(body_a, body_b, link_a, link_b, int(enabled),
+                                       physicsClientId=self.client)
+
+    def stop_body(self, body: int) -> None:
+        """Set ``body``'s base velocity (linear and angular) to zero."""
+        self._p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
 
 
 __all__ = ["BASE_JOINTS", "PLANNING", "BodyFactory", "Checker", "CollisionWorld", "Contact",

@@ -13,7 +13,7 @@ from tampbt.geometry.pose import Pose
 from tampbt.kautham.controls import KauthamConf
 from tampbt.kautham.load import Loaded
 from tampbt.kautham.models import convert_urdf
-from tampbt.kautham.problem import Body
+from tampbt.kautham.problem import KauthamBody
 from tampbt.kautham.report import ImportReport
 from tampbt.kautham.tampconfig import ActionEntry, Defect
 from tampbt.kautham.writing import body_name, metres_per_unit
@@ -88,7 +88,7 @@ class Importer:
         return load_task(domain, problem), domain, problem
 
     # -- bodies --------------------------------------------------------------------------
-    def convert(self, model: Path, body: Body, out: Path, static: bool) -> Path:
+    def convert(self, model: Path, body: KauthamBody, out: Path, static: bool) -> Path:
         """``model`` converted into ``out/models`` (the report lists it); its URDF."""
         converted = convert_urdf(model, out / "models", scale=self.unit * body.scale,
                                  search=self.search, static=static)

@@ -24,6 +24,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from tampbt.atomic import atomic_folder
 from tampbt.kautham.entries import configure_entries
 from tampbt.kautham.import_state import Importer, Regions
 from tampbt.kautham.load import load
@@ -33,7 +34,6 @@ from tampbt.kautham.robot_mapping import map_robot
 from tampbt.kautham.tamp_xml import write_tamp_xml
 from tampbt.kautham.tampconfig import pose_defects
 from tampbt.kautham.tampconfig_scene import write_tampconfig_scene
-from tampbt.kautham.writing import atomic_folder
 
 __all__ = ["ImportResult", "import_kautham", "import_kautham_problem"]
 

@@ -64,7 +64,7 @@ _TOKEN = re.compile(
 
 
 @dataclass(frozen=True)
-class Token:
+class IvToken:
     """A word, number, symbol or quoted string, and the line it starts on."""
 
     text: str
@@ -84,9 +84,9 @@ def parse_number(text: str) -> float | None:
     return float(text)
 
 
-def tokenize(text: str, file: str | Path) -> list[Token]:
+def tokenize_inventor(text: str, file: str | Path) -> list[IvToken]:
     """The tokens of ``text``; commas count as blanks (VRML), ``#`` starts a comment."""
-    tokens: list[Token] = []
+    tokens: list[IvToken] = []
     line = 1
     pos = 0
     while pos < len(text):
@@ -97,7 +97,7 @@ def tokenize(text: str, file: str | Path) -> list[Token]:
         kind = m.lastgroup
         value = m.group()
         if kind in ("word", "symbol", "string"):
-            tokens.append(Token(value, line, kind))
+            tokens.append(IvToken(value, line, kind))
         elif kind == "newline":
             line += 1
         pos = m.end()
@@ -127,7 +127,7 @@ class NodeParser:
     ``( A | B )`` bit mask, or a node (``Type { ... }``, ``DEF name Type { ... }``,
     ``USE name``); checking against each node's fields happens when the tree is used."""
 
-    def __init__(self, tokens: list[Token], file: str | Path, last_line: int) -> None:
+    def __init__(self, tokens: list[IvToken], file: str | Path, last_line: int) -> None:
         self.tokens = tokens
         self.pos = 0
         self.file = file
@@ -137,11 +137,11 @@ class NodeParser:
     def error(self, message: str, line: int, hint: str | None = None) -> InputError:
         return InputError(message, file=self.file, line=line, hint=hint)
 
-    def peek(self, ahead: int = 0) -> Token | None:
+    def peek(self, ahead: int = 0) -> IvToken | None:
         i = self.pos + ahead
         return self.tokens[i] if i < len(self.tokens) else None
 
-    def take(self, opened: Node | None = None) -> Token:
+    def take(self, opened: Node | None = None) -> IvToken:
         tok = self.peek()
         if tok is None:
             where = f" inside {opened.type} opened at line {opened.line}" if opened else ""
@@ -196,7 +196,7 @@ class NodeParser:
             self.defs[name] = node
         return node
 
-    def scalar(self, tok: Token) -> Value:
+    def scalar(self, tok: IvToken) -> Value:
         """A list item: a number, a quoted string or a word."""
         if tok.kind == "string":
             return tok.text[1:-1]
@@ -254,7 +254,7 @@ class NodeParser:
 
 def parse_nodes(text: str, file: str | Path) -> list[Node]:
     """All top-level nodes of an Inventor or VRML text."""
-    tokens = tokenize(text, file)
+    tokens = tokenize_inventor(text, file)
     parser = NodeParser(tokens, file, text.count("\n") + 1)
     nodes: list[Node] = []
     while parser.peek() is not None:
@@ -372,7 +372,7 @@ def transform_matrix(f: Fields, scale_field: str) -> np.ndarray:
     sr = rotation_matrix(f.floats("scaleOrientation", [0.0, 0.0, 1.0, 0.0], 4))
     c = translation_matrix(f.floats("center", [0.0, 0.0, 0.0], 3))
     c_inv = translation_matrix([-v for v in f.floats("center", [0.0, 0.0, 0.0], 3)])
-    return t @ c @ r @ sr @ s @ np.linalg.inv(sr) @ c_inv  # type: ignore[no-any-return]
+    return t @ c @ r @ sr @ s @ np.linalg.inv(sr) @ c_inv
 
 
 def y_axis(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
@@ -706,7 +706,7 @@ class InventorReader:
         }
 
     def read(self, nodes: list[Node]) -> list[Part]:
-        state = _State(np.eye(4), [DEFAULT_RGBA[:3]], [0.0])  # type: ignore[list-item]
+        state = _State(np.eye(4), [DEFAULT_RGBA[:3]], [0.0])
         for node in nodes:
             self.visit(node, state)
         return finish_parts(self.parts, self.defects, self.file)

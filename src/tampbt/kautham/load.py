@@ -10,18 +10,18 @@ from pathlib import Path
 from tampbt.errors import InputError
 from tampbt.kautham.controls import ControlSet, KauthamConf, configuration, read_control_set
 from tampbt.kautham.dofs import RobotDofs, read_robot_dofs
-from tampbt.kautham.problem import Body, KauthamProblem, read_problem
+from tampbt.kautham.problem import KauthamBody, KauthamProblem, read_problem
 from tampbt.kautham.resolve import Resolver
-from tampbt.kautham.tampconfig import FileRef, TampConfig, read_tampconfig
+from tampbt.kautham.tampconfig import FileRef, KtmpbConfig, read_tampconfig
 
 
 @dataclass
 class Loaded:
     """A configuration, its problem and robot, with control files read on demand."""
 
-    config: TampConfig
+    config: KtmpbConfig
     problem: KauthamProblem
-    robot_body: Body
+    robot_body: KauthamBody
     robot: RobotDofs
     resolver: Resolver
     control_sets: dict[Path, ControlSet] = field(default_factory=dict)

@@ -46,7 +46,7 @@ class Limit:
 
 
 @dataclass(frozen=True)
-class Body:
+class KauthamBody:
     """A ``<Robot>`` or an ``<Obstacle>``: the model as written, scale, limits, Home."""
 
     model: str
@@ -98,7 +98,7 @@ class NamedControl:
 
 
 @dataclass(frozen=True)
-class Query:
+class KauthamQuery:
     """A ``<Query>``: either format, as written."""
 
     init: tuple[float, ...] | None
@@ -151,13 +151,13 @@ class KauthamProblem:
 
     file: Path
     name: str
-    robots: tuple[Body, ...]
-    obstacles: tuple[Body, ...]
+    robots: tuple[KauthamBody, ...]
+    obstacles: tuple[KauthamBody, ...]
     robot_controls: str | None
     obstacle_controls: str | None
     controls_line: int
     planner: Planner | None
-    queries: tuple[Query, ...]
+    queries: tuple[KauthamQuery, ...]
     unknown: tuple[tuple[str, int], ...] = ()  # elements the importer does not map
 
 
@@ -166,7 +166,7 @@ def _home(node: XmlNode, file: Path) -> AxisAnglePose:
                              for k in ("X", "Y", "Z", "WX", "WY", "WZ", "TH")])
 
 
-def _body(node: XmlNode, file: Path, attribute: str) -> Body:
+def _body(node: XmlNode, file: Path, attribute: str) -> KauthamBody:
     model = node.attrib.get(attribute, "").strip()
     if not model:
         raise InputError(f"<{node.tag}> needs attribute {attribute!r} (the model file)",
@@ -196,7 +196,7 @@ def _body(node: XmlNode, file: Path, attribute: str) -> Body:
     if scale <= 0:
         raise InputError(f"<{node.tag}> scale must be positive, got {scale:g}", file=file,
                          line=node.line)
-    return Body(model, scale, tuple(limits), home, name, node.line, tuple(unknown))
+    return KauthamBody(model, scale, tuple(limits), home, name, node.line, tuple(unknown))
 
 
 def _named_control(node: XmlNode, file: Path) -> NamedControl:
@@ -210,7 +210,7 @@ def _named_control(node: XmlNode, file: Path) -> NamedControl:
     return NamedControl(name, opt("init"), opt("goal"), opt("default"), node.line)
 
 
-def _query(node: XmlNode, file: Path) -> Query:
+def _query(node: XmlNode, file: Path) -> KauthamQuery:
     init = goal = init_obs = None
     robot: list[NamedControl] = []
     obstacle: list[NamedControl] = []
@@ -229,12 +229,12 @@ def _query(node: XmlNode, file: Path) -> Query:
             raise InputError(f"unknown element <{child.tag}> in <Query>", file=file,
                              line=child.line, hint="allowed: <Init>, <Goal>, <InitObs>, "
                              "<RobotControl>, <ObstacleControl>")
-    return Query(init, goal, init_obs, tuple(robot), tuple(obstacle), node.line)
+    return KauthamQuery(init, goal, init_obs, tuple(robot), tuple(obstacle), node.line)
 
 
-def _planner(node: XmlNode, file: Path) -> tuple[Planner | None, tuple[Query, ...]]:
+def _planner(node: XmlNode, file: Path) -> tuple[Planner | None, tuple[KauthamQuery, ...]]:
     planner = None
-    queries: list[Query] = []
+    queries: list[KauthamQuery] = []
     for child in node.children:
         if child.tag == "Parameters":
             name = ""
@@ -257,12 +257,12 @@ def _planner(node: XmlNode, file: Path) -> tuple[Planner | None, tuple[Query, ..
 def read_problem(path: Path) -> KauthamProblem:
     """Parse the Kautham problem file ``path`` (InputError with file and line)."""
     root = read_xml(path, "Kautham problem file", "Problem")
-    robots: list[Body] = []
-    obstacles: list[Body] = []
+    robots: list[KauthamBody] = []
+    obstacles: list[KauthamBody] = []
     robot_controls = obstacle_controls = None
     controls_line = root.line
     planner = None
-    queries: tuple[Query, ...] = ()
+    queries: tuple[KauthamQuery, ...] = ()
     unknown: list[tuple[str, int]] = []
     for child in root.children:
         if child.tag == "Robot":

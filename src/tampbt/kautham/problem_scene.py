@@ -7,13 +7,14 @@ from collections.abc import Sequence
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
+from tampbt.atomic import atomic_folder
 from tampbt.geometry.pose import Pose
 from tampbt.kautham.controls import configuration, obstacle_pose, read_control_set
 from tampbt.kautham.dofs import read_robot_dofs
 from tampbt.kautham.models import convert_urdf
 from tampbt.kautham.problem import read_problem
 from tampbt.kautham.resolve import Resolver
-from tampbt.kautham.writing import atomic_folder, body_name, fmt, metres_per_unit, values
+from tampbt.kautham.writing import body_name, fmt, metres_per_unit, values
 
 
 def import_kautham_problem(problem: Path, out_dir: Path, *, search: Sequence[Path] = (),

@@ -140,7 +140,7 @@ class Defect:
 
 
 @dataclass(frozen=True)
-class TampConfig:
+class KtmpbConfig:
     """A parsed ktmpb configuration."""
 
     file: Path
@@ -310,7 +310,7 @@ def _defects(file: Path, objects: list[InitialObject],
     return out
 
 
-def pose_defects(cfg: TampConfig, initial_regions: Mapping[str, str]) -> list[Defect]:
+def pose_defects(cfg: KtmpbConfig, initial_regions: Mapping[str, str]) -> list[Defect]:
     """Pick entries whose ``<Pose>`` is not where the object starts although the PDDL puts
     it in that region at the start (``initial_regions``: object -> region, lower case):
     the pose was copied from elsewhere. Reported, not fixed."""
@@ -330,7 +330,7 @@ def pose_defects(cfg: TampConfig, initial_regions: Mapping[str, str]) -> list[De
     return out
 
 
-def read_tampconfig(path: Path) -> TampConfig:
+def read_tampconfig(path: Path) -> KtmpbConfig:
     """Parse the ktmpb configuration ``path`` (InputError with file and line)."""
     root = read_xml(path, "ktmpb TAMP configuration", "Config")
     files = None
@@ -360,5 +360,5 @@ def read_tampconfig(path: Path) -> TampConfig:
     if files is None:
         raise InputError("the configuration has no <Problemfiles>", file=path,
                          line=root.line, hint="name pddldomain, pddlproblem and kautham")
-    return TampConfig(path, files, tuple(objects), tuple(robots), tuple(actions),
+    return KtmpbConfig(path, files, tuple(objects), tuple(robots), tuple(actions),
                       tuple(_defects(path, objects, actions)), tuple(unknown))

@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 import re
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -21,6 +20,7 @@ from tampbt.errors import InputError, PlanningError
 from tampbt.geometry.pose import Floats, wrap_angle, wrap_angles
 from tampbt.geometry.scene import PlannerConfig
 from tampbt.geometry.world import CollisionWorld
+from tampbt.motion.spaces import Space, space_for
 from tampbt.motion.timing import time_parameterize
 from tampbt.motion.trajectory import Trajectory
 
@@ -34,6 +34,19 @@ PLANNER_NAMES = (
 _DEFAULT_PARAMS: dict[str, dict[str, float]] = {
     "FMT": {"num_samples": 300},
     "BFMT": {"num_samples": 300},
+}
+# The integer parameters (snake_case) of each planner, as this OMPL's setters declare them
+# (tests/test_motion_spaces.py checks the table against the bindings): a whole value given
+# for one is passed as an int, every other value as a float.
+_INT_PARAMS: dict[str, frozenset[str]] = {
+    "RRTstar": frozenset({"batch_size", "num_sampling_attempts"}),
+    "InformedRRTstar": frozenset({"batch_size", "num_sampling_attempts"}),
+    "SORRTstar": frozenset({"batch_size", "num_sampling_attempts"}),
+    "BITstar": frozenset({"samples_per_batch"}),
+    "PRM": frozenset({"max_nearest_neighbors"}),
+    "PRMstar": frozenset({"max_nearest_neighbors"}),
+    "FMT": frozenset({"num_samples"}),
+    "BFMT": frozenset({"num_samples"}),
 }
 
 
@@ -50,6 +63,11 @@ def available_planners() -> tuple[str, ...]:
     """Planner names :class:`MotionPlanner` accepts (those this OMPL build has)."""
     _, og, _ = _ompl()
     return tuple(n for n in PLANNER_NAMES if hasattr(og, n))
+
+
+def _snake(name: str) -> str:
+    # maxNearestNeighbors -> max_nearest_neighbors; snake_case names stay as they are
+    return re.sub(r"(?<!^)([A-Z])", r"_\1", name).lower()
 
 
 def _setter(name: str) -> str:
@@ -161,6 +179,48 @@ class MotionPlanner:
         """
         world, cfg = self.world, self.config
         ob, og, ou = _ompl()
+        start_q, goal_full, idx = self._query(start, goal, group)
+        limit = cfg.time_limit if time_limit is None else time_limit
+        ou.RNG.setSeed(int(cfg.seed if seed is None else seed) + 1)  # OMPL: 0 = random
+        space = space_for(group, world.lower[idx], world.upper[idx])
+        ss, _keep = self._setup(ob, og, space, idx, start_q[idx], goal_full[idx])
+
+        checks0 = world.collision_checks
+        t0 = time.perf_counter()
+        status = ss.solve(float(limit))
+        planning_time = time.perf_counter() - t0
+        if not ss.haveExactSolutionPath():
+            world.set_configuration(start_q)
+            raise PlanningError(f"{cfg.name} found no collision-free path in {limit:g} s "
+                                f"({status})", hint="raise time_limit or try another planner")
+        path = ss.getSolutionPath()
+        before = _waypoints(path, space)
+        t1 = time.perf_counter()
+        if cfg.simplify and cfg.simplify_time > 0:
+            _simplify(ss.getPathSimplifier(), path, cfg.simplify_time)
+        simplify_time = time.perf_counter() - t1
+        waypoints = _waypoints(path, space)
+        self._check_ends(space, waypoints, start_q, goal_full[idx], idx)
+        checks = world.collision_checks - checks0
+        t2 = time.perf_counter()
+        space.fix_ends(waypoints, start_q[idx], goal_full[idx])
+        trajectory = time_parameterize(
+            [world.names[i] for i in idx], waypoints,
+            world.max_velocity[idx], world.max_acceleration[idx],
+        )
+        timing_time = time.perf_counter() - t2
+        se2 = space.wraps_yaw
+        length_before, length_after = _length(before, se2), _length(waypoints, se2)
+        self.last_stats = PlanStats(cfg.name, planning_time, simplify_time, timing_time, checks,
+                                    length_before, length_after, len(before), len(waypoints))
+        world.set_configuration(start_q)
+        return trajectory
+
+    def _query(self, start: Floats, goal: Floats,
+               group: str) -> tuple[np.ndarray, np.ndarray, list[int]]:
+        """The start, the goal (the start outside ``group``) and the group's indices, both
+        ends checked; the world is left at the start."""
+        world = self.world
         start_q = np.asarray(start, dtype=float)
         goal_q = np.asarray(goal, dtype=float)
         for what, q in (("start", start_q), ("goal", goal_q)):
@@ -172,143 +232,59 @@ class MotionPlanner:
         goal_full[idx] = goal_q[idx]
         self._check_configuration("goal", goal_full)
         self._check_configuration("start", start_q)  # leaves the world at the start
-        limit = cfg.time_limit if time_limit is None else time_limit
-        ou.RNG.setSeed(int(cfg.seed if seed is None else seed) + 1)  # OMPL: 0 = random
+        return start_q, goal_full, idx
 
-        se2 = group == "base"
-        lower, upper = world.lower[idx], world.upper[idx]
-        # a base whose yaw limits are equal (a cart that never turns) plans over x, y only
-        fixed_yaw = float(lower[2]) if se2 and lower[2] == upper[2] else None
-        if fixed_yaw is not None:
-            space = ob.RealVectorStateSpace(2)
-            bounds = ob.RealVectorBounds(2)
-            for i in range(2):
-                bounds.setLow(i, float(lower[i]))
-                bounds.setHigh(i, float(upper[i]))
-            space.setBounds(bounds)
-        elif se2:
-            space = ob.SE2StateSpace()
-            bounds = ob.RealVectorBounds(2)
-            for i in range(2):
-                bounds.setLow(i, float(lower[i]))
-                bounds.setHigh(i, float(upper[i]))
-            space.setBounds(bounds)
-        else:
-            space = ob.RealVectorStateSpace(len(idx))
-            bounds = ob.RealVectorBounds(len(idx))
-            for i in range(len(idx)):
-                bounds.setLow(i, float(lower[i]))
-                bounds.setHigh(i, float(upper[i]))
-            space.setBounds(bounds)
-        n = len(idx)
-        free = world.make_checker(idx)
-        valid: Callable[[Any], bool]
-        if fixed_yaw is not None:
-            yaw = fixed_yaw
-
-            def valid_xy(s: Any) -> bool:
-                return free([s[0], s[1], yaw])
-
-            valid = valid_xy
-
-            def to_list(s: Any) -> list[float]:
-                return [s[0], s[1], yaw]
-
-            def set_state(s: Any, v: Floats) -> None:
-                s[0] = float(v[0])
-                s[1] = float(v[1])
-        elif se2:
-            def valid_se2(s: Any) -> bool:
-                return free([s.getX(), s.getY(), s.getYaw()])
-
-            valid = valid_se2
-
-            def to_list(s: Any) -> list[float]:
-                return [s.getX(), s.getY(), s.getYaw()]
-
-            def set_state(s: Any, v: Floats) -> None:
-                s.setX(float(v[0]))
-                s.setY(float(v[1]))
-                s.setYaw(float(v[2]))
-        else:
-            rng_n = range(n)
-            valid = _fast_validity(free, n)
-
-            def to_list(s: Any) -> list[float]:
-                return [s[i] for i in rng_n]
-
-            def set_state(s: Any, v: Floats) -> None:
-                for i in rng_n:
-                    s[i] = float(v[i])
-
-        ss = og.SimpleSetup(space)
+    def _setup(self, ob: Any, og: Any, space: Space, idx: list[int], start: np.ndarray,
+               goal: np.ndarray) -> tuple[Any, tuple[Any, ...]]:
+        """OMPL's SimpleSetup of the query: space, validity, ends, planner, objective; and
+        the Python objects it uses, to be kept alive while it runs."""
+        cfg = self.config
+        ompl_space = space.build(ob)
+        valid = space.validity(self.world.make_checker(idx))
+        ss = og.SimpleSetup(ompl_space)
         ss.setStateValidityChecker(valid)
         si = ss.getSpaceInformation()
-        si.setStateValidityCheckingResolution(cfg.resolution / space.getMaximumExtent())
-        s_state, g_state = space.allocState(), space.allocState()
-        set_state(s_state, start_q[idx])
-        set_state(g_state, goal_full[idx])
+        si.setStateValidityCheckingResolution(cfg.resolution / ompl_space.getMaximumExtent())
+        s_state, g_state = ompl_space.allocState(), ompl_space.allocState()
+        space.write(s_state, start)
+        space.write(g_state, goal)
         ss.setStartAndGoalStates(s_state, g_state)
-        planner = getattr(og, cfg.name)(si)
-        given = {re.sub(r"(?<!^)([A-Z])", r"_\1", k).lower() for k, _ in cfg.params}
-        defaults = [(k, v) for k, v in _DEFAULT_PARAMS.get(cfg.name, {}).items() if k not in given]
-        for param, value in [*defaults, *cfg.params]:
-            method = getattr(planner, _setter(param))
-            method(int(value) if _is_int_param(method, value) else value)
-        ss.setPlanner(planner)
+        ss.setPlanner(self._planner(og, si))
         objective = ob.PathLengthOptimizationObjective(si)
         if not cfg.optimize:
             objective.setCostThreshold(ob.Cost(math.inf))  # first solution is enough
         ss.setOptimizationObjective(objective)
+        return ss, (ompl_space, valid, s_state, g_state)
 
-        checks0 = world.collision_checks
-        t0 = time.perf_counter()
-        status = ss.solve(float(limit))
-        planning_time = time.perf_counter() - t0
-        if not ss.haveExactSolutionPath():
-            world.set_configuration(start_q)
-            raise PlanningError(f"{cfg.name} found no collision-free path in {limit:g} s "
-                                f"({status})", hint="raise time_limit or try another planner")
-        path = ss.getSolutionPath()
-        before = np.array([to_list(path.getState(i)) for i in range(path.getStateCount())])
-        t1 = time.perf_counter()
-        if cfg.simplify and cfg.simplify_time > 0:
-            _simplify(ss.getPathSimplifier(), path, cfg.simplify_time)
-        simplify_time = time.perf_counter() - t1
-        waypoints = np.array([to_list(path.getState(i)) for i in range(path.getStateCount())])
+    def _planner(self, og: Any, si: Any) -> Any:
+        """The configured OMPL planner with its parameters (our defaults, then the scene's)."""
+        cfg = self.config
+        planner = getattr(og, cfg.name)(si)
+        given = {_snake(k) for k, _ in cfg.params}
+        defaults = [(k, v) for k, v in _DEFAULT_PARAMS.get(cfg.name, {}).items() if k not in given]
+        ints = _INT_PARAMS.get(cfg.name, frozenset())
+        for param, value in [*defaults, *cfg.params]:
+            method = getattr(planner, _setter(param))
+            method(int(value) if value == int(value) and _snake(param) in ints else value)
+        return planner
+
+    def _check_ends(self, space: Space, waypoints: np.ndarray, start_q: np.ndarray,
+                    goal: np.ndarray, idx: list[int]) -> None:
+        """PlanningError (the world back at the start) for a path that misses an end."""
         for what, got, want in (("start", waypoints[0], start_q[idx]),
-                                ("goal", waypoints[-1], goal_full[idx])):
+                                ("goal", waypoints[-1], goal)):
             gap = got - want
-            if se2:
+            if space.wraps_yaw:
                 gap[2] = wrap_angle(float(gap[2]))
             if float(np.max(np.abs(gap))) > 1e-6:
-                world.set_configuration(start_q)
-                raise PlanningError(f"{cfg.name} returned a path that does not end at the {what}")
-        checks = world.collision_checks - checks0
-        t2 = time.perf_counter()
-        # Exact ends (OMPL may copy through float enforcement) and, in SE2, a continuous
-        # yaw, so that linear interpolation of the trajectory is the path OMPL checked.
-        if se2:
-            waypoints[:, 2] = np.unwrap(waypoints[:, 2])
-            waypoints[0] = start_q[idx]
-            waypoints[1:, 2] += waypoints[0, 2] - np.unwrap(
-                np.r_[start_q[idx][2], waypoints[1:, 2]])[0]
-            last = waypoints[-2, 2] if len(waypoints) > 1 else waypoints[0, 2]
-            waypoints[-1] = goal_full[idx]
-            waypoints[-1, 2] = last + wrap_angle(goal_full[idx][2] - last)
-        else:
-            waypoints[0] = start_q[idx]
-            waypoints[-1] = goal_full[idx]
-        trajectory = time_parameterize(
-            [world.names[i] for i in idx], waypoints,
-            world.max_velocity[idx], world.max_acceleration[idx],
-        )
-        timing_time = time.perf_counter() - t2
-        length_before, length_after = _length(before, se2), _length(waypoints, se2)
-        self.last_stats = PlanStats(cfg.name, planning_time, simplify_time, timing_time, checks,
-                                    length_before, length_after, len(before), len(waypoints))
-        world.set_configuration(start_q)
-        return trajectory
+                self.world.set_configuration(start_q)
+                raise PlanningError(f"{self.config.name} returned a path that does not end at "
+                                    f"the {what}")
+
+
+def _waypoints(path: Any, space: Space) -> np.ndarray:
+    """The states of an OMPL path as rows of the group's values."""
+    return np.array([space.read(path.getState(i)) for i in range(path.getStateCount())])
 
 
 SIMPLIFY_PASS_S = 0.01
@@ -339,20 +315,6 @@ def _length(points: np.ndarray, se2: bool) -> float:
     if se2 and len(d):  # SE2 distance: planar distance plus the wrapped yaw change
         return float(np.sum(np.hypot(d[:, 0], d[:, 1]) + np.abs(wrap_angles(d[:, 2]))))
     return float(np.linalg.norm(d, axis=1).sum()) if len(d) else 0.0
-
-
-def _is_int_param(method: Callable[..., Any], value: float) -> bool:
-    doc = getattr(method, "__doc__", "") or ""
-    sig = doc.split("->")[0]
-    return value == int(value) and ("int" in sig or "unsigned" in sig) and "float" not in sig
-
-
-def _fast_validity(free: Callable[[Floats], bool], n: int) -> Callable[[Any], bool]:
-    """An OMPL validity callback reading ``n`` values with no loop (the hot path)."""
-    items = ", ".join(f"s[{i}]" for i in range(n))
-    namespace: dict[str, Any] = {"free": free}
-    exec(f"def valid(s):\n    return free([{items}])\n", namespace)
-    return namespace["valid"]  # type: ignore[no-any-return]
 
 
 def check_trajectory(

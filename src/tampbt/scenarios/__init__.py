@@ -1,15 +1,29 @@
-"""Built-in scenes, found by name: ``panda-table``, ``kuka-table``, ``kuka-gripper``,
-``xarm-table``, ``bartender``, ``rooms``.
+"""Built-in scenes and TAMP examples, found by name.
 
-Each is a scene file in this package (see docs/scene.md); URDFs come from pybullet_data
-or sit next to the scene file, so nothing outside the installed package is needed.
+Scenes: ``panda-table``, ``kuka-table``, ``kuka-gripper``, ``xarm-table``, ``bartender``,
+``tower-table``, ``rooms``. Each is a scene file in this package (see docs/scene.md); URDFs
+come from pybullet_data or sit next to the scene file, so nothing outside the installed
+package is needed. :func:`load_scene` takes a name or a path and reads the file with
+:func:`tampbt.geometry.scene.read_scene`; geometry itself knows no names.
+
+TAMP examples (:data:`EXAMPLES`, :func:`resolve_config`): the configurations in ``tasks/``
+that ``tampbt plan``, ``run``, ``campaign`` and ``ros`` accept by name.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from tampbt.errors import InputError, UsageError
+from tampbt.geometry.scene import Scene, read_scene
+
 _HERE = Path(__file__).parent
+TASKS = _HERE / "tasks"
+EXAMPLES = {"bartender": TASKS / "bartender_tamp.xml", "rearrange": TASKS / "rearrange_tamp.xml",
+            "xarm": TASKS / "xarm_tamp.xml", "kuka": TASKS / "kuka_tamp.xml",
+            "bar": TASKS / "bar_tamp.xml", "bar-configured": TASKS / "bar_configured_tamp.xml",
+            "tower": TASKS / "tower_tamp.xml",
+            "rooms": TASKS / "rooms_tamp.xml"}
 _SCENES = {
     "panda-table": "panda_table.xml",
     "kuka-table": "kuka_table.xml",
@@ -42,9 +56,24 @@ def scene_path(name: str) -> Path:
     return path
 
 
-def load_scene(name_or_path: str | Path):  # type: ignore[no-untyped-def]
-    """The built-in scene ``name`` or the scene file at a path (see
-    :func:`tampbt.geometry.scene.load_scene`)."""
-    from tampbt.geometry.scene import load_scene as _load
+def load_scene(name_or_path: str | Path) -> Scene:
+    """A scene by file path, or by the name of a built-in scene (``panda-table``, ...)."""
+    text = str(name_or_path)
+    path = builtin_scene_path(text)
+    if path is not None:
+        return read_scene(path)
+    p = Path(text)
+    if not p.exists() and p.suffix == "":
+        names = ", ".join(builtin_scene_names())
+        raise InputError(f"no scene file or built-in scene called {text!r}", hint=f"built-in: {names}")
+    return read_scene(p)
 
-    return _load(name_or_path)
+
+def resolve_config(name: str) -> str:
+    """A built-in example's configuration path, or ``name`` itself."""
+    if name in EXAMPLES:
+        return str(EXAMPLES[name])
+    if not Path(name).exists():
+        raise UsageError(f"no TAMP configuration or built-in example called {name!r}",
+                         hint="built-in: " + ", ".join(EXAMPLES))
+    return name

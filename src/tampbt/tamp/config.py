@@ -79,12 +79,15 @@ class StartState:
     """Where the robot starts instead of at home with an empty hand (the problems that
     ReplanTasks writes mid-task): its configuration (all planned values: base x y yaw
     first when mobile), the scene label of the object it holds, and the grasp (the end
-    effector's pose in the object frame: x y z qx qy qz qw)."""
+    effector's pose in the object frame: x y z qx qy qz qw), and the scene labels of the
+    objects that are no longer in the world (``absent``: removed during a run; they keep
+    their place in the scene, and planning parks them out of every motion's way)."""
 
     configuration: tuple[float, ...] | None = None
     held: str | None = None
     grasp: tuple[float, ...] | None = None
     line: int | None = None
+    absent: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -193,7 +196,7 @@ def _user_kinds(r: ElementReader, root: XmlNode) -> dict[str, Kind]:
 
 
 def _start(r: ElementReader, node: XmlNode) -> StartState:
-    r.check(node, ["configuration", "held", "grasp"])
+    r.check(node, ["configuration", "held", "grasp", "absent"])
     held = node.attrib.get("held") or None
     if (held is None) != ("grasp" not in node.attrib):
         raise r.error(node, "<start> gives 'held' and 'grasp' together or neither",
@@ -201,7 +204,11 @@ def _start(r: ElementReader, node: XmlNode) -> StartState:
     configuration = (r.floats(node, "configuration", bound=1000.0)
                      if "configuration" in node.attrib else None)
     grasp = r.floats(node, "grasp", 7, bound=1000.0) if held is not None else None
-    return StartState(configuration, held, grasp, node.line)
+    absent = tuple(node.attrib.get("absent", "").split())
+    if held is not None and held in absent:
+        raise r.error(node, f"<start> holds {held!r} and says it is absent",
+                      "drop it from 'absent' or from 'held'")
+    return StartState(configuration, held, grasp, node.line, absent)
 
 
 def _scene(r: ElementReader, files: XmlNode, base_dir: Path) -> str:

@@ -9,19 +9,16 @@ from __future__ import annotations
 
 from tampbt.errors import InputError
 from tampbt.geometry.scene import Scene
-from tampbt.tamp.config import TampConfig
-
-GRIPPER_KINDS = frozenset({"pick", "place"})
-"""Built-in action kinds that close or open the gripper."""
+from tampbt.tamp.config import ActionGeometry, TampConfig
+from tampbt.tamp.kinds import KINDS
 
 
-def uses_gripper(action: object) -> bool:
-    """Whether a configured action closes or opens the gripper (a kind may say so with a
-    ``uses_gripper`` attribute; the built-in pick and place do)."""
-    flag = getattr(action, "uses_gripper", None)
-    if isinstance(flag, bool):
-        return flag
-    return getattr(action, "kind", None) in GRIPPER_KINDS
+def uses_gripper(config: TampConfig, action: ActionGeometry) -> bool:
+    """Whether a configured action closes or opens the gripper: its kind declares it
+    (:attr:`~tampbt.tamp.kinds.base.Kind.grasps`, ``releases``; a user-defined kind from
+    its ``<gripper>`` primitives)."""
+    kind = KINDS.get(action.kind) or config.kinds.get(action.kind)
+    return kind is not None and kind.uses_gripper
 
 
 def check_gripper_actions(config: TampConfig, scene: Scene) -> None:
@@ -30,7 +27,7 @@ def check_gripper_actions(config: TampConfig, scene: Scene) -> None:
     if robot.gripper is not None:
         return
     for action in config.actions.values():
-        if uses_gripper(action):
+        if uses_gripper(config, action):
             where = f"{scene.path}:{robot.line}" if robot.line else str(scene.path)
             raise InputError(
                 f"action {action.name!r} ({action.kind}) needs a gripper, but robot "

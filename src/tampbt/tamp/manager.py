@@ -7,7 +7,7 @@ along: a picked object is attached to the gripper and moves with it; a placed on
 released where it was put. When an action has no feasible motion (no reachable grasp, no
 free placement, no path within the limits) the grounded action is forbidden in the symbolic
 state in which it was tried (the state after the plan prefix that was realised
-geometrically; :mod:`tampbt.tamp.forbid`) and the task is planned again, up to a bound
+geometrically; :mod:`tampbt.task.forbid`) and the task is planned again, up to a bound
 (``max_task_replans``); the chain of reasons is reported when no plan survives. The same
 action stays allowed in other states (a move blocked by a box is feasible once the box has
 gone). An action whose every try was out of reach (IK: kinematics alone, no other object
@@ -34,14 +34,6 @@ from tampbt.geometry.scene import Region
 from tampbt.geometry.world import CollisionWorld
 from tampbt.motion.planner import MotionPlanner
 from tampbt.motion.trajectory import Trajectory
-from tampbt.tamp.forbid import (
-    STATE_FORBID_PLANNERS,
-    StateForbid,
-    fluent_atoms,
-    forbid_actions,
-    forbid_in_states,
-    violated,
-)
 from tampbt.tamp.kinds import explicit
 from tampbt.tamp.kinds.base import (
     FAILURE_KINDS,
@@ -68,6 +60,7 @@ from tampbt.tamp.kinds.place import (
 from tampbt.tamp.problem import TampProblem
 from tampbt.tamp.solution import ActionSolution, Motion, TampSolution
 from tampbt.task import GroundAction, PlanningTask, PlanStatus, solve
+from tampbt.task.forbid import STATE_FORBID_PLANNERS, StateForbid, fluent_atoms, violated
 
 __all__ = ["EDGE_MARGIN", "FAILURE_KINDS", "FINGER_CLEARANCE", "MAX_SPOTS", "PLACE_CLEARANCE",
            "SPOT_SPACING", "ActionInfeasible", "MotionState", "Search", "Spots", "TampManager",
@@ -93,6 +86,10 @@ class TampManager:
         self.tools = MotionTools(problem, self.world, self.motion, self.progress,
                                  motion_time_limit_s)
         self.home = self.tools.home
+        configurations = problem.config.configurations
+        for configured in configurations.actions.values() if configurations else ():
+            if configured.planned_for is not None:  # a run's record: as first planned
+                self.tools.configured_for[str(configured.action)] = configured.planned_for
         self._realised = 0  # actions of the current plan whose motions were found
         self._failures: Counter[str] = Counter()  # the last infeasible action's, by kind
 
@@ -115,11 +112,9 @@ class TampManager:
             start = time.perf_counter()
             if fluents is None and in_states:
                 fluents = fluent_atoms(task)
-            if in_states:
-                planned = forbid_in_states(task, forbidden, in_states, fluents)
-            else:  # STRIPS-only backends get the positive form
-                planned = forbid_actions(task, forbidden, positive=not by_state) \
-                    if forbidden else task
+            # STRIPS-only backends get the positive form of the static forbids
+            planned = task.with_forbidden(forbidden, in_states, positive=not by_state,
+                                          fluents=fluents)
             result = solve(planned, planner=self.planner, timeout_s=self.task_timeout_s)
             if result.plan is not None and fluents is not None and violated(
                     task, result.plan.actions, in_states, fluents) is not None:
@@ -177,9 +172,9 @@ class TampManager:
             timings["motion_s"] += time.perf_counter() - start
             return TampSolution(
                 config_path=self.problem.config.path,
-                plan=tuple(str(a) for a in result.plan.actions),
+                plan=result.plan,
                 steps=tuple(steps),
-                initial_state=tuple(str(a) for a in sorted(task.init.atoms)),
+                initial_state=task.init,
                 timings=timings,
                 backtracking=tuple(reasons),
                 planner=self.planner,
@@ -205,8 +200,9 @@ class TampManager:
     def initial_state(self) -> MotionState:
         """Objects where the scene puts them; the robot at home with an empty hand, or as
         the configuration's ``<start>`` says (configuration, held object and grasp)."""
-        poses = {o.label: o.pose for o in self.problem.scene.objects}
         start = self.problem.config.start
+        absent = start.absent if start is not None else ()
+        poses = {o.label: o.pose for o in self.problem.scene.objects if o.label not in absent}
         if start is None:
             return MotionState(self.home.copy(), None, None, poses)
         q = self.home.copy() if start.configuration is None else np.asarray(
@@ -274,6 +270,11 @@ class TampManager:
         manager.tools.configured_for.update(self.tools.configured_for)
         self.close()
         return manager
+
+    def configured_references(self) -> dict[str, Pose]:
+        """What each configured action (by its text) was first planned for: the object's
+        pose (pick) or the grasp (place); see :mod:`tampbt.tamp.kinds.explicit`."""
+        return dict(self.tools.configured_for)
 
     def set_state(self, state: MotionState) -> None:
         """Put the planning world in ``state`` (for checks against the perceived world)."""

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 from tampbt.errors import InputError
 from tampbt.geometry.pose import Pose
-from tampbt.geometry.scene import Scene, load_scene
+from tampbt.geometry.scene import Scene
+from tampbt.scenarios import load_scene
 from tampbt.tamp.config import (
     PREDICATE_TESTS,
     ActionGeometry,
@@ -103,7 +104,9 @@ class TampProblem:
             x, y, yaw = start.configuration[:3]
             base = (x, y, yaw)
         held = start.held if start is not None else None
-        return GeometricState({o.label: o.pose for o in self.scene.objects}, held, base)
+        absent = start.absent if start is not None else ()
+        return GeometricState({o.label: o.pose for o in self.scene.objects
+                               if o.label not in absent}, held, base)
 
     def symbolic_state(self, geometric: GeometricState, previous: State | None = None) -> State:
         """The mapped predicates evaluated on geometry, other atoms kept from ``previous``.
@@ -181,7 +184,7 @@ def check_problem(config: TampConfig, task: PlanningTask, scene: Scene) -> TampP
             if param not in params:
                 raise error(f"{role}={param!r}: action {action.name!r} has no such parameter",
                             action.line, "parameters: " + " ".join(params))
-        if action.kind == "pick":
+        if _kind(config, action.kind).grasps:
             for pddl_object in task.objects_of_type(
                     dict(task.action_parameters(action.name))[action.roles["object"]]):
                 if config.binding(pddl_object) is None:
@@ -208,6 +211,10 @@ def check_problem(config: TampConfig, task: PlanningTask, scene: Scene) -> TampP
         if start.held is not None and start.held not in labels:
             raise error(f"<start held={start.held!r}>: the scene has no such object",
                         start.line, "objects: " + ", ".join(sorted(labels)))
+        unknown = [label for label in start.absent if label not in labels]
+        if unknown:
+            raise error(f"<start absent>: the scene has no object {unknown[0]!r}",
+                        start.line, "objects: " + ", ".join(sorted(labels)))
         dof = len(scene.robot.joints) + (3 if scene.robot.mobile_base else 0)
         if start.configuration is not None and len(start.configuration) != dof:
             raise error(f"<start configuration>: {len(start.configuration)} values, the robot "
@@ -218,6 +225,12 @@ def check_problem(config: TampConfig, task: PlanningTask, scene: Scene) -> TampP
     mapped = set(config.predicates)
     pddl_init = {a for a in task.init.atoms if a.predicate in mapped}
     derived_mapped = {a for a in derived.atoms if a.predicate in mapped}
+    robot_at = {p for p, t in config.predicates.items() if t.test == "robot-at-region"}
+    mid_drive = start is not None and start.configuration is not None
+    if mid_drive and robot_at and not any(a.predicate in robot_at for a in derived_mapped):
+        # a <start> with the base between regions (a run's record, taken mid-drive): the
+        # robot is where it last was, as execution has it (robot-at is sticky there too)
+        derived_mapped |= {a for a in pddl_init if a.predicate in robot_at}
     if pddl_init != derived_mapped:
         only_pddl = sorted(str(a) for a in pddl_init - derived_mapped)
         only_scene = sorted(str(a) for a in derived_mapped - pddl_init)
@@ -238,3 +251,10 @@ def load_tamp_problem(config_path: str) -> TampProblem:
     task = load_task(config.domain, config.problem)
     scene = load_scene(config.scene)
     return check_problem(config, task, scene)
+
+
+def _kind(config: TampConfig, name: str) -> Kind:
+    """A configured action's kind (built-in or user-defined; the reader checked it)."""
+    kind = KINDS.get(name) or config.kinds.get(name)
+    assert kind is not None, name
+    return kind

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from tampbt.tamp.problem import TampProblem
 from tampbt.tamp.solution import TampSolution
-from tampbt.task import Plan
 from tampbt.task.monitor import PlanMonitor, kernels_as_text
 
 
@@ -25,7 +24,7 @@ def plan_report(problem: TampProblem, solution: TampSolution) -> str:
         duration = sum(t.duration for t in step.trajectories())
         lines.append(f"| {step.index} | {step.node_name} | `{step.action}` | {motions} | "
                      f"{duration:.2f} | {step.plan_time_s * 1000:.0f} | {step.tries} |")
-    monitor = PlanMonitor(problem.task, Plan.parse("\n".join(solution.plan)))
+    monitor = PlanMonitor(problem.task, solution.plan)
     lines += ["", "## Plan monitoring kernels", "",
               "Step *i* may run when kernel *i* holds in the perceived state "
               f"(kernel {len(solution.plan) + 1} is the goal).", ""]

@@ -1,10 +1,10 @@
 """The TAMP solution: the plan, each action's motions, grasps and nominal poses.
 
 It is what BT generation consumes and what ReplanMotion/ReplanTasks update; it
-serialises to JSON and back losslessly (trajectories as their compact encoding). Ground
-actions are kept as text (the JSON form) and parsed once, when a solution is made, into
-:class:`~tampbt.task.GroundAction` values (``ActionSolution.ground_action``,
-``TampSolution.ground_plan``) that later stages use instead of splitting the text again.
+serialises to JSON and back losslessly (trajectories as their compact encoding). The plan,
+its ground actions and the initial state are typed values (:class:`~tampbt.task.Plan`,
+:class:`~tampbt.task.GroundAction`, :class:`~tampbt.task.State`); text exists only in the
+JSON record.
 """
 
 from __future__ import annotations
@@ -15,7 +15,24 @@ from typing import Any
 
 from tampbt.geometry.pose import Pose
 from tampbt.motion.trajectory import Trajectory
-from tampbt.task.model import GroundAction, Plan
+from tampbt.task.model import GroundAction, Plan, State
+
+SOLUTION_FORMAT = "tampbt-solution/2"
+"""``solution.json``'s format; 2 added what each step grasps, releases and drives to."""
+
+
+def gripper_handling(motions: tuple[Motion, ...] | list[Motion], label: str | None,
+                     region: str | None) -> tuple[str | None, str | None, str | None]:
+    """``(grasps, releases, releases_into)`` of a step composed of ``motions`` with the
+    object ``label``: its last gripper command closes on it, or opens and lets it go into
+    ``region``; for kinds that record no more than their primitives (user-defined kinds,
+    configured actions)."""
+    commands = [m.name for m in motions if m.group == "gripper"]
+    if label is None or not commands:
+        return None, None, None
+    if commands[-1] == "close":
+        return label, None, None
+    return None, label, region
 
 
 @dataclass(frozen=True)
@@ -50,7 +67,7 @@ class ActionSolution:
     """The geometric solution of plan step ``index`` (1-based)."""
 
     index: int
-    action: str
+    action: GroundAction
     kind: str
     object: str | None
     region: str | None
@@ -61,16 +78,22 @@ class ActionSolution:
     plan_time_s: float = 0.0
     tries: int = 1  # grasps / placement spots tried until one worked
     template: str | None = None  # a user-defined kind's template when <kind>.xml is absent
-    ground_action: GroundAction = field(init=False, repr=False, compare=False)
-    """``action`` parsed (once, here): what every later stage reads."""
+    grasps: str | None = None
+    """Scene label of the object the step closes the gripper on (held afterwards)."""
+    releases: str | None = None
+    """Scene label of the object the step opens the gripper on and lets go."""
+    releases_into: str | None = None
+    """The region the released object is put into."""
+    base_goal: str | None = None
+    """The base region the step brings the robot to (a mobile base drives there)."""
     node_name: str = field(init=False, repr=False, compare=False)
     """Indexed name of the action, as in the paper: ``PICK2``."""
 
     def __post_init__(self) -> None:
-        action = GroundAction.parse(self.action)  # a ValueError for an empty action
-        object.__setattr__(self, "ground_action", action)
+        if not isinstance(self.action, GroundAction):
+            raise TypeError(f"ActionSolution.action is a GroundAction, not {self.action!r}")
         object.__setattr__(self, "node_name",
-                           f"{action.name.upper().replace('-', '_')}{self.index}")
+                           f"{self.action.name.upper().replace('-', '_')}{self.index}")
 
     def with_time(self, seconds: float) -> ActionSolution:
         return replace(self, plan_time_s=seconds)
@@ -78,28 +101,42 @@ class ActionSolution:
     def with_tries(self, tries: int) -> ActionSolution:
         return replace(self, tries=tries)
 
+    @property
+    def handles(self) -> frozenset[str]:
+        """The objects the step is meant to touch: what it grasps or releases."""
+        return frozenset(label for label in (self.grasps, self.releases) if label is not None)
+
     def trajectories(self) -> list[Trajectory]:
         return [m.trajectory for m in self.motions if m.trajectory is not None]
 
     def to_json(self) -> dict[str, Any]:
-        return {"index": self.index, "action": self.action, "kind": self.kind,
+        return {"index": self.index, "action": str(self.action), "kind": self.kind,
                 "object": self.object, "region": self.region, "grasp": self.grasp,
                 "grasp_pose": _pose_json(self.grasp_pose),
                 "nominal_pose": _pose_json(self.nominal_pose),
                 "motions": [m.to_json() for m in self.motions],
                 "plan_time_s": self.plan_time_s, "tries": self.tries,
-                **({"template": self.template} if self.template else {})}
+                **({"template": self.template} if self.template else {}),
+                "grasps": self.grasps, "releases": self.releases,
+                "releases_into": self.releases_into, "base_goal": self.base_goal}
 
     @staticmethod
     def from_json(data: dict[str, Any]) -> ActionSolution:
+        if "grasps" not in data:  # tampbt-solution/1: what the built-in kinds did
+            kind, obj, region = data["kind"], data["object"], data["region"]
+            data = {**data, "grasps": obj if kind == "pick" else None,
+                    "releases": obj if kind == "place" else None,
+                    "releases_into": region if kind == "place" else None,
+                    "base_goal": region if kind == "move" else None}
         return ActionSolution(
-            index=data["index"], action=data["action"], kind=data["kind"],
+            index=data["index"], action=GroundAction.parse(data["action"]), kind=data["kind"],
             object=data["object"], region=data["region"], grasp=data["grasp"],
             grasp_pose=_pose_from(data["grasp_pose"]),
             nominal_pose=_pose_from(data["nominal_pose"]),
             motions=tuple(Motion.from_json(m) for m in data["motions"]),
             plan_time_s=data.get("plan_time_s", 0.0), tries=data.get("tries", 1),
-            template=data.get("template"))
+            template=data.get("template"), grasps=data["grasps"], releases=data["releases"],
+            releases_into=data["releases_into"], base_goal=data["base_goal"])
 
 
 @dataclass(frozen=True)
@@ -107,31 +144,33 @@ class TampSolution:
     """Plan + per-action geometric solutions + how long each stage took."""
 
     config_path: str
-    plan: tuple[str, ...]
+    plan: Plan
     steps: tuple[ActionSolution, ...]
-    initial_state: tuple[str, ...]
+    initial_state: State
+    """The symbolic state the plan starts from."""
     timings: dict[str, float] = field(default_factory=dict)
     backtracking: tuple[str, ...] = ()
     planner: str = "ff"
-    ground_plan: Plan = field(init=False, repr=False, compare=False)
-    """``plan`` parsed (once, here) into ground actions."""
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "ground_plan",
-                           Plan(tuple(GroundAction.parse(a) for a in self.plan)))
 
     def to_json(self) -> str:
         return json.dumps({
-            "format": "tampbt-solution/1", "config": self.config_path, "planner": self.planner,
-            "plan": list(self.plan), "initial_state": list(self.initial_state),
+            "format": SOLUTION_FORMAT, "config": self.config_path, "planner": self.planner,
+            "plan": self.plan.lines(),
+            "initial_state": [str(atom) for atom in sorted(self.initial_state.atoms)],
             "timings": self.timings, "backtracking": list(self.backtracking),
             "steps": [s.to_json() for s in self.steps]}, indent=1)
 
     @staticmethod
     def from_json(text: str) -> TampSolution:
+        """A solution record (this format or ``tampbt-solution/1``, whose steps did not
+        say what they grasp, release or drive to: derived from their built-in kinds)."""
         data = json.loads(text)
+        if data.get("format") not in (SOLUTION_FORMAT, "tampbt-solution/1"):
+            raise ValueError(f"not a tampbt solution record: format {data.get('format')!r} "
+                             f"(expected {SOLUTION_FORMAT})")
         return TampSolution(
-            config_path=data["config"], plan=tuple(data["plan"]),
+            config_path=data["config"],
+            plan=Plan(tuple(GroundAction.parse(a) for a in data["plan"])),
             steps=tuple(ActionSolution.from_json(s) for s in data["steps"]),
-            initial_state=tuple(data["initial_state"]), timings=data["timings"],
+            initial_state=State.of(data["initial_state"]), timings=data["timings"],
             backtracking=tuple(data["backtracking"]), planner=data["planner"])

@@ -156,6 +156,59 @@ class Plan:
         return Plan(tuple(actions))
 
 
+CONDITION_KINDS = ("and", "or", "forall", "exists", "literal", "true", "false")
+
+
+@dataclass(frozen=True, slots=True)
+class Condition:
+    """A typed PDDL condition (the goal), as the planner reads it: implications and
+    negations are normalised away, so a negated atom is a ``literal`` with
+    ``positive=False``.
+
+    ``kind`` is one of :data:`CONDITION_KINDS`; ``parts`` holds the sub-conditions of
+    ``and``/``or`` (and the one body of a quantifier), ``literal`` the literal of a
+    ``literal``, ``parameters`` the ``(variable, type)`` pairs of a quantifier.
+    """
+
+    kind: str
+    parts: tuple[Condition, ...] = ()
+    literal: Literal | None = None
+    parameters: tuple[tuple[str, str], ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.kind not in CONDITION_KINDS:
+            raise ValueError(f"unknown condition kind {self.kind!r}")
+        if (self.kind == "literal") != (self.literal is not None):
+            raise ValueError("a literal condition holds exactly its literal")
+
+    def required_atoms(self) -> frozenset[Atom]:
+        """The ground atoms that must be true for the condition to hold: positive literals
+        reached through conjunctions only (not under ``or``, a quantifier or a negation)."""
+        if self.kind == "literal":
+            assert self.literal is not None
+            return frozenset({self.literal.atom}) if self.literal.positive else frozenset()
+        if self.kind == "and":
+            return frozenset().union(*(part.required_atoms() for part in self.parts))
+        return frozenset()
+
+    def literals(self) -> tuple[Literal, ...]:
+        """Every literal the condition mentions, in order (variables of quantifiers kept)."""
+        if self.literal is not None:
+            return (self.literal,)
+        return tuple(lit for part in self.parts for lit in part.literals())
+
+    def __str__(self) -> str:
+        if self.kind in ("true", "false"):
+            return "(and)" if self.kind == "true" else "(or)"
+        if self.literal is not None:
+            return str(self.literal)
+        inner = " ".join(str(part) for part in self.parts)
+        if self.parameters:
+            variables = " ".join(f"{v} - {t}" for v, t in self.parameters)
+            return f"({self.kind} ({variables}) {inner})"
+        return f"({self.kind} {inner})"
+
+
 def parse_literals(text: str) -> tuple[Literal, ...]:
     """Ground literals in the text form they are written in (``StateHolds literals``):
     ``"(p a b) (not (q c))"`` -> two literals, lower-cased as PDDL is case-insensitive.

@@ -8,17 +8,21 @@ this state (and if not, which literal fails)? what state results? does the goal 
 
 from __future__ import annotations
 
+import copy
 import itertools
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from tampbt.errors import InputError
 from tampbt.task import reader
-from tampbt.task.model import Atom, GroundAction, Literal, State
-from tampbt.task.sexpr import SList, to_text
+from tampbt.task.model import Atom, Condition, GroundAction, Literal, State
+from tampbt.task.sexpr import SExpr, SList, Symbol, to_text
+
+if TYPE_CHECKING:
+    from tampbt.task.forbid import StateForbid
 
 
 def _fd() -> Any:
@@ -58,6 +62,12 @@ class PlanningTask:
     planner_domain: str = ""
     planner_problem: str = ""
     _fd_task: Any = field(default=None, repr=False, compare=False)
+    _checked_domain: tuple[reader.DomainInfo, SList] | None = field(
+        default=None, repr=False, compare=False)
+    """The checked domain and its normalised expression (rewritten tasks reuse them)."""
+    _goal_expr: SExpr | None = field(default=None, repr=False, compare=False)
+    _planner_exprs: tuple[SList, SList] | None = field(default=None, repr=False, compare=False)
+    """What the planners' texts are written from (domain, problem), for the state forbids."""
 
     @property
     def planner_domain_text(self) -> str:
@@ -219,10 +229,59 @@ class PlanningTask:
         return self._conjunction(schema.precondition, binding)
 
     @cached_property
+    def goal(self) -> Condition:
+        """The goal as a typed condition (as the planner reads it: implications and
+        negations normalised; ``(either ...)`` type guards dropped)."""
+        return _condition(self._fd_task.goal, self.either_predicates)
+
+    @cached_property
     def goal_objects(self) -> frozenset[str]:
         """Objects the goal mentions by name."""
-        tokens = self.goal_text.replace("(", " ").replace(")", " ").lower().split()
-        return frozenset(t for t in tokens if t in self.objects)
+        return frozenset(arg for literal in self.goal.literals() for arg in literal.atom.args
+                         if arg in self.objects)
+
+    # -- rewritten tasks (in memory) ---------------------------------------------------
+    def with_init(self, state: State, *, problem_file: Path | None = None) -> PlanningTask:
+        """The same task from ``state``: a new task built in memory (no file is read or
+        written), equal to reading back the problem :func:`~tampbt.task.write_problem`
+        writes for ``state``. ``problem_file`` names where that problem's record is, for
+        messages (default: this task's problem file)."""
+        self.check_state(state)
+        return self.rewritten(problem_expression(self, state), problem_file=problem_file)
+
+    def domain_expression(self) -> SList:
+        """A copy of the checked, normalised domain expression (to edit: forbids)."""
+        assert self._checked_domain is not None, "a task made by load_task"
+        return copy.deepcopy(self._checked_domain[1])
+
+    def planner_expressions(self) -> tuple[SList, SList]:
+        """Copies of the expressions the planners' texts are written from (domain,
+        problem: ``(either ...)`` types compiled away)."""
+        assert self._planner_exprs is not None, "a task made by load_task"
+        return copy.deepcopy(self._planner_exprs)
+
+    def rewritten(self, problem: SList, domain: SList | None = None, *,
+                  problem_file: Path | None = None) -> PlanningTask:
+        """A task of this one's files with ``problem`` (and ``domain``) as expressions held
+        in memory: checked and built as :func:`load_task` does with files."""
+        checked = reader.check(
+            self.domain_expression() if domain is None else domain, problem,
+            self.domain_file, problem_file or self.problem_file,
+            domain=self._checked_domain if domain is None else None)
+        return _build(checked, self.domain_file, problem_file or self.problem_file)
+
+    def with_forbidden(self, everywhere: Sequence[GroundAction] = (),
+                       in_states: Sequence[StateForbid] = (), *, positive: bool = False,
+                       fluents: frozenset[Atom] | None = None) -> PlanningTask:
+        """This task with ``everywhere`` forbidden in every state and each of
+        ``in_states`` in its own state (:mod:`tampbt.task.forbid`), built in memory."""
+        from tampbt.task import forbid  # it builds on this module
+
+        if in_states:
+            return forbid.forbid_in_states(self, everywhere, in_states, fluents)
+        if everywhere:
+            return forbid.forbid_actions(self, everywhere, positive=positive)
+        return self
 
     def goal_literals(self) -> list[Literal] | None:
         """The goal as literals, or None when it is not a conjunction of literals."""
@@ -335,13 +394,46 @@ def _type_str(type_name: str | tuple | list) -> str:
     return type_name
 
 
+def _symbols(*texts: str) -> list[SExpr]:
+    return [Symbol(text.lower(), text, 0, 0) for text in texts]
+
+
+def atom_expression(atom: Atom) -> SList:
+    """``atom`` as an s-expression."""
+    return SList(_symbols(atom.predicate, *atom.args))
+
+
+def problem_expression(task: PlanningTask, init: State) -> SList:
+    """``task``'s problem with ``init`` as the initial state, as an s-expression: the
+    objects grouped by type and the atoms sorted, as :func:`~tampbt.task.problem_text`
+    writes them (so that the planners see the same problem either way)."""
+    by_type: dict[str, list[str]] = {}
+    for obj, type_name in sorted(task.objects.items()):
+        if obj not in task.constants:
+            by_type.setdefault(type_name, []).append(obj)
+    objects: list[SExpr] = _symbols(":objects")
+    for type_name in sorted(by_type):
+        objects += _symbols(*by_type[type_name], "-", type_name)
+    goal = task._goal_expr
+    assert goal is not None, "a task made by load_task"
+    return SList([
+        *_symbols("define"), SList(_symbols("problem", task.problem_name)),
+        SList(_symbols(":domain", task.domain_name)), SList(objects),
+        SList([*_symbols(":init"), *(atom_expression(a) for a in sorted(init.atoms))]),
+        SList([*_symbols(":goal"), copy.deepcopy(goal)])])
+
+
 def load_task(domain_file: str | Path, problem_file: str | Path) -> PlanningTask:
     """Read, check and build a planning task; raises InputError naming file/line on bad input.
 
     Warnings (duplicate declarations merged, as FF did) are in ``task.warnings``.
     """
     domain_path, problem_path = Path(domain_file), Path(problem_file)
-    checked = reader.read(domain_path, problem_path)
+    return _build(reader.read(domain_path, problem_path), domain_path, problem_path)
+
+
+def _build(checked: reader.ReadResult, domain_path: Path, problem_path: Path) -> PlanningTask:
+    """The task of checked expressions: Fast Downward's model of them, and ours."""
     compiled = reader.compile_either(checked)
     pddl, parsing_functions, parse_error = _fd()
     try:
@@ -385,4 +477,32 @@ def load_task(domain_file: str | Path, problem_file: str | Path) -> PlanningTask
         planner_problem=(to_text(compiled.problem_expr) + "\n"
                          if compiled.either_predicates else ""),
         _fd_task=fd_task,
+        _checked_domain=(checked.domain, checked.domain_expr),
+        _goal_expr=goal_section.items[1],
+        _planner_exprs=(compiled.domain_expr, compiled.problem_expr),
     )
+
+
+def _condition(cond: Any, either: Mapping[str, tuple[str, ...]]) -> Condition:
+    """A Fast Downward condition as a typed :class:`Condition`."""
+    pddl, _, _ = _fd()
+    if isinstance(cond, pddl.Truth):
+        return Condition("true")
+    if isinstance(cond, pddl.Falsity):
+        return Condition("false")
+    if isinstance(cond, pddl.Literal):
+        if cond.predicate in either:  # a type guard of a quantified variable
+            return Condition("true")
+        return Condition("literal", literal=Literal(
+            Atom(cond.predicate, tuple(cond.args)), not cond.negated))
+    kind = {pddl.Conjunction: "and", pddl.Disjunction: "or",
+            pddl.UniversalCondition: "forall", pddl.ExistentialCondition: "exists"}.get(
+                type(cond))
+    if kind is None:
+        raise TypeError(f"unexpected condition {cond!r}")  # pragma: no cover
+    parameters = tuple((p.name, _type_str(p.type_name))
+                       for p in getattr(cond, "parameters", ()))
+    parts = [part for part in cond.parts  # without the type guards
+             if not (isinstance(part, pddl.Literal) and part.predicate in either)]
+    return Condition(kind, tuple(_condition(part, either) for part in parts),
+                     parameters=parameters)

@@ -12,6 +12,7 @@ Fast Downward's parser and to the planners.
 
 from __future__ import annotations
 
+import copy
 import difflib
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
@@ -820,12 +821,24 @@ def read(domain_file: Path, problem_file: Path) -> ReadResult:
     """Positional checks of a domain and a problem file (see module docstring)."""
     domain_expr = parse(read_text(domain_file), domain_file)
     problem_expr = parse(read_text(problem_file), problem_file)
-    domain, domain_norm, domain_warnings = check_domain(domain_expr, domain_file)
+    return check(domain_expr, problem_expr, domain_file, problem_file)
+
+
+def check(domain_expr: SList, problem_expr: SList, domain_file: Path, problem_file: Path,
+          domain: tuple[DomainInfo, SList] | None = None) -> ReadResult:
+    """The checks of :func:`read` on expressions held in memory (a rewritten task); the
+    files name where errors are reported. ``domain``, when given, is the already checked
+    domain (its info and normalised expression): only the problem is checked."""
+    if domain is None:
+        info, domain_norm, domain_warnings = check_domain(domain_expr, domain_file)
+    else:
+        # a copy: compiling (either ...) types adds to the expression's sections
+        info, domain_norm, domain_warnings = domain[0], copy.deepcopy(domain[1]), []
     objects, problem_norm, problem_name, problem_warnings = check_problem(
-        problem_expr, problem_file, domain
+        problem_expr, problem_file, info
     )
     return ReadResult(
-        domain=domain,
+        domain=info,
         objects=objects,
         domain_expr=domain_norm,
         problem_expr=problem_norm,

@@ -91,9 +91,7 @@ def parse(text: str, file: str | Path) -> SList:
     Raises :class:`InputError` naming the line, column and offending token for unbalanced
     parentheses, text outside the top-level list, non-ASCII characters and too-deep nesting.
     """
-    stack: list[SList] = []
-    result: SList | None = None
-    closed_at = (0, 0)
+    reader = _Reader(file)
     line_no = 0
     for line_no, line in enumerate(text.splitlines(), start=1):
         line = line.split(";", 1)[0]
@@ -111,88 +109,116 @@ def parse(text: str, file: str | Path) -> SList:
                     hint="replace it with a plain space",
                 )
             if char == "(":
-                if result is not None:
-                    raise InputError(
-                        "text after the end of the definition, which closed at "
-                        f"line {closed_at[0]} column {closed_at[1]}",
-                        file=file,
-                        line=line_no,
-                        column=col + 1,
-                        hint="one ')' too many before that point closes (define ...) early",
-                    )
-                if len(stack) >= MAX_DEPTH:
-                    raise InputError(
-                        f"parentheses nested deeper than {MAX_DEPTH} levels",
-                        file=file,
-                        line=line_no,
-                        column=col + 1,
-                        hint="a missing ')' earlier in the file causes this too",
-                    )
-                stack.append(SList([], line_no, col + 1))
+                reader.open(line_no, col + 1)
                 col += 1
-                continue
-            if char == ")":
-                if not stack:
-                    raise InputError(
-                        "unexpected ')'",
-                        file=file,
-                        line=line_no,
-                        column=col + 1,
-                        hint="there is one ')' too many before this point",
-                    )
-                done = stack.pop()
-                if stack:
-                    stack[-1].items.append(done)
-                else:
-                    result = done
-                    closed_at = (line_no, col + 1)
+            elif char == ")":
+                reader.close(line_no, col + 1)
                 col += 1
-                continue
-            start = col
-            # '?' starts a variable even when glued to the previous token, as in FF.
-            while col < length and not line[col].isspace() and line[col] not in "();":
-                col += 1
-                if col < length and line[col] == "?":
-                    break
-            raw = line[start:col]
-            if not raw.isascii():
-                # Fast Downward's tokenizer refuses any non-ASCII character outside comments.
-                bad = next(i for i, c in enumerate(raw) if not c.isascii())
-                raise InputError(
-                    f"non-ASCII character {raw[bad]!r} in '{raw}': the planner takes ASCII "
-                    "names only",
-                    file=file,
-                    line=line_no,
-                    column=start + bad + 1,
-                    hint="rename it with ASCII letters, digits, '-' or '_'; other text may "
-                    "go after ';' (a comment)",
-                )
-            symbol = Symbol(raw.lower(), raw, line_no, start + 1)
-            if not stack:
-                where = (f", which closed at line {closed_at[0]} column {closed_at[1]}"
-                         if result is not None else "")
-                raise InputError(
-                    f"unexpected token '{raw}' outside the definition{where}",
-                    file=file,
-                    line=line_no,
-                    column=start + 1,
-                    hint="the file must start with '(define'",
-                )
-            stack[-1].items.append(symbol)
-    if stack:
-        opened = stack[-1]
-        raise InputError(
-            f"missing ')': the '(' opened here is never closed (end of file at line {line_no})",
-            file=file,
-            line=opened.line,
-            column=opened.column,
-            hint="add the closing parenthesis",
-        )
-    if result is None:
-        raise InputError(
-            "the file is empty (no PDDL definition)",
-            file=file,
-            line=1,
-            hint="a PDDL file starts with '(define (domain NAME)' or '(define (problem NAME)'",
-        )
-    return result
+            else:
+                col = reader.symbol(line, line_no, col)
+    return reader.finish(line_no)
+
+
+class _Reader:
+    """The state of :func:`parse`: the lists open, and the top-level list once closed."""
+
+    def __init__(self, file: str | Path) -> None:
+        self.file = file
+        self.stack: list[SList] = []
+        self.result: SList | None = None
+        self.closed_at = (0, 0)
+
+    def open(self, line_no: int, column: int) -> None:
+        if self.result is not None:
+            raise InputError(
+                "text after the end of the definition, which closed at "
+                f"line {self.closed_at[0]} column {self.closed_at[1]}",
+                file=self.file,
+                line=line_no,
+                column=column,
+                hint="one ')' too many before that point closes (define ...) early",
+            )
+        if len(self.stack) >= MAX_DEPTH:
+            raise InputError(
+                f"parentheses nested deeper than {MAX_DEPTH} levels",
+                file=self.file,
+                line=line_no,
+                column=column,
+                hint="a missing ')' earlier in the file causes this too",
+            )
+        self.stack.append(SList([], line_no, column))
+
+    def close(self, line_no: int, column: int) -> None:
+        stack = self.stack
+        if not stack:
+            raise InputError(
+                "unexpected ')'",
+                file=self.file,
+                line=line_no,
+                column=column,
+                hint="there is one ')' too many before this point",
+            )
+        done = stack.pop()
+        if stack:
+            stack[-1].items.append(done)
+        else:
+            self.result = done
+            self.closed_at = (line_no, column)
+
+    def symbol(self, line: str, line_no: int, col: int) -> int:
+        """Read the token starting at ``col``; the column after it."""
+        start = col
+        length = len(line)
+        # '?' starts a variable even when glued to the previous token, as in FF.
+        while col < length and not line[col].isspace() and line[col] not in "();":
+            col += 1
+            if col < length and line[col] == "?":
+                break
+        raw = line[start:col]
+        if not raw.isascii():
+            # Fast Downward's tokenizer refuses any non-ASCII character outside comments.
+            bad = next(i for i, c in enumerate(raw) if not c.isascii())
+            raise InputError(
+                f"non-ASCII character {raw[bad]!r} in '{raw}': the planner takes ASCII "
+                "names only",
+                file=self.file,
+                line=line_no,
+                column=start + bad + 1,
+                hint="rename it with ASCII letters, digits, '-' or '_'; other text may "
+                "go after ';' (a comment)",
+            )
+        symbol = Symbol(raw.lower(), raw, line_no, start + 1)
+        if not self.stack:
+            where = (f", which closed at line {self.closed_at[0]} column {self.closed_at[1]}"
+                     if self.result is not None else "")
+            raise InputError(
+                f"unexpected token '{raw}' outside the definition{where}",
+                file=self.file,
+                line=line_no,
+                column=start + 1,
+                hint="the file must start with '(define'",
+            )
+        self.stack[-1].items.append(symbol)
+        return col
+
+    def finish(self, line_no: int) -> SList:
+        """The top-level list, at the end of the text (``line_no``: its last line)."""
+        if self.stack:
+            opened = self.stack[-1]
+            raise InputError(
+                f"missing ')': the '(' opened here is never closed (end of file at line "
+                f"{line_no})",
+                file=self.file,
+                line=opened.line,
+                column=opened.column,
+                hint="add the closing parenthesis",
+            )
+        if self.result is None:
+            raise InputError(
+                "the file is empty (no PDDL definition)",
+                file=self.file,
+                line=1,
+                hint="a PDDL file starts with '(define (domain NAME)' or '(define (problem "
+                "NAME)'",
+            )
+        return self.result

@@ -7,11 +7,10 @@ sorted.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections import defaultdict
 from pathlib import Path
 
+from tampbt.atomic import write_text_atomic
 from tampbt.task.model import State
 from tampbt.task.problem import PlanningTask
 
@@ -47,8 +46,4 @@ def write_problem(task: PlanningTask, init: State, path: str | Path, goal: str |
     target = Path(path)
     text = problem_text(task, init, goal=goal, comment=comment)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".tmp-", suffix=".pddl")
-    with os.fdopen(fd, "w") as handle:
-        handle.write(text)
-    os.replace(tmp, target)
-    return target
+    return write_text_atomic(target, text)

@@ -26,7 +26,7 @@ from tampbt.geometry.scene import BASE_JOINTS, RobotSpec
 if TYPE_CHECKING:
     import yourdfpy
 
-__all__ = ["BulletBody", "BulletModel", "LinkVisual", "RobotModel", "load_urdf", "resolve_mesh_path",
+__all__ = ["BulletBody", "BulletModel", "LinkVisual", "UrdfKinematics", "load_urdf", "resolve_mesh_path",
            "robot_model", "rows_to_points"]
 
 
@@ -131,7 +131,7 @@ class _Kinematics:
         return np.array(points).reshape(-1, 3)
 
 
-class RobotModel(_Kinematics):
+class UrdfKinematics(_Kinematics):
     """Forward kinematics of a URDF robot through yourdfpy (no meshes loaded: fast to
     make)."""
 
@@ -291,15 +291,15 @@ def _disconnect(p: object, client: int) -> None:
         p.disconnect(physicsClientId=client)  # type: ignore[attr-defined]
 
 
-def robot_model(robot: RobotSpec) -> RobotModel | BulletModel:
+def robot_model(robot: RobotSpec) -> UrdfKinematics | BulletModel:
     """The view's kinematics of ``robot``: yourdfpy for a URDF, pybullet otherwise (an
     SDF model); an :class:`InputError` when neither reads it."""
     if Path(robot.urdf).suffix.lower() == ".urdf":
-        return RobotModel(robot)
+        return UrdfKinematics(robot)
     return BulletModel(robot)
 
 
-def rows_to_points(model: RobotModel | BulletModel, names: Sequence[str],
+def rows_to_points(model: UrdfKinematics | BulletModel, names: Sequence[str],
                    rows: Sequence[Sequence[float | None]], current: Sequence[float],
                    base: Sequence[float] | None, fingers: Mapping[str, float] | None = None
                    ) -> np.ndarray:

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from tampbt.execution.observe import RunObserver
-from tampbt.execution.perturb import Perturbation
+from tampbt.execution.perturbations import PERTURBATIONS, Perturbation
 
 if TYPE_CHECKING:
     import viser
@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     from tampbt.execution.runner import RunResult
     from tampbt.robot.backend import RobotBackend
     from tampbt.view.diagram import NodeRow
-    from tampbt.view.kinematics import BulletModel, RobotModel
+    from tampbt.view.kinematics import BulletModel, UrdfKinematics
     from tampbt.view.page import RunPage
 
 __all__ = ["BUTTONS", "BUTTON_ROWS", "FRAME_HZ", "TREE_HZ", "LiveView"]
@@ -43,14 +43,14 @@ TREE_HZ = 3.0
 FRAME_HZ = 12.0
 """The 3D scene and status line are updated at most this often (wall clock): smooth to
 look at, and a browser drawing WebGL in software keeps up."""
-BUTTONS = (("nudge", "nudge", None), ("relocate", "relocate", None),
-           ("remove", "remove", None), ("drop", "drop", None),
-           ("obstacle", "obstacle", None), ("obstacle:ahead", "obstacle", "ahead"),
-           ("goal", "goal", None))
-"""(button label, perturbation kind, target) of each perturbation button."""
-BUTTON_ROWS = (("perturb", ("nudge", "relocate", "remove", "drop")),
-               ("", ("obstacle", "obstacle:ahead", "goal")))
-"""The buttons as the page lays them out, in rows."""
+BUTTONS = tuple((name, k.kind, k.variant) for name, k in PERTURBATIONS.items())
+"""(button label, perturbation kind, variant) of each perturbation button: one per
+registry entry, labelled with its name."""
+_PER_ROW = 4
+BUTTON_ROWS = tuple(("perturb" if i == 0 else "", tuple(label for label, _, _ in
+                                                          BUTTONS[i:i + _PER_ROW]))
+                    for i in range(0, len(BUTTONS), _PER_ROW))
+"""The buttons as the page lays them out, in rows of four."""
 SPEEDS = ("0.25x", "0.5x", "1x", "2x", "4x")
 _CATCH_UP_S = 0.5  # behind the wall clock by more than this (a replanning): start afresh
 
@@ -116,7 +116,7 @@ class LiveView(RunObserver):
         self._requests: queue.Queue[Perturbation] = queue.Queue()
         self._events: list[dict] = []
         self._backend: RobotBackend | None = None
-        self._model: RobotModel | BulletModel | None = None
+        self._model: UrdfKinematics | BulletModel | None = None
         self._painter: _TreePainter | None = None
         self._rows: list[NodeRow] = []
         self._steps: list[str] = []
@@ -193,11 +193,11 @@ class LiveView(RunObserver):
     def _asker(self, buttons: viser.GuiButtonGroupHandle) -> Callable[[object], None]:
         """A button row's callback: queue the clicked perturbation for the runner's next
         tick."""
-        kinds = {label: (kind, target) for label, kind, target in BUTTONS}
+        kinds = {label: (kind, variant) for label, kind, variant in BUTTONS}
 
         def ask(_event: object) -> None:
-            kind, target = kinds[str(buttons.value)]
-            self._requests.put(Perturbation(kind, target, at=0.0))
+            kind, variant = kinds[str(buttons.value)]
+            self._requests.put(Perturbation(kind, at=0.0, variant=variant))
         return ask
 
     def tree_changed(self, tree: Tree, ctx: ExecutionContext) -> None:

@@ -31,7 +31,7 @@ from tampbt.view.page import Frame, RunPage
 if TYPE_CHECKING:
     import viser
 
-    from tampbt.view.kinematics import BulletModel, RobotModel
+    from tampbt.view.kinematics import BulletModel, UrdfKinematics
 
 __all__ = ["Recording", "ReplayView", "load_recording"]
 
@@ -73,7 +73,7 @@ class Recording:
         self.names: list[str] = list(header["names"])
         self.fingers: list[str] = list(header.get("fingers", []))
         self._traces: dict[int, tuple[list[float], list[tuple[int, str]]]] = {}
-        self._model: RobotModel | BulletModel | None = None
+        self._model: UrdfKinematics | BulletModel | None = None
         self._unreadable = False  # a robot file the view cannot read: no paths
         self._points: dict[int, np.ndarray] = {}
 

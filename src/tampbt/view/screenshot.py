@@ -19,6 +19,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from tampbt.atomic import write_bytes_atomic
 from tampbt.errors import ExecutionError, UsageError
 
 if TYPE_CHECKING:
@@ -195,12 +196,5 @@ def page_screenshot(url: str, out_png: str | Path, width: int = 1280, height: in
         raise ExecutionError(f"headless Chromium gave up on the page: {first}",
                              hint="the machine may be too busy to draw WebGL without a "
                              "GPU; try again, or a smaller size") from None
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(png)
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_bytes_atomic(out, png)
     return out

@@ -47,7 +47,7 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
         goal[arm] = values
     motion = tools.connect(action, "arm", g.q, goal)
     g.q = goal
-    return ActionSolution(index=index, action=str(action), kind="arm", object=None,
+    return ActionSolution(index=index, action=action, kind="arm", object=None,
                           region=None, grasp=None, grasp_pose=None, nominal_pose=None,
                           motions=(motion,))
 

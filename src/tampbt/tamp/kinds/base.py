@@ -296,10 +296,24 @@ class Kind:
     template: str
     tests: tuple[PredicateTestSpec, ...] = ()
     doc: str = ""
+    grasps: bool = False
+    """Its steps close the gripper on their object (the robot holds it afterwards)."""
+    releases: bool = False
+    """Its steps open the gripper and let their object go."""
+    drives_base: bool = False
+    """Its steps may drive the mobile base."""
+    steps: tuple[Any, ...] = ()
+    """A user-defined kind's primitives (:class:`~tampbt.tamp.kinds.custom.Primitive`), in
+    order; empty for a built-in kind."""
 
     @property
     def roles(self) -> tuple[str, ...]:
         return (*self.required, *self.optional)
+
+    @property
+    def uses_gripper(self) -> bool:
+        """Whether its steps close or open the gripper (they need a robot that has one)."""
+        return self.grasps or self.releases
 
 
 def no_attributes(r: ElementReader, node: XmlNode) -> None:

@@ -93,7 +93,7 @@ def pick(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
         world.attach(label, held)
         g.q, g.held, g.grasp = goal, label, held
         return ActionSolution(
-            index=index, action=str(action), kind="pick", object=label, region=None,
+            index=index, action=action, kind="pick", object=label, region=None, grasps=label,
             grasp=grasp.name, grasp_pose=held, nominal_pose=object_pose,
             motions=(drive, Motion("close", "gripper", None)))
     details = f" ({'; '.join(failures)})" if failures else ""
@@ -153,8 +153,8 @@ def place(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[s
             placed = world.object_pose(label)
             g.poses[label], g.held, g.grasp, g.q = placed, None, None, goal
             return ActionSolution(
-                index=index, action=str(action), kind="place", object=label,
-                region=region.name, grasp=None, grasp_pose=None, nominal_pose=placed,
+                index=index, action=action, kind="place", object=label,
+                releases=label, releases_into=region.name, region=region.name, grasp=None, grasp_pose=None, nominal_pose=placed,
                 motions=(transport, Motion("open", "gripper", None)))
     world.set_configuration(start)
     raise ActionInfeasible(

@@ -129,9 +129,12 @@ def parse_kind(r: ElementReader, node: XmlNode, taken: set[str]) -> Kind:
         return plan_primitives(tools, index, action, values, geometry, g, name, steps,
                                template)
 
+    commands = {p.values.get("command") for p in steps if p.op == "gripper"}
     return Kind(name=name, required=roles, optional=(), attributes=(),
                 parse=lambda _r, _n: {}, plan=planner, template=template,
-                doc=" ".join(p.op for p in steps))
+                doc=" ".join(p.op for p in steps), grasps="close" in commands,
+                releases="open" in commands, drives_base=any(p.op == "drive" for p in steps),
+                steps=steps)
 
 
 def _primitive(r: ElementReader, node: XmlNode, roles: tuple[str, ...], index: int
@@ -198,7 +201,7 @@ def plan_primitives(tools: MotionTools, index: int, action: GroundAction,
                     kind: str, steps: tuple[Primitive, ...], template: str
                     ) -> ActionSolution:
     """The motions of a user-defined kind's primitives, planned in order from ``g``."""
-    from tampbt.tamp.solution import ActionSolution, Motion
+    from tampbt.tamp.solution import ActionSolution, Motion, gripper_handling
 
     problem, world = tools.problem, tools.world
     label = problem.scene_label(roles["object"]) if "object" in roles else None
@@ -249,9 +252,13 @@ def plan_primitives(tools: MotionTools, index: int, action: GroundAction,
         elif step.op == "wait":
             motions.append(tools.hold(step.name, g.q, v["seconds"]))
         world.set_configuration(g.q)
-    return ActionSolution(index=index, action=str(action), kind=kind, object=label,
+    drives = [roles[s.values["to"]] for s in steps if s.op == "drive"]
+    grasps, releases, releases_into = gripper_handling(motions, label, region)
+    return ActionSolution(index=index, action=action, kind=kind, object=label,
                           region=region, grasp=None, grasp_pose=None, nominal_pose=None,
-                          motions=tuple(motions), template=template)
+                          motions=tuple(motions), template=template,
+                          grasps=grasps, releases=releases, releases_into=releases_into,
+                          base_goal=problem.base_region(drives[-1]) if drives else None)
 
 
 def _frame(tools: MotionTools, action: GroundAction, roles: Mapping[str, str],

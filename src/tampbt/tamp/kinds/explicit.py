@@ -50,6 +50,10 @@ class ConfiguredAction:
     after: tuple[float, ...] | str | None = None  # "home" or joint values
     base: tuple[float, float, float] | None = None
     line: int | None = None
+    planned_for: Pose | None = None
+    """What the configurations were made for, when it is not the scene's start: the
+    object's pose (pick) or the grasp (place) the action was first planned with (a run's
+    record writes it, so that planning the record carries them along as the run did)."""
 
 
 @dataclass(frozen=True)
@@ -69,7 +73,8 @@ def parse_configurations(r: ElementReader, node: XmlNode) -> Configurations:
     r.check(node, ["only"], ["configured"])
     found: dict[str, ConfiguredAction] = {}
     for child in node.children:
-        r.check(child, ["action", "configuration", "pre", "after", "base"], required=["action"])
+        r.check(child, ["action", "configuration", "pre", "after", "base", "planned_for"],
+                required=["action"])
         try:
             action = GroundAction.parse(child.attrib["action"].lower())
         except ValueError:
@@ -88,9 +93,12 @@ def parse_configurations(r: ElementReader, node: XmlNode) -> Configurations:
         elif "after" in child.attrib:
             after = values("after")
         base = r.floats(child, "base", 3, bound=1000.0) if "base" in child.attrib else None
+        planned = (r.floats(child, "planned_for", 7, bound=1000.0)
+                   if "planned_for" in child.attrib else None)
         configured = ConfiguredAction(
             action, values("configuration"), values("pre"), after,
-            None if base is None else (base[0], base[1], base[2]), child.line)
+            None if base is None else (base[0], base[1], base[2]), child.line,
+            None if planned is None else Pose.of(planned[:3], planned[3:]))
         if configured.configuration is None and configured.base is None:
             raise r.error(child, f"{action}: give configuration= (arm joints) or base= "
                           "(x y yaw)")
@@ -149,7 +157,7 @@ def _plan_through(tools: MotionTools, index: int, action: GroundAction, kind: st
                   roles: dict[str, str], configured: ConfiguredAction, g: MotionState
                   ) -> ActionSolution:
     """The motions through ``configured``'s configurations."""
-    from tampbt.tamp.solution import ActionSolution, Motion
+    from tampbt.tamp.solution import ActionSolution, Motion, gripper_handling
 
     problem, world = tools.problem, tools.world
     arm = world.group_indices("arm")
@@ -211,11 +219,14 @@ def _plan_through(tools: MotionTools, index: int, action: GroundAction, kind: st
         arm_to(configured.after, "after")
     if kind == "move":
         region = problem.base_region(roles["to"]) if "to" in roles else None
-    return ActionSolution(index=index, action=str(action), kind=kind, object=label,
+    grasps, releases, releases_into = gripper_handling(motions, label, region)
+    return ActionSolution(index=index, action=action, kind=kind, object=label,
                           region=region, grasp="configured" if grasp_pose else None,
                           grasp_pose=grasp_pose, nominal_pose=nominal,
                           motions=tuple(motions),
-                          template=problem.kind_template(kind))
+                          template=problem.kind_template(kind),
+                          grasps=grasps, releases=releases, releases_into=releases_into,
+                          base_goal=region if kind == "move" else None)
 
 
 MOVED_M, MOVED_RAD = 1e-3, 1e-2

@@ -64,9 +64,9 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
     problem, world = tools.problem, tools.world
     region_name = problem.base_region(roles["to"])
     if world.spec.mobile_base is None:
-        return ActionSolution(index=index, action=str(action), kind="move", object=None,
+        return ActionSolution(index=index, action=action, kind="move", object=None,
                               region=region_name, grasp=None, grasp_pose=None,
-                              nominal_pose=None, motions=())
+                              nominal_pose=None, motions=(), base_goal=region_name)
     if region_name is None:
         raise ActionInfeasible(action, f"region {roles['to']} has no base region")
     region = scene_region(problem.scene, region_name, g.poses)
@@ -79,9 +79,9 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
     motions.append(tools.connect(action, "drive", g.q, goal, group="base"))
     g.q = goal
     world.set_configuration(goal)
-    return ActionSolution(index=index, action=str(action), kind="move", object=None,
+    return ActionSolution(index=index, action=action, kind="move", object=None,
                           region=region_name, grasp=None, grasp_pose=None,
-                          nominal_pose=None, motions=tuple(motions))
+                          nominal_pose=None, motions=tuple(motions), base_goal=region_name)
 
 
 def stow_arm(tools: MotionTools, action: GroundAction, g: MotionState) -> Motion | None:
@@ -107,7 +107,7 @@ def base_goal(x: float, y: float, yaw: float) -> tuple[float, float, float]:
 
 KIND = Kind(
     name="move", required=("to",), optional=("robot", "from"), attributes=(),
-    parse=no_attributes, plan=plan, template="move.xml",
+    parse=no_attributes, plan=plan, template="move.xml", drives_base=True,
     tests=(PredicateTestSpec("robot-at-region", ("robot", "region"), _at_region,
                              "the mobile base stands in the region's base region (always "
                              "true for a fixed base)"),),

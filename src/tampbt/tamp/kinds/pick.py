@@ -159,7 +159,7 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
         g.q, g.held, g.grasp = home, label, grasp.pose
         world.set_configuration(home)
         return ActionSolution(
-            index=index, action=str(action), kind="pick", object=label, region=None,
+            index=index, action=action, kind="pick", object=label, region=None, grasps=label,
             grasp=grasp.name, grasp_pose=grasp.pose, nominal_pose=object_pose,
             motions=(reach, approach, Motion("close", "gripper", None), lift, retreat))
     untried = len(grasps) - search.tried
@@ -177,6 +177,7 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
 KIND = Kind(
     name="pick", required=("object",), optional=("robot", "region"),
     attributes=("grasps", "approach", "lift"), parse=_parse, plan=plan, template="pick.xml",
+    grasps=True,
     tests=(PredicateTestSpec("holding", ("robot", "object"), _holding,
                              "the gripper holds the object"),
            PredicateTestSpec("hand-empty", ("robot",), _hand_empty,

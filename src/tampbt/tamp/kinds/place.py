@@ -215,8 +215,8 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
             g.poses[label], g.held, g.grasp, g.q = placed, None, None, home
             tools.world.set_configuration(home)
             return ActionSolution(
-                index=index, action=str(action), kind="place", object=label,
-                region=region.name, grasp=None, grasp_pose=None, nominal_pose=placed,
+                index=index, action=action, kind="place", object=label,
+                releases=label, releases_into=region.name, region=region.name, grasp=None, grasp_pose=None, nominal_pose=placed,
                 motions=(transport, lower, Motion("open", "gripper", None), lift, retreat))
     hints = []
     if stages and stages["above"] == sum(stages.values()):
@@ -337,6 +337,7 @@ def free_spots(region: Region, footprint: tuple[float, float],
 KIND = Kind(
     name="place", required=("object", "region"), optional=("robot",),
     attributes=("placements", "lift"), parse=_parse, plan=plan, template="place.xml",
+    releases=True,
     tests=(PredicateTestSpec("object-in-region", ("object", "region"), _in_region,
                              "the object's origin is inside the region box (1 cm "
                              "tolerance) and it is not held"),

@@ -1,4 +1,4 @@
-"""Feeding geometric failures back to task planning: forbid grounded actions.
+"""Forbidding ground actions in a task: how geometric failures are fed back to task planning.
 
 Two kinds of forbid, both written into a rewritten task:
 
@@ -21,6 +21,9 @@ Two kinds of forbid, both written into a rewritten task:
   precondition would be split into exponentially many action copies). Fast Downward
   (``ff``, ``lama-first``) reads it; pyperplan (STRIPS) does not: see
   :data:`STATE_FORBID_PLANNERS`.
+
+Both edit the task's checked s-expressions and build the new task in memory
+(:meth:`PlanningTask.with_forbidden` is the entry point); no file is read or written.
 """
 
 from __future__ import annotations
@@ -29,14 +32,13 @@ import contextlib
 import copy
 import io
 import itertools
-import tempfile
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from pathlib import Path
 
-from tampbt.task import Atom, GroundAction, PlanningTask, State, load_task, problem_text
-from tampbt.task.sexpr import SList, Symbol, parse, to_text
+from tampbt.task.model import Atom, GroundAction, State
+from tampbt.task.problem import PlanningTask, atom_expression, problem_expression
+from tampbt.task.sexpr import SExpr, SList, Symbol, to_text
 
 STATE_FORBID_PLANNERS = frozenset({"ff", "lama-first"})
 """Backends that read the state-dependent forbid (derived predicates, negative and
@@ -65,10 +67,9 @@ def allowed_predicate(action_name: str) -> str:
     return f"tampbt-allowed-{action_name}"
 
 
-def forbid_actions(task: PlanningTask, actions: Sequence[GroundAction],
-                   folder: Path | None = None, *, positive: bool = False) -> PlanningTask:
-    """The same task in which ``actions`` can never be applied (its files are written
-    into ``folder``, default a temporary one: the task keeps their text in memory).
+def forbid_actions(task: PlanningTask, actions: Sequence[GroundAction], *,
+                   positive: bool = False) -> PlanningTask:
+    """The same task in which ``actions`` can never be applied (built in memory).
 
     With ``positive`` the task stays STRIPS (for pyperplan): instead of ``(not
     (tampbt-forbidden-pick ...))`` the schema gets ``(tampbt-allowed-pick ?r ?d ?p)`` and
@@ -76,7 +77,7 @@ def forbid_actions(task: PlanningTask, actions: Sequence[GroundAction],
     by_schema: dict[str, list[GroundAction]] = defaultdict(list)
     for action in actions:
         by_schema[action.name].append(action)
-    domain = parse(task.domain_text, str(task.domain_file))
+    domain = task.domain_expression()
     predicate = allowed_predicate if positive else forbidden_predicate
     for item in domain.items:
         if not isinstance(item, SList):
@@ -99,25 +100,26 @@ def forbid_actions(task: PlanningTask, actions: Sequence[GroundAction],
         if not positive and item.head() == ":requirements" and not any(
                 getattr(x, "text", "") == ":negative-preconditions" for x in item.items):
             item.items.append(_symbol(":negative-preconditions"))
-    if folder is None:
-        with tempfile.TemporaryDirectory(prefix="tampbt-forbid-") as tmp:
-            return forbid_actions(task, actions, Path(tmp), positive=positive)
     if positive:
         facts = []
         for name, forbidden in by_schema.items():
             domains = [task.objects_of_type(t) for _, t in task.action_parameters(name)]
             banned = {tuple(a.args) for a in forbidden}
-            facts += [f"    ({predicate(name)} {' '.join(args)})\n"
+            facts += [Atom(predicate(name), args)
                       for args in itertools.product(*domains) if args not in banned]
     else:
-        facts = [f"    ({predicate(a.name)} {' '.join(a.args)})\n" for a in actions]
-    folder.mkdir(parents=True, exist_ok=True)
-    domain_file = folder / "domain.pddl"
-    domain_file.write_text(to_text(domain) + "\n")
-    problem_file = folder / "problem.pddl"
-    problem_file.write_text(problem_text(task, task.init).replace(
-        "  (:init\n", "  (:init\n" + "".join(facts), 1))
-    return load_task(domain_file, problem_file)
+        facts = [Atom(predicate(a.name), a.args) for a in actions]
+    problem = problem_expression(task, task.init)
+    _init_section(problem).items[1:1] = [atom_expression(fact) for fact in facts]
+    return task.rewritten(problem, domain)
+
+
+def _init_section(problem: SList) -> SList:
+    section = next((item for item in problem.items if isinstance(item, SList)
+                    and item.head() == ":init"), None)
+    if section is None:  # load_task's checks make one
+        raise ValueError(f"{problem.line}: no (:init section")
+    return section
 
 
 @dataclass(frozen=True)
@@ -150,12 +152,24 @@ def fluent_atoms(task: PlanningTask) -> frozenset[Atom]:
                      and f.predicate.lower() in declared and not f.predicate.startswith("tampbt-"))
 
 
-def state_literals(state: State, fluents: frozenset[Atom]) -> list[str]:
-    """``state`` described by the fluent atoms: the true ones, then the false ones negated
-    (sorted, so that the same forbids give the same files)."""
+def _described(state: State, fluents: frozenset[Atom]) -> tuple[list[Atom], list[Atom]]:
+    """The fluent atoms true in ``state`` and those false in it, sorted (so that the same
+    forbids give the same planner input)."""
     true = {Atom(a.predicate.lower(), tuple(x.lower() for x in a.args)) for a in state}
-    return ([str(a) for a in sorted(fluents & true)]
-            + [f"(not {a})" for a in sorted(fluents - true)])
+    return sorted(fluents & true), sorted(fluents - true)
+
+
+def state_literals(state: State, fluents: frozenset[Atom]) -> list[str]:
+    """``state`` described by the fluent atoms: the true ones, then the false ones negated."""
+    true, false = _described(state, fluents)
+    return [str(a) for a in true] + [f"(not {a})" for a in false]
+
+
+def state_description(state: State, fluents: frozenset[Atom]) -> list[SExpr]:
+    """:func:`state_literals` as s-expressions."""
+    true, false = _described(state, fluents)
+    return [*map(atom_expression, true),
+            *(SList([_symbol("not"), atom_expression(a)]) for a in false)]
 
 
 def forbid_in_states(task: PlanningTask, static: Sequence[GroundAction],
@@ -178,28 +192,24 @@ def forbid_in_states(task: PlanningTask, static: Sequence[GroundAction],
     # objects as variables bound by the forbid's fact, each state atom's join was tried on
     # every reachable atom of its predicate: forbids x atoms x reachable atoms (31x the
     # unforbidden time on bartender with 40 drinks and 20 forbids, bench/forbid.py).
-    problem = parse(base.planner_problem_text, str(base.problem_file))
+    domain, problem = base.planner_expressions()
     objects = [item for item in problem.items if isinstance(item, SList)
                and item.head() == ":objects"]
     problem.items = [item for item in problem.items if all(item is not o for o in objects)]
-    inits = [item for item in problem.items if isinstance(item, SList)
-             and item.head() == ":init"]
-    if not inits:
-        raise ValueError(f"{base.problem_file}: no (:init section")
-    facts = []
-    derived = []
+    facts: list[SExpr] = []
+    derived: list[SExpr] = []
     for name, entries in by_schema.items():
-        params = [p for p, _ in task.action_parameters(name)]
-        args = " ".join(params)
-        cases = []
+        variables = [_symbol(p) for p, _ in task.action_parameters(name)]
+        cases: list[SExpr] = [_symbol("or")]
         for index, forbid in entries:
             fact = f"{forbidden_predicate(name)}-in-{index}"
             facts.append(SList([_symbol(fact), *map(_symbol, forbid.action.args)]))
-            literals = " ".join(state_literals(forbid.state, fluents))
-            cases.append(f"(and ({fact} {args}) {literals})")
-        derived.append(f"(:derived ({blocked_predicate(name)} {args}) (or {' '.join(cases)}))")
-    inits[0].items[1:1] = facts
-    domain = parse(base.planner_domain_text, str(base.domain_file))
+            cases.append(SList([_symbol("and"), SList([_symbol(fact), *variables]),
+                                *state_description(forbid.state, fluents)]))
+        derived.append(SList([_symbol(":derived"),
+                              SList([_symbol(blocked_predicate(name)), *variables]),
+                              SList(cases)]))
+    _init_section(problem).items[1:1] = facts
     moved = [x for section in objects for x in section.items[1:]]
     constants = [item for item in domain.items if isinstance(item, SList)
                  and item.head() == ":constants"]
@@ -237,11 +247,12 @@ def forbid_in_states(task: PlanningTask, static: Sequence[GroundAction],
                                 ":derived-predicates"):
                 if requirement not in have:
                     item.items.append(_symbol(requirement))
-    text = to_text(domain)
     # the derived predicates go after the predicates' declaration: first action's place
-    at = text.find("(:action")
-    domain_text = text[:at] + "\n  ".join(derived) + "\n  " + text[at:]
-    return replace(base, planner_domain=domain_text, planner_problem=to_text(problem) + "\n")
+    at = next((i for i, item in enumerate(domain.items) if isinstance(item, SList)
+               and item.head() == ":action"), len(domain.items))
+    domain.items[at:at] = derived
+    return replace(base, planner_domain=to_text(domain) + "\n",
+                   planner_problem=to_text(problem) + "\n")
 
 
 def violated(task: PlanningTask, plan: Sequence[GroundAction],
