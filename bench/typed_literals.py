@@ -8,7 +8,7 @@ Cases, each timed per call on the bar task's real plan and generated literals:
   port that parses its literals each tick, as StateHolds did before (its character loop);
 * ``step lookup``: what a running skill node did per tick to find its plan step and the
   step's action (a name table built from every step, the action text split) against
-  its ``step`` port and ``ctx.action`` (the port parsed once, actions typed).
+  its ``step`` port and ``ctx.cursor.action`` (the port parsed once, actions typed).
 
 Before and after are measured alternately ``--rounds`` times, best batch of each kept, so
 that a load change on a shared machine hits both alike. Prints a table (ns per call and
@@ -106,7 +106,7 @@ def main() -> None:
 def measure(ctx: ExecutionContext, seconds: float, rounds: int) -> dict[str, dict]:
     task = ctx.problem.task
     # the longest precondition of the plan's steps, as the generator writes it
-    literals = max((ground_conditions(task, a)[0] for a in ctx.plan), key=len)
+    literals = max((ground_conditions(task, a)[0] for a in ctx.cursor.plan), key=len)
 
     def old_holds(node: TreeNode) -> NodeStatus:
         state = ctx.symbolic_state()
@@ -124,7 +124,7 @@ def measure(ctx: ExecutionContext, seconds: float, rounds: int) -> dict[str, dic
     ctx.tick += 1
     assert before_tree.tick_once() is after_tree.tick_once()  # the same answer
 
-    solution, last = ctx.solution, ctx.solution.steps[-1]
+    solution, last = ctx.cursor.solution, ctx.cursor.solution.steps[-1]
     path = f"ExecuteActionPlan/{last.node_name}/reach"
 
     def old_lookup() -> GroundAction | None:
@@ -142,7 +142,7 @@ def measure(ctx: ExecutionContext, seconds: float, rounds: int) -> dict[str, dic
     port_node = port_tree.nodes[0]
 
     def new_lookup() -> GroundAction | None:
-        return ctx.action(int(port_node.get_input("step")))
+        return ctx.cursor.action(int(port_node.get_input("step")))
 
     assert old_lookup() == new_lookup()
     cases = {"StateHolds": (before_tree.tick_once, after_tree.tick_once),

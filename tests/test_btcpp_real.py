@@ -70,7 +70,8 @@ def test_main_tree_loads_and_ticks(harness: Path, generated: dict[str, Path],
     main = folder / "main.xml"
     # main.xml includes every other tree file of the set, so loading it loads them all
     included = set(re.findall(r'<include path="([^"]+)"', main.read_text()))
-    written = {str(p.relative_to(folder)) for p in folder.rglob("*.xml")} - {"main.xml"}
+    written = {str(p.relative_to(folder)) for p in folder.rglob("*.xml")
+               if p.parent.name != "record"} - {"main.xml"}  # record/: the inputs, no trees
     assert written and included == written, (included, written)
     result = _harness(harness, "tree", main)
     assert result.returncode == 0, result.stdout + result.stderr

@@ -20,7 +20,7 @@ import pytest
 
 from tampbt.bt import NodeStatus, Tree
 from tampbt.bt.btlog import read_btlog
-from tampbt.execution.context import ExecutionContext, ReplanCounts
+from tampbt.execution.context import ExecutionContext, ReplanBudget
 from tampbt.execution.nodes import execution_factory, replan_motion
 from tampbt.execution.observe import RunObserver
 from tampbt.execution.perturb import Perturbation
@@ -54,7 +54,7 @@ def ctx(planned, tmp_path: Path):
     backend = SimBackend(problem.scene, seed=0)
     manager = TampManager(problem, progress=lambda message: None)
     context = ExecutionContext(problem, solution, backend, SimPerception(backend, seed=0),
-                               manager, tmp_path, replans=ReplanCounts(max_motion=10))
+                               manager, tmp_path, replans=ReplanBudget(max_motion=10))
     yield context
     backend.close()
     manager.close()
@@ -108,11 +108,11 @@ def test_the_same_tree_in_a_world_that_holds_the_goal_is_a_success(tmp_path: Pat
 
 # ------------------------------------------------------------------ ReplanMotion
 def test_replan_motion_plans_from_the_perceived_state(ctx: ExecutionContext) -> None:
-    old = ctx.step(1)
+    old = ctx.cursor.step(1)
     assert old.kind == "pick" and old.object == "cube_red" and old.nominal_pose is not None
     moved = _nudge(ctx, "cube_red")
     assert replan_motion(ctx, 1, "pre-condition failed") is NodeStatus.RUNNING
-    assert ctx.failure is None and ctx.escalation is None
+    assert ctx.failure is None and ctx.replans.escalation is None
     assert ctx.replans.motion == 1
     (edit,) = ctx.pending
     assert edit.kind == "replace_step" and edit.from_here
@@ -129,7 +129,7 @@ def test_replan_motion_plans_from_the_perceived_state(ctx: ExecutionContext) -> 
 
 def test_replan_motion_replaces_the_steps_subtree_in_the_running_tree(
         ctx: ExecutionContext, tmp_path: Path) -> None:
-    written = generate_trees(ctx.solution, ctx.problem.task, tmp_path / "bt")
+    written = generate_trees(ctx.cursor.solution, ctx.problem.task, tmp_path / "bt")
     tree = execution_factory(ctx).create_tree_from_file(written.main)
     runner = Runner(ctx.problem, RunOptions(record_dir=tmp_path / "run", snapshots=False))
     _nudge(ctx, "cube_red")
@@ -146,8 +146,8 @@ def test_replan_motion_replaces_the_steps_subtree_in_the_running_tree(
     new_nodes = [n for n in tree.nodes if "/PICK1/" in n.path]
     assert old_nodes and new_nodes
     assert not {id(n) for n in old_nodes} & {id(n) for n in new_nodes}  # all new instances
-    assert ctx.step(1).nominal_pose is not None
-    assert ctx.step(1).nominal_pose.translation_distance(ctx.backend.object_pose("cube_red")
+    assert ctx.cursor.step(1).nominal_pose is not None
+    assert ctx.cursor.step(1).nominal_pose.translation_distance(ctx.backend.object_pose("cube_red")
                                                          ) < 0.005
     # the replaced step goes on to grasp the cube without planning again
     for _ in range(600):

@@ -34,6 +34,7 @@ from tampbt.tamp.config_writer import config_xml, kind_steps
 from tampbt.tamp.kinds.base import Kind
 from tampbt.tamp.manager import solve_tamp
 from tampbt.tamp.problem import load_tamp_problem
+from tampbt.tamp.solution import TampSolution
 
 try:
     from tampbt.scenarios import EXAMPLES
@@ -373,3 +374,37 @@ def test_grasps_of_a_tool_centre_point(tcp: str, tmp_path: Path) -> None:
         assert a.pose.angle_distance(b.pose) < 1e-7  # acos near 1: ulps show as 1e-8
         exact += a == b
     assert exact >= 36
+
+
+# ---------------------------------------------------------------- tampbt plan -o: OUT/record
+@pytest.mark.parametrize("example", ["bar-configured", "tower"])
+def test_plan_writes_a_record_that_reads_back_the_same(example: str, tmp_path: Path) -> None:
+    from conftest import run_cli
+    from tampbt.scenarios import resolve_config
+    from tampbt.task import load_task
+
+    out = tmp_path / "out"
+    planned = run_cli("plan", example, "-o", str(out), "--no-pictures")
+    assert planned.returncode == 0, planned.stderr
+    record = out / "record"
+    assert sorted(p.name for p in record.iterdir()) == sorted(
+        ["domain.pddl", "problem.pddl", "scene.xml", "tamp.xml"])
+    original = load_tamp_problem(resolve_config(example))
+    again = load_tamp_problem(str(record / "tamp.xml"))
+    # the same task (what the planners read), scene and configuration
+    task = load_task(record / "domain.pddl", record / "problem.pddl")
+    assert task.planner_domain_text == original.task.planner_domain_text
+    # the problem as problem_text writes it (objects grouped by type): the same values
+    assert task.objects == original.task.objects and task.init == original.task.init
+    assert task.goal == original.task.goal
+    assert again.task.init == original.task.init and again.task.goal == original.task.goal
+    assert_same(again.scene, original.scene)
+    assert_same(again.config, original.config)
+    # and it plans on its own to the same solution
+    replanned = run_cli("plan", str(record / "tamp.xml"), "-o", str(tmp_path / "again"),
+                        "--no-pictures")
+    assert replanned.returncode == 0, replanned.stderr
+    first = TampSolution.from_json((out / "solution.json").read_text())
+    second = TampSolution.from_json((tmp_path / "again" / "solution.json").read_text())
+    assert second.plan == first.plan
+    assert [s.motions for s in second.steps] == [s.motions for s in first.steps]

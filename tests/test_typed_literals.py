@@ -148,8 +148,8 @@ def _state_holds(tree) -> StateHolds:
 
 
 def test_the_context_reads_the_parsed_plan(ctx: ExecutionContext) -> None:
-    assert ctx.plan is ctx.solution.plan
-    assert ctx.action(2) is ctx.solution.plan[1]
+    assert ctx.cursor.plan is ctx.cursor.solution.plan
+    assert ctx.cursor.action(2) is ctx.cursor.solution.plan[1]
 
 
 @pytest.mark.parametrize(("literals", "status"), [

@@ -99,50 +99,69 @@ def tokenize(source: str) -> list[Token]:
     return tokens
 
 
+_HEX = "0123456789abcdefABCDEF"
+
+
 def _scan_number(s: str, i: int) -> tuple[int, str]:
+    """The end of the number at ``s[i]`` (a digit) and its kind: ``NUM`` (an integer, also
+    hex ``0x1F``), ``REAL`` (a fraction and/or exponent), or ``ERR`` (the number and any
+    name characters glued to it, as BT.CPP's scanner swallows them)."""
     n = len(s)
-
-    def garbage(j: int) -> int:
-        while j < n and (_ident_char(s[j]) or s[j] == "."):
-            j += 1
-        return j
-
     if s[i] == "0" and i + 1 < n and s[i + 1] in "xX":
-        i += 2
-        if i >= n or s[i] not in "0123456789abcdefABCDEF":
-            return garbage(i), "ERR"
-        while i < n and s[i] in "0123456789abcdefABCDEF":
-            i += 1
-        if i < n and (s[i] == "." or _ident_char(s[i])):
-            return garbage(i), "ERR"
-        return i, "NUM"
+        return _scan_hex(s, i + 2)
     real = False
-    while i < n and s[i].isascii() and s[i].isdigit():
-        i += 1
+    i = _digits(s, i)
     if i < n and s[i] == ".":
         if i + 1 < n and s[i + 1] == ".":
             pass  # "65.." is Integer + concat
-        elif i + 1 < n and s[i + 1].isascii() and s[i + 1].isdigit():
+        elif i + 1 < n and _is_digit(s[i + 1]):
             real = True
-            i += 1
-            while i < n and s[i].isascii() and s[i].isdigit():
-                i += 1
+            i = _digits(s, i + 1)
         else:
-            return garbage(i + 1), "ERR"
+            return _garbage(s, i + 1), "ERR"
     if i < n and s[i] in "eE":
         real = True
         i += 1
         if i < n and s[i] in "+-":
             i += 1
-        if i >= n or not (s[i].isascii() and s[i].isdigit()):
+        if i >= n or not _is_digit(s[i]):
             return i, "ERR"
-        while i < n and s[i].isascii() and s[i].isdigit():
-            i += 1
+        i = _digits(s, i)
     if i < n and _ident_start(s[i]):
         while i < n and _ident_char(s[i]):
             i += 1
         return i, "ERR"
     return i, ("REAL" if real else "NUM")
+
+
+def _scan_hex(s: str, i: int) -> tuple[int, str]:
+    """:func:`_scan_number` after ``0x``: hex digits, not followed by ``.`` or a name."""
+    n = len(s)
+    if i >= n or s[i] not in _HEX:
+        return _garbage(s, i), "ERR"
+    while i < n and s[i] in _HEX:
+        i += 1
+    if i < n and (s[i] == "." or _ident_char(s[i])):
+        return _garbage(s, i), "ERR"
+    return i, "NUM"
+
+
+def _is_digit(c: str) -> bool:
+    return c.isascii() and c.isdigit()  # str.isdigit alone takes "²" and other digits
+
+
+def _digits(s: str, i: int) -> int:
+    """The end of the ASCII digits from ``s[i]``."""
+    while i < len(s) and _is_digit(s[i]):
+        i += 1
+    return i
+
+
+def _garbage(s: str, j: int) -> int:
+    """The end of the name characters and dots from ``s[j]``: a bad number's rest."""
+    while j < len(s) and (_ident_char(s[j]) or s[j] == "."):
+        j += 1
+    return j
 
 
 # ------------------------------------------------------------------------------ parser

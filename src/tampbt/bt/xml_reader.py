@@ -58,8 +58,10 @@ def _line(element: ET.Element) -> int | None:
     return getattr(element, "sourceline", None)
 
 
-def parse_xml(text: str | bytes, file: str | None = None) -> ET.Element:
-    """Safely parse XML text into an element tree with line numbers."""
+def parse_bt_xml(text: str | bytes, file: str | None = None) -> ET.Element:
+    """Safely parse behavior-tree XML text into an ``xml.etree`` element with line numbers
+    (``sourceline``), the form BT documents and templates are read from; the scene and
+    configuration readers' :func:`tampbt.xmlfile.parse_xml` gives an ``XmlNode`` instead."""
     parser = _LineParser(text.encode("utf-8") if isinstance(text, str) else text)
     try:
         parser.feed(text)
@@ -94,7 +96,7 @@ class _Reader:
         self.opened = opened
 
     def read(self, text: str | bytes, file: str | None, base_dir: Path) -> Document:
-        root = parse_xml(text, file)
+        root = parse_bt_xml(text, file)
         if root.tag != "root":
             raise InputError("The XML must have a root node called <root>", file=file,
                              line=_line(root))

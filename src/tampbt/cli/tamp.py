@@ -21,6 +21,8 @@ without a feasible motion back to task planning, then writes the behavior trees:
   OUT/actions/*.xml       one Action Level Behavior per action, trajectories encoded
   OUT/solution.json       the TAMP solution (plan, trajectories, grasps, poses, timings)
   OUT/report.md           a plan report to read
+  OUT/record/             what was planned: domain, problem, scene and tamp.xml written from
+                          the values read (tampbt plan OUT/record/tamp.xml plans it again)
   OUT/main.png, OUT/<first pick>.png   diagrams of the main tree and one action tree
 
 CONFIG is a TAMP configuration file (docs/tamp.md), a ktmpb tampconfig (imported into
@@ -68,6 +70,7 @@ def plan(args: argparse.Namespace) -> int:
     from tampbt.generate import generate_text, write_files
     from tampbt.tamp.manager import solve_tamp
     from tampbt.tamp.problem import load_tamp_problem
+    from tampbt.tamp.record import record_texts
     from tampbt.tamp.report import plan_report
 
     progress = Progress(quiet=args.json)
@@ -83,6 +86,10 @@ def plan(args: argparse.Namespace) -> int:
                           format=args.format, templates_dir=args.templates)
     files["solution.json"] = solution.to_json() + "\n"
     files["report.md"] = plan_report(problem, solution)
+    record = record_texts(problem.task, problem.task.init, problem.scene, problem.config,
+                          Path(args.output).resolve() / "record",
+                          comment=f"the problem planned from {config}")
+    files.update({f"record/{name}": text for name, text in record.items()})
     written = write_files(files, args.output)
     pictures = []
     if not args.no_pictures:

@@ -1,15 +1,23 @@
 """What the behavior tree's nodes share at run time: robot, perception, plan, replanning.
 
-One :class:`ExecutionContext` per run. The nodes read the perceived world through it
-(observed once per tick, then cached), and ask it for edits of the running tree
-(ReplanMotion replaces one Action Level Behavior, ReplanTasks the whole tree); the run
-loop applies those edits between ticks, never in the middle of one.
+One :class:`ExecutionContext` per run, composed of parts that each own one kind of
+run-time state and are changed only through their own methods:
+
+* :class:`PlanCursor`: the plan being executed and where execution stands in it;
+* :class:`PerceptionCache`: this tick's observation and the symbolic state read from it;
+* :class:`WorldWatch`: how the perceived world changed over the run (version, stillness);
+* :class:`ReplanBudget`: how often each kind of replanning ran, its bounds, escalation.
+
+The nodes read the perceived world through the context (observed once per tick, then
+cached), and ask it for edits of the running tree (ReplanMotion replaces one Action Level
+Behavior, ReplanTasks the whole tree); the run loop applies those edits between ticks,
+never in the middle of one.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import InitVar, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -41,16 +49,6 @@ SETTLE_TICKS = 2
 """... for this many ticks in a row."""
 SETTLE_MAX_TICKS = 40
 """... or, for a world that keeps moving, this many ticks after the first change."""
-
-
-@dataclass
-class ReplanCounts:
-    """How often each kind of replanning ran, and the bound on each."""
-
-    motion: int = 0
-    task: int = 0
-    max_motion: int = 10
-    max_task: int = 4
 
 
 @dataclass
@@ -95,75 +93,92 @@ class ReplanAttempt:
 
 
 @dataclass
-class ExecutionContext:
-    """Shared run-time state of one execution (see module docstring)."""
+class ReplanBudget:
+    """How often each kind of replanning ran, the bound on each, where the last
+    ReplanMotion started from, and a motion problem handed to task planning.
 
-    problem: TampProblem
-    solution: TampSolution
-    backend: RobotBackend
-    perception: Perception
-    manager: TampManager
-    run_dir: Path
-    replans: ReplanCounts = field(default_factory=ReplanCounts)
-    events: list[RunEvent] = field(default_factory=list)
-    pending: list[TreeEdit] = field(default_factory=list)
+    Written by the replanning code only: ``replan_motion`` and the lookahead
+    (``motion``, ``last_motion``), ``replan_tasks`` (``task``), the Task Level
+    pre-condition and ``replan_motion`` (``escalation``, through
+    :meth:`ExecutionContext.escalate`); :meth:`ExecutionContext.adopt` clears the
+    escalation. The bounds are set once, by whoever makes the context.
+    """
+
+    motion: int = 0
+    task: int = 0
+    max_motion: int = 10
+    max_task: int = 4
+    last_motion: ReplanAttempt | None = None
     escalation: str | None = None  # a motion problem handed to task planning
-    failure: str | None = None  # an unrecoverable reason, once known
-    on_event: Callable[[RunEvent], None] | None = None
-    tick: int = 0
-    current_step: int | None = None  # the plan step the task level found last tick
-    world_version: int = 0  # +1 each time the perceived world changes (see observe)
-    last_motion_replan: ReplanAttempt | None = None
-    decoded: dict[str, Trajectory] = field(default_factory=dict)
-    strategy: str = "trees"  # one of STRATEGIES (open-loop runs never build a context's tree)
-    planned_world: int = 0  # the world version the plan being executed was made in
-    still_ticks: int = 0  # ticks in a row in which no object that is not held moved
-    changed_at_tick: int | None = None  # replan-always: first tick of an unplanned change
-    model: State | None = None  # bookkeeping atoms as the executed steps left them (None: init)
-    hand_closed: bool = False  # the tree's last gripper command was close (it may hold nothing)
-    _observed_tick: int = -1
-    _observation: Observation | None = None
-    _symbolic: State | None = None
-    _robot_at: frozenset[Atom] = frozenset()
-    _reference_poses: dict[str, Pose] | None = None
-    _previous_poses: dict[str, Pose] | None = None
-    monitor: PlanMonitor = field(init=False)
-    step_monitor: StepMonitor = field(init=False)
 
-    def __post_init__(self) -> None:
+    @property
+    def motion_spent(self) -> bool:
+        """Whether the motion replanning bound is reached."""
+        return self.motion >= self.max_motion
+
+    @property
+    def task_spent(self) -> bool:
+        """Whether the task replanning bound is reached."""
+        return self.task >= self.max_task
+
+
+class PlanCursor:
+    """The plan being executed and where execution stands in it.
+
+    Owns the solution, the monitors over its plan (``monitor``: the plan's kernels, where
+    the plan is, which perturbations aim with whatever the strategy, so every strategy
+    meets the same perturbation; ``step_monitor``: what the Task Level pre-condition
+    checks, by strategy), ``current_step`` (the plan step the task level found last) and
+    ``model`` (the bookkeeping atoms as the executed steps left them; None: the initial
+    state). Written by the run loop (:meth:`adopt` after ReplanTasks, through
+    :meth:`ExecutionContext.adopt`; :meth:`replace_step` after ReplanMotion), the Task
+    Level pre-condition (``current_step``) and the motion nodes (``model``, through
+    :meth:`ExecutionContext.step_done`). It reads only the problem's task and
+    configuration, which a run never changes (an added obstacle changes the scene).
+    """
+
+    def __init__(self, problem: TampProblem, solution: TampSolution, literal: bool) -> None:
+        self._problem = problem
+        self._literal = literal
+        self.solution = solution
+        self.current_step: int | None = None
+        self.model: State | None = None
+        self.monitor: PlanMonitor
+        self.step_monitor: StepMonitor
         self._make_monitors()
 
     def _make_monitors(self) -> None:
-        """``monitor``: the plan's kernels (where the plan is: perturbations aim with it,
-        whatever the strategy, so every strategy meets the same perturbation);
-        ``step_monitor``: what the Task Level pre-condition checks, by strategy."""
-        self.monitor = PlanMonitor(self.problem.task, self.plan)
-        if self.strategy == "literal":
-            self.step_monitor = LiteralMonitor(self.problem.task, self.plan,
-                                               self.solution.initial_state,
-                                               frozenset(self.problem.config.predicates))
+        task = self._problem.task
+        self.monitor = PlanMonitor(task, self.plan)
+        if self._literal:
+            self.step_monitor = LiteralMonitor(task, self.plan, self.solution.initial_state,
+                                               frozenset(self._problem.config.predicates))
         else:
             self.step_monitor = self.monitor
 
-    # ------------------------------------------------------------------ plan
     @property
     def plan(self) -> Plan:
         """The plan being executed."""
         return self.solution.plan
 
     def step(self, index: int) -> ActionSolution:
+        """Plan step ``index``'s solution (1-based)."""
         return self.solution.steps[index - 1]
 
     def action(self, index: int) -> GroundAction:
         """Plan step ``index``'s ground action (1-based)."""
         return self.solution.plan[index - 1]
 
+    def executing(self) -> ActionSolution | None:
+        """The plan step being executed (as the task level last found it), or None."""
+        if self.current_step is None or not 1 <= self.current_step <= len(self.solution.steps):
+            return None
+        return self.step(self.current_step)
+
     def adopt(self, solution: TampSolution) -> None:
         """Make ``solution`` the plan being executed (after ReplanTasks)."""
         self.solution = solution
         self._make_monitors()
-        self.escalation = None
-        self.planned_world, self.changed_at_tick = self.world_version, None
         # the new plan starts at its first step (a stale index of the old plan would
         # judge this tick's contacts against the wrong step)
         self.current_step = 1 if solution.steps else None
@@ -175,62 +190,95 @@ class ExecutionContext:
         self.solution = replace(self.solution, steps=tuple(steps))
 
     def step_done(self, index: int) -> None:
-        """Step ``index``'s motions all ran: its effects on the predicates no test perceives
-        (bookkeeping) hold from now on."""
-        self.model = self.problem.advance_model(self.model or self.problem.task.init,
-                                                self.action(index))
+        """Step ``index``'s motions all ran: its effects on the predicates no test
+        perceives (bookkeeping) hold from now on."""
+        self.model = self._problem.advance_model(self.model or self._problem.task.init,
+                                                 self.action(index))
+
+
+def robot_predicates(problem: TampProblem) -> frozenset[str]:
+    """Predicates that say where the robot itself is (robot-at-region tests)."""
+    return frozenset(p for p, t in problem.config.predicates.items()
+                     if t.test == "robot-at-region")
+
+
+class PerceptionCache:
+    """This tick's perception: the observation (perception runs once per tick) and the
+    symbolic state read from it, with ``robot-at`` sticky (while the base drives between
+    regions, in none of them, the robot is still where it last was).
+
+    Written only through :class:`ExecutionContext`: :meth:`take` when a tick's first
+    observation is asked for, :meth:`forget_symbolic` when the plan's model changes.
+    """
+
+    def __init__(self, perception: Perception, robot_predicates: frozenset[str]) -> None:
+        self.perception = perception
+        self.robot_predicates = robot_predicates
+        self._tick = -1
+        self._observation: Observation | None = None
+        self._symbolic: State | None = None
+        self._robot_at: frozenset[Atom] = frozenset()
+
+    def cached(self, tick: int) -> Observation | None:
+        """Tick ``tick``'s observation if it was taken, else None."""
+        return self._observation if self._tick == tick else None
+
+    def take(self, tick: int) -> Observation:
+        """Observe now, as tick ``tick``'s observation."""
+        self._observation = self.perception.observe()
         self._symbolic = None
-
-    @property
-    def robot_predicates(self) -> frozenset[str]:
-        """Predicates that say where the robot itself is (robot-at-region tests)."""
-        return frozenset(p for p, t in self.problem.config.predicates.items()
-                         if t.test == "robot-at-region")
-
-    # ------------------------------------------------------------------ perception
-    def observe(self) -> Observation:
-        """This tick's observation (perception runs once per tick)."""
-        if self._observed_tick != self.tick or self._observation is None:
-            self._observation = self.perception.observe()
-            self._symbolic = None
-            self._observed_tick = self.tick
-            self._note_world_change(self._observation)
-            self._note_stillness(self._observation)
+        self._tick = tick
         return self._observation
 
-    def _note_stillness(self, obs: Observation) -> None:
-        previous, current = self._previous_poses, dict(obs.object_poses)
-        self._previous_poses = current
-        moving = previous is None or set(previous) != set(current) or any(
-            label != obs.held and pose.translation_distance(previous[label]) > SETTLE_M
-            for label, pose in current.items())
-        self.still_ticks = 0 if moving else self.still_ticks + 1
+    def forget_symbolic(self) -> None:
+        """The symbolic state is read again when next asked for (the model changed)."""
+        self._symbolic = None
 
-    def world_settled(self) -> bool:
-        """replan-always, once a change is pending: whether the world has come to rest
-        (no object that is not held moved for SETTLE_TICKS ticks, or SETTLE_MAX_TICKS
-        since the change was first seen), so that one falling object is one replanning,
-        not one per tick."""
-        self.observe()
-        if self.changed_at_tick is None:
-            self.changed_at_tick = self.tick
-        return (self.still_ticks >= SETTLE_TICKS
-                or self.tick - self.changed_at_tick >= SETTLE_MAX_TICKS)
+    def symbolic_state(self, problem: TampProblem, model: State | None) -> State:
+        """The mapped predicates evaluated on the cached observation, the others from
+        ``model`` (None: the initial state); ``robot-at`` sticky (see the class)."""
+        if self._symbolic is None:
+            obs = self._observation
+            assert obs is not None, "take() an observation first"
+            state = problem.symbolic_state(GeometricState(obs.object_poses, obs.held, obs.base),
+                                           previous=model or problem.task.init)
+            at = frozenset(a for a in state.atoms if a.predicate in self.robot_predicates)
+            if self.robot_predicates and not at:
+                state = State(state.atoms | self._robot_at)
+            elif at:
+                self._robot_at = at
+            self._symbolic = state
+        return self._symbolic
 
-    def world_change(self) -> str | None:
-        """Why the world is not the one the plan was made in (its version moved on since
-        the plan was adopted), or None."""
-        self.observe()
-        if self.world_version == self.planned_world:
-            return None
-        return (f"the perceived world changed since the plan was made (world version "
-                f"{self.planned_world} -> {self.world_version}); strategy replan-always "
-                "replans the task")
 
-    def _note_world_change(self, obs: Observation) -> None:
-        """Count a change when an object that is not held appears, disappears or moves
-        more than WORLD_CHANGE_M from where it was at the last change (held objects move
-        with the robot: that is the plan, not a change)."""
+class WorldWatch:
+    """How the perceived world changed over the run.
+
+    Owns ``version`` (+1 each time the perceived world changes: an object that is not
+    held appears, disappears or moves more than WORLD_CHANGE_M from where it was at the
+    last change, or an obstacle is added), ``planned_version`` (the version the plan
+    being executed was made in), and the stillness the replan-always strategy waits for
+    (``still_ticks``, ``changed_at_tick``). Written only through
+    :class:`ExecutionContext`: :meth:`saw` with each tick's new observation,
+    :meth:`count_change` when an obstacle is added, :meth:`plan_adopted` after
+    ReplanTasks, :meth:`settled` when a node waits for rest.
+    """
+
+    def __init__(self) -> None:
+        self.version = 0
+        self.planned_version = 0
+        self.still_ticks = 0  # ticks in a row in which no object that is not held moved
+        self.changed_at_tick: int | None = None  # first tick of an unplanned change
+        self._reference_poses: dict[str, Pose] | None = None  # as at the last change
+        self._previous_poses: dict[str, Pose] | None = None  # as at the last tick
+
+    def saw(self, obs: Observation) -> None:
+        """Take a new observation into account: changes, then stillness."""
+        self._note_change(obs)
+        self._note_stillness(obs)
+
+    def _note_change(self, obs: Observation) -> None:
+        # held objects move with the robot: that is the plan, not a change
         reference = self._reference_poses
         current = dict(obs.object_poses)
         if reference is None:
@@ -240,34 +288,133 @@ class ExecutionContext:
             label != obs.held and pose.translation_distance(reference[label]) > WORLD_CHANGE_M
             for label, pose in current.items())
         if changed:
-            self.world_version += 1
+            self.count_change()
             self._reference_poses = current
         elif obs.held is not None and obs.held in current:
             reference[obs.held] = current[obs.held]
 
+    def _note_stillness(self, obs: Observation) -> None:
+        previous, current = self._previous_poses, dict(obs.object_poses)
+        self._previous_poses = current
+        moving = previous is None or set(previous) != set(current) or any(
+            label != obs.held and pose.translation_distance(previous[label]) > SETTLE_M
+            for label, pose in current.items())
+        self.still_ticks = 0 if moving else self.still_ticks + 1
+
+    def count_change(self) -> None:
+        """The world changed in a way perception may not show (an obstacle added)."""
+        self.version += 1
+
+    def plan_adopted(self) -> None:
+        """A new plan, made in the world as it is now, is being executed."""
+        self.planned_version, self.changed_at_tick = self.version, None
+
+    def settled(self, tick: int) -> bool:
+        """Whether the world has come to rest at ``tick`` (no object that is not held
+        moved for SETTLE_TICKS ticks, or SETTLE_MAX_TICKS since the change was first seen
+        here)."""
+        if self.changed_at_tick is None:
+            self.changed_at_tick = tick
+        return (self.still_ticks >= SETTLE_TICKS
+                or tick - self.changed_at_tick >= SETTLE_MAX_TICKS)
+
+    def change(self) -> str | None:
+        """Why the world is not the one the plan was made in, or None."""
+        if self.version == self.planned_version:
+            return None
+        return (f"the perceived world changed since the plan was made (world version "
+                f"{self.planned_version} -> {self.version}); strategy replan-always "
+                "replans the task")
+
+
+@dataclass
+class ExecutionContext:
+    """Shared run-time state of one execution (see module docstring): the composition
+    root of its parts (``cursor``, ``perceived``, ``watch``, ``replans``) and what no
+    part owns.
+
+    The run loop writes ``tick``, ``pending`` (it drains the edits) and ``on_event``;
+    the replanning nodes append to ``pending``; any code sets ``failure`` (through
+    :meth:`fail`) and adds events (:meth:`note`); the gripper nodes set ``hand_closed``;
+    perturbations change ``problem`` and ``manager`` through :meth:`add_obstacle`.
+    """
+
+    problem: TampProblem
+    solution: InitVar[TampSolution]
+    backend: RobotBackend
+    perception: InitVar[Perception]
+    manager: TampManager
+    run_dir: Path
+    replans: ReplanBudget = field(default_factory=ReplanBudget)
+    events: list[RunEvent] = field(default_factory=list)
+    pending: list[TreeEdit] = field(default_factory=list)
+    failure: str | None = None  # an unrecoverable reason, once known
+    on_event: Callable[[RunEvent], None] | None = None
+    tick: int = 0
+    decoded: dict[str, Trajectory] = field(default_factory=dict)
+    strategy: str = "trees"  # one of STRATEGIES (open-loop runs never build a context's tree)
+    hand_closed: bool = False  # the tree's last gripper command was close (it may hold nothing)
+    cursor: PlanCursor = field(init=False)
+    perceived: PerceptionCache = field(init=False)
+    watch: WorldWatch = field(init=False)
+
+    def __post_init__(self, solution: TampSolution, perception: Perception) -> None:
+        self.cursor = PlanCursor(self.problem, solution, literal=self.strategy == "literal")
+        self.perceived = PerceptionCache(perception, robot_predicates(self.problem))
+        self.watch = WorldWatch()
+
+    # ------------------------------------------------------------------ plan
+    def adopt(self, solution: TampSolution) -> None:
+        """Make ``solution`` the plan being executed (after ReplanTasks): every part
+        starts over on it."""
+        self.cursor.adopt(solution)
+        self.replans.escalation = None
+        self.watch.plan_adopted()
+
+    def step_done(self, index: int) -> None:
+        """Step ``index``'s motions all ran: its bookkeeping effects hold from now on, in
+        the symbolic state too."""
+        self.cursor.step_done(index)
+        self.perceived.forget_symbolic()
+
+    @property
+    def robot_predicates(self) -> frozenset[str]:
+        """Predicates that say where the robot itself is (robot-at-region tests)."""
+        return self.perceived.robot_predicates
+
+    # ------------------------------------------------------------------ perception
+    def observe(self) -> Observation:
+        """This tick's observation (perception runs once per tick; the world watch sees
+        each new one)."""
+        obs = self.perceived.cached(self.tick)
+        if obs is None:
+            obs = self.perceived.take(self.tick)
+            self.watch.saw(obs)
+        return obs
+
+    def world_settled(self) -> bool:
+        """replan-always, once a change is pending: whether the world has come to rest
+        (:meth:`WorldWatch.settled`), so that one falling object is one replanning, not
+        one per tick."""
+        self.observe()
+        return self.watch.settled(self.tick)
+
+    def world_change(self) -> str | None:
+        """Why the world is not the one the plan was made in (its version moved on since
+        the plan was adopted), or None."""
+        self.observe()
+        return self.watch.change()
+
     def geometric_state(self) -> GeometricState:
+        """The perceived object poses, held object and base."""
         obs = self.observe()
         return GeometricState(obs.object_poses, obs.held, obs.base)
 
     def symbolic_state(self) -> State:
-        """The mapped predicates evaluated on what is perceived.
-
-        ``robot-at`` is sticky: while the base drives between regions (in none of them)
-        the robot is still where it last was, as the plan's model has it.
-        """
+        """The mapped predicates evaluated on what is perceived, bookkeeping as the
+        executed steps left it (:meth:`PerceptionCache.symbolic_state`)."""
         self.observe()
-        if self._symbolic is None:
-            state = self.problem.symbolic_state(self.geometric_state(),
-                                                previous=self.model or self.problem.task.init)
-            robot_preds = {p for p, t in self.problem.config.predicates.items()
-                           if t.test == "robot-at-region"}
-            at = frozenset(a for a in state.atoms if a.predicate in robot_preds)
-            if robot_preds and not at:
-                state = State(state.atoms | self._robot_at)
-            elif at:
-                self._robot_at = at
-            self._symbolic = state
-        return self._symbolic
+        return self.perceived.symbolic_state(self.problem, self.cursor.model)
 
     def motion_state(self) -> MotionState:
         """The perceived world as the motion planner needs it."""
@@ -275,7 +422,7 @@ class ExecutionContext:
         grasp = None
         if obs.held is not None:
             held_pose = obs.object_poses.get(obs.held)
-            ee = self._end_effector_pose()
+            ee = self.backend.end_effector_pose()
             if held_pose is not None and ee is not None:
                 grasp = self._planned_grasp(obs.held, held_pose.inverse() @ ee)
         return MotionState(np.asarray(obs.configuration, dtype=float), obs.held, grasp,
@@ -289,7 +436,7 @@ class ExecutionContext:
         planning with that offset puts an open finger inside the object once it is
         released. Within 3 cm and 0.2 rad the planned grasp is the better model.
         """
-        for step in reversed(self.solution.steps):
+        for step in reversed(self.cursor.solution.steps):
             if step.grasps == label and step.grasp_pose is not None:
                 planned = step.grasp_pose
                 if (planned.translation_distance(measured) < 0.03
@@ -297,9 +444,6 @@ class ExecutionContext:
                     return planned
                 break
         return measured
-
-    def _end_effector_pose(self) -> Pose | None:
-        return self.backend.end_effector_pose()
 
     # ------------------------------------------------------------------ the world changes
     def world_control(self) -> WorldControl:
@@ -320,11 +464,23 @@ class ExecutionContext:
         scene = replace(self.problem.scene, obstacles=(*self.problem.scene.obstacles, body))
         self.problem = replace(self.problem, scene=scene)
         self.manager = self.manager.for_scene(self.problem)
-        self.world_version += 1
+        self.watch.count_change()
 
-    # ------------------------------------------------------------------ events
+    # ------------------------------------------------------------------ events, outcome
     def note(self, kind: str, message: str) -> None:
+        """Record a run event (and tell ``on_event``)."""
         event = RunEvent(self.backend.time, kind, message)
         self.events.append(event)
         if self.on_event is not None:
             self.on_event(event)
+
+    def fail(self, reason: str) -> None:
+        """The run cannot go on: ``failure`` says why, and a ``failure`` event."""
+        self.failure = reason
+        self.note("failure", reason)
+
+    def escalate(self, reason: str) -> None:
+        """Hand a motion problem to task planning: the Task Level pre-condition fails
+        with ``reason`` from the next tick on, until a new plan is adopted."""
+        self.replans.escalation = reason
+        self.note("escalate", reason)

@@ -69,7 +69,7 @@ def start_blocked(ctx: ExecutionContext, trajectory: Trajectory) -> str | None:
     """The first collision of ``trajectory``, about to start, in the perceived world;
     checked only once the world changed (the plan was collision-free in the world it was
     made in)."""
-    if not ctx.world_version:
+    if not ctx.watch.version:
         return None
     return path_blocked(ctx, trajectory, ctx.motion_state())
 
@@ -162,22 +162,23 @@ def replan_blocked_later_steps(ctx: ExecutionContext, current: int) -> list[str]
     loop). Counts as one motion replanning; a step with no feasible motion now is left as
     it is (its own pre-condition or motion check replans it, or hands it to task planning,
     when it starts)."""
-    if current < 1 or current >= len(ctx.solution.steps):
+    cursor = ctx.cursor
+    if current < 1 or current >= len(cursor.solution.steps):
         return []
     started = time.perf_counter()
     replanned: list[str] = []
     reasons: list[str] = []
-    state, _ = _after_motions(ctx, ctx.step(current), ctx.motion_state(), check=False)
-    for index in range(current + 1, len(ctx.solution.steps) + 1):
-        step = ctx.step(index)
+    state, _ = _after_motions(ctx, cursor.step(current), ctx.motion_state(), check=False)
+    for index in range(current + 1, len(cursor.solution.steps) + 1):
+        step = cursor.step(index)
         after, blocked = _after_motions(ctx, step, state, check=True)
         if blocked is None:
             state = after
             continue
-        if ctx.replans.motion >= ctx.replans.max_motion:
+        if ctx.replans.motion_spent:
             break  # the step's own checks will meet the bound and say so
         try:
-            new_step, after = ctx.manager.plan_action(index, ctx.action(index), state)
+            new_step, after = ctx.manager.plan_action(index, cursor.action(index), state)
         except (ActionInfeasible, PlanningError) as error:
             ctx.note("lookahead", f"{step.node_name} is blocked ({blocked}) and has no "
                      f"feasible motion from its planned start ({error.message}); it is "

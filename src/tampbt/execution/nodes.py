@@ -75,11 +75,12 @@ class PlanConsistent(ConditionNode, _ContextNode):
         ctx = self.context
         if ctx.strategy == "replan-always":
             return self._replan_always(ctx)
-        if ctx.escalation is not None:
-            self.set_output("reason", ctx.escalation)
+        if ctx.replans.escalation is not None:
+            self.set_output("reason", ctx.replans.escalation)
             return FAILURE
-        check = ctx.step_monitor.current_step(ctx.symbolic_state(), executing=self._last_step,
-                                         free_predicates=ctx.robot_predicates)
+        check = ctx.cursor.step_monitor.current_step(ctx.symbolic_state(),
+                                                     executing=self._last_step,
+                                                     free_predicates=ctx.robot_predicates)
         if check.step is None:
             self.set_output("reason", check.reason)
             return FAILURE
@@ -91,7 +92,7 @@ class PlanConsistent(ConditionNode, _ContextNode):
             elif check.step < self._last_step:
                 ctx.note("back", f"plan step {self._last_step} -> {check.step}: an earlier "
                          "step was undone and is redone")
-        self._last_step = ctx.current_step = check.step
+        self._last_step = ctx.cursor.current_step = check.step
         self.set_output("plan_step", check.step)
         return SUCCESS
 
@@ -102,19 +103,19 @@ class PlanConsistent(ConditionNode, _ContextNode):
         ReplanTasks stops the robot (and waits for the world to come to rest)."""
         last = self._last_step
         changed = ctx.world_change()
-        if ctx.escalation is None and changed is None:
-            check = ctx.step_monitor.current_step(ctx.symbolic_state(), executing=last,
-                                                  free_predicates=ctx.robot_predicates)
+        if ctx.replans.escalation is None and changed is None:
+            check = ctx.cursor.step_monitor.current_step(ctx.symbolic_state(), executing=last,
+                                                         free_predicates=ctx.robot_predicates)
             if check.step is not None and (last is None or 0 <= check.step - last <= 1):
-                self._last_step = ctx.current_step = check.step
+                self._last_step = ctx.cursor.current_step = check.step
                 self.set_output("plan_step", check.step)
                 return SUCCESS
             if check.step is not None:
-                ctx.current_step = check.step  # the step the world is at (a drop: the pick)
-            ctx.escalation = (f"plan step {last} -> {check.step}" if check.step is not None
-                              else check.reason) + "; strategy replan-always replans the task"
-            ctx.note("escalate", ctx.escalation)
-        self.set_output("reason", changed or ctx.escalation)
+                # the step the world is at (a drop: the pick)
+                ctx.cursor.current_step = check.step
+            ctx.escalate((f"plan step {last} -> {check.step}" if check.step is not None
+                          else check.reason) + "; strategy replan-always replans the task")
+        self.set_output("reason", changed or ctx.replans.escalation)
         return FAILURE
 
 
@@ -274,34 +275,31 @@ def replan_motion(ctx: ExecutionContext, index: int, why: str) -> NodeStatus:
     """Plan step ``index`` again and request its subtree's replacement (RUNNING), or
     escalate/fail (FAILURE). Under the replan-always strategy every such request is handed
     to the task level instead (RUNNING: the next tick replans the task)."""
+    replans = ctx.replans
     if ctx.strategy == "replan-always":
-        if ctx.escalation is None:
-            ctx.escalation = f"step {index}: {why}; strategy replan-always replans the task"
-            ctx.note("escalate", ctx.escalation)
+        if replans.escalation is None:
+            ctx.escalate(f"step {index}: {why}; strategy replan-always replans the task")
         return RUNNING
-    if ctx.replans.motion >= ctx.replans.max_motion:
-        ctx.failure = (f"motion replanning bound ({ctx.replans.max_motion}) exceeded at step "
-                       f"{index} ({why})")
-        ctx.note("failure", ctx.failure)
+    if replans.motion_spent:
+        ctx.fail(f"motion replanning bound ({replans.max_motion}) exceeded at step "
+                 f"{index} ({why})")
         return FAILURE
     obs = ctx.observe()
     attempt = ReplanAttempt(index, np.asarray(obs.configuration, dtype=float).copy(),
                             dict(obs.object_poses))
-    if attempt.repeats(ctx.last_motion_replan):
-        ctx.failure = (f"ReplanMotion of step {index} made no progress: {why}, again, right "
-                       "after replanning it from the same configuration in the same world")
-        ctx.note("failure", ctx.failure)
+    if attempt.repeats(replans.last_motion):
+        ctx.fail(f"ReplanMotion of step {index} made no progress: {why}, again, right "
+                 "after replanning it from the same configuration in the same world")
         return FAILURE
-    ctx.last_motion_replan = attempt
-    ctx.replans.motion += 1
-    action = ctx.action(index)
+    replans.last_motion = attempt
+    replans.motion += 1
+    action = ctx.cursor.action(index)
     try:
         step, _ = ctx.manager.plan_action(index, action, ctx.motion_state())
     except (ActionInfeasible, PlanningError) as error:
         # RUNNING, not FAILURE: the task level sees the escalation on the next tick and
         # replans the task, halting this step on the way
-        ctx.escalation = f"{action} has no feasible motion now: {error.message}"
-        ctx.note("escalate", ctx.escalation)
+        ctx.escalate(f"{action} has no feasible motion now: {error.message}")
         return RUNNING
     ctx.note("replan_motion", f"{step.node_name}: {why}; new motions planned in "
              f"{step.plan_time_s * 1000:.0f} ms")
@@ -335,7 +333,7 @@ class ReplanTasks(StatefulActionNode, _ContextNode):
         ctx = self.context
         reason = self.get_input("reason", "") or "the world no longer fits the plan"
         if ctx.strategy == "replan-always":
-            reason = ctx.world_change() or ctx.escalation or reason  # as it is now, at rest
+            reason = ctx.world_change() or ctx.replans.escalation or reason  # as it is now, at rest
         solution = replan_tasks(ctx, reason)
         if solution is None:
             return FAILURE
@@ -366,7 +364,7 @@ class _SkillNode(StatefulActionNode, _ContextNode):
         """The plan step this motion belongs to (its ``step`` port; 0 or absent: none, a
         hand-written tree's motion)."""
         index = int(self.get_input("step", 0) or 0)
-        return index if 0 < index <= len(self.context.solution.steps) else None
+        return index if 0 < index <= len(self.context.cursor.solution.steps) else None
 
     def _recover(self, why: str) -> NodeStatus:
         index = self._step_index()
@@ -413,8 +411,8 @@ class FollowTrajectory(_SkillNode):
     def on_running(self) -> NodeStatus:
         ctx = self.context
         if (self._handle is not None and self._trajectory is not None
-                and self._checked_world != ctx.world_version):
-            self._checked_world = ctx.world_version
+                and self._checked_world != ctx.watch.version):
+            self._checked_world = ctx.watch.version
             state = self._handle.state()
             if state.status is SkillStatus.RUNNING:
                 blocked = remaining_path_blocked(ctx, self._trajectory, state.progress)
@@ -437,7 +435,7 @@ class FollowTrajectory(_SkillNode):
         index = self._step_index()
         if index is None:
             return None
-        step, obs = self.context.step(index), self.context.observe()
+        step, obs = self.context.cursor.step(index), self.context.observe()
         if step.releases is None or obs.held != step.releases:
             return None
         return place_target_moved(self.context, step, obs.object_poses)
@@ -466,7 +464,7 @@ class FollowTrajectory(_SkillNode):
         if moved is not None:
             return self._recover(moved)
         self._handle = self.context.backend.follow_trajectory(trajectory)
-        self._trajectory, self._checked_world = trajectory, self.context.world_version
+        self._trajectory, self._checked_world = trajectory, self.context.watch.version
         return RUNNING
 
 

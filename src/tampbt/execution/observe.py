@@ -29,7 +29,7 @@ class RunObserver:
     """Base class: every hook does nothing; override the ones you need."""
 
     def started(self, ctx: ExecutionContext, backend: RobotBackend) -> None:
-        """The robot backend is up and the plan is known (``ctx.solution``)."""
+        """The robot backend is up and the plan is known (``ctx.cursor.solution``)."""
 
     def tree_changed(self, tree: Tree, ctx: ExecutionContext) -> None:
         """``tree`` is now the tree being ticked (built, or edited in place)."""

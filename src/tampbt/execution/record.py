@@ -53,10 +53,11 @@ def executing_step(tree: Tree, ctx: ExecutionContext) -> int | None:
     task level's current step (None past the plan's end)."""
     from tampbt.bt.shape import running_step
 
-    steps = ctx.solution.steps
+    cursor = ctx.cursor
+    steps = cursor.solution.steps
     step = running_step(tree, [s.node_name for s in steps])
-    if step is None and ctx.current_step is not None and 1 <= ctx.current_step <= len(steps):
-        step = ctx.current_step
+    if step is None and cursor.current_step is not None and 1 <= cursor.current_step <= len(steps):
+        step = cursor.current_step
     return step
 
 
@@ -66,7 +67,7 @@ def path_rows(ctx: ExecutionContext, step: int
     other, over the configuration's names (joints a trajectory lacks stay ``None``)."""
     names = list(ctx.backend.names)
     rows: list[list[float | None]] = []
-    for trajectory in ctx.step(step).trajectories():
+    for trajectory in ctx.cursor.step(step).trajectories():
         columns = [trajectory.joint_names.index(n) if n in trajectory.joint_names else None
                    for n in names]
         positions = trajectory.positions
@@ -106,7 +107,7 @@ class StateRecorder(RunObserver):
                      "names": list(backend.names),
                      "fingers": list(gripper.joints) if gripper else [],
                      "objects": list(backend.object_labels),
-                     "steps": [s.node_name for s in ctx.solution.steps],
+                     "steps": [s.node_name for s in ctx.cursor.solution.steps],
                      "interval": self.interval_s})
         self._state(ctx)
 
@@ -120,7 +121,7 @@ class StateRecorder(RunObserver):
                      "nodes": [row.to_json() for row in tree_shape(tree)],
                      # a new trace segment logs changes only: what runs on at its start
                      "statuses": {str(uid): name for uid, name in statuses_of(tree).items()},
-                     "steps": [s.node_name for s in ctx.solution.steps]})
+                     "steps": [s.node_name for s in ctx.cursor.solution.steps]})
 
     def ticked(self, tree: Tree, status: NodeStatus, ctx: ExecutionContext) -> None:
         from tampbt.bt import NodeStatus
@@ -150,7 +151,7 @@ class StateRecorder(RunObserver):
         backend = self._backend
         assert backend is not None
         self._last_t = backend.time
-        running = ctx.step(step) if step is not None else None
+        running = ctx.cursor.step(step) if step is not None else None
         objects = {}
         for label in backend.object_labels:
             try:
@@ -164,7 +165,7 @@ class StateRecorder(RunObserver):
             "fingers": [round(float(v), 5) for v in backend.gripper_opening()],
             "base": None if base is None else [round(v, 5) for v in base],
             "objects": objects, "held": backend.held_object(),
-            "step": step if running else None, "plan_step": ctx.current_step,
+            "step": step if running else None, "plan_step": ctx.cursor.current_step,
             "node": running.node_name if running else None,
             "action": str(running.action) if running else None,
             "segment": self._segment})

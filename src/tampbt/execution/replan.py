@@ -21,11 +21,10 @@ from tampbt.errors import PlanningError, TampbtError
 from tampbt.execution.context import ExecutionContext
 from tampbt.geometry.regions import region_at
 from tampbt.geometry.scene import Scene
-from tampbt.geometry.scene_writer import scene_xml
 from tampbt.tamp.config import StartState, TampConfig
-from tampbt.tamp.config_writer import config_xml
+from tampbt.tamp.record import RECORD_FILES, record_texts
 from tampbt.tamp.solution import TampSolution
-from tampbt.task import Plan, State, write_problem
+from tampbt.task import Plan, State
 
 
 def lost_goal_objects(ctx: ExecutionContext) -> list[str]:
@@ -51,13 +50,13 @@ def lost_goal_objects(ctx: ExecutionContext) -> list[str]:
 def replan_tasks(ctx: ExecutionContext, reason: str) -> TampSolution | None:
     """A new TAMP solution from the perceived world, or None (``ctx.failure`` says why).
     The solution has an empty plan when the goal already holds."""
-    if ctx.replans.task >= ctx.replans.max_task:
-        ctx.failure = f"task replanning bound ({ctx.replans.max_task}) exceeded ({reason})"
-        ctx.note("failure", ctx.failure)
+    replans = ctx.replans
+    if replans.task_spent:
+        ctx.fail(f"task replanning bound ({replans.max_task}) exceeded ({reason})")
         return None
-    ctx.replans.task += 1
+    replans.task += 1
     ctx.note("replan_tasks", f"replanning the task: {reason}")
-    folder = ctx.run_dir / f"replan-{ctx.replans.task}"
+    folder = ctx.run_dir / f"replan-{replans.task}"
     state = ctx.symbolic_state()
     problem_file = write_record(ctx, folder, state, reason)
     task = ctx.problem.task.with_init(state, problem_file=problem_file)
@@ -66,16 +65,13 @@ def replan_tasks(ctx: ExecutionContext, reason: str) -> TampSolution | None:
         # but the expected one): the empty plan, no planner needed
         ctx.note("replan_tasks", "the goal already holds in the perceived state: "
                  "nothing left to plan")
-        return replace(ctx.solution, plan=Plan(()), steps=(), initial_state=state)
+        return replace(ctx.cursor.solution, plan=Plan(()), steps=(), initial_state=state)
     lost = lost_goal_objects(ctx)
     try:
         solution = ctx.manager.solve_from(task, ctx.motion_state())
     except (PlanningError, TampbtError) as error:
-        if lost:
-            ctx.failure = "goal unreachable: " + "; ".join(lost)
-        else:
-            ctx.failure = f"goal unreachable from the perceived state: {error.message}"
-        ctx.note("failure", ctx.failure)
+        ctx.fail("goal unreachable: " + "; ".join(lost) if lost else
+                 f"goal unreachable from the perceived state: {error.message}")
         return None
     ctx.note("replan_tasks", f"new plan of {len(solution.plan)} actions "
              f"(task {solution.timings['task_s']:.2f} s, motion {solution.timings['motion_s']:.2f} s)")
@@ -95,28 +91,23 @@ def perceived_scene(ctx: ExecutionContext) -> tuple[Scene, tuple[str, ...]]:
 
 
 def write_record(ctx: ExecutionContext, folder: Path, state: State, reason: str) -> Path:
-    """``folder``'s ``problem.pddl``, ``scene.xml`` and ``tamp.xml``: the task from
-    ``state``, the perceived scene and the robot where it is (see the module docstring).
-    Returns the problem file."""
-    folder.mkdir(parents=True, exist_ok=True)
-    when = f"perceived at t={ctx.backend.time:.2f} s"
-    problem_file = write_problem(ctx.problem.task, state, folder / "problem.pddl",
-                                 comment=f"{when}: {reason}")
+    """``folder``'s record (:mod:`tampbt.tamp.record`): the task from ``state``, the
+    perceived scene and the robot where it is (see the module docstring). Returns the
+    problem file."""
     scene, absent = perceived_scene(ctx)
-    scene_file = folder / "scene.xml"
-    write_text_atomic(scene_file, scene_xml(scene, relative_to=folder))
     motion = ctx.motion_state()
     grasp = None if motion.held is None or motion.grasp is None else \
         (*motion.grasp.position, *motion.grasp.quaternion)
     start = StartState(configuration=tuple(float(v) for v in motion.q),
                        held=motion.held if grasp is not None else None, grasp=grasp,
                        absent=absent)
-    # the domain too (as read, in tampbt's layout): the record stands on its own
-    domain_file = write_text_atomic(folder / "domain.pddl", ctx.problem.task.domain_text)
-    text = config_xml(recorded_config(ctx), domain=domain_file,
-                      problem=problem_file, scene=scene_file, relative_to=folder, start=start)
-    write_text_atomic(folder / "tamp.xml", text)
-    return problem_file
+    texts = record_texts(ctx.problem.task, state, scene, recorded_config(ctx), folder,
+                         start=start,
+                         comment=f"perceived at t={ctx.backend.time:.2f} s: {reason}")
+    folder.mkdir(parents=True, exist_ok=True)
+    for name in RECORD_FILES:  # each file whole or not at all
+        write_text_atomic(folder / name, texts[name])
+    return folder / "problem.pddl"
 
 
 def recorded_config(ctx: ExecutionContext) -> TampConfig:

@@ -29,11 +29,11 @@ from tampbt.bt import (
     TreeNode,
 )
 from tampbt.errors import UsageError
-from tampbt.execution.contacts import ContactLog
+from tampbt.execution.contacts import ContactLog, UnplannedContact
 from tampbt.execution.context import (
     STRATEGIES,
     ExecutionContext,
-    ReplanCounts,
+    ReplanBudget,
     RunEvent,
     TreeEdit,
 )
@@ -184,7 +184,7 @@ class Runner:
 
     # ------------------------------------------------------------------ setup
     def _build_tree(self, ctx: ExecutionContext, folder: Path) -> Tree:
-        written = generate_trees(ctx.solution, ctx.problem.task, folder)
+        written = generate_trees(ctx.cursor.solution, ctx.problem.task, folder)
         tree = execution_factory(ctx).create_tree_from_file(written.main)
         self._new_segment(ctx, tree)
         return tree
@@ -231,7 +231,28 @@ class Runner:
             logger.close()
 
     def _run(self) -> RunResult:
+        """Set up, execute, close the backend (however execution ended), then write the
+        result (summary.json) and hand it to the observers."""
         started = time.perf_counter()
+        ctx = self._set_up()
+        run = _Execution(ctx, ctx.backend,
+                         Injector(list(self.options.perturbations), seed=self.options.seed),
+                         started)
+        try:
+            status, verified = self._execute(run)
+        finally:
+            sim_time = run.backend.time
+            run.backend.close()
+            ctx.manager.close()
+        run.records += [_PerturbationRecord(a) for a in run.injector.never_applied(sim_time)]
+        result = self._result(run, status, verified, sim_time)
+        (self.run_dir / "summary.json").write_text(json.dumps(result.to_json(), indent=1))
+        for observer in self.observers:
+            observer.finished(result)
+        return result
+
+    def _set_up(self) -> ExecutionContext:
+        """Plan the task and its motions, start the backend: the run's context."""
         opts = self.options
         if self.backend_factory is make_backend and opts.backend == "ros":
             from tampbt.robot.ros import check_master, require_ros
@@ -250,129 +271,173 @@ class Runner:
                              hint="drop --perturb, or run against tampbt sim-server")
         perception = BackendPerception(backend, position_noise=opts.position_noise,
                                        seed=opts.seed)
-        replans = ReplanCounts(max_motion=opts.max_motion_replans,
+        replans = ReplanBudget(max_motion=opts.max_motion_replans,
                                max_task=opts.max_task_replans)
         ctx = ExecutionContext(self.problem, solution, backend, perception, manager,
                                self.run_dir, replans=replans, strategy=opts.strategy)
         ctx.on_event = self._on_event
-        injector = Injector(list(opts.perturbations), seed=opts.seed)
-        motion_ms: list[float] = []
-        tasks_s: list[float] = []
-        records: list[_PerturbationRecord] = []
-        contacts = ContactLog()
+        return ctx
+
+    def _execute(self, run: _Execution) -> tuple[NodeStatus, bool]:
+        """Execute by the run's strategy, then check the goal in the simulator: the final
+        status and whether the goal holds there. A robot that stops answering ends the
+        execution as a failure, with the reason."""
+        ctx, backend = run.ctx, run.backend
+        for observer in self.observers:
+            observer.started(ctx, backend)
+        self._snapshot(backend, "start")
         try:
-            for observer in self.observers:
-                observer.started(ctx, backend)
-            self._snapshot(backend, "start")
-            try:
-                if opts.strategy == "open-loop":
-                    status = self._open_loop(ctx, backend, injector, records, contacts)
-                else:
-                    tree = self._build_tree(ctx, self.run_dir / "bt")
-                    self.say(f"executing {self.run_dir / 'bt' / 'main.xml'}")
-                    status = NodeStatus.RUNNING
-                    looked_ahead = 0  # the world version the later steps were checked in
-                    while True:
-                        ctx.tick += 1
-                        self._apply_due_perturbations(ctx, backend, injector, records)
-                        before = (replans.motion, replans.task)
-                        t0 = time.perf_counter()
-                        status = tree.tick_once()
-                        spent = time.perf_counter() - t0
-                        if replans.task != before[1]:
-                            tasks_s.append(spent)  # this tick ran ReplanTasks
-                        elif replans.motion != before[0]:
-                            motion_ms.append(spent * 1000)  # this tick ran ReplanMotion
-                        tree = self._apply_edits(ctx, tree)
-                        for observer in self.observers:
-                            observer.ticked(tree, status, ctx)
-                        if status in (NodeStatus.SUCCESS, NodeStatus.FAILURE) or ctx.failure:
-                            break
-                        # replan-always: a change replans the whole task, motions included
-                        if (ctx.world_version != looked_ahead and ctx.current_step is not None
-                                and opts.strategy != "replan-always"):
-                            looked_ahead = ctx.world_version
-                            t0 = time.perf_counter()
-                            if replan_blocked_later_steps(ctx, ctx.current_step):
-                                motion_ms.append((time.perf_counter() - t0) * 1000)
-                                tree = self._apply_edits(ctx, tree)
-                        if before != (replans.motion, replans.task):
-                            for record in records:
-                                if record.applied.changed and record.recovered_at is None:
-                                    record.recovered_at = backend.time
-                            if replans.motion != before[0]:
-                                self._snapshot(backend, f"replan_motion_{replans.motion}")
-                        if backend.time >= opts.max_sim_s:
-                            ctx.failure = f"timed out after {opts.max_sim_s:g} s of simulated time"
-                            break
-                        if time.perf_counter() - started >= opts.max_wall_s:
-                            ctx.failure = f"timed out after {opts.max_wall_s:g} s of wall time"
-                            break
-                        if opts.gif and ctx.tick % 10 == 0:
-                            self._frame(backend)
-                        backend.advance(opts.tick_s)
-                        for episode in contacts.add(_contacts(backend), _executing(ctx),
-                                                    opts.tick_s):
-                            ctx.note("contact", f"unplanned contact: {episode.robot_part} with "
-                                     f"{episode.other} ({episode.depth * 1000:.1f} mm deep)")
-                    tree.halt_tree()
-                    self._close_loggers()
-            except (RobotLost, NodeExecutionError) as error:
-                lost = _robot_lost(error)
-                if lost is None:
-                    raise
-                # the robot or its server stopped answering (inside a node: the engine
-                # wraps what a node raises, the cause is kept)
-                ctx.failure = f"robot lost: {lost.message}"
-                status = NodeStatus.FAILURE
-                self._close_loggers()
-            try:
-                verified = self._goal_in_simulator(ctx, backend)
-            except RobotLost:
-                verified = False
-            self._snapshot(backend, "end")
-            if opts.gif:
-                self._write_gif()
-        finally:
-            sim_time = backend.time
-            backend.close()
-            ctx.manager.close()
-        records += [_PerturbationRecord(a) for a in injector.never_applied(sim_time)]
-        safe = not contacts.episodes
-        ok = status is NodeStatus.SUCCESS and verified and safe
-        if ok:
-            reason = "goal reached and verified in the simulator"
-        elif status is NodeStatus.SUCCESS and verified:
-            first = contacts.episodes[0]
-            reason = (f"goal reached, but unsafe: {len(contacts.episodes)} unplanned "
-                      f"contact(s), first {first.robot_part} with {first.other} at "
-                      f"t={first.start:.2f} s")
-        elif ctx.failure:
-            reason = ctx.failure
-        elif status is NodeStatus.SUCCESS:
-            reason = ("the playback ended" if opts.strategy == "open-loop" else
-                      "the tree succeeded") + " but the simulator's state does not satisfy the goal"
-        else:
-            reason = f"tree ended {status.name}" + (
-                f" after: {ctx.events[-1].message}" if ctx.events else "")
+            if self.options.strategy == "open-loop":
+                status = self._open_loop(run)
+            else:
+                status = self._closed_loop(run)
+        except (RobotLost, NodeExecutionError) as error:
+            lost = _robot_lost(error)
+            if lost is None:
+                raise
+            # the robot or its server stopped answering (inside a node: the engine wraps
+            # what a node raises, the cause is kept)
+            ctx.failure = f"robot lost: {lost.message}"
+            status = NodeStatus.FAILURE
+            self._close_loggers()
+        try:
+            verified = self._goal_in_simulator(ctx, backend)
+        except RobotLost:
+            verified = False
+        self._snapshot(backend, "end")
+        if self.options.gif:
+            self._write_gif()
+        return status, verified
+
+    def _closed_loop(self, run: _Execution) -> NodeStatus:
+        """The generated trees, ticked until they end or a time bound is met: each tick
+        the perturbations that are due, one tick of the tree and its edits, the lookahead
+        over later steps when the world changed, then ``tick_s`` of simulated time."""
+        ctx, opts, replans = run.ctx, self.options, run.ctx.replans
+        tree = self._build_tree(ctx, self.run_dir / "bt")
+        self.say(f"executing {self.run_dir / 'bt' / 'main.xml'}")
+        status = NodeStatus.RUNNING
+        looked_ahead = 0  # the world version the later steps were checked in
+        while True:
+            ctx.tick += 1
+            self._apply_due_perturbations(run)
+            before = (replans.motion, replans.task)
+            tree, status = self._tick(run, tree)
+            if status in (NodeStatus.SUCCESS, NodeStatus.FAILURE) or ctx.failure:
+                break
+            # replan-always: a change replans the whole task, motions included
+            current = ctx.cursor.current_step
+            if (ctx.watch.version != looked_ahead and current is not None
+                    and opts.strategy != "replan-always"):
+                looked_ahead = ctx.watch.version
+                tree = self._look_ahead(run, tree, current)
+            if before != (replans.motion, replans.task):
+                self._replanned(run, motion=replans.motion != before[0])
+            if self._out_of_time(run):
+                break
+            if opts.gif and ctx.tick % 10 == 0:
+                self._frame(run.backend)
+            for episode in self._advance(run, ctx.cursor.executing()):
+                ctx.note("contact", f"unplanned contact: {episode.robot_part} with "
+                         f"{episode.other} ({episode.depth * 1000:.1f} mm deep)")
+        tree.halt_tree()
+        self._close_loggers()
+        return status
+
+    def _tick(self, run: _Execution, tree: Tree) -> tuple[Tree, NodeStatus]:
+        """Tick ``tree`` once (timing the replanning it ran), apply the edits it asked
+        for and tell the observers: the tree as it is now, and the tick's status."""
+        replans = run.ctx.replans
+        before = (replans.motion, replans.task)
+        t0 = time.perf_counter()
+        status = tree.tick_once()
+        spent = time.perf_counter() - t0
+        if replans.task != before[1]:
+            run.tasks_s.append(spent)  # this tick ran ReplanTasks
+        elif replans.motion != before[0]:
+            run.motion_ms.append(spent * 1000)  # this tick ran ReplanMotion
+        tree = self._apply_edits(run.ctx, tree)
+        for observer in self.observers:
+            observer.ticked(tree, status, run.ctx)
+        return tree, status
+
+    def _look_ahead(self, run: _Execution, tree: Tree, current: int) -> Tree:
+        """The world changed: replan at once the steps after ``current`` that it blocks
+        (timed as one motion replanning); the tree with their edits applied."""
+        t0 = time.perf_counter()
+        if replan_blocked_later_steps(run.ctx, current):
+            run.motion_ms.append((time.perf_counter() - t0) * 1000)
+            tree = self._apply_edits(run.ctx, tree)
+        return tree
+
+    def _replanned(self, run: _Execution, motion: bool) -> None:
+        """This tick replanned: the perturbations that changed the world count as
+        recovered from now; a motion replanning is photographed (a task replanning was,
+        as its tree was rebuilt)."""
+        for record in run.records:
+            if record.applied.changed and record.recovered_at is None:
+                record.recovered_at = run.backend.time
+        if motion:
+            self._snapshot(run.backend, f"replan_motion_{run.ctx.replans.motion}")
+
+    def _out_of_time(self, run: _Execution) -> bool:
+        """Whether a time bound is met (``ctx.failure`` then says which)."""
+        opts = self.options
+        if run.backend.time >= opts.max_sim_s:
+            run.ctx.failure = f"timed out after {opts.max_sim_s:g} s of simulated time"
+            return True
+        if time.perf_counter() - run.started >= opts.max_wall_s:
+            run.ctx.failure = f"timed out after {opts.max_wall_s:g} s of wall time"
+            return True
+        return False
+
+    def _advance(self, run: _Execution, executing: ActionSolution | None
+                 ) -> list[UnplannedContact]:
+        """Let ``tick_s`` of simulated time pass; the unplanned contact episodes that
+        began in it (judged against the step ``executing``)."""
+        run.backend.advance(self.options.tick_s)
+        return run.contacts.add(_contacts(run.backend), executing, self.options.tick_s)
+
+    def _result(self, run: _Execution, status: NodeStatus, verified: bool,
+                sim_time: float) -> RunResult:
+        """The run's result; its outcome is success only for a tree that succeeded, a goal
+        verified in the simulator and no unplanned contact."""
+        ctx, episodes = run.ctx, run.contacts.episodes
+        ok = status is NodeStatus.SUCCESS and verified and not episodes
         result = RunResult(
-            outcome="success" if ok else "failure", reason=reason,
-            replans={"motion": replans.motion, "task": replans.task},
-            sim_time_s=round(sim_time, 3), wall_time_s=round(time.perf_counter() - started, 3),
+            outcome="success" if ok else "failure", reason=self._reason(run, status, verified),
+            replans={"motion": ctx.replans.motion, "task": ctx.replans.task},
+            sim_time_s=round(sim_time, 3),
+            wall_time_s=round(time.perf_counter() - run.started, 3),
             ticks=ctx.tick, goal_verified=verified, tree_status=status.name,
-            plan=ctx.solution.plan.lines(), record_dir=str(self.run_dir),
-            events=[_event(e) for e in ctx.events], replan_motion_ms=motion_ms,
-            replan_tasks_s=tasks_s,
-            perturbations=[r.to_json(sim_time if ok else None) for r in records],
-            unplanned_contacts=[e.to_json() for e in contacts.episodes],
-            strategy=opts.strategy)
+            plan=ctx.cursor.solution.plan.lines(), record_dir=str(self.run_dir),
+            events=[_event(e) for e in ctx.events], replan_motion_ms=run.motion_ms,
+            replan_tasks_s=run.tasks_s,
+            perturbations=[r.to_json(sim_time if ok else None) for r in run.records],
+            unplanned_contacts=[e.to_json() for e in episodes],
+            strategy=self.options.strategy)
         bit = next((p for p in result.perturbations if p["applied"]), None)
         if bit is not None:
             result.recovery_s, result.goal_after_s = bit["recovery_s"], bit["goal_after_s"]
-        (self.run_dir / "summary.json").write_text(json.dumps(result.to_json(), indent=1))
-        for observer in self.observers:
-            observer.finished(result)
         return result
+
+    def _reason(self, run: _Execution, status: NodeStatus, verified: bool) -> str:
+        """Why the run ended as it did, in one sentence."""
+        ctx, episodes = run.ctx, run.contacts.episodes
+        succeeded = status is NodeStatus.SUCCESS
+        if succeeded and verified and not episodes:
+            return "goal reached and verified in the simulator"
+        if succeeded and verified:
+            first = episodes[0]
+            return (f"goal reached, but unsafe: {len(episodes)} unplanned contact(s), first "
+                    f"{first.robot_part} with {first.other} at t={first.start:.2f} s")
+        if ctx.failure:
+            return ctx.failure
+        if succeeded:
+            return ("the playback ended" if self.options.strategy == "open-loop" else
+                    "the tree succeeded") + " but the simulator's state does not satisfy the goal"
+        return f"tree ended {status.name}" + (
+            f" after: {ctx.events[-1].message}" if ctx.events else "")
 
     def _on_event(self, event: RunEvent) -> None:
         self.say(f"t={event.time:6.2f}s {event.kind}: {event.message}")
@@ -392,11 +457,11 @@ class Runner:
 
     def _apply(self, ctx: ExecutionContext, tree: Tree, edit: TreeEdit) -> Tree:
         if edit.kind == "replace_step" and edit.step is not None:
-            ctx.replace_step(edit.step)
+            ctx.cursor.replace_step(edit.step)
             # planned from where the robot stopped (a drive cut short between regions):
             # its pre-condition is the trajectory's own start check, not the start region
             overrides = {"from_region": ""} if edit.from_here else None
-            document = action_document(edit.step, ctx.solution, ctx.problem.task,
+            document = action_document(edit.step, ctx.cursor.solution, ctx.problem.task,
                                        overrides=overrides)
             tree.replace_subtree(edit.step.node_name, document)
             return tree
@@ -408,23 +473,22 @@ class Runner:
             return self._build_tree(ctx, folder)
         raise AssertionError(edit.kind)  # pragma: no cover
 
-    def _apply_due_perturbations(self, ctx: ExecutionContext, backend: RobotBackend,
-                                 injector: Injector,
-                                 records: list[_PerturbationRecord]) -> None:
+    def _apply_due_perturbations(self, run: _Execution) -> None:
         """Queue what the observers ask for, then apply every perturbation that is due:
         each recorded, noted as an event and photographed (every strategy alike)."""
+        backend = run.backend
         for observer in self.observers:
-            injector.add(observer.requested(), backend.time)
-        for applied in injector.due(backend.time, ctx):
-            records.append(_PerturbationRecord(applied))
-            ctx.note("perturbation", f"{applied.perturbation}: {applied.effect}"
-                     + ("" if applied.changed else " (not applied)"))
+            run.injector.add(observer.requested(), backend.time)
+        for applied in run.injector.due(backend.time, run.ctx):
+            run.records.append(_PerturbationRecord(applied))
+            run.ctx.note("perturbation", f"{applied.perturbation}: {applied.effect}"
+                         + ("" if applied.changed else " (not applied)"))
             self._snapshot(backend, f"perturbation_{applied.perturbation.kind}")
 
-    def _open_loop(self, ctx: ExecutionContext, backend: RobotBackend, injector: Injector,
-                   records: list[_PerturbationRecord], contacts: ContactLog) -> NodeStatus:
+    def _open_loop(self, run: _Execution) -> NodeStatus:
         """Baseline: play every planned motion and gripper command in order, no checks."""
-        for step in ctx.solution.steps:
+        ctx, backend = run.ctx, run.backend
+        for step in ctx.cursor.solution.steps:
             for motion in step.motions:
                 if motion.trajectory is not None:
                     handle = backend.follow_trajectory(motion.trajectory)
@@ -434,9 +498,8 @@ class Runner:
                     handle = backend.open_gripper()
                 while handle.state().status.value == "running":
                     ctx.tick += 1
-                    self._apply_due_perturbations(ctx, backend, injector, records)
-                    backend.advance(self.options.tick_s)
-                    contacts.add(_contacts(backend), step, self.options.tick_s)
+                    self._apply_due_perturbations(run)
+                    self._advance(run, step)
                     if backend.time >= self.options.max_sim_s:
                         handle.cancel()
                         ctx.failure = "timed out"
@@ -447,7 +510,8 @@ class Runner:
         truth = GeometricState(
             {label: backend.object_pose(label) for label in backend.object_labels},
             backend.held_object(), backend.base_pose())
-        state = ctx.problem.symbolic_state(truth, previous=ctx.model or ctx.problem.task.init)
+        state = ctx.problem.symbolic_state(truth,
+                                           previous=ctx.cursor.model or ctx.problem.task.init)
         return ctx.problem.task.goal_holds(state)
 
     def _frame(self, backend: RobotBackend) -> None:
@@ -489,6 +553,20 @@ class RunTraceLogger(JsonLinesLogger):
 
 
 @dataclass
+class _Execution:
+    """One run's moving parts and tallies, which the pieces of the loop share."""
+
+    ctx: ExecutionContext
+    backend: RobotBackend
+    injector: Injector
+    started: float  # time.perf_counter() when the run began (the wall-time bound)
+    records: list[_PerturbationRecord] = field(default_factory=list)
+    contacts: ContactLog = field(default_factory=ContactLog)
+    motion_ms: list[float] = field(default_factory=list)  # each ReplanMotion's wall time
+    tasks_s: list[float] = field(default_factory=list)  # each ReplanTasks' wall time
+
+
+@dataclass
 class _PerturbationRecord:
     """A perturbation as the run saw it, and when the first replanning after it came."""
 
@@ -503,13 +581,6 @@ class _PerturbationRecord:
                     self.recovered_at - a.time, 3),
                 "goal_after_s": None if goal_at is None or not a.changed else round(
                     goal_at - a.time, 3)}
-
-
-def _executing(ctx: ExecutionContext) -> ActionSolution | None:
-    """The plan step being executed (as the task level last found it)."""
-    if ctx.current_step is None or not 1 <= ctx.current_step <= len(ctx.solution.steps):
-        return None
-    return ctx.step(ctx.current_step)
 
 
 def _robot_lost(error: BaseException | None) -> RobotLost | None:

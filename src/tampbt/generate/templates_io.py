@@ -23,7 +23,7 @@ from importlib import resources
 from pathlib import Path
 
 from tampbt.bt import Document, read_text
-from tampbt.bt.xml_reader import parse_xml
+from tampbt.bt.xml_reader import parse_bt_xml
 from tampbt.errors import InputError
 
 
@@ -121,7 +121,7 @@ class TemplateSet:
         one must be used. ``what`` names the step in messages.
         """
         source = self.source(name)
-        root = parse_xml(self.text(name), file=source)
+        root = parse_bt_xml(self.text(name), file=source)
         if root.tag != "root":
             raise InputError("a template must have a <root> element", file=source)
         elements = dict(elements or {})

@@ -146,23 +146,7 @@ class RobotModel:
         joints = {j.name: j.joint_index for j in infos}
         links = {base_link_name(p, client, body): -1}
         links.update({j.link_name: j.joint_index for j in infos})
-        lower, upper, velocity, arm, force = [], [], [], [], []
-        for name in spec.joints:
-            if name not in joints:
-                raise error(f"robot {spec.name!r} has no joint {name!r}", spec.line,
-                            f"joints in the URDF: {', '.join(joints)}")
-            info = infos[joints[name]]
-            if info.type not in (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC):
-                raise error(f"joint {name!r} is not revolute or prismatic", spec.line, None)
-            lo, hi = float(info.lower_limit), float(info.upper_limit)
-            if lo >= hi:  # continuous joint: URDF gives no limits
-                lo, hi = -math.pi, math.pi
-            lower.append(lo)
-            upper.append(hi)
-            vmax = float(info.max_velocity) if info.max_velocity > 0 else 1.0
-            velocity.append(vmax * spec.velocity_scale)
-            arm.append(info.joint_index)
-            force.append(float(info.max_force))
+        lower, upper, velocity, arm, force = _planned_joints(p, infos, joints, spec, error)
         accel = [spec.acceleration] * len(spec.joints)
         base = spec.mobile_base
         if base is not None:
@@ -177,35 +161,8 @@ class RobotModel:
             if not lo - 1e-9 <= v <= hi + 1e-9:
                 raise error(f"home value {v} of {names[i]} is outside its limits [{lo}, {hi}]",
                             spec.line, None)
-        if spec.end_effector not in links:
-            raise error(f"robot {spec.name!r} has no link {spec.end_effector!r} (end_effector)",
-                        spec.line, f"links: {', '.join(links)}")
-        ee_link = links[spec.end_effector]
-        if spec.tcp_link is not None:
-            if spec.tcp_link not in links:
-                raise error(f"robot {spec.name!r} has no link {spec.tcp_link!r} (tcp)",
-                            spec.line, f"links: {', '.join(links)}")
-            ee_link = links[spec.tcp_link]
-        gripper: list[int] = []
-        touch: list[int] = []
-        mimics: list[GripperMimic] = []
-        if spec.gripper is not None:
-            for name in spec.gripper.joints:
-                if name not in joints:
-                    raise error(f"robot {spec.name!r} has no gripper joint {name!r}",
-                                spec.line, None)
-                gripper.append(joints[name])
-                touch.append(joints[name])  # a joint's child link has its index
-            for mimic in _mimics(spec, joints, error):
-                mimics.append(GripperMimic(joints[mimic.joint],
-                                           spec.gripper.joints.index(mimic.driver),
-                                           mimic.multiplier, mimic.offset))
-                touch.append(joints[mimic.joint])
-            for name in spec.gripper.touch_links:
-                if name not in links:
-                    raise error(f"robot {spec.name!r} has no link {name!r} (touch_links)",
-                                spec.line, None)
-                touch.append(links[name])
+        ee_link = _end_effector(spec, links, error)
+        gripper, mimics, touch = _gripper(spec, joints, links, error)
         return cls(
             name=spec.name, body=body, names=names, lower=np.array(lower),
             upper=np.array(upper), max_velocity=np.array(velocity),
@@ -217,6 +174,76 @@ class RobotModel:
 
 
 _FIXED = 4  # pybullet.JOINT_FIXED (a constant of its C API)
+
+
+def _planned_joints(p: ModuleType, infos: tuple[JointInfo, ...], joints: Mapping[str, int],
+                    spec: RobotSpec, error: ErrorFactory
+                    ) -> tuple[list[float], list[float], list[float], list[int], list[float]]:
+    """Per planned joint of ``spec``, in its order: lower and upper limit (a continuous
+    joint: -pi..pi), velocity limit (scaled), pybullet index and effort limit."""
+    lower: list[float] = []
+    upper: list[float] = []
+    velocity: list[float] = []
+    arm: list[int] = []
+    force: list[float] = []
+    for name in spec.joints:
+        if name not in joints:
+            raise error(f"robot {spec.name!r} has no joint {name!r}", spec.line,
+                        f"joints in the URDF: {', '.join(joints)}")
+        info = infos[joints[name]]
+        if info.type not in (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC):
+            raise error(f"joint {name!r} is not revolute or prismatic", spec.line, None)
+        lo, hi = float(info.lower_limit), float(info.upper_limit)
+        if lo >= hi:  # continuous joint: URDF gives no limits
+            lo, hi = -math.pi, math.pi
+        lower.append(lo)
+        upper.append(hi)
+        vmax = float(info.max_velocity) if info.max_velocity > 0 else 1.0
+        velocity.append(vmax * spec.velocity_scale)
+        arm.append(info.joint_index)
+        force.append(float(info.max_force))
+    return lower, upper, velocity, arm, force
+
+
+def _end_effector(spec: RobotSpec, links: Mapping[str, int], error: ErrorFactory) -> int:
+    """The planned end effector's link: the TCP link when the scene names one."""
+    if spec.end_effector not in links:
+        raise error(f"robot {spec.name!r} has no link {spec.end_effector!r} (end_effector)",
+                    spec.line, f"links: {', '.join(links)}")
+    if spec.tcp_link is None:
+        return links[spec.end_effector]
+    if spec.tcp_link not in links:
+        raise error(f"robot {spec.name!r} has no link {spec.tcp_link!r} (tcp)",
+                    spec.line, f"links: {', '.join(links)}")
+    return links[spec.tcp_link]
+
+
+def _gripper(spec: RobotSpec, joints: Mapping[str, int], links: Mapping[str, int],
+             error: ErrorFactory) -> tuple[list[int], list[GripperMimic], list[int]]:
+    """The gripper's joints, their mimics and the links that may touch a grasped object
+    (none without a gripper)."""
+    gripper: list[int] = []
+    touch: list[int] = []
+    mimics: list[GripperMimic] = []
+    if spec.gripper is None:
+        return gripper, mimics, touch
+    for name in spec.gripper.joints:
+        if name not in joints:
+            raise error(f"robot {spec.name!r} has no gripper joint {name!r}",
+                        spec.line, None)
+        gripper.append(joints[name])
+        touch.append(joints[name])  # a joint's child link has its index
+    for mimic in _mimics(spec, joints, error):
+        mimics.append(GripperMimic(joints[mimic.joint],
+                                   spec.gripper.joints.index(mimic.driver),
+                                   mimic.multiplier, mimic.offset))
+        touch.append(joints[mimic.joint])
+    for name in spec.gripper.touch_links:
+        if name not in links:
+            raise error(f"robot {spec.name!r} has no link {name!r} (touch_links)",
+                        spec.line, None)
+        touch.append(links[name])
+    return gripper, mimics, touch
 
 
 def _mimics(spec: RobotSpec, joints: Mapping[str, int], error: ErrorFactory) -> list[Mimic]:

@@ -50,14 +50,10 @@ __all__ = ["base_grasps", "default_grasps", "parse_scene", "read_scene", "read_s
 # --------------------------------------------------------------------------- XML reading
 
 
-_Node = XmlNode
-_parse_xml = parse_xml
-
-
 class _Reader(ElementReader):
     """The shared element checks plus the scene's own value kinds (poses, URDF paths)."""
 
-    def pose(self, node: _Node) -> Pose:
+    def pose(self, node: XmlNode) -> Pose:
         xyz = self.floats(node, "xyz", 3, (0.0, 0.0, 0.0), bound=WORKSPACE_M, unit="m")
         quat = self.floats(node, "quat", 4, (0.0, 0.0, 0.0, 1.0), bound=MAX_SIZE_M)
         try:
@@ -66,7 +62,7 @@ class _Reader(ElementReader):
             raise self.error(node, f"quaternion of <{node.tag}> has zero length") from None
         return Pose.of(xyz, q)
 
-    def urdf(self, node: _Node, attribute: str = "urdf") -> str:
+    def urdf(self, node: XmlNode, attribute: str = "urdf") -> str:
         kind = attribute.upper()
         raw = node.attrib[attribute]
         if raw.startswith(PYBULLET_DATA_PREFIX):
@@ -91,7 +87,7 @@ _SHAPES = ("box", "cylinder", "sphere")
 _SIZE = (lambda v: 0 < v <= MAX_SIZE_M, f"in (0, {MAX_SIZE_M:g}] m")
 
 
-def _shape(r: _Reader, node: _Node) -> Shape:
+def _shape(r: _Reader, node: XmlNode) -> Shape:
     positive = _SIZE
     rgba = r.floats(node, "rgba", 4, DEFAULT_RGBA)
     if not all(0.0 <= c <= 1.0 for c in rgba):
@@ -140,7 +136,7 @@ def default_grasps(shapes: Sequence[Shape]) -> tuple[Grasp, ...]:
     return (Grasp("top", top), Grasp("side", side))
 
 
-def _body(r: _Reader, node: _Node, movable: bool) -> Body:
+def _body(r: _Reader, node: XmlNode, movable: bool) -> Body:
     attributes = (*_POSE, "label" if movable else "name", "urdf", "scale", "mass")
     children = (*_SHAPES, "grasp") if movable else _SHAPES
     key = "label" if movable else "name"
@@ -179,30 +175,30 @@ class _RobotParts:
 
     joints: tuple[str, ...] = ()
     home: tuple[float, ...] | None = None
-    home_node: _Node | None = None
+    home_node: XmlNode | None = None
     gripper: Gripper | None = None
     mobile: MobileBase | None = None
 
 
-def _robot_joints(r: _Reader, child: _Node, parts: _RobotParts) -> None:
+def _robot_joints(r: _Reader, child: XmlNode, parts: _RobotParts) -> None:
     r.check(child, ("names",), required=("names",))
     parts.joints = r.names(child, "names")
 
 
-def _robot_home(r: _Reader, child: _Node, parts: _RobotParts) -> None:
+def _robot_home(r: _Reader, child: XmlNode, parts: _RobotParts) -> None:
     r.check(child, ("values",), required=("values",))
     parts.home = r.floats(child, "values", bound=MAX_JOINT_VALUE)
     parts.home_node = child
 
 
-def _robot_gripper(r: _Reader, child: _Node, parts: _RobotParts) -> None:
+def _robot_gripper(r: _Reader, child: XmlNode, parts: _RobotParts) -> None:
     if child.attrib.get("type") == "attach":
         parts.gripper = _attach_gripper(r, child)
     else:
         parts.gripper = _finger_gripper(r, child)
 
 
-def _robot_mobile_base(r: _Reader, child: _Node, parts: _RobotParts) -> None:
+def _robot_mobile_base(r: _Reader, child: XmlNode, parts: _RobotParts) -> None:
     parts.mobile = _mobile_base(r, child)
 
 
@@ -211,7 +207,7 @@ _ROBOT_CHILDREN = {"joints": _robot_joints, "home": _robot_home, "gripper": _rob
                    "mobile_base": _robot_mobile_base}
 
 
-def _robot(r: _Reader, node: _Node) -> RobotSpec:
+def _robot(r: _Reader, node: XmlNode) -> RobotSpec:
     r.check(
         node,
         (*_POSE, "name", "urdf", "end_effector", "acceleration", "velocity_scale", "tcp",
@@ -253,7 +249,7 @@ def _robot(r: _Reader, node: _Node) -> RobotSpec:
     )
 
 
-def _check_robot(r: _Reader, node: _Node, parts: _RobotParts) -> tuple[float, ...]:
+def _check_robot(r: _Reader, node: XmlNode, parts: _RobotParts) -> tuple[float, ...]:
     """The checks across a robot's children; its home configuration (zeros by default)."""
     joints, gripper = parts.joints, parts.gripper
     if not joints and parts.mobile is None:
@@ -274,7 +270,7 @@ def _check_robot(r: _Reader, node: _Node, parts: _RobotParts) -> tuple[float, ..
     return parts.home
 
 
-def _finger_gripper(r: _Reader, child: _Node) -> Gripper:
+def _finger_gripper(r: _Reader, child: XmlNode) -> Gripper:
     """``<gripper joints=".." open=".." closed=".."><mimic .../></gripper>``."""
     if child.attrib.get("type", "fingers") != "fingers":
         raise r.error(child, f"gripper type must be fingers or attach, got "
@@ -309,7 +305,7 @@ def _finger_gripper(r: _Reader, child: _Node) -> Gripper:
                     if "force" in child.attrib else None))
 
 
-def _mobile_base(r: _Reader, child: _Node) -> MobileBase:
+def _mobile_base(r: _Reader, child: XmlNode) -> MobileBase:
     """``<mobile_base x=".." y=".." yaw="..">`` with its platform's shapes."""
     r.check(
         child,
@@ -336,11 +332,11 @@ def _mobile_base(r: _Reader, child: _Node) -> MobileBase:
     )
 
 
-def _has_joints(node: _Node) -> bool:
+def _has_joints(node: XmlNode) -> bool:
     return any(c.tag == "joints" and c.attrib.get("names", "").strip() for c in node.children)
 
 
-def _attach_gripper(r: _Reader, node: _Node) -> Gripper:
+def _attach_gripper(r: _Reader, node: XmlNode) -> Gripper:
     """``<gripper type="attach" reach=".." lift=".."/>``: no fingers (docs/scene.md)."""
     r.check(node, ("type", "reach", "lift"))
     return Gripper((), (), (), type="attach",
@@ -367,7 +363,7 @@ def base_grasps(shapes: Sequence[Shape], platform: Sequence[Shape],
     return tuple(out)
 
 
-def _tcp(r: _Reader, node: _Node) -> tuple[Pose | None, str | None]:
+def _tcp(r: _Reader, node: XmlNode) -> tuple[Pose | None, str | None]:
     """``tcp``: a link name, or ``x y z`` / ``x y z qx qy qz qw`` in the end-effector frame."""
     raw = node.attrib.get("tcp")
     if raw is None or not raw.strip():
@@ -418,7 +414,7 @@ def _with_tcp(objects: Sequence[Body], tcp: Pose) -> tuple[Body, ...]:
         for o in objects)
 
 
-def _planner(r: _Reader, node: _Node) -> PlannerConfig:
+def _planner(r: _Reader, node: XmlNode) -> PlannerConfig:
     r.check(
         node,
         ("name", "time_limit", "simplify", "simplify_time", "resolution", "optimize", "seed"),
@@ -447,7 +443,7 @@ def _planner(r: _Reader, node: _Node) -> PlannerConfig:
     )
 
 
-def _regions_on_objects(r: _Reader, regions: list[Region], nodes: list[_Node],
+def _regions_on_objects(r: _Reader, regions: list[Region], nodes: list[XmlNode],
                         objects: list[Body]) -> list[Region]:
     """Regions ``on`` an object placed over it (their pose then is relative to it); an
     unknown object is an error at the region's line."""
@@ -481,32 +477,32 @@ class _SceneParts:
     obstacles: list[Body] = field(default_factory=list)
     objects: list[Body] = field(default_factory=list)
     regions: list[Region] = field(default_factory=list)
-    region_nodes: list[_Node] = field(default_factory=list)
+    region_nodes: list[XmlNode] = field(default_factory=list)
     queries: list[Query] = field(default_factory=list)
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     collision: CollisionConfig = field(default_factory=CollisionConfig)
     camera: Camera = field(default_factory=Camera)
     seen: dict[str, int] = field(default_factory=dict)
 
-    def unique(self, node: _Node, name: str) -> None:
+    def unique(self, node: XmlNode, name: str) -> None:
         if name in self.seen:
             raise self.r.error(node, f"name {name!r} is used twice (first on line "
                                      f"{self.seen[name]})")
         self.seen[name] = node.line
 
 
-def _scene_robot(r: _Reader, child: _Node, parts: _SceneParts) -> None:
+def _scene_robot(r: _Reader, child: XmlNode, parts: _SceneParts) -> None:
     parts.robots.append(_robot(r, child))
     parts.unique(child, parts.robots[-1].name)
 
 
-def _scene_body(r: _Reader, child: _Node, parts: _SceneParts) -> None:
+def _scene_body(r: _Reader, child: XmlNode, parts: _SceneParts) -> None:
     body = _body(r, child, movable=child.tag == "object")
     parts.unique(child, body.label)
     (parts.objects if body.movable else parts.obstacles).append(body)
 
 
-def _scene_region(r: _Reader, child: _Node, parts: _SceneParts) -> None:
+def _scene_region(r: _Reader, child: XmlNode, parts: _SceneParts) -> None:
     r.check(child, (*_POSE, "name", "size", "on"), required=("name", "size"))
     size = r.floats(child, "size", 3, bound=MAX_SIZE_M, unit="m")
     if min(size) < 0:
@@ -518,11 +514,11 @@ def _scene_region(r: _Reader, child: _Node, parts: _SceneParts) -> None:
     parts.unique(child, child.attrib["name"])
 
 
-def _scene_planner(r: _Reader, child: _Node, parts: _SceneParts) -> None:
+def _scene_planner(r: _Reader, child: XmlNode, parts: _SceneParts) -> None:
     parts.planner = _planner(r, child)
 
 
-def _scene_collision(r: _Reader, child: _Node, parts: _SceneParts) -> None:
+def _scene_collision(r: _Reader, child: XmlNode, parts: _SceneParts) -> None:
     r.check(child, ("margin", "self_samples"))
     parts.collision = CollisionConfig(
         r.number(child, "margin", 0.001, lambda v: 0 <= v <= 0.1, "in [0, 0.1] m"),
@@ -530,7 +526,7 @@ def _scene_collision(r: _Reader, child: _Node, parts: _SceneParts) -> None:
     )
 
 
-def _scene_camera(r: _Reader, child: _Node, parts: _SceneParts) -> None:
+def _scene_camera(r: _Reader, child: XmlNode, parts: _SceneParts) -> None:
     r.check(child, ("yaw", "pitch", "distance", "target"))
     target = (r.floats(child, "target", 3, bound=WORKSPACE_M, unit="m")
               if "target" in child.attrib else None)
@@ -544,7 +540,7 @@ def _scene_camera(r: _Reader, child: _Node, parts: _SceneParts) -> None:
     )
 
 
-def _scene_query(r: _Reader, child: _Node, parts: _SceneParts) -> None:
+def _scene_query(r: _Reader, child: XmlNode, parts: _SceneParts) -> None:
     r.check(child, ("name", "start", "goal", "group"), required=("goal",))
     start_raw = child.attrib.get("start", "home").strip()
     start = None if start_raw == "home" else r.floats(child, "start", bound=MAX_JOINT_VALUE)
@@ -565,7 +561,7 @@ _SCENE_CHILDREN = {"robot": _scene_robot, "obstacle": _scene_body, "object": _sc
 
 def parse_scene(text: str, file: str = "<scene>", base_dir: Path | None = None) -> Scene:
     """Parse scene XML ``text``; relative URDF paths resolve against ``base_dir``."""
-    root = _parse_xml(text, file)
+    root = parse_xml(text, file)
     r = _Reader(file, base_dir or Path.cwd())
     if root.tag != "scene":
         raise r.error(root, f"the root element must be <scene>, not <{root.tag}>",

@@ -206,25 +206,15 @@ class NodeParser:
         return tok.text if number is None else number
 
     def value(self, node: Node) -> list[Value]:
+        """A field's value: ``[ ... ]`` (a list), ``( a | b )`` (flag words), a node, a
+        quoted string, a word, or one or more numbers (an SFVec3f, say)."""
         tok = self.peek()
         if tok is None:
             self.take(node)
         assert tok is not None
         if tok.text == "[":
             self.pos += 1
-            items: list[Value] = []
-            while True:
-                nxt = self.peek()
-                if nxt is None:
-                    self.take(node)
-                assert nxt is not None
-                if nxt.text == "]":
-                    self.pos += 1
-                    return items
-                if self.at_node():
-                    items.append(self.node(node))
-                else:
-                    items.append(self.scalar(self.take(node)))
+            return self.list_items(node)
         if tok.text == "(":
             self.pos += 1
             words: list[Value] = []
@@ -240,6 +230,26 @@ class NodeParser:
         if tok.kind == "word" and parse_number(tok.text) is None:
             self.pos += 1
             return [tok.text]
+        return self.numbers(tok)
+
+    def list_items(self, node: Node) -> list[Value]:
+        """The items of a ``[ ... ]`` value after its ``[``, through its ``]``."""
+        items: list[Value] = []
+        while True:
+            nxt = self.peek()
+            if nxt is None:
+                self.take(node)
+            assert nxt is not None
+            if nxt.text == "]":
+                self.pos += 1
+                return items
+            if self.at_node():
+                items.append(self.node(node))
+            else:
+                items.append(self.scalar(self.take(node)))
+
+    def numbers(self, tok: IvToken) -> list[Value]:
+        """The numbers from ``tok`` on; an error when ``tok`` is not one (a stray symbol)."""
         numbers: list[Value] = []
         while (item := self.peek()) is not None and item.kind == "word":
             number = parse_number(item.text)

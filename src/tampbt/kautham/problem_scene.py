@@ -4,15 +4,16 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 from tampbt.atomic import atomic_folder
 from tampbt.geometry.pose import Pose
 from tampbt.kautham.controls import configuration, obstacle_pose, read_control_set
-from tampbt.kautham.dofs import read_robot_dofs
+from tampbt.kautham.dofs import RobotDofs, read_robot_dofs
 from tampbt.kautham.models import convert_urdf
-from tampbt.kautham.problem import read_problem
+from tampbt.kautham.problem import KauthamProblem, KauthamQuery, read_problem
 from tampbt.kautham.resolve import Resolver
 from tampbt.kautham.writing import body_name, fmt, metres_per_unit, values
 
@@ -32,16 +33,7 @@ def import_kautham_problem(problem: Path, out_dir: Path, *, search: Sequence[Pat
     name = body.kautham_name or robot.name
     scale = unit if unit is not None else metres_per_unit(body)
     query = kproblem.queries[0] if kproblem.queries else None
-    base = body.home.pose() if body.home else Pose()
-    joints = tuple(min(max(0.0, j.lower), j.upper) for j in robot.joints)
-    obstacle_poses: dict[int, Pose] = {}
-    if query is not None and kproblem.robot_controls:
-        cs = read_control_set(resolver.resolve(kproblem.robot_controls, kproblem.file,
-                                               kproblem.controls_line, "control file"))
-        cs.check({name: robot})
-        conf = configuration(cs, query.robot_values(cs.names, "init", kproblem.file), robot,
-                             body.base_frame(), name)
-        base, joints = conf.base, conf.joints
+    base, joints = _robot_start(kproblem, resolver, query, robot, name)
     obstacle_names: list[str] = []
     sources: list[Path] = []
     for obstacle in kproblem.obstacles:
@@ -51,24 +43,80 @@ def import_kautham_problem(problem: Path, out_dir: Path, *, search: Sequence[Pat
         # the kitchen lists glass.urdf twice (import-kautham reports it as a defect)
         obstacle_names.append(f"{oname}_{obstacle.line}" if oname in obstacle_names else oname)
         sources.append(path)
-    if query is not None and kproblem.obstacle_controls:
-        ocs = read_control_set(resolver.resolve(kproblem.obstacle_controls, kproblem.file,
-                                                kproblem.controls_line, "control file"))
-        numbers = query.obstacle_values(ocs.names, kproblem.file)
-        for i, (obstacle, oname) in enumerate(zip(kproblem.obstacles, obstacle_names,
-                                                  strict=True)):
-            if ocs.controlled(oname):
-                obstacle_poses[i] = obstacle_pose(ocs, numbers, oname, obstacle.base_frame())
+    obstacle_poses = _obstacle_starts(kproblem, resolver, query, obstacle_names)
     out_dir = Path(out_dir)
     with atomic_folder(out_dir) as work:
-        lines = ['<?xml version="1.0"?>',
-                 f"<!-- Imported by tampbt from the Kautham problem {kproblem.file.name} "
-                 f"alone (no task); lengths x {fmt(scale)} (metres). -->",
-                 f"<scene name={quoteattr(kproblem.file.stem)}>"]
-        urdf = convert_urdf(robot_src, work / "models", scale=scale * body.scale,
-                            search=tuple(search), static=False).urdf
+        scene = _SceneLines(work, scale, tuple(search), [
+            '<?xml version="1.0"?>',
+            f"<!-- Imported by tampbt from the Kautham problem {kproblem.file.name} "
+            f"alone (no task); lengths x {fmt(scale)} (metres). -->",
+            f"<scene name={quoteattr(kproblem.file.stem)}>"])
+        scene.robot(robot_src, body.scale, robot, name, base, joints)
+        for i, (obstacle, oname, path) in enumerate(zip(kproblem.obstacles, obstacle_names,
+                                                        sources, strict=True)):
+            pose = obstacle_poses.get(i)
+            if pose is None:
+                pose = obstacle.home.pose() if obstacle.home else Pose()
+            scene.obstacle(path, obstacle.scale, oname, pose)
+        scene.camera()
+        scene.lines.append("</scene>")
+        (work / "scene.xml").write_text("\n".join(scene.lines) + "\n", encoding="utf-8")
+    return out_dir / "scene.xml"
+
+
+def _robot_start(kproblem: KauthamProblem, resolver: Resolver, query: KauthamQuery | None,
+                 robot: RobotDofs, name: str) -> tuple[Pose, tuple[float, ...]]:
+    """The robot's base pose and joint values: at the query's init when the problem has a
+    robot control file, else its Home (joints at 0, within their limits)."""
+    body = kproblem.robots[0]
+    base = body.home.pose() if body.home else Pose()
+    joints = tuple(min(max(0.0, j.lower), j.upper) for j in robot.joints)
+    if query is not None and kproblem.robot_controls:
+        cs = read_control_set(resolver.resolve(kproblem.robot_controls, kproblem.file,
+                                               kproblem.controls_line, "control file"))
+        cs.check({name: robot})
+        conf = configuration(cs, query.robot_values(cs.names, "init", kproblem.file), robot,
+                             body.base_frame(), name)
+        base, joints = conf.base, conf.joints
+    return base, joints
+
+
+def _obstacle_starts(kproblem: KauthamProblem, resolver: Resolver,
+                     query: KauthamQuery | None, names: list[str]) -> dict[int, Pose]:
+    """Obstacle number -> its pose at the query's init, for those the obstacle control
+    file moves (the others stand at their Home)."""
+    poses: dict[int, Pose] = {}
+    if query is None or not kproblem.obstacle_controls:
+        return poses
+    ocs = read_control_set(resolver.resolve(kproblem.obstacle_controls, kproblem.file,
+                                            kproblem.controls_line, "control file"))
+    numbers = query.obstacle_values(ocs.names, kproblem.file)
+    for i, (obstacle, oname) in enumerate(zip(kproblem.obstacles, names, strict=True)):
+        if ocs.controlled(oname):
+            poses[i] = obstacle_pose(ocs, numbers, oname, obstacle.base_frame())
+    return poses
+
+
+@dataclass
+class _SceneLines:
+    """The lines of the imported ``scene.xml``, its models converted into ``work``."""
+
+    work: Path
+    scale: float  # metres per Kautham length unit
+    search: tuple[Path, ...]
+    lines: list[str]
+    points: list[tuple[float, float]] = field(default_factory=list)  # the camera frames
+
+    def robot(self, src: Path, body_scale: float, robot: RobotDofs, name: str, base: Pose,
+              joints: tuple[float, ...]) -> None:
+        """The ``<robot>``: its movable joints at ``joints``, on a planar mobile base at
+        ``base`` (the scene's mobile base places it)."""
+        scale, work = self.scale, self.work
+        urdf = convert_urdf(src, work / "models", scale=scale * body_scale,
+                            search=self.search, static=False).urdf
         movable = [(j, v) for j, v in zip(robot.joints, joints, strict=True) if j.movable]
         x, y = base.position[0] * scale, base.position[1] * scale
+        lines = self.lines
         lines.append(f"  <robot name={quoteattr(name)} "
                      f"urdf={quoteattr(str(urdf.relative_to(work)))} "
                      f"xyz=\"0 0 {fmt(base.position[2] * scale)}\" "
@@ -82,24 +130,24 @@ def import_kautham_problem(problem: Path, out_dir: Path, *, search: Sequence[Pat
                      f"y=\"{fmt(y - 1)} {fmt(y + 1)}\" yaw=\"-3.14159265 3.14159265\" "
                      f"home=\"{values((x, y, base.yaw()))}\"/>")
         lines.append("  </robot>")
-        points = [(x, y)]
-        for i, (obstacle, oname, path) in enumerate(zip(kproblem.obstacles, obstacle_names,
-                                                        sources, strict=True)):
-            pose = obstacle_poses.get(i)
-            if pose is None:
-                pose = obstacle.home.pose() if obstacle.home else Pose()
-            pose = Pose.of([v * scale for v in pose.position], pose.quaternion)
-            converted = convert_urdf(path, work / "models", scale=scale * obstacle.scale,
-                                     search=tuple(search), static=True).urdf
-            lines.append(f"  <obstacle name={quoteattr(oname)} "
-                         f"urdf={quoteattr(str(converted.relative_to(work)))} "
-                         f"xyz=\"{values(pose.position)}\" quat=\"{values(pose.quaternion)}\"/>")
-            points.append((pose.position[0], pose.position[1]))
-        # from above onto the robot and the obstacles' origins (the limits can be far wider)
-        xs, ys = [p[0] for p in points], [p[1] for p in points]
+        self.points.append((x, y))
+
+    def obstacle(self, src: Path, body_scale: float, name: str, pose: Pose) -> None:
+        """A static ``<obstacle>`` at ``pose`` (in Kautham units)."""
+        scale = self.scale
+        pose = Pose.of([v * scale for v in pose.position], pose.quaternion)
+        converted = convert_urdf(src, self.work / "models", scale=scale * body_scale,
+                                 search=self.search, static=True).urdf
+        self.lines.append(f"  <obstacle name={quoteattr(name)} "
+                          f"urdf={quoteattr(str(converted.relative_to(self.work)))} "
+                          f"xyz=\"{values(pose.position)}\" quat=\"{values(pose.quaternion)}\"/>")
+        self.points.append((pose.position[0], pose.position[1]))
+
+    def camera(self) -> None:
+        """A ``<camera>`` from above onto the robot and the obstacles' origins (the
+        limits can be far wider)."""
+        xs, ys = [p[0] for p in self.points], [p[1] for p in self.points]
         span = max(max(xs) - min(xs), max(ys) - min(ys)) + 1.5
-        lines.append(f'  <camera yaw="0" pitch="-70" distance="{fmt(min(1.5 * span, 100.0))}" '
-                     f'target="{fmt((min(xs) + max(xs)) / 2)} {fmt((min(ys) + max(ys)) / 2)} 0"/>')
-        lines.append("</scene>")
-        (work / "scene.xml").write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return out_dir / "scene.xml"
+        self.lines.append(
+            f'  <camera yaw="0" pitch="-70" distance="{fmt(min(1.5 * span, 100.0))}" '
+            f'target="{fmt((min(xs) + max(xs)) / 2)} {fmt((min(ys) + max(ys)) / 2)} 0"/>')

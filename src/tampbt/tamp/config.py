@@ -126,6 +126,35 @@ def parse_config(text: str, file: str, base_dir: Path) -> TampConfig:
         raise r.error(root, f"the root element must be <tamp>, got <{root.tag}>")
     r.check(root, ["name", "seed", "max_task_replans"],
             ["files", "objects", "predicates", "kinds", "actions", "configurations", "start"])
+    domain, problem, scene = _files(r, root, base_dir)
+    objects: dict[str, ObjectBinding] = {}
+    predicates: dict[str, PredicateTest] = {}
+    actions: dict[str, ActionGeometry] = {}
+    user_kinds = _user_kinds(r, root)
+    for section in root.children:  # in file order: the first error in the file is raised
+        if section.tag == "objects":
+            r.check(section, [], ["robot", "object", "region"])
+            for node in section.children:
+                _object(r, node, objects)
+        elif section.tag == "predicates":
+            _predicates(r, section, predicates)
+        elif section.tag == "actions":
+            _actions(r, section, user_kinds, actions)
+    start_node = _at_most_one(r, root, "start")
+    start = _start(r, start_node) if start_node is not None else None
+    configured = _at_most_one(r, root, "configurations")
+    configurations = parse_configurations(r, configured) if configured is not None else None
+    seed = int(r.number(root, "seed", 0, lambda v: v >= 0 and v == int(v), "a whole number"))
+    replans = int(r.number(root, "max_task_replans", 5, lambda v: v >= 0 and v == int(v),
+                           "a whole number"))
+    return TampConfig(file, domain, problem, scene, objects, predicates, actions,
+                      max_task_replans=replans, seed=seed, start=start, kinds=user_kinds,
+                      configurations=configurations)
+
+
+def _files(r: ElementReader, root: XmlNode, base_dir: Path) -> tuple[Path, Path, str]:
+    """The one ``<files>``: the domain and problem paths (both must exist) and the scene
+    (a path or a built-in scene's name)."""
     files = [c for c in root.children if c.tag == "files"]
     if len(files) != 1:
         raise r.error(root, "<tamp> needs exactly one <files domain=... problem=... scene=.../>")
@@ -137,49 +166,44 @@ def parse_config(text: str, file: str, base_dir: Path) -> TampConfig:
         if not path.is_file():
             raise r.error(f, f"{what} file not found: {f.attrib[what]} (looked at {path})",
                           "paths are relative to the configuration file")
-    scene = _scene(r, f, base_dir)
-    objects: dict[str, ObjectBinding] = {}
-    predicates: dict[str, PredicateTest] = {}
-    actions: dict[str, ActionGeometry] = {}
-    user_kinds = _user_kinds(r, root)
-    for section in root.children:
-        if section.tag == "objects":
-            r.check(section, [], ["robot", "object", "region"])
-            for node in section.children:
-                _object(r, node, objects)
-        elif section.tag == "predicates":
-            r.check(section, [], ["predicate"])
-            for node in section.children:
-                r.check(node, ["name", "test"], required=["name", "test"])
-                name = node.attrib["name"].lower()
-                test = node.attrib["test"]
-                if test not in PREDICATE_TESTS:
-                    raise r.error(node, f"unknown predicate test {test!r}",
-                                  "tests: " + ", ".join(PREDICATE_TESTS))
-                if name in predicates:
-                    raise r.error(node, f"predicate {name!r} mapped twice")
-                predicates[name] = PredicateTest(name, test, node.line)
-        elif section.tag == "actions":
-            r.check(section, [], [*ACTION_ROLES, *user_kinds])
-            for node in section.children:
-                action = _action(r, node, registry.KINDS.get(node.tag) or user_kinds[node.tag])
-                if action.name in actions:
-                    raise r.error(node, f"action {action.name!r} described twice")
-                actions[action.name] = action
-    starts = [c for c in root.children if c.tag == "start"]
-    if len(starts) > 1:
-        raise r.error(starts[1], "<start> given twice")
-    start = _start(r, starts[0]) if starts else None
-    sections = [c for c in root.children if c.tag == "configurations"]
-    if len(sections) > 1:
-        raise r.error(sections[1], "<configurations> given twice")
-    configurations = parse_configurations(r, sections[0]) if sections else None
-    seed = int(r.number(root, "seed", 0, lambda v: v >= 0 and v == int(v), "a whole number"))
-    replans = int(r.number(root, "max_task_replans", 5, lambda v: v >= 0 and v == int(v),
-                           "a whole number"))
-    return TampConfig(file, domain, problem, scene, objects, predicates, actions,
-                      max_task_replans=replans, seed=seed, start=start, kinds=user_kinds,
-                      configurations=configurations)
+    return domain, problem, _scene(r, f, base_dir)
+
+
+def _predicates(r: ElementReader, section: XmlNode,
+                predicates: dict[str, PredicateTest]) -> None:
+    """A ``<predicates>`` section: each ``<predicate name test>`` maps a PDDL predicate
+    (once) to a known geometric test."""
+    r.check(section, [], ["predicate"])
+    for node in section.children:
+        r.check(node, ["name", "test"], required=["name", "test"])
+        name = node.attrib["name"].lower()
+        test = node.attrib["test"]
+        if test not in PREDICATE_TESTS:
+            raise r.error(node, f"unknown predicate test {test!r}",
+                          "tests: " + ", ".join(PREDICATE_TESTS))
+        if name in predicates:
+            raise r.error(node, f"predicate {name!r} mapped twice")
+        predicates[name] = PredicateTest(name, test, node.line)
+
+
+def _actions(r: ElementReader, section: XmlNode, user_kinds: dict[str, Kind],
+             actions: dict[str, ActionGeometry]) -> None:
+    """An ``<actions>`` section: one element per PDDL action (once), named by its kind
+    (built-in or from ``<kinds>``)."""
+    r.check(section, [], [*ACTION_ROLES, *user_kinds])
+    for node in section.children:
+        action = _action(r, node, registry.KINDS.get(node.tag) or user_kinds[node.tag])
+        if action.name in actions:
+            raise r.error(node, f"action {action.name!r} described twice")
+        actions[action.name] = action
+
+
+def _at_most_one(r: ElementReader, root: XmlNode, tag: str) -> XmlNode | None:
+    """The ``<tag>`` child of ``<tamp>``, or None; an error at the second one."""
+    found = [c for c in root.children if c.tag == tag]
+    if len(found) > 1:
+        raise r.error(found[1], f"<{tag}> given twice")
+    return found[0] if found else None
 
 
 def _user_kinds(r: ElementReader, root: XmlNode) -> dict[str, Kind]:

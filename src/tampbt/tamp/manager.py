@@ -24,7 +24,8 @@ from __future__ import annotations
 
 import time
 from collections import Counter
-from dataclasses import replace
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -59,12 +60,28 @@ from tampbt.tamp.kinds.place import (
 )
 from tampbt.tamp.problem import TampProblem
 from tampbt.tamp.solution import ActionSolution, Motion, TampSolution
-from tampbt.task import GroundAction, PlanningTask, PlanStatus, solve
+from tampbt.task import Atom, GroundAction, PlannerResult, PlanningTask, PlanStatus, solve
 from tampbt.task.forbid import STATE_FORBID_PLANNERS, StateForbid, fluent_atoms, violated
 
 __all__ = ["EDGE_MARGIN", "FAILURE_KINDS", "FINGER_CLEARANCE", "MAX_SPOTS", "PLACE_CLEARANCE",
            "SPOT_SPACING", "ActionInfeasible", "MotionState", "Search", "Spots", "TampManager",
            "free_spots", "solve_tamp"]
+
+
+@dataclass
+class _Forbids:
+    """The actions one :meth:`TampManager.solve` has forbidden so far."""
+
+    everywhere: list[GroundAction]
+    by_state: bool  # the planner reads per-state forbids (STATE_FORBID_PLANNERS)
+    in_states: list[StateForbid] = field(default_factory=list)  # where each was tried
+    fluents: frozenset[Atom] | None = None  # the task's fluent atoms, once a state is in
+
+    def summary(self) -> str:
+        """``", 3 action(s) forbidden (1 in one state only)"``, or nothing."""
+        count = len(self.everywhere) + len(self.in_states)
+        only = f" ({len(self.in_states)} in one state only)" if self.in_states else ""
+        return f", {count} action(s) forbidden{only}" if count else ""
 
 
 class TampManager:
@@ -102,32 +119,13 @@ class TampManager:
         """Plan task and motions from ``start_state`` (default: the scene's initial state);
         raises PlanningError with the chain of reasons."""
         task = task or self.problem.task
-        forbidden: list[GroundAction] = self._restricted(task)  # everywhere
-        in_states: list[StateForbid] = []  # in the state where each was tried
-        by_state = self.planner in STATE_FORBID_PLANNERS
-        fluents: frozenset | None = None
+        forbids = _Forbids(self._restricted(task), self.planner in STATE_FORBID_PLANNERS)
         reasons: list[str] = []
         timings = {"task_s": 0.0, "motion_s": 0.0}
-        for attempt in range(self.problem.config.max_task_replans + 1):
+        bound = self.problem.config.max_task_replans + 1
+        for attempt in range(bound):
             start = time.perf_counter()
-            if fluents is None and in_states:
-                fluents = fluent_atoms(task)
-            # STRIPS-only backends get the positive form of the static forbids
-            planned = task.with_forbidden(forbidden, in_states, positive=not by_state,
-                                          fluents=fluents)
-            result = solve(planned, planner=self.planner, timeout_s=self.task_timeout_s)
-            if result.plan is not None and fluents is not None and violated(
-                    task, result.plan.actions, in_states, fluents) is not None:
-                # the plan validator reads the static forbids only; shortening the plan
-                # may put an action back where it is forbidden: the planner's own plan
-                result = solve(planned, planner=self.planner, timeout_s=self.task_timeout_s,
-                               shorten=False)
-                if result.plan is not None:
-                    where = violated(task, result.plan.actions, in_states, fluents)
-                    if where is not None:
-                        raise PlanningError(f"{self.planner} applied a forbidden action "
-                                            f"({where}): a planner bug",
-                                            file=str(task.problem_file))
+            result = self._task_plan(task, forbids)
             timings["task_s"] += time.perf_counter() - start
             if result.status is not PlanStatus.SOLVED or result.plan is None:
                 chain = "; then ".join(reasons) if reasons else ""
@@ -136,11 +134,7 @@ class TampManager:
                     f"no TAMP solution: {chain + '; then ' if chain else ''}{what}",
                     file=str(task.problem_file),
                     hint="the chain says which actions had no feasible motion")
-            bound = self.problem.config.max_task_replans + 1
-            count = len(forbidden) + len(in_states)
-            only = f" ({len(in_states)} in one state only)" if in_states else ""
-            forbids = f", {count} action(s) forbidden{only}" if count else ""
-            self.progress(f"task plan {attempt + 1} (of at most {bound}{forbids}): "
+            self.progress(f"task plan {attempt + 1} (of at most {bound}{forbids.summary()}): "
                           f"{len(result.plan)} actions ({result.time_s:.2f} s); planning motions")
             start = time.perf_counter()
             self._realised = 0
@@ -149,25 +143,7 @@ class TampManager:
             except ActionInfeasible as infeasible:
                 timings["motion_s"] += time.perf_counter() - start
                 reasons.append(f"{infeasible.action} infeasible: {infeasible.reason}")
-                # every try out of reach: kinematics alone, no other object involved, so
-                # the same in every state
-                reach = set(self._failures) == {"unreachable"}
-                if by_state and not reach:
-                    state = task.init
-                    for action in result.plan.actions[:self._realised]:
-                        state = task.apply(state, action)
-                    in_states.append(StateForbid(infeasible.action, state))
-                    self.progress(f"  {infeasible.action} has no feasible motion "
-                                  f"({infeasible.reason}); forbidden in this state (after "
-                                  f"{self._realised} realised action(s)): forbidding it and "
-                                  "replanning")
-                else:
-                    forbidden.append(infeasible.action)
-                    why = "every try was out of reach" if reach else \
-                        f"the {self.planner} backend cannot read per-state forbids"
-                    self.progress(f"  {infeasible.action} has no feasible motion "
-                                  f"({infeasible.reason}); forbidden in every state ({why}): "
-                                  "forbidding it and replanning")
+                self._forbid(task, result.plan.actions, infeasible, forbids)
                 continue
             timings["motion_s"] += time.perf_counter() - start
             return TampSolution(
@@ -184,6 +160,53 @@ class TampManager:
                             file=self.problem.config.path,
                             hint="raise max_task_replans on <tamp>, or see why each action "
                                  "failed")
+
+    def _task_plan(self, task: PlanningTask, forbids: _Forbids) -> PlannerResult:
+        """``task`` planned with ``forbids``, the plan checked against the per-state ones."""
+        if forbids.fluents is None and forbids.in_states:
+            forbids.fluents = fluent_atoms(task)
+        fluents, in_states = forbids.fluents, forbids.in_states
+        # STRIPS-only backends get the positive form of the static forbids
+        planned = task.with_forbidden(forbids.everywhere, in_states,
+                                      positive=not forbids.by_state, fluents=fluents)
+        result = solve(planned, planner=self.planner, timeout_s=self.task_timeout_s)
+        if result.plan is not None and fluents is not None and violated(
+                task, result.plan.actions, in_states, fluents) is not None:
+            # the plan validator reads the static forbids only; shortening the plan
+            # may put an action back where it is forbidden: the planner's own plan
+            result = solve(planned, planner=self.planner, timeout_s=self.task_timeout_s,
+                           shorten=False)
+            if result.plan is not None:
+                where = violated(task, result.plan.actions, in_states, fluents)
+                if where is not None:
+                    raise PlanningError(f"{self.planner} applied a forbidden action "
+                                        f"({where}): a planner bug",
+                                        file=str(task.problem_file))
+        return result
+
+    def _forbid(self, task: PlanningTask, plan: Sequence[GroundAction],
+                infeasible: ActionInfeasible, forbids: _Forbids) -> None:
+        """Forbid the infeasible action of ``plan`` for the next task plan: in the state
+        it was tried in (after the realised prefix), or everywhere (and say which)."""
+        # every try out of reach: kinematics alone, no other object involved, so
+        # the same in every state
+        reach = set(self._failures) == {"unreachable"}
+        if forbids.by_state and not reach:
+            state = task.init
+            for action in plan[:self._realised]:
+                state = task.apply(state, action)
+            forbids.in_states.append(StateForbid(infeasible.action, state))
+            self.progress(f"  {infeasible.action} has no feasible motion "
+                          f"({infeasible.reason}); forbidden in this state (after "
+                          f"{self._realised} realised action(s)): forbidding it and "
+                          "replanning")
+            return
+        forbids.everywhere.append(infeasible.action)
+        why = "every try was out of reach" if reach else \
+            f"the {self.planner} backend cannot read per-state forbids"
+        self.progress(f"  {infeasible.action} has no feasible motion "
+                      f"({infeasible.reason}); forbidden in every state ({why}): "
+                      "forbidding it and replanning")
 
     def _restricted(self, task: PlanningTask) -> list[GroundAction]:
         """With ``<configurations only="true">``: every ground action not configured,

@@ -145,82 +145,128 @@ class TampProblem:
         return spec.holds(self, bindings, roles, g)
 
 
-def check_problem(config: TampConfig, task: PlanningTask, scene: Scene) -> TampProblem:
-    """Cross-check configuration, task and scene (see module docstring)."""
-    def error(message: str, line: int | None, hint: str | None = None) -> InputError:
-        return InputError(message, file=config.path, line=line, hint=hint)
-
+def cross_check(config: TampConfig, task: PlanningTask, scene: Scene) -> TampProblem:
+    """Cross-check configuration, task and scene (see module docstring); one check per
+    part of the configuration, in this order, the first disagreement raised."""
     check_gripper_actions(config, scene)  # a pick for a robot without a gripper
+    _check_bindings(config, task, scene)
+    _check_predicates(config, task)
+    _check_actions(config, task)
+    _check_configurations(config, task)
+    _check_start(config, scene)
+    problem = TampProblem(config, task, scene)
+    _check_initial_state(problem)
+    return problem
+
+
+def _error(config: TampConfig, message: str, line: int | None,
+           hint: str | None = None) -> InputError:
+    """An error at a line of the configuration file."""
+    return InputError(message, file=config.path, line=line, hint=hint)
+
+
+def _check_bindings(config: TampConfig, task: PlanningTask, scene: Scene) -> None:
+    """``<objects>``: each binds a PDDL object to a scene robot, object or region."""
     robots = {r.name for r in scene.robots}
     labels = {o.label for o in scene.objects}
     regions = {r.name for r in scene.regions}
     for binding in config.objects.values():
         if binding.pddl not in task.objects:
-            raise error(f"unknown object {binding.pddl!r}: the PDDL problem has no such object",
-                        binding.line, "PDDL objects: " + ", ".join(sorted(task.objects)))
+            raise _error(config, f"unknown object {binding.pddl!r}: the PDDL problem has no "
+                         "such object", binding.line,
+                         "PDDL objects: " + ", ".join(sorted(task.objects)))
         known = {"robot": robots, "object": labels, "region": regions}[binding.kind]
         if binding.scene not in known:
-            raise error(f"scene label {binding.scene!r} not found: scene {scene.name!r} has no "
-                        f"{binding.kind} of that name", binding.line,
-                        f"{binding.kind}s in the scene: " + ", ".join(sorted(known)))
+            raise _error(config, f"scene label {binding.scene!r} not found: scene "
+                         f"{scene.name!r} has no {binding.kind} of that name", binding.line,
+                         f"{binding.kind}s in the scene: " + ", ".join(sorted(known)))
         if binding.base_region is not None and binding.base_region not in regions:
-            raise error(f"unknown region {binding.base_region!r} (base of {binding.pddl!r})",
-                        binding.line, "regions: " + ", ".join(sorted(regions)))
+            raise _error(config, f"unknown region {binding.base_region!r} (base of "
+                         f"{binding.pddl!r})", binding.line,
+                         "regions: " + ", ".join(sorted(regions)))
+
+
+def _check_predicates(config: TampConfig, task: PlanningTask) -> None:
+    """``<predicates>``: each maps a declared predicate to a test of the same arity."""
     for predicate in config.predicates.values():
         if predicate.predicate not in task.predicates:
-            raise error(f"unknown predicate {predicate.predicate!r}: the domain does not "
-                        "declare it", predicate.line)
+            raise _error(config, f"unknown predicate {predicate.predicate!r}: the domain does "
+                         "not declare it", predicate.line)
         arity = len(PREDICATE_TESTS[predicate.test])
         if len(task.predicates[predicate.predicate]) != arity:
-            raise error(f"predicate {predicate.predicate!r} takes "
-                        f"{len(task.predicates[predicate.predicate])} argument(s) but test "
-                        f"{predicate.test!r} takes {arity}", predicate.line)
+            raise _error(config, f"predicate {predicate.predicate!r} takes "
+                         f"{len(task.predicates[predicate.predicate])} argument(s) but test "
+                         f"{predicate.test!r} takes {arity}", predicate.line)
+
+
+def _check_actions(config: TampConfig, task: PlanningTask) -> None:
+    """``<actions>``: each describes a domain action, its roles name the action's
+    parameters, and every object a grasping kind may pick has a scene label."""
     for action in config.actions.values():
         if action.name not in task.action_names:
-            raise error(f"unknown action {action.name!r}: the domain does not define it",
-                        action.line, "actions: " + ", ".join(task.action_names))
+            raise _error(config, f"unknown action {action.name!r}: the domain does not "
+                         "define it", action.line, "actions: " + ", ".join(task.action_names))
         params = [name for name, _ in task.action_parameters(action.name)]
         for role, param in action.roles.items():
             if param not in params:
-                raise error(f"{role}={param!r}: action {action.name!r} has no such parameter",
-                            action.line, "parameters: " + " ".join(params))
-        if _kind(config, action.kind).grasps:
-            for pddl_object in task.objects_of_type(
-                    dict(task.action_parameters(action.name))[action.roles["object"]]):
-                if config.binding(pddl_object) is None:
-                    raise error(f"PDDL object {pddl_object!r} can be picked but has no scene "
-                                "label", action.line,
-                                f"add <object pddl=\"{pddl_object}\" scene=\"...\"/>")
-    if config.configurations is not None:
-        for configured in config.configurations.actions.values():
-            act = configured.action
-            if act.name not in task.action_names or act.name not in config.actions:
-                raise error(f"configured action {act}: the domain has no action {act.name!r} "
-                            "with a geometric description", configured.line,
-                            "actions: " + ", ".join(sorted(config.actions)))
-            if len(task.action_parameters(act.name)) != len(act.args):
-                raise error(f"configured action {act}: {act.name!r} takes "
-                            f"{len(task.action_parameters(act.name))} argument(s)",
-                            configured.line)
-            unknown = [a for a in act.args if a not in task.objects]
-            if unknown:
-                raise error(f"configured action {act}: unknown object {unknown[0]!r}",
-                            configured.line, "PDDL objects: " + ", ".join(sorted(task.objects)))
-    start = config.start
-    if start is not None:
-        if start.held is not None and start.held not in labels:
-            raise error(f"<start held={start.held!r}>: the scene has no such object",
-                        start.line, "objects: " + ", ".join(sorted(labels)))
-        unknown = [label for label in start.absent if label not in labels]
+                raise _error(config, f"{role}={param!r}: action {action.name!r} has no such "
+                             "parameter", action.line, "parameters: " + " ".join(params))
+        if not _kind(config, action.kind).grasps:
+            continue
+        for pddl_object in task.objects_of_type(
+                dict(task.action_parameters(action.name))[action.roles["object"]]):
+            if config.binding(pddl_object) is None:
+                raise _error(config, f"PDDL object {pddl_object!r} can be picked but has no "
+                             "scene label", action.line,
+                             f"add <object pddl=\"{pddl_object}\" scene=\"...\"/>")
+
+
+def _check_configurations(config: TampConfig, task: PlanningTask) -> None:
+    """``<configurations>``: each configured ground action is one of the domain's
+    described actions, with its arity and known objects."""
+    if config.configurations is None:
+        return
+    for configured in config.configurations.actions.values():
+        act = configured.action
+        if act.name not in task.action_names or act.name not in config.actions:
+            raise _error(config, f"configured action {act}: the domain has no action "
+                         f"{act.name!r} with a geometric description", configured.line,
+                         "actions: " + ", ".join(sorted(config.actions)))
+        if len(task.action_parameters(act.name)) != len(act.args):
+            raise _error(config, f"configured action {act}: {act.name!r} takes "
+                         f"{len(task.action_parameters(act.name))} argument(s)",
+                         configured.line)
+        unknown = [a for a in act.args if a not in task.objects]
         if unknown:
-            raise error(f"<start absent>: the scene has no object {unknown[0]!r}",
-                        start.line, "objects: " + ", ".join(sorted(labels)))
-        dof = len(scene.robot.joints) + (3 if scene.robot.mobile_base else 0)
-        if start.configuration is not None and len(start.configuration) != dof:
-            raise error(f"<start configuration>: {len(start.configuration)} values, the robot "
-                        f"has {dof} (base x y yaw first when mobile, then the joints)",
-                        start.line)
-    problem = TampProblem(config, task, scene)
+            raise _error(config, f"configured action {act}: unknown object {unknown[0]!r}",
+                         configured.line, "PDDL objects: " + ", ".join(sorted(task.objects)))
+
+
+def _check_start(config: TampConfig, scene: Scene) -> None:
+    """``<start>``: the held and absent objects exist, the configuration fits the robot."""
+    start = config.start
+    if start is None:
+        return
+    labels = {o.label for o in scene.objects}
+    if start.held is not None and start.held not in labels:
+        raise _error(config, f"<start held={start.held!r}>: the scene has no such object",
+                     start.line, "objects: " + ", ".join(sorted(labels)))
+    unknown = [label for label in start.absent if label not in labels]
+    if unknown:
+        raise _error(config, f"<start absent>: the scene has no object {unknown[0]!r}",
+                     start.line, "objects: " + ", ".join(sorted(labels)))
+    dof = len(scene.robot.joints) + (3 if scene.robot.mobile_base else 0)
+    if start.configuration is not None and len(start.configuration) != dof:
+        raise _error(config, f"<start configuration>: {len(start.configuration)} values, the "
+                     f"robot has {dof} (base x y yaw first when mobile, then the joints)",
+                     start.line)
+
+
+def _check_initial_state(problem: TampProblem) -> None:
+    """The PDDL initial state's mapped atoms are those the scene's geometry gives (an
+    error at the problem file otherwise)."""
+    config, task = problem.config, problem.task
+    start = config.start
     derived = problem.symbolic_state(problem.initial_geometric_state())
     mapped = set(config.predicates)
     pddl_init = {a for a in task.init.atoms if a.predicate in mapped}
@@ -231,18 +277,18 @@ def check_problem(config: TampConfig, task: PlanningTask, scene: Scene) -> TampP
         # a <start> with the base between regions (a run's record, taken mid-drive): the
         # robot is where it last was, as execution has it (robot-at is sticky there too)
         derived_mapped |= {a for a in pddl_init if a.predicate in robot_at}
-    if pddl_init != derived_mapped:
-        only_pddl = sorted(str(a) for a in pddl_init - derived_mapped)
-        only_scene = sorted(str(a) for a in derived_mapped - pddl_init)
-        parts = []
-        if only_pddl:
-            parts.append("the PDDL initial state says " + " ".join(only_pddl))
-        if only_scene:
-            parts.append("the scene says " + " ".join(only_scene))
-        raise InputError(
-            "PDDL and scene disagree: " + "; ".join(parts), file=str(task.problem_file),
-            hint="move the object in the scene, or fix the problem's :init")
-    return problem
+    if pddl_init == derived_mapped:
+        return
+    only_pddl = sorted(str(a) for a in pddl_init - derived_mapped)
+    only_scene = sorted(str(a) for a in derived_mapped - pddl_init)
+    parts = []
+    if only_pddl:
+        parts.append("the PDDL initial state says " + " ".join(only_pddl))
+    if only_scene:
+        parts.append("the scene says " + " ".join(only_scene))
+    raise InputError(
+        "PDDL and scene disagree: " + "; ".join(parts), file=str(task.problem_file),
+        hint="move the object in the scene, or fix the problem's :init")
 
 
 def load_tamp_problem(config_path: str) -> TampProblem:
@@ -250,7 +296,7 @@ def load_tamp_problem(config_path: str) -> TampProblem:
     config = read_config(config_path)
     task = load_task(config.domain, config.problem)
     scene = load_scene(config.scene)
-    return check_problem(config, task, scene)
+    return cross_check(config, task, scene)
 
 
 def _kind(config: TampConfig, name: str) -> Kind:

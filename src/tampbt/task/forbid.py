@@ -33,7 +33,7 @@ import copy
 import io
 import itertools
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
 from tampbt.task.model import Atom, GroundAction, State
@@ -186,16 +186,50 @@ def forbid_in_states(task: PlanningTask, static: Sequence[GroundAction],
     by_schema: dict[str, list[tuple[int, StateForbid]]] = defaultdict(list)
     for index, forbid in enumerate(in_states, start=1):
         by_schema[forbid.action.name].append((index, forbid))
+    domain, problem = base.planner_expressions()
     # The state descriptions name objects, which Fast Downward reads in the domain only as
     # :constants: the problem's objects move there (same order, so the same grounding).
     # Ground descriptions keep the translator's exploration linear in their size; with the
     # objects as variables bound by the forbid's fact, each state atom's join was tried on
     # every reachable atom of its predicate: forbids x atoms x reachable atoms (31x the
     # unforbidden time on bartender with 40 drinks and 20 forbids, bench/forbid.py).
-    domain, problem = base.planner_expressions()
+    _objects_to_constants(domain, problem)
+    facts, derived = _state_guards(task, by_schema, fluents)
+    _init_section(problem).items[1:1] = facts
+    for item in domain.items:
+        if isinstance(item, SList):
+            _guard_section(task, item, by_schema)
+    # the derived predicates go after the predicates' declaration: first action's place
+    at = next((i for i, item in enumerate(domain.items) if isinstance(item, SList)
+               and item.head() == ":action"), len(domain.items))
+    domain.items[at:at] = derived
+    return replace(base, planner_domain=to_text(domain) + "\n",
+                   planner_problem=to_text(problem) + "\n")
+
+
+def _objects_to_constants(domain: SList, problem: SList) -> None:
+    """The problem's ``:objects`` declared as the domain's ``:constants`` instead (after
+    the domain's own, or in a new section before the predicates)."""
     objects = [item for item in problem.items if isinstance(item, SList)
                and item.head() == ":objects"]
     problem.items = [item for item in problem.items if all(item is not o for o in objects)]
+    moved = [x for section in objects for x in section.items[1:]]
+    constants = [item for item in domain.items if isinstance(item, SList)
+                 and item.head() == ":constants"]
+    if constants:
+        constants[0].items.extend(moved)
+    elif moved:
+        at = next((i for i, item in enumerate(domain.items) if isinstance(item, SList)
+                   and item.head() in (":predicates", ":functions", ":action", ":derived")),
+                  len(domain.items))
+        domain.items.insert(at, SList([_symbol(":constants"), *moved]))
+
+
+def _state_guards(task: PlanningTask, by_schema: Mapping[str, list[tuple[int, StateForbid]]],
+                  fluents: frozenset[Atom]) -> tuple[list[SExpr], list[SExpr]]:
+    """Per forbid ``i`` its static fact ``(tampbt-forbidden-A-in-i args)`` for :init; per
+    schema ``A`` the derived ``(tampbt-blocked-A ?params)``: one forbid's fact and its
+    state's description."""
     facts: list[SExpr] = []
     derived: list[SExpr] = []
     for name, entries in by_schema.items():
@@ -209,50 +243,38 @@ def forbid_in_states(task: PlanningTask, static: Sequence[GroundAction],
         derived.append(SList([_symbol(":derived"),
                               SList([_symbol(blocked_predicate(name)), *variables]),
                               SList(cases)]))
-    _init_section(problem).items[1:1] = facts
-    moved = [x for section in objects for x in section.items[1:]]
-    constants = [item for item in domain.items if isinstance(item, SList)
-                 and item.head() == ":constants"]
-    if constants:
-        constants[0].items.extend(moved)
-    elif moved:
-        at = next((i for i, item in enumerate(domain.items) if isinstance(item, SList)
-                   and item.head() in (":predicates", ":functions", ":action", ":derived")),
-                  len(domain.items))
-        domain.items.insert(at, SList([_symbol(":constants"), *moved]))
-    for item in domain.items:
-        if not isinstance(item, SList):
-            continue
-        if item.head() == ":predicates":
-            for name, entries in by_schema.items():
-                params = [p for p, _ in task.action_parameters(name)]
-                item.items.append(SList([_symbol(blocked_predicate(name)),
-                                         *map(_symbol, params)]))
-                for index, _ in entries:
-                    item.items.append(SList([_symbol(f"{forbidden_predicate(name)}-in-{index}"),
-                                             *map(_symbol, params)]))
-        if item.head() == ":action" and item.items[1].text in by_schema:  # type: ignore[union-attr]
-            name = item.items[1].text  # type: ignore[union-attr]
+    return facts, derived
+
+
+def _guard_section(task: PlanningTask, item: SList,
+                   by_schema: Mapping[str, list[tuple[int, StateForbid]]]) -> None:
+    """One domain section edited for the state guards: ``:predicates`` declares the
+    blocked and per-forbid predicates, a forbidden schema's ``:action`` gets ``(not
+    (tampbt-blocked-A ...))`` in its precondition, ``:requirements`` what they need."""
+    if item.head() == ":predicates":
+        for name, entries in by_schema.items():
             params = [p for p, _ in task.action_parameters(name)]
-            guard = SList([_symbol("not"), SList([_symbol(blocked_predicate(name)),
-                                                  *map(_symbol, params)])])
-            keys = [getattr(x, "text", None) for x in item.items]
-            if ":precondition" in keys:
-                _conjoin(item, keys.index(":precondition") + 1, guard)
-            else:
-                item.items[2:2] = [_symbol(":precondition"), guard]
-        if item.head() == ":requirements":
-            have = {getattr(x, "text", "") for x in item.items}
-            for requirement in (":negative-preconditions", ":disjunctive-preconditions",
-                                ":derived-predicates"):
-                if requirement not in have:
-                    item.items.append(_symbol(requirement))
-    # the derived predicates go after the predicates' declaration: first action's place
-    at = next((i for i, item in enumerate(domain.items) if isinstance(item, SList)
-               and item.head() == ":action"), len(domain.items))
-    domain.items[at:at] = derived
-    return replace(base, planner_domain=to_text(domain) + "\n",
-                   planner_problem=to_text(problem) + "\n")
+            item.items.append(SList([_symbol(blocked_predicate(name)),
+                                     *map(_symbol, params)]))
+            for index, _ in entries:
+                item.items.append(SList([_symbol(f"{forbidden_predicate(name)}-in-{index}"),
+                                         *map(_symbol, params)]))
+    if item.head() == ":action" and item.items[1].text in by_schema:  # type: ignore[union-attr]
+        name = item.items[1].text  # type: ignore[union-attr]
+        params = [p for p, _ in task.action_parameters(name)]
+        guard = SList([_symbol("not"), SList([_symbol(blocked_predicate(name)),
+                                              *map(_symbol, params)])])
+        keys = [getattr(x, "text", None) for x in item.items]
+        if ":precondition" in keys:
+            _conjoin(item, keys.index(":precondition") + 1, guard)
+        else:
+            item.items[2:2] = [_symbol(":precondition"), guard]
+    if item.head() == ":requirements":
+        have = {getattr(x, "text", "") for x in item.items}
+        for requirement in (":negative-preconditions", ":disjunctive-preconditions",
+                            ":derived-predicates"):
+            if requirement not in have:
+                item.items.append(_symbol(requirement))
 
 
 def violated(task: PlanningTask, plan: Sequence[GroundAction],

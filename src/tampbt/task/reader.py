@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import copy
 import difflib
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 from tampbt.errors import InputError, read_text_file
 from tampbt.task.sexpr import SExpr, SList, Symbol, parse, to_nested, to_text
@@ -331,10 +332,7 @@ def check_domain(expr: SList, file: Path) -> tuple[DomainInfo, SList, list[str]]
     """Check a domain's s-expression; return what it declares and a normalised copy."""
     c = _Checker(file)
     name, sections = _sections(expr, c, "domain")
-    info = DomainInfo(name.text, {}, {}, {}, {}, set())
-    declared_requirements: set[str] = set()
-    actions: list[SList] = []
-    requirement_section: SList | None = None
+    check = _DomainSections(c, DomainInfo(name.text, {}, {}, {}, {}, set()))
     seen: dict[str, SList] = {}
     for section in sections:
         head = section.head() or ""
@@ -342,76 +340,116 @@ def check_domain(expr: SList, file: Path) -> tuple[DomainInfo, SList, list[str]]
             raise c.error(f"section '{head}' appears twice", section,
                           f"first at line {seen[head].line}")
         seen[head] = section
-        if head == ":requirements":
-            requirement_section = section
-            for item in section.items[1:]:
-                req = c.expect_symbol(item, "a requirement such as :strips")
-                if req.text not in SUPPORTED_REQUIREMENTS:
-                    raise c.error(
-                        f"requirement '{req.raw}' is not supported", req,
-                        "supported: " + " ".join(sorted(SUPPORTED_REQUIREMENTS)),
-                    )
-                declared_requirements.add(req.text)
-        elif head == ":types":
-            for type_sym, parent, _ in c.typed_list(
-                section.items[1:], variables=False, types=None
-            ):
-                if type_sym.text == "object":
-                    continue
-                if parent.startswith("(either"):
-                    raise c.error("a type cannot have an (either ...) parent", type_sym)
-                if type_sym.text in info.types:
-                    c.warn(f"type '{type_sym.raw}' declared twice", type_sym)
-                info.types[type_sym.text] = parent
-            for parent in list(info.types.values()):
-                if parent != "object" and parent not in info.types:
-                    info.types[parent] = "object"  # as in FF: a parent needs no own line
-            _check_type_cycles(info.types, c, section)
-        elif head == ":constants":
-            for const, type_name, type_expr in c.typed_list(
-                section.items[1:], variables=False, types=_with_object(info.types)
-            ):
-                _one_type(c, const, type_name, type_expr)
-                info.constants[const.text] = type_name
-        elif head == ":predicates":
-            for pred in section.items[1:]:
-                pred = c.expect_list(pred, "a predicate declaration", "(name ?x - type ...)")
-                pname = c.expect_symbol(pred.items[0], "a predicate name") if pred.items else None
-                if pname is None:
-                    raise c.error("empty predicate declaration", pred)
-                if pname.text in info.predicates:
-                    raise c.error(f"predicate '{pname.raw}' declared twice", pname)
-                args = c.typed_list(pred.items[1:], variables=True, types=_with_object(info.types))
-                info.predicates[pname.text] = tuple(t for _, t, _ in args)
-        elif head == ":functions":
-            for func in section.items[1:]:
-                if isinstance(func, SList) and func.head() == "total-cost":
-                    info.uses_costs = True
-                elif isinstance(func, Symbol) and func.text in ("-", "number"):
-                    continue
-                else:
-                    raise c.error(
-                        "only the (total-cost) function is supported", func,
-                        "tampbt plans with action costs, not numeric fluents",
-                    )
-        elif head == ":action":
-            actions.append(section)
-        elif head == ":derived":
-            raise c.error("derived predicates (:derived) are not supported", section,
-                          "write the derived condition into the preconditions")
-        else:
+        reader = _DomainSections.READERS.get(head)
+        if reader is None:
             raise c.error(f"unknown domain section '{head}'", section,
                           _did_you_mean(head, (":requirements", ":types", ":constants",
                                                ":predicates", ":functions", ":action")))
+        reader(check, section)
+    info = check.info
     features: set[str] = set()
     if info.types:
         features.add(":typing")
+    # actions last: their formulas may name constants and predicates declared after them
     formulas = _FormulaChecker(c, info, dict(info.constants), features)
-    for action in actions:
+    for action in check.actions:
         _check_action(action, c, info, formulas)
-    info.requirements = declared_requirements | features | {":strips"}
-    normalised = _with_requirements(expr, requirement_section, info.requirements)
+    info.requirements = check.requirements | features | {":strips"}
+    normalised = _with_requirements(expr, check.requirement_section, info.requirements)
     return info, normalised, c.warnings
+
+
+class _DomainSections:
+    """What :func:`check_domain` learns section by section: one reader per section
+    keyword (:attr:`READERS`), each checking its section and recording what it declares."""
+
+    def __init__(self, c: _Checker, info: DomainInfo) -> None:
+        self.c = c
+        self.info = info
+        self.requirements: set[str] = set()  # as declared
+        self.requirement_section: SList | None = None
+        self.actions: list[SList] = []  # checked once every section is read
+
+    def read_requirements(self, section: SList) -> None:
+        """``(:requirements :strips ...)``: each one supported."""
+        self.requirement_section = section
+        for item in section.items[1:]:
+            req = self.c.expect_symbol(item, "a requirement such as :strips")
+            if req.text not in SUPPORTED_REQUIREMENTS:
+                raise self.c.error(
+                    f"requirement '{req.raw}' is not supported", req,
+                    "supported: " + " ".join(sorted(SUPPORTED_REQUIREMENTS)),
+                )
+            self.requirements.add(req.text)
+
+    def read_types(self, section: SList) -> None:
+        """``(:types a b - parent ...)``: a tree rooted at ``object``, without cycles."""
+        types = self.info.types
+        for type_sym, parent, _ in self.c.typed_list(
+            section.items[1:], variables=False, types=None
+        ):
+            if type_sym.text == "object":
+                continue
+            if parent.startswith("(either"):
+                raise self.c.error("a type cannot have an (either ...) parent", type_sym)
+            if type_sym.text in types:
+                self.c.warn(f"type '{type_sym.raw}' declared twice", type_sym)
+            types[type_sym.text] = parent
+        for parent in list(types.values()):
+            if parent != "object" and parent not in types:
+                types[parent] = "object"  # as in FF: a parent needs no own line
+        _check_type_cycles(types, self.c, section)
+
+    def read_constants(self, section: SList) -> None:
+        """``(:constants c - type ...)``: one declared type each."""
+        for const, type_name, type_expr in self.c.typed_list(
+            section.items[1:], variables=False, types=_with_object(self.info.types)
+        ):
+            _one_type(self.c, const, type_name, type_expr)
+            self.info.constants[const.text] = type_name
+
+    def read_predicates(self, section: SList) -> None:
+        """``(:predicates (name ?x - type ...) ...)``: each declared once."""
+        c, predicates = self.c, self.info.predicates
+        for pred in section.items[1:]:
+            pred = c.expect_list(pred, "a predicate declaration", "(name ?x - type ...)")
+            pname = c.expect_symbol(pred.items[0], "a predicate name") if pred.items else None
+            if pname is None:
+                raise c.error("empty predicate declaration", pred)
+            if pname.text in predicates:
+                raise c.error(f"predicate '{pname.raw}' declared twice", pname)
+            args = c.typed_list(pred.items[1:], variables=True,
+                                types=_with_object(self.info.types))
+            predicates[pname.text] = tuple(t for _, t, _ in args)
+
+    def read_functions(self, section: SList) -> None:
+        """``(:functions (total-cost) - number)``: action costs, no numeric fluents."""
+        for func in section.items[1:]:
+            if isinstance(func, SList) and func.head() == "total-cost":
+                self.info.uses_costs = True
+            elif isinstance(func, Symbol) and func.text in ("-", "number"):
+                continue
+            else:
+                raise self.c.error(
+                    "only the (total-cost) function is supported", func,
+                    "tampbt plans with action costs, not numeric fluents",
+                )
+
+    def read_action(self, section: SList) -> None:
+        """``(:action ...)``: kept for :func:`_check_action` after the last section."""
+        self.actions.append(section)
+
+    def read_derived(self, section: SList) -> None:
+        """``(:derived ...)``: refused."""
+        raise self.c.error("derived predicates (:derived) are not supported", section,
+                           "write the derived condition into the preconditions")
+
+    READERS: ClassVar[dict[str, Callable[[_DomainSections, SList], None]]] = {
+        ":requirements": read_requirements, ":types": read_types,
+        ":constants": read_constants, ":predicates": read_predicates,
+        ":functions": read_functions, ":action": read_action, ":derived": read_derived,
+    }
+    """Section keyword -> its reader."""
 
 
 def _one_type(c: _Checker, name: Symbol, type_name: str, at: SExpr | None) -> None:
@@ -491,70 +529,115 @@ def check_problem(
     """Check a problem against its domain; return objects (with constants), normalised copy."""
     c = _Checker(file)
     name, sections = _sections(expr, c, "problem")
-    objects: dict[str, str] = dict(domain.constants)
-    declared_at: dict[str, Symbol] = {}
-    init: SList | None = None
-    goal: SList | None = None
-    object_section: SList | None = None
+    check = _ProblemSections(c, domain)
     seen: dict[str, SList] = {}
-    features: set[str] = set()
     for section in sections:
         head = section.head() or ""
         if head in seen:
             raise c.error(f"section '{head}' appears twice", section,
                           f"first at line {seen[head].line}")
         seen[head] = section
-        if head == ":domain":
-            if len(section.items) != 2:
-                raise c.error("expected (:domain NAME)", section)
-            dname = c.expect_symbol(section.items[1], "the domain name")
-            if dname.text != domain.name:
-                raise c.error(
-                    f"the problem is for domain '{dname.raw}' but the domain file defines "
-                    f"'{domain.name}'", dname, "pass the matching domain file")
-        elif head == ":requirements":
-            for item in section.items[1:]:
-                req = c.expect_symbol(item, "a requirement")
-                if req.text not in SUPPORTED_REQUIREMENTS:
-                    raise c.error(f"requirement '{req.raw}' is not supported", req)
-        elif head == ":objects":
-            object_section = section
-            for obj, type_name, type_expr in c.typed_list(
-                section.items[1:], variables=False, types=_with_object(domain.types)
-            ):
-                _one_type(c, obj, type_name, type_expr)
-                previous = objects.get(obj.text)
-                if previous is None:
-                    objects[obj.text] = type_name
-                    declared_at[obj.text] = obj
-                    continue
-                first = declared_at.get(obj.text)
-                where = f"line {first.line}" if first else "the domain's :constants"
-                if previous == type_name:
-                    c.warn(f"object '{obj.raw}' declared twice (first at {where}); "
-                           "the declarations agree and are merged", obj)
-                else:
-                    raise c.error(
-                        f"object '{obj.raw}' declared as '{type_name}' but already as "
-                        f"'{previous}' at {where}", obj,
-                        "one name can have only one type; rename one of them")
-        elif head == ":init":
-            init = section
-        elif head == ":goal":
-            goal = section
-        elif head == ":metric":
-            pass
-        else:
+        reader = _ProblemSections.READERS.get(head)
+        if reader is None:
             raise c.error(f"unknown problem section '{head}'", section,
                           _did_you_mean(head, (":domain", ":objects", ":init", ":goal")))
+        reader(check, section)
     if ":domain" not in seen:
         raise c.error("the problem does not name its domain", expr, "add (:domain NAME)")
+    goal = check.goal
     if goal is None:
         raise c.error("the problem has no (:goal ...)", expr)
-    formulas = _FormulaChecker(c, domain, objects, features)
-    negated: list[SList] = []
-    if init is not None:
-        for fact in init.items[1:]:
+    # the objects are all read by now: :init and :goal may come before :objects
+    formulas = _FormulaChecker(c, domain, check.objects, set())
+    negated = check.check_init(formulas)
+    if len(goal.items) != 2:
+        raise c.error("expected (:goal CONDITION)", goal)
+    formulas.condition(goal.items[1], {})
+    check.check_negated(negated)
+    return check.objects, check.normalised(expr, negated), name.text, c.warnings
+
+
+class _ProblemSections:
+    """What :func:`check_problem` learns section by section: one reader per section
+    keyword (:attr:`READERS`); :init and :goal are checked once the objects are known."""
+
+    def __init__(self, c: _Checker, domain: DomainInfo) -> None:
+        self.c = c
+        self.domain = domain
+        self.objects: dict[str, str] = dict(domain.constants)
+        self.declared_at: dict[str, Symbol] = {}  # the problem's own declarations
+        self.object_section: SList | None = None
+        self.init: SList | None = None
+        self.goal: SList | None = None
+
+    def read_domain(self, section: SList) -> None:
+        """``(:domain NAME)``: the domain file's name."""
+        if len(section.items) != 2:
+            raise self.c.error("expected (:domain NAME)", section)
+        dname = self.c.expect_symbol(section.items[1], "the domain name")
+        if dname.text != self.domain.name:
+            raise self.c.error(
+                f"the problem is for domain '{dname.raw}' but the domain file defines "
+                f"'{self.domain.name}'", dname, "pass the matching domain file")
+
+    def read_requirements(self, section: SList) -> None:
+        """``(:requirements ...)``: each one supported (the domain's are what count)."""
+        for item in section.items[1:]:
+            req = self.c.expect_symbol(item, "a requirement")
+            if req.text not in SUPPORTED_REQUIREMENTS:
+                raise self.c.error(f"requirement '{req.raw}' is not supported", req)
+
+    def read_objects(self, section: SList) -> None:
+        """``(:objects o - type ...)``: agreeing duplicates merged (with a warning), one
+        name with two types refused."""
+        c, objects = self.c, self.objects
+        self.object_section = section
+        for obj, type_name, type_expr in c.typed_list(
+            section.items[1:], variables=False, types=_with_object(self.domain.types)
+        ):
+            _one_type(c, obj, type_name, type_expr)
+            previous = objects.get(obj.text)
+            if previous is None:
+                objects[obj.text] = type_name
+                self.declared_at[obj.text] = obj
+                continue
+            first = self.declared_at.get(obj.text)
+            where = f"line {first.line}" if first else "the domain's :constants"
+            if previous == type_name:
+                c.warn(f"object '{obj.raw}' declared twice (first at {where}); "
+                       "the declarations agree and are merged", obj)
+            else:
+                raise c.error(
+                    f"object '{obj.raw}' declared as '{type_name}' but already as "
+                    f"'{previous}' at {where}", obj,
+                    "one name can have only one type; rename one of them")
+
+    def read_init(self, section: SList) -> None:
+        """``(:init ...)``: kept for :meth:`check_init`."""
+        self.init = section
+
+    def read_goal(self, section: SList) -> None:
+        """``(:goal ...)``: kept for :func:`check_problem`."""
+        self.goal = section
+
+    def read_metric(self, section: SList) -> None:
+        """``(:metric ...)``: accepted as it is."""
+
+    READERS: ClassVar[dict[str, Callable[[_ProblemSections, SList], None]]] = {
+        ":domain": read_domain, ":requirements": read_requirements,
+        ":objects": read_objects, ":init": read_init, ":goal": read_goal,
+        ":metric": read_metric,
+    }
+    """Section keyword -> its reader."""
+
+    def check_init(self, formulas: _FormulaChecker) -> list[SList]:
+        """Check the :init atoms; return its ``(not ATOM)`` facts (warned about, dropped
+        from the normalised copy)."""
+        c = self.c
+        negated: list[SList] = []
+        if self.init is None:
+            return negated
+        for fact in self.init.items[1:]:
             fact = c.expect_list(fact, "an atom", "(predicate objects...)")
             if fact.head() == "=" and len(fact.items) == 3 and isinstance(fact.items[1], SList):
                 continue  # (= (total-cost) 0)
@@ -574,22 +657,29 @@ def check_problem(
             for arg in fact.items[1:]:
                 if isinstance(arg, Symbol) and arg.text.startswith("?"):
                     raise c.error(f"variable '{arg.raw}' in :init", arg)
-    if len(goal.items) != 2:
-        raise c.error("expected (:goal CONDITION)", goal)
-    formulas.condition(goal.items[1], {})
-    if negated and init is not None:
-        listed = {str(to_nested(f)) for f in init.items[1:] if isinstance(f, SList)}
+        return negated
+
+    def check_negated(self, negated: list[SList]) -> None:
+        """No atom both listed and negated in :init."""
+        if not negated or self.init is None:
+            return
+        listed = {str(to_nested(f)) for f in self.init.items[1:] if isinstance(f, SList)}
         for fact in negated:
             if str(to_nested(fact.items[1])) in listed:
-                raise c.error(f"{to_text(fact.items[1])} is both listed and negated in :init",
-                              fact, "remove one of them")
-    normalised = _with_objects(expr, object_section, objects, domain.constants)
-    if negated and init is not None:
-        kept = SList([item for item in init.items if not any(item is n for n in negated)],
-                     init.line, init.column)
-        normalised = SList([kept if item is init else item for item in normalised.items],
-                           normalised.line, normalised.column)
-    return objects, normalised, name.text, c.warnings
+                raise self.c.error(f"{to_text(fact.items[1])} is both listed and negated in "
+                                   ":init", fact, "remove one of them")
+
+    def normalised(self, expr: SList, negated: list[SList]) -> SList:
+        """A copy of the problem with each object declared once and no negated :init."""
+        normalised = _with_objects(expr, self.object_section, self.objects,
+                                   self.domain.constants)
+        init = self.init
+        if negated and init is not None:
+            kept = SList([item for item in init.items if not any(item is n for n in negated)],
+                         init.line, init.column)
+            normalised = SList([kept if item is init else item for item in normalised.items],
+                               normalised.line, normalised.column)
+        return normalised
 
 
 def _with_objects(
@@ -609,7 +699,7 @@ def _with_objects(
                  expr.line, expr.column)
 
 
-def read_text(path: Path) -> str:
+def read_pddl_file(path: Path) -> str:
     """A PDDL file's UTF-8 text, or an InputError saying why it cannot be read."""
     return read_text_file(path, "PDDL file")
 
@@ -819,8 +909,8 @@ def compile_either(result: ReadResult) -> Compiled:
 
 def read(domain_file: Path, problem_file: Path) -> ReadResult:
     """Positional checks of a domain and a problem file (see module docstring)."""
-    domain_expr = parse(read_text(domain_file), domain_file)
-    problem_expr = parse(read_text(problem_file), problem_file)
+    domain_expr = parse(read_pddl_file(domain_file), domain_file)
+    problem_expr = parse(read_pddl_file(problem_file), problem_file)
     return check(domain_expr, problem_expr, domain_file, problem_file)
 
 

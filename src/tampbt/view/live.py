@@ -204,7 +204,7 @@ class LiveView(RunObserver):
         from tampbt.view.diagram import tree_shape
 
         self._rows = tree_shape(tree)
-        self._steps = [s.node_name for s in ctx.solution.steps]
+        self._steps = [s.node_name for s in ctx.cursor.solution.steps]
         self._segment += 1
         self._path_key = None
         self._tree_at = 0.0  # draw the new tree at once
@@ -228,7 +228,7 @@ class LiveView(RunObserver):
             self.page.show_path(self._path(ctx, step) if drawable else None)  # type: ignore[arg-type]
         if over or now - self._tree_at >= 1.0 / TREE_HZ:
             self._tree_at = now
-            focus = ctx.step(step).node_name if step is not None else None
+            focus = ctx.cursor.step(step).node_name if step is not None else None
             self._painter.request(diagram_dot(self._rows, statuses_of(tree),
                                               collapsed=self._steps, focus=focus))
         self._pace(ctx)
@@ -286,8 +286,8 @@ class LiveView(RunObserver):
             if gripper else {}
         label = ""
         if step is not None:
-            s = ctx.step(step)
-            label = f"{s.node_name} {s.action} ({step}/{len(ctx.solution.steps)})"
+            s = ctx.cursor.step(step)
+            label = f"{s.node_name} {s.action} ({step}/{len(ctx.cursor.solution.steps)})"
         page.show(Frame(backend.time, frame_joints(backend.names, backend.configuration(),
                                                    fingers),
                         backend.base_pose(), objects, backend.held_object(), label,

@@ -15,9 +15,10 @@ import json
 import math
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
@@ -259,11 +260,7 @@ def load_recording(run_dir: str | Path) -> Recording:
                          hint="record the run with `tampbt run SCENARIO --record "
                          f"{folder}`; runs recorded before replays existed have none")
     header: dict | None = None
-    states: list[dict] = []
-    trees: list[_Tree] = []
-    paths: list[dict] = []
-    obstacles: list[dict] = []
-    events: list[dict] = []
+    records = _Records()
     for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
         if not line.strip():
             continue
@@ -271,45 +268,84 @@ def load_recording(run_dir: str | Path) -> Recording:
             record: dict[str, Any] = json.loads(line)
             kind = record["type"]
             if n == 1 or header is None:
-                if kind != "header":
-                    raise ValueError("the first line must be the header")
-                if record.get("version") != FORMAT_VERSION:
-                    raise InputError(f"unknown states.jsonl version {record.get('version')}",
-                                     file=path, line=n,
-                                     hint=f"this tampbt reads version {FORMAT_VERSION}")
-                header = _checked_header(record)
-            elif kind == "state":
-                states.append(_checked_state(record, header))
-            elif kind == "tree":
-                trees.append(_Tree(int(record["segment"]), float(record["t"]),
-                                   [NodeRow.from_json(r) for r in record["nodes"]],
-                                   list(record.get("steps", [])),
-                                   {int(k): str(v) for k, v in
-                                    record.get("statuses", {}).items()}))
-            elif kind == "path":
-                paths.append(_checked_path(record, header))
-            elif kind == "obstacle":
-                _numbers(record["size"], 3, "size")
-                _numbers(record["pose"], 7, "pose")
-                float(record["t"])
-                str(record["label"])
-                obstacles.append(record)
-            elif kind == "event":
-                record.update(t=float(record["t"]), kind=str(record["kind"]),
-                              message=str(record["message"]))
-                events.append(record)
+                header = _header(record, kind, path, n)
+                continue
+            # other types (a second header, a non-string one) are skipped
+            reader = _Records.READERS.get(kind) if isinstance(kind, str) else None
+            if reader is not None:
+                reader(records, record, header)
         except (ValueError, KeyError, TypeError, AttributeError) as error:
             raise InputError(f"not a states.jsonl record: {error}", file=path, line=n,
                              hint="the file is damaged; record the run again") from None
-    if header is None or not states:
+    if header is None or not records.states:
         raise InputError("the recording holds no state", file=path,
                          hint="the run ended before its first tick; record it again")
     scene_path = header.get("scene")
     if not scene_path or not Path(scene_path).is_file():
         raise InputError(f"the run's scene file {scene_path} is gone", file=path, line=1,
                          hint="replay on the machine that recorded the run, or restore it")
-    return Recording(folder, header, states, trees, paths, obstacles, events,
-                     read_scene(scene_path))
+    return Recording(folder, header, records.states, records.trees, records.paths,
+                     records.obstacles, records.events, read_scene(scene_path))
+
+
+def _header(record: dict[str, Any], kind: str, path: Path, n: int) -> dict:
+    """The first record, checked: the header of this format version (a ValueError, or an
+    InputError naming the version)."""
+    if kind != "header":
+        raise ValueError("the first line must be the header")
+    if record.get("version") != FORMAT_VERSION:
+        raise InputError(f"unknown states.jsonl version {record.get('version')}",
+                         file=path, line=n,
+                         hint=f"this tampbt reads version {FORMAT_VERSION}")
+    return _checked_header(record)
+
+
+class _Records:
+    """The records after the header, by type: one reader per type (:attr:`READERS`),
+    each checking its record (ValueError, KeyError, TypeError on a bad one) and keeping
+    it."""
+
+    def __init__(self) -> None:
+        self.states: list[dict] = []
+        self.trees: list[_Tree] = []
+        self.paths: list[dict] = []
+        self.obstacles: list[dict] = []
+        self.events: list[dict] = []
+
+    def state(self, record: dict[str, Any], header: dict) -> None:
+        """The world at one time."""
+        self.states.append(_checked_state(record, header))
+
+    def tree(self, record: dict[str, Any], header: dict) -> None:
+        """A segment's tree: its nodes, steps and statuses at the segment's start."""
+        self.trees.append(_Tree(int(record["segment"]), float(record["t"]),
+                                [NodeRow.from_json(r) for r in record["nodes"]],
+                                list(record.get("steps", [])),
+                                {int(k): str(v) for k, v in
+                                 record.get("statuses", {}).items()}))
+
+    def path(self, record: dict[str, Any], header: dict) -> None:
+        """A planned path."""
+        self.paths.append(_checked_path(record, header))
+
+    def obstacle(self, record: dict[str, Any], header: dict) -> None:
+        """An obstacle put into the world."""
+        _numbers(record["size"], 3, "size")
+        _numbers(record["pose"], 7, "pose")
+        float(record["t"])
+        str(record["label"])
+        self.obstacles.append(record)
+
+    def event(self, record: dict[str, Any], header: dict) -> None:
+        """An event of the run (its time, kind and message)."""
+        record.update(t=float(record["t"]), kind=str(record["kind"]),
+                      message=str(record["message"]))
+        self.events.append(record)
+
+    READERS: ClassVar[dict[str, Callable[[_Records, dict[str, Any], dict], None]]] = {
+        "state": state, "tree": tree, "path": path, "obstacle": obstacle, "event": event,
+    }
+    """Record type -> its reader."""
 
 
 class ReplayView:

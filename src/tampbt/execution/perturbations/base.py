@@ -108,10 +108,10 @@ class PerturbationKind:
 # ---------------------------------------------------------------------- shared helpers
 def next_pick(ctx: ExecutionContext) -> str | None:
     """The next object the plan will pick that is not in the gripper, if any."""
-    check = ctx.monitor.current_step(ctx.symbolic_state())
+    check = ctx.cursor.monitor.current_step(ctx.symbolic_state())
     first = check.step or 1
     held = ctx.backend.held_object()
-    for step in ctx.solution.steps[first - 1:]:
+    for step in ctx.cursor.solution.steps[first - 1:]:
         if step.grasps is not None and step.grasps != held:
             return step.grasps
     return None

@@ -25,10 +25,10 @@ NEVER = "no base motion with room for a box came after its time"
 def later(ctx: ExecutionContext, strike: Strike) -> Effect:
     """A box on a later base motion's path, away from where the robot is now and from
     that motion's own start and end (it must block the way, not sit on a goal)."""
-    check = ctx.monitor.current_step(ctx.symbolic_state())
+    check = ctx.cursor.monitor.current_step(ctx.symbolic_state())
     first = check.step or 1
     base = ctx.observe().base
-    for step in ctx.solution.steps[first:]:  # a later step: not under the robot now
+    for step in ctx.cursor.solution.steps[first:]:  # a later step: not under the robot now
         for motion in step.motions:
             traj = motion.trajectory
             if traj is None or motion.group != "base" or traj.duration < 1.0:
@@ -52,11 +52,12 @@ def ahead(ctx: ExecutionContext, strike: Strike) -> Effect | None:
     """A box on the path ahead of the drive the robot is on now: the first point of
     the rest of its route at least :data:`AHEAD_M` from the robot and from the route's
     end; waits (None) until a drive with such room is under way."""
-    base = ctx.observe().base
-    if base is None or ctx.current_step is None:
+    base, current = ctx.observe().base, ctx.cursor.current_step
+    if base is None or current is None:
         return None
+    running = ctx.cursor.step(current)
     here = np.asarray(base[:2])
-    for motion in ctx.step(ctx.current_step).motions:
+    for motion in running.motions:
         traj = motion.trajectory
         if traj is None or motion.group != "base":
             continue
@@ -68,9 +69,8 @@ def ahead(ctx: ExecutionContext, strike: Strike) -> Effect | None:
         for xy in route[now:]:
             if (float(np.linalg.norm(xy - here)) >= AHEAD_M
                     and float(np.linalg.norm(xy - route[-1])) >= AHEAD_M):
-                name = ctx.step(ctx.current_step).node_name
                 return Effect(True, place_box(ctx, strike, xy,
-                                              f"the running {name}'s path, ahead"))
+                                              f"the running {running.node_name}'s path, ahead"))
     return None
 
 

@@ -34,9 +34,9 @@ geometric tests for the run to see them change.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.regions import scene_region
@@ -139,61 +139,104 @@ def parse_kind(r: ElementReader, node: XmlNode, taken: set[str]) -> Kind:
 
 def _primitive(r: ElementReader, node: XmlNode, roles: tuple[str, ...], index: int
                ) -> Primitive:
+    """The ``index``-th primitive element of a ``<kind>`` (its motion's default name is
+    the element and that number, ``pose2``)."""
     op = node.tag
     name = node.attrib.get("name", f"{op}{index}")
-    values: dict[str, Any] = {}
+    read = _PrimitiveReader.READERS.get(op)  # parse_kind allowed PRIMITIVES only
+    values = read(_PrimitiveReader(r, node, roles)) if read is not None else {}
+    return Primitive(op, name, values, node.line)
 
-    def role(attribute: str, default: str | None = None) -> str:
+
+class _PrimitiveReader:
+    """The attributes of one primitive element: one reader per primitive
+    (:attr:`READERS`), each checking them and returning the primitive's values."""
+
+    def __init__(self, r: ElementReader, node: XmlNode, roles: tuple[str, ...]) -> None:
+        self.r = r
+        self.node = node
+        self.roles = roles
+
+    def role(self, attribute: str, default: str | None = None) -> str:
+        """The attribute's value, which must be one of the kind's roles."""
+        node = self.node
         value = node.attrib.get(attribute, default or "").lower()
-        if value not in roles:
-            raise r.error(node, f"<{op} {attribute}={value!r}>: not a role of the kind",
-                          "roles: " + (" ".join(roles) or "none (add roles= to <kind>)"))
+        if value not in self.roles:
+            raise self.r.error(node, f"<{node.tag} {attribute}={value!r}>: not a role of the "
+                               "kind", "roles: " + (" ".join(self.roles)
+                                                    or "none (add roles= to <kind>)"))
         return value
 
-    if op == "joints":
+    def choice(self, attribute: str, default: str | None, allowed: tuple[str, str]) -> str:
+        """The attribute's value, one of the two ``allowed``: ``default`` when absent, or
+        None for a required attribute (``r.check`` made sure it is there)."""
+        value = self.node.attrib[attribute] if default is None else \
+            self.node.attrib.get(attribute, default)
+        if value not in allowed:
+            raise self.r.error(self.node, f"{attribute}={value!r} must be {allowed[0]} or "
+                               f"{allowed[1]}")
+        return value
+
+    def joints(self) -> dict[str, Any]:
+        """``<joints values="home | v1 v2 ...">``."""
+        r, node = self.r, self.node
         r.check(node, ["name", "values"], required=["values"])
         raw = node.attrib["values"].strip()
-        values["values"] = "home" if raw == "home" else r.floats(node, "values", bound=100.0)
-    elif op == "pose":
+        return {"values": "home" if raw == "home" else r.floats(node, "values", bound=100.0)}
+
+    def pose(self) -> dict[str, Any]:
+        """``<pose frame= of= xyz= rpy= target=>``."""
+        r, node = self.r, self.node
         r.check(node, ["name", "frame", "of", "xyz", "rpy", "target"], required=["frame"])
         frame = node.attrib["frame"]
         if frame not in ("object", "region", "robot"):
             raise r.error(node, f"frame={frame!r} must be object, region or robot")
-        values["frame"] = frame
+        values: dict[str, Any] = {"frame": frame}
         if frame != "robot":
-            values["of"] = role("of", frame)
+            values["of"] = self.role("of", frame)
         values["pose"] = Pose.from_xyz_rpy(r.floats(node, "xyz", 3, (0, 0, 0), bound=10.0),
                                            r.floats(node, "rpy", 3, (0, 0, 0), bound=10.0))
-        target = node.attrib.get("target", "tool")
-        if target not in ("tool", "held"):
-            raise r.error(node, f"target={target!r} must be tool or held")
-        values["target"] = target
-    elif op == "offset":
+        values["target"] = self.choice("target", "tool", ("tool", "held"))
+        return values
+
+    def offset(self) -> dict[str, Any]:
+        """``<offset xyz= frame="tool|world">``."""
+        r, node = self.r, self.node
         r.check(node, ["name", "xyz", "frame"], required=["xyz"])
-        values["xyz"] = r.floats(node, "xyz", 3, bound=2.0)
-        frame = node.attrib.get("frame", "tool")
-        if frame not in ("tool", "world"):
-            raise r.error(node, f"frame={frame!r} must be tool or world")
-        values["frame"] = frame
-    elif op == "gripper":
-        r.check(node, ["name", "command"], required=["command"])
-        command = node.attrib["command"]
-        if command not in ("open", "close"):
-            raise r.error(node, f"command={command!r} must be open or close")
-        values["command"] = command
-        values["object"] = "object" if "object" in roles else None
-    elif op in ("attach", "detach"):
-        r.check(node, ["name"])
-        if "object" not in roles:
-            raise r.error(node, f"<{op}/> needs the kind to have an 'object' role")
-    elif op == "drive":
-        r.check(node, ["name", "to"], required=["to"])
-        values["to"] = role("to")
-    elif op == "wait":
+        xyz = r.floats(node, "xyz", 3, bound=2.0)
+        return {"xyz": xyz, "frame": self.choice("frame", "tool", ("tool", "world"))}
+
+    def gripper(self) -> dict[str, Any]:
+        """``<gripper command="open|close">``: on the ``object`` role's object, if any."""
+        self.r.check(self.node, ["name", "command"], required=["command"])
+        command = self.choice("command", None, ("open", "close"))
+        return {"command": command, "object": "object" if "object" in self.roles else None}
+
+    def attach(self) -> dict[str, Any]:
+        """``<attach/>`` and ``<detach/>``: the kind needs an ``object`` role."""
+        self.r.check(self.node, ["name"])
+        if "object" not in self.roles:
+            raise self.r.error(self.node, f"<{self.node.tag}/> needs the kind to have an "
+                               "'object' role")
+        return {}
+
+    def drive(self) -> dict[str, Any]:
+        """``<drive to="ROLE">``."""
+        self.r.check(self.node, ["name", "to"], required=["to"])
+        return {"to": self.role("to")}
+
+    def wait(self) -> dict[str, Any]:
+        """``<wait seconds="S">``."""
+        r, node = self.r, self.node
         r.check(node, ["name", "seconds"], required=["seconds"])
-        values["seconds"] = r.number(node, "seconds", None, lambda v: 0 < v <= 600,
-                                     "in (0, 600] s")
-    return Primitive(op, name, values, node.line)
+        return {"seconds": r.number(node, "seconds", None, lambda v: 0 < v <= 600,
+                                    "in (0, 600] s")}
+
+    READERS: ClassVar[dict[str, Callable[[_PrimitiveReader], dict[str, Any]]]] = {
+        "joints": joints, "pose": pose, "offset": offset, "gripper": gripper,
+        "attach": attach, "detach": attach, "drive": drive, "wait": wait,
+    }
+    """Primitive element -> its reader."""
 
 
 def plan_primitives(tools: MotionTools, index: int, action: GroundAction,

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from collections import Counter
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -29,6 +29,7 @@ from tampbt.tamp.kinds.base import (
     MotionState,
     MotionTools,
     PredicateTestSpec,
+    Search,
 )
 from tampbt.task import GroundAction
 
@@ -138,8 +139,6 @@ def keep_upright(current: Pose, yaw: float) -> tuple[float, float, float, float]
 def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[str, str],
          geometry: ActionGeometry, g: MotionState) -> ActionSolution:
     """Free spots of the region first (cheap), then IK and motions for the chosen ones."""
-    from tampbt.tamp.solution import ActionSolution, Motion
-
     if tools.world.spec.base_only:  # no arm: drive the held object there and detach it
         return base_only.place(tools, index, action, roles, geometry, g)
     label = tools.problem.scene_label(roles["object"])
@@ -148,18 +147,12 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
     # a region on an object (a tower's next level) is where that object is now
     region = scene_region(tools.problem.scene, tools.problem.scene_label(roles["region"]),
                           g.poses)
-    body = tools.problem.scene.object(label)
-    rest_height = min(s.half_extents()[2] - s.pose.position[2] for s in body.shapes) \
-        if body.shapes else 0.0
     search = tools.search()
     search.noun = "spot"
-    start_q = g.q.copy()
-    tools.world.set_configuration(start_q)
+    placing = _Placing(tools, index, action, geometry, g, label, region, search, g.q.copy())
+    tools.world.set_configuration(placing.start_q)
     held_yaw = tools.world.object_pose(label).yaw()
-    below = supports(tools.problem.scene, region, g.poses)  # under the spot, not beside it
-    others = [n for n in neighbours(tools.problem, label, g.poses) if n[0] not in below]
-    spots = free_spots(region, footprint(tools.problem, label), others,
-                       rest_height + PLACE_CLEARANCE, arm_base(tools.world, start_q))
+    spots = placing.spots()
     chosen = spots.chosen(settings(geometry).placements)
     if not chosen:
         blockers = ", ".join(spots.blockers) or "nothing"
@@ -168,80 +161,129 @@ def plan(tools: MotionTools, index: int, action: GroundAction, roles: Mapping[st
             f"of the region overlap another object ({blockers}) with the fingers' "
             f"{FINGER_CLEARANCE * 100:.1f} cm clearance; no IK was tried (the region is "
             "full: free it, or place in a larger region)")
-    # each spot first with the yaw it has in the hand (the wrist need not turn: a
-    # mobile robot facing the other way still places it naturally), then a quarter
-    # or half turn: the wrist's range decides which one is reachable there
-    turns = (0.0, math.pi / 2, -math.pi / 2, math.pi)
-    stages: Counter[str] = Counter()  # where the tries failed
     for number, position in enumerate(chosen, start=1):
         if search.expired():
             break
         search.tried += 1
-        for turn in turns:
+        for turn in _TURNS:
             if search.expired():
                 break
-            yaw = wrap_angle(held_yaw + turn)
-            # upright as it rests in the scene (its in-hand pose may be tilted by an arm
-            # stopped mid-motion), turned to the candidate yaw
-            placement = Pose(position, keep_upright(body.pose, yaw))
-            target = placement @ g.grasp
-            above = Pose((0, 0, settings(geometry).lift), (0, 0, 0, 1)) @ target
-            q_place = start_q
-            stage = "placement"
-            try:
-                tools.world.set_configuration(start_q)
-                q_place = tools.ik(action, target, start_q, "placement")
-                stage = "above"
-                q_above = tools.ik(action, above, q_place, "above placement")
-                stage = "motion"
-                transport = tools.connect(action, "transport", start_q, q_above)
-                lower = tools.connect(action, "lower", q_above, q_place)
+            solution = placing.at(number, position, wrap_angle(held_yaw + turn))
+            if solution is not None:
+                return solution
+    raise placing.infeasible(chosen, spots)
+
+
+_TURNS = (0.0, math.pi / 2, -math.pi / 2, math.pi)
+"""The yaws tried at each spot, turns from the held object's own yaw: that one first (the
+wrist need not turn: a mobile robot facing the other way still places it naturally), then
+a quarter or half turn: the wrist's range decides which one is reachable there."""
+
+
+@dataclass
+class _Placing:
+    """One place action's tries (:func:`plan`): what every spot and yaw is tried with,
+    and where the tries failed."""
+
+    tools: MotionTools
+    index: int
+    action: GroundAction
+    geometry: ActionGeometry
+    g: MotionState
+    label: str
+    region: Region
+    search: Search
+    start_q: np.ndarray
+    stages: Counter[str] = field(default_factory=Counter)  # failed tries by stage
+
+    def spots(self) -> Spots:
+        """The region's free spots for the held object, with the robot at the start."""
+        tools, label, poses = self.tools, self.label, self.g.poses
+        body = tools.problem.scene.object(label)
+        rest_height = min(s.half_extents()[2] - s.pose.position[2] for s in body.shapes) \
+            if body.shapes else 0.0
+        below = supports(tools.problem.scene, self.region, poses)  # under it, not beside it
+        others = [n for n in neighbours(tools.problem, label, poses) if n[0] not in below]
+        return free_spots(self.region, footprint(tools.problem, label), others,
+                          rest_height + PLACE_CLEARANCE, arm_base(tools.world, self.start_q))
+
+    def at(self, number: int, position: tuple[float, float, float],
+           yaw: float) -> ActionSolution | None:
+        """The place at spot ``number`` (``position``) with the object turned to ``yaw``:
+        transport, lower, release, lift, retreat; None (the failure counted, the object
+        back in the hand) when an IK or a motion fails."""
+        from tampbt.tamp.solution import ActionSolution, Motion
+
+        tools, action, label, g, start_q = (self.tools, self.action, self.label, self.g,
+                                            self.start_q)
+        assert g.grasp is not None  # plan() checked the hand holds the object
+        # upright as it rests in the scene (its in-hand pose may be tilted by an arm
+        # stopped mid-motion), turned to the candidate yaw
+        placement = Pose(position, keep_upright(tools.problem.scene.object(label).pose, yaw))
+        target = placement @ g.grasp
+        above = Pose((0, 0, settings(self.geometry).lift), (0, 0, 0, 1)) @ target
+        q_place = start_q
+        stage = "placement"
+        try:
+            tools.world.set_configuration(start_q)
+            q_place = tools.ik(action, target, start_q, "placement")
+            stage = "above"
+            q_above = tools.ik(action, above, q_place, "above placement")
+            stage = "motion"
+            transport = tools.connect(action, "transport", start_q, q_above)
+            lower = tools.connect(action, "lower", q_above, q_place)
+            tools.world.set_configuration(q_place)
+            tools.world.detach(label)
+            lift = tools.connect(action, "lift", q_place, q_above)
+            home = q_above.copy()
+            arm = tools.world.group_indices("arm")
+            home[arm] = tools.home[arm]
+            retreat = tools.connect(action, "retreat", q_above, home)
+        except ActionInfeasible as error:
+            if label not in tools.world.attached:
                 tools.world.set_configuration(q_place)
-                tools.world.detach(label)
-                lift = tools.connect(action, "lift", q_place, q_above)
-                home = q_above.copy()
-                arm = tools.world.group_indices("arm")
-                home[arm] = tools.home[arm]
-                retreat = tools.connect(action, "retreat", q_above, home)
-            except ActionInfeasible as error:
-                if label not in tools.world.attached:
-                    tools.world.set_configuration(q_place)
-                    tools.world.attach(label, g.grasp)
-                search.fail(error, f"spot {number} ({position[0]:.3f}, {position[1]:.3f}) "
-                                   f"yaw {math.degrees(yaw):.0f} deg")
-                stages[stage] += 1
-                continue
-            placed = tools.world.object_pose(label)
-            g.poses[label], g.held, g.grasp, g.q = placed, None, None, home
-            tools.world.set_configuration(home)
-            return ActionSolution(
-                index=index, action=action, kind="place", object=label,
-                releases=label, releases_into=region.name, region=region.name, grasp=None, grasp_pose=None, nominal_pose=placed,
-                motions=(transport, lower, Motion("open", "gripper", None), lift, retreat))
-    hints = []
-    if stages and stages["above"] == sum(stages.values()):
-        hints.append(f"lower lift= (now {settings(geometry).lift:g} m): the pose above each spot "
-                     "was out of reach")
-    elif stages and search.failures["unreachable"] == stages["placement"] == sum(
-            stages.values()):
-        hints.append("the arm reached none of the spots tried: place where it reaches "
-                     "(a nearer region, or a base region nearer for a mobile robot)")
-    if search.tried < len(chosen):
-        hints.append(f"raise budget= (now {search.budget_s:g} s) to try all "
-                     f"{len(chosen)} chosen spots")
-    elif len(chosen) < len(spots.free):
-        hints.append(f"raise placements= (now {settings(geometry).placements}) to try more of the "
-                     f"{len(spots.free)} free spots")
-    if not hints:
-        hints.append("every free spot was tried: place where the arm reaches, or free "
-                     "the region")
-    change = "; or ".join(hints)
-    raise ActionInfeasible(
-        action, f"no feasible placement of {label} in {region.name}: {search.tried} of "
-        f"{len(chosen)} chosen spots tried in {search.elapsed():.1f} s "
-        f"({len(spots.free)} of the region's {spots.total} spots are free; "
-        f"{search.counts()}); last: {search.last}; change: {change} on "
-        f"{tools.where(geometry)}")
+                tools.world.attach(label, g.grasp)
+            self.search.fail(error, f"spot {number} ({position[0]:.3f}, {position[1]:.3f}) "
+                                    f"yaw {math.degrees(yaw):.0f} deg")
+            self.stages[stage] += 1
+            return None
+        placed = tools.world.object_pose(label)
+        g.poses[label], g.held, g.grasp, g.q = placed, None, None, home
+        tools.world.set_configuration(home)
+        return ActionSolution(
+            index=self.index, action=action, kind="place", object=label,
+            releases=label, releases_into=self.region.name, region=self.region.name,
+            grasp=None, grasp_pose=None, nominal_pose=placed,
+            motions=(transport, lower, Motion("open", "gripper", None), lift, retreat))
+
+    def infeasible(self, chosen: list[tuple[float, float, float]],
+                   spots: Spots) -> ActionInfeasible:
+        """Why no spot worked, with what to change (from where the tries failed)."""
+        search, stages, place = self.search, self.stages, settings(self.geometry)
+        hints = []
+        if stages and stages["above"] == sum(stages.values()):
+            hints.append(f"lower lift= (now {place.lift:g} m): the pose above each spot "
+                         "was out of reach")
+        elif stages and search.failures["unreachable"] == stages["placement"] == sum(
+                stages.values()):
+            hints.append("the arm reached none of the spots tried: place where it reaches "
+                         "(a nearer region, or a base region nearer for a mobile robot)")
+        if search.tried < len(chosen):
+            hints.append(f"raise budget= (now {search.budget_s:g} s) to try all "
+                         f"{len(chosen)} chosen spots")
+        elif len(chosen) < len(spots.free):
+            hints.append(f"raise placements= (now {place.placements}) to try more of the "
+                         f"{len(spots.free)} free spots")
+        if not hints:
+            hints.append("every free spot was tried: place where the arm reaches, or free "
+                         "the region")
+        change = "; or ".join(hints)
+        return ActionInfeasible(
+            self.action, f"no feasible placement of {self.label} in {self.region.name}: "
+            f"{search.tried} of {len(chosen)} chosen spots tried in {search.elapsed():.1f} s "
+            f"({len(spots.free)} of the region's {spots.total} spots are free; "
+            f"{search.counts()}); last: {search.last}; change: {change} on "
+            f"{self.tools.where(self.geometry)}")
 
 
 FINGER_CLEARANCE = 0.035
