@@ -35,7 +35,7 @@ import sys
 from pathlib import Path
 
 from tampbt.evaluation.campaign import CampaignStore, ProgressBar, Where, execute
-from tampbt.evaluation.report import text_report, write_results
+from tampbt.evaluation.report import campaign_problem, text_report, write_results
 from tampbt.evaluation.spec import (
     COMBINATIONS,
     SINGLE_KINDS,
@@ -79,7 +79,8 @@ def main() -> None:
     store = CampaignStore(out, campaign, resume=args.resume)
     print(f"{len(campaign.jobs())} runs on {args.workers} workers -> {out}", file=sys.stderr)
     records = execute(campaign, store, Where(workers=args.workers), ProgressBar())
-    result, pictures = write_results(campaign, records, out)
+    result, pictures = write_results(campaign, records, out,
+                                     campaign_problem(campaign.scenario))
     print(text_report(result))
     print(f"wrote {out / 'campaign.json'}, " + ", ".join(str(p) for p in pictures))
 

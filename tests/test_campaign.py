@@ -145,7 +145,9 @@ def test_interrupted_campaign_resumed_equals_uninterrupted(small_file: Path,
         if process.poll() is None:
             process.kill()
             process.wait()
-    if len(first) + 1 < 4:  # else it may have finished before the signal
+    if process.returncode == 0:  # the last run ended before the signal came (a slow poll)
+        assert len(_records(out)) == 4, stderr[-3000:]
+    else:
         assert process.returncode == 130, stderr[-3000:]
         assert "--resume" in stderr and "Traceback" not in stderr, stderr[-3000:]
     kept = _records(out)

@@ -199,7 +199,9 @@ def test_trace_has_simulated_and_wall_time(tmp_path: Path) -> None:
     lines = [json.loads(line) for line in (tmp_path / "trace-1.jsonl").read_text().splitlines()]
     assert {"t", "sim_t", "tick"} <= set(lines[0])
     sim = [r["sim_t"] for r in lines]
-    assert sim == sorted(sim) and sim[-1] == pytest.approx(result.sim_time_s, abs=0.1)
+    # the run goes on after the tree's last transition while the world comes to rest
+    rested = result.settled["waited_s"]
+    assert sim == sorted(sim) and sim[-1] == pytest.approx(result.sim_time_s - rested, abs=0.1)
 
 
 def test_goal_perturbation_serves_every_object_on_a_free_spot() -> None:

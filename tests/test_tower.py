@@ -170,6 +170,35 @@ def test_tower_redoes_a_dropped_block(tmp_path: Path) -> None:
     _assert_tower_stands(poses)
 
 
+@pytest.mark.parametrize(("at", "served"), [
+    (0.1, "block_a, block_b, block_c"),  # before the first pick: the whole tower
+    (8.0, "block_b, block_c"),  # block_a placed by the robot: the rest built on it
+])
+def test_someone_else_builds_the_tower_from_the_bottom_up(tmp_path: Path, at: float,
+                                                           served: str) -> None:
+    summary, poses = _run(tmp_path / "goal", f"goal@{at}")
+    (p,) = summary["perturbations"]
+    assert p["applied"] and p["effect"] == f"someone served {served}", p
+    assert summary["outcome"] == "success", summary["reason"]
+    assert summary["replans"] == {"motion": 0, "task": 0}
+    assert summary["sim_time_s"] < at + 2.0  # the goal holds: no more motion
+    assert summary["unplanned_contacts"] == []
+    _assert_tower_stands(poses)
+
+
+@pytest.mark.parametrize(("at", "why"), [
+    (3.0, "block_b goes on block_a, which is in the hand"),
+    (13.0, "block_c goes on block_b, which is in the hand"),
+])
+def test_a_tower_level_on_a_block_in_the_hand_is_not_served(tmp_path: Path, at: float,
+                                                            why: str) -> None:
+    summary, poses = _run(tmp_path / "goal", f"goal@{at}")
+    (p,) = summary["perturbations"]
+    assert not p["applied"] and why in p["effect"], p
+    assert summary["outcome"] == "success", summary["reason"]  # the robot builds it
+    _assert_tower_stands(poses)
+
+
 # ------------------------------------------------------------------ region on an object
 _SCENE = """<scene name="s">
   <robot name="r" urdf="pybullet_data:kuka_iiwa/model.urdf" end_effector="lbr_iiwa_link_7">

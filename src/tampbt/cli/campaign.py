@@ -30,7 +30,10 @@ per seed in its window; the same seed gives the same times to every strategy.
 
 writes to -o DIR (default out/campaign): runs.jsonl (every run, appended as it finishes),
 campaign.json (the campaign, every run and the per-group figures), success.png,
-distributions.png; --records keeps each run's full record folder under DIR/records/.
+distributions.png; --records keeps each run's full record folder under DIR/records/
+(without it nothing is left in the temporary folder). Success counts only runs where a
+perturbation changed the world: a group with none shows n/a; "plan t/o" counts the runs
+that failed because a motion was not found within its planner's time limit.
 An interrupted campaign keeps its finished runs: the same command with --resume
 completes it. Results are the same with any --workers or on Ray.
 
@@ -123,7 +126,7 @@ def campaign(args: argparse.Namespace) -> int:
     """Handler of ``tampbt campaign``."""
     from tampbt.errors import UsageError
     from tampbt.evaluation.campaign import CampaignStore, ProgressBar, Where, execute
-    from tampbt.evaluation.report import text_report, write_results
+    from tampbt.evaluation.report import campaign_problem, text_report, write_results
 
     if args.workers < 1:
         raise UsageError("--workers must be at least 1")
@@ -144,7 +147,7 @@ def campaign(args: argparse.Namespace) -> int:
         print(f"\ninterrupted: {kept} of {len(jobs)} runs kept in {store.runs_file}; "
               "the same command with --resume completes the campaign", file=sys.stderr)
         return 130
-    result, pictures = write_results(spec, records, out)
+    result, pictures = write_results(spec, records, out, campaign_problem(spec.scenario))
     if args.json:
         print_json(result)
         return 0
@@ -152,3 +155,4 @@ def campaign(args: argparse.Namespace) -> int:
     print(f"\nwrote {out / 'campaign.json'}, {out / 'runs.jsonl'}, "
           + ", ".join(str(p) for p in pictures))
     return 0
+

@@ -2,8 +2,11 @@
 the JSON and the plots.
 
 Success counts only runs where a perturbation changed the world (``applied``); the others
-are shown apart (``n/a``), never as recoveries. A run with an unplanned contact is a
-failure already (its outcome says so); the table shows how many had one.
+are shown apart (``n/a``), never as recoveries, and a group where none was applied has no
+rate at all (``n/a`` in the table, ``null`` in the JSON, no bar in the plot). A run with an
+unplanned contact is a failure already (its outcome says so); the table shows how many
+had one. Whether a group is recoverable is judged with the loaded problem when there is
+one (a removed object that the goal does not need is recoverable).
 """
 
 from __future__ import annotations
@@ -11,8 +14,12 @@ from __future__ import annotations
 import math
 import statistics
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from tampbt.evaluation.spec import Campaign
+
+if TYPE_CHECKING:
+    from tampbt.tamp.problem import TampProblem
 
 Z95 = 1.959963984540054
 
@@ -32,8 +39,25 @@ def _median(values: list[float]) -> float | None:
     return statistics.median(values) if values else None
 
 
-def summarize(campaign: Campaign, records: list[dict]) -> list[dict]:
-    """One row per (group, strategy), in the campaign's order."""
+def campaign_problem(scenario: str) -> TampProblem | None:
+    """The campaign's problem (a built-in name or a configuration's path), loaded to judge
+    which groups are recoverable (a removed object the goal does not need); None when it
+    cannot be read here (a scenario shipped from elsewhere: the runs said why)."""
+    from tampbt.errors import TampbtError
+    from tampbt.scenarios import resolve_config
+    from tampbt.tamp.problem import load_tamp_problem
+
+    try:
+        return load_tamp_problem(resolve_config(scenario))
+    except (TampbtError, OSError):
+        return None
+
+
+def summarize(campaign: Campaign, records: list[dict],
+              problem: TampProblem | None = None) -> list[dict]:
+    """One row per (group, strategy), in the campaign's order. Only runs with a
+    perturbation applied count; with none, the rates are ``None`` (n/a). ``problem``
+    (the campaign's, loaded) decides which groups are recoverable."""
     rows = []
     for group in campaign.groups:
         for strategy in campaign.strategies:
@@ -41,35 +65,46 @@ def summarize(campaign: Campaign, records: list[dict]) -> list[dict]:
                      and r["strategy"] == strategy]
             if not every:
                 continue
-            applied = [r for r in every if r.get("applied", True)]
-            runs = applied or every
-            ok = sum(r["outcome"] == "success" for r in runs)
-            low, high = wilson(ok, len(runs))
-            rows.append({
-                "group": group.name, "strategy": strategy, "runs": len(runs),
-                "not_applied": len(every) - len(applied), "success": ok / len(runs),
-                "success_low": low, "success_high": high,
-                "recoverable": group.recoverable,
-                "clean_failures": sum(r["outcome"] == "failure" and "unreachable"
-                                      in r.get("reason", "") for r in runs),
-                "with_contacts": sum(bool(r.get("contacts")) for r in runs),
-                "crashes": sum(r["outcome"] == "crash" for r in runs),
-                "timeouts": sum(r["outcome"] == "timeout" for r in runs),
-                "motion_replans": statistics.mean(r["replans"]["motion"] for r in runs
-                                                  if "replans" in r) if any(
-                    "replans" in r for r in runs) else 0.0,
-                "task_replans": statistics.mean(r["replans"]["task"] for r in runs
-                                                if "replans" in r) if any(
-                    "replans" in r for r in runs) else 0.0,
-                "recovery_s": _median([r["recovery_s"] for r in runs
-                                       if r.get("recovery_s") is not None]),
-                "goal_after_s": _median([r["goal_after_s"] for r in runs
-                                         if r.get("goal_after_s") is not None]),
-                "replanning_s": _median([r["replanning_s"] for r in runs
-                                         if r.get("replanning_s") is not None]),
-                "wall_s": statistics.mean(r.get("wall_s", 0.0) for r in runs),
-            })
+            runs = [r for r in every if r.get("applied", True)]
+            rows.append({"group": group.name, "strategy": strategy, "runs": len(runs),
+                         "not_applied": len(every) - len(runs), **_rates(runs),
+                         "recoverable": group.recoverable_in(problem),
+                         # replans and times describe the runs even when none counts
+                         **_described(runs or every)})
     return rows
+
+
+def _rates(runs: list[dict]) -> dict:
+    """Success (with its interval) and the kinds of failure over ``runs``, those with a
+    perturbation applied; with none, nothing was recovered from: no rate (not 100 %)."""
+    ok = sum(r["outcome"] == "success" for r in runs)
+    low, high = wilson(ok, len(runs))
+    return {
+        "success": ok / len(runs) if runs else None,
+        "success_low": low if runs else None, "success_high": high if runs else None,
+        "clean_failures": sum(r["outcome"] == "failure" and "unreachable" in r.get("reason", "")
+                              and not r.get("planner_timeout") for r in runs),
+        "planner_timeouts": sum(bool(r.get("planner_timeout")) for r in runs),
+        "with_contacts": sum(bool(r.get("contacts")) for r in runs),
+        "crashes": sum(r["outcome"] == "crash" for r in runs),
+        "timeouts": sum(r["outcome"] == "timeout" for r in runs),
+    }
+
+
+def _described(runs: list[dict]) -> dict:
+    """Mean replans and wall time, median recovery and replanning times of ``runs``."""
+    replanned = [r["replans"] for r in runs if "replans" in r]
+    return {
+        "motion_replans": statistics.mean(r["motion"] for r in replanned) if replanned else 0.0,
+        "task_replans": statistics.mean(r["task"] for r in replanned) if replanned else 0.0,
+        "recovery_s": _median([r["recovery_s"] for r in runs
+                               if r.get("recovery_s") is not None]),
+        "goal_after_s": _median([r["goal_after_s"] for r in runs
+                                 if r.get("goal_after_s") is not None]),
+        "replanning_s": _median([r["replanning_s"] for r in runs
+                                 if r.get("replanning_s") is not None]),
+        "wall_s": statistics.mean(r.get("wall_s", 0.0) for r in runs),
+    }
 
 
 def table(rows: list[dict]) -> str:
@@ -77,7 +112,8 @@ def table(rows: list[dict]) -> str:
     width = max([len("group"), *(len(r["group"]) for r in rows)]) + 2
     swidth = max([len("strategy"), *(len(r["strategy"]) for r in rows)]) + 2
     head = (f"{'group':<{width}}{'strategy':<{swidth}}{'runs':>5}{'n/a':>5}{'success':>9}"
-            f"{'95% CI':>13}{'contact':>8}{'crash':>6}{'motion rp':>10}{'task rp':>8}"
+            f"{'95% CI':>13}{'contact':>8}{'crash':>6}{'plan t/o':>9}{'motion rp':>10}"
+            f"{'task rp':>8}"
             f"{'recover s':>10}{'to goal s':>10}{'replan s':>9}{'wall s':>8}")
     lines = [head, "-" * len(head)]
 
@@ -85,11 +121,16 @@ def table(rows: list[dict]) -> str:
         return "-" if value is None else format(value, spec)
 
     for r in rows:
-        interval = f"{100 * r['success_low']:.0f}-{100 * r['success_high']:.0f}%"
+        if r["success"] is None:  # no perturbation applied: no rate
+            rate, interval = "n/a", "-"
+        else:
+            rate = f"{100 * r['success']:.0f}%"
+            interval = f"{100 * r['success_low']:.0f}-{100 * r['success_high']:.0f}%"
         lines.append(
             f"{r['group']:<{width}}{r['strategy']:<{swidth}}{r['runs']:>5}"
-            f"{r['not_applied']:>5}{100 * r['success']:>8.0f}%{interval:>13}"
+            f"{r['not_applied']:>5}{rate:>9}{interval:>13}"
             f"{r['with_contacts']:>8}{r['crashes'] + r['timeouts']:>6}"
+            f"{r.get('planner_timeouts', 0):>9}"
             f"{r['motion_replans']:>10.2f}{r['task_replans']:>8.2f}"
             f"{fmt(r['recovery_s'], '.2f'):>10}{fmt(r['goal_after_s'], '.1f'):>10}"
             f"{fmt(r['replanning_s'], '.2f'):>9}{r['wall_s']:>8.1f}")
@@ -105,9 +146,12 @@ def overall(rows: list[dict], records: list[dict]) -> dict[str, dict]:
                 and r.get("applied", True)]
         ok = sum(r["outcome"] == "success" for r in runs)
         low, high = wilson(ok, len(runs))
-        out[strategy] = {"runs": len(runs), "success": ok / len(runs) if runs else 0.0,
-                         "success_low": low, "success_high": high,
-                         "with_contacts": sum(bool(r.get("contacts")) for r in runs)}
+        out[strategy] = {"runs": len(runs), "success": ok / len(runs) if runs else None,
+                         "success_low": low if runs else None,
+                         "success_high": high if runs else None,
+                         "with_contacts": sum(bool(r.get("contacts")) for r in runs),
+                         "planner_timeouts": sum(bool(r.get("planner_timeout"))
+                                                 for r in runs)}
     return out
 
 
@@ -131,20 +175,29 @@ def plot(campaign: Campaign, rows: list[dict], records: list[dict], folder: Path
     width = 0.8 / len(strategies)
     x = np.arange(len(groups))
     for i, strategy in enumerate(strategies):
-        mine = {r["group"]: r for r in rows if r["strategy"] == strategy}
+        # a group with no applied perturbation has no rate: no bar, "n/a" written there
+        mine = {r["group"]: r for r in rows if r["strategy"] == strategy
+                and r["success"] is not None}
         values = [100 * mine[g]["success"] if g in mine else 0.0 for g in groups]
         # clamped: at 0 % or 100 % the interval's end differs from the rate by rounding
         low = [max(0.0, values[k] - 100 * mine[g]["success_low"]) if g in mine else 0.0
                for k, g in enumerate(groups)]
         high = [max(0.0, 100 * mine[g]["success_high"] - values[k]) if g in mine else 0.0
                 for k, g in enumerate(groups)]
-        ax.bar(x - 0.4 + width * (i + 0.5), values, width=width, label=strategy,
+        where = x - 0.4 + width * (i + 0.5)
+        ax.bar(where, values, width=width, label=strategy,
                color=COLOURS.get(strategy), yerr=[low, high], capsize=2,
                error_kw={"elinewidth": 0.8})
+        for k, g in enumerate(groups):
+            if g not in mine and any(r["group"] == g and r["strategy"] == strategy
+                                     for r in rows):
+                ax.text(where[k], 2, "n/a", ha="center", va="bottom", fontsize=7,
+                        rotation=90)
     ax.set_xticks(x, groups, rotation=25, ha="right", fontsize=8)
     ax.set_ylabel("success (%), 95% Wilson interval")
     ax.set_ylim(0, 105)
-    unrecoverable = [g.name for g in campaign.groups if not g.recoverable]
+    unrecoverable = [r["group"] for r in rows if not r["recoverable"]]
+    unrecoverable = list(dict.fromkeys(unrecoverable))
     note = f" ({', '.join(unrecoverable)}: unrecoverable)" if unrecoverable else ""
     ax.set_title(f"{Path(campaign.scenario).stem}: success per perturbation and strategy"
                  f"{note}", fontsize=10)
@@ -178,13 +231,14 @@ def plot(campaign: Campaign, rows: list[dict], records: list[dict], folder: Path
     return [success, distributions]
 
 
-def write_results(campaign: Campaign, records: list[dict], folder: Path
-                  ) -> tuple[dict, list[Path]]:
+def write_results(campaign: Campaign, records: list[dict], folder: Path,
+                  problem: TampProblem | None = None) -> tuple[dict, list[Path]]:
     """``campaign.json`` (the campaign, per-group and per-strategy figures, every run) and
-    the plots in ``folder``; returns that JSON and the pictures' paths."""
+    the plots in ``folder``; returns that JSON and the pictures' paths. ``problem``: the
+    campaign's problem, loaded (which groups are recoverable; see :func:`summarize`)."""
     import json
 
-    rows = summarize(campaign, records)
+    rows = summarize(campaign, records, problem)
     result = {"campaign": campaign.to_json(), "groups": rows,
               "strategies": overall(rows, records), "runs": records}
     (folder / "campaign.json").write_text(json.dumps(result, indent=1))
@@ -195,10 +249,15 @@ def text_report(result: dict) -> str:
     """The table, a line per strategy, and how many runs changed nothing."""
     lines = [table(result["groups"]), ""]
     for strategy, f in result["strategies"].items():
+        if f["success"] is None:
+            lines.append(f"{strategy:>14}: n/a: no recoverable run with a perturbation "
+                         "applied")
+            continue
         lines.append(f"{strategy:>14}: {100 * f['success']:.1f}% success "
                      f"({100 * f['success_low']:.1f}-{100 * f['success_high']:.1f}% 95% CI) "
                      f"over {f['runs']} recoverable runs with a perturbation applied; "
-                     f"{f['with_contacts']} with unplanned contacts")
+                     f"{f['with_contacts']} with unplanned contacts, "
+                     f"{f.get('planner_timeouts', 0)} with a planner time-out")
     not_applied = sum(not r.get("applied", True) for r in result["runs"])
     lines.append(f"{not_applied} run(s) where no perturbation changed anything (n/a, not "
                  "counted)")

@@ -162,6 +162,7 @@ def _builtin(scenario: str) -> str:
 
 def _execute(job: Job, config: str, record_dir: str | None) -> dict:
     from tampbt.execution.perturb import Perturbation
+    from tampbt.execution.replan import PLANNER_TIMEOUT
     from tampbt.execution.runner import RunOptions, run_scenario
 
     options = RunOptions(
@@ -171,8 +172,12 @@ def _execute(job: Job, config: str, record_dir: str | None) -> dict:
         strategy=job.strategy)
     result = run_scenario(config, options)
     timed_out = "timed out" in result.reason
+    failed = result.outcome != "success"
     return {
-        "outcome": "timeout" if timed_out and result.outcome != "success" else result.outcome,
+        "outcome": "timeout" if timed_out and failed else result.outcome,
+        # no plan because a motion was not found within its planner's time limit: not a
+        # proof that the goal is unreachable, counted apart from the clean failures
+        "planner_timeout": failed and any(e["kind"] == PLANNER_TIMEOUT for e in result.events),
         "reason": result.reason, "replans": result.replans, "sim_s": result.sim_time_s,
         "wall_s": result.wall_time_s, "ticks": result.ticks,
         "goal_verified": result.goal_verified, "applied": result.perturbed,

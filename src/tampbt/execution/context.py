@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from tampbt.errors import UsageError
+from tampbt.execution.settle import Uprights
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.scene import Body, Shape
 from tampbt.motion.trajectory import Trajectory
@@ -354,6 +355,9 @@ class ExecutionContext:
     decoded: dict[str, Trajectory] = field(default_factory=dict)
     strategy: str = "trees"  # one of STRATEGIES (open-loop runs never build a context's tree)
     hand_closed: bool = False  # the tree's last gripper command was close (it may hold nothing)
+    # id of each RUNNING motion node -> its plan step (None: a hand-written tree's motion)
+    motions_running: dict[int, int | None] = field(default_factory=dict)
+    uprights: Uprights | None = None  # start orientations and releases (the run loop's)
     cursor: PlanCursor = field(init=False)
     perceived: PerceptionCache = field(init=False)
     watch: WorldWatch = field(init=False)
@@ -376,6 +380,30 @@ class ExecutionContext:
         the symbolic state too."""
         self.cursor.step_done(index)
         self.perceived.forget_symbolic()
+        self._check_placed(index)
+
+    def released(self, label: str) -> None:
+        """The tree's gripper let ``label`` go: where it is now is where it was placed."""
+        if self.uprights is not None and label in self.backend.object_labels:
+            self.uprights.release(label, self.backend.object_pose(label), self.backend.time)
+
+    def grasped(self) -> None:
+        """The tree's gripper closed on an object: it no longer stays where it was put."""
+        held = self.backend.held_object()
+        if self.uprights is not None and held is not None:
+            self.uprights.grasped(held)
+
+    def _check_placed(self, index: int) -> None:
+        """Step ``index`` has finished (its retreat included): an object it put down
+        that has tipped over or slid away since fails the run, with the reason (the goal
+        check after the world has settled judges it again)."""
+        label = self.cursor.step(index).releases
+        pose = self.observe().object_poses.get(label) if label is not None else None
+        if self.uprights is None or label is None or pose is None:
+            return
+        why = self.uprights.tipped(label, pose) or self.uprights.drifted(label, pose)
+        if why is not None:
+            self.fail(f"the place of step {index} failed: {why} (t={self.backend.time:.2f} s)")
 
     @property
     def robot_predicates(self) -> frozenset[str]:

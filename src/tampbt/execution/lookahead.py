@@ -180,8 +180,9 @@ def replan_blocked_later_steps(ctx: ExecutionContext, current: int) -> list[str]
         try:
             new_step, after = ctx.manager.plan_action(index, cursor.action(index), state)
         except (ActionInfeasible, PlanningError) as error:
+            why = error.reason if isinstance(error, ActionInfeasible) else error.message
             ctx.note("lookahead", f"{step.node_name} is blocked ({blocked}) and has no "
-                     f"feasible motion from its planned start ({error.message}); it is "
+                     f"feasible motion from its planned start ({why}); it is "
                      "replanned when it starts")
             state = after
             continue

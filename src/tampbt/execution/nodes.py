@@ -120,14 +120,25 @@ class PlanConsistent(ConditionNode, _ContextNode):
 
 
 class GoalReached(ConditionNode, _ContextNode):
-    """The goal holds in the perceived state."""
+    """The goal holds in the perceived state and the plan's last step is not in the
+    middle of its motions.
+
+    The last place makes the goal hold as it opens the gripper; it still has its retreat
+    to run, so while a motion node of the last step is RUNNING this condition fails and
+    the task post-condition's Fallback goes on ticking Execute ActionPlan, which ends once
+    that step has finished. A goal reached by someone else during an earlier step still
+    ends execution at once (that step is halted, as before).
+    """
 
     def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
         super().__init__(name, config)
         self._bind(context)
 
     def tick(self) -> NodeStatus:
-        return _status(self.context.problem.task.goal_holds(self.context.symbolic_state()))
+        ctx = self.context
+        last = len(ctx.cursor.solution.steps)
+        finishing = last > 0 and last in ctx.motions_running.values()
+        return _status(not finishing and ctx.problem.task.goal_holds(ctx.symbolic_state()))
 
 
 class ObjectAtPose(ConditionNode, _ContextNode):
@@ -299,7 +310,8 @@ def replan_motion(ctx: ExecutionContext, index: int, why: str) -> NodeStatus:
     except (ActionInfeasible, PlanningError) as error:
         # RUNNING, not FAILURE: the task level sees the escalation on the next tick and
         # replans the task, halting this step on the way
-        ctx.escalate(f"{action} has no feasible motion now: {error.message}")
+        why = error.reason if isinstance(error, ActionInfeasible) else error.message
+        ctx.escalate(f"{action} has no feasible motion now: {why}")  # the action said once
         return RUNNING
     ctx.note("replan_motion", f"{step.node_name}: {why}; new motions planned in "
              f"{step.plan_time_s * 1000:.0f} ms")
@@ -360,6 +372,15 @@ class _SkillNode(StatefulActionNode, _ContextNode):
         self._bind(context)
         self._handle: SkillHandle | None = None
 
+    def tick(self) -> NodeStatus:
+        status = super().tick()
+        # GoalReached waits for the last step's running motions (the last place's retreat)
+        if status is RUNNING:
+            self.context.motions_running[id(self)] = self._step_index()
+        else:
+            self.context.motions_running.pop(id(self), None)
+        return status
+
     def _step_index(self) -> int | None:
         """The plan step this motion belongs to (its ``step`` port; 0 or absent: none, a
         hand-written tree's motion)."""
@@ -393,6 +414,7 @@ class _SkillNode(StatefulActionNode, _ContextNode):
             self.context.step_done(index)
 
     def on_halted(self) -> None:
+        self.context.motions_running.pop(id(self), None)
         if self._handle is not None:
             self._handle.cancel()
             self._handle = None
@@ -476,14 +498,33 @@ class CloseGripper(_SkillNode):
         self._handle = self.context.backend.close_gripper()
         return RUNNING
 
+    def on_running(self) -> NodeStatus:
+        status = super().on_running()
+        if status is SUCCESS:
+            self.context.grasped()
+        return status
+
 
 class OpenGripper(_SkillNode):
-    """Open the gripper, releasing the object."""
+    """Open the gripper, releasing the object (where it was let go is remembered: an
+    object that slides away from there afterwards fails the goal check)."""
+
+    def __init__(self, name: str, config: Any, context: ExecutionContext) -> None:
+        super().__init__(name, config, context)
+        self._releasing: str | None = None
 
     def on_start(self) -> NodeStatus:
-        self.context.hand_closed = False
-        self._handle = self.context.backend.open_gripper()
+        ctx = self.context
+        ctx.hand_closed = False
+        self._releasing = ctx.backend.held_object()
+        self._handle = ctx.backend.open_gripper()
         return RUNNING
+
+    def on_running(self) -> NodeStatus:
+        status = super().on_running()
+        if status is SUCCESS and self._releasing is not None:
+            self.context.released(self._releasing)
+        return status
 
 
 IMPLEMENTATIONS = {

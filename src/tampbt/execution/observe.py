@@ -37,6 +37,11 @@ class RunObserver:
     def ticked(self, tree: Tree, status: NodeStatus, ctx: ExecutionContext) -> None:
         """One tick of ``tree`` ended with ``status`` (before simulated time advances)."""
 
+    def waited(self, ctx: ExecutionContext) -> None:
+        """Simulated time passed without a tick: the tree has ended and the world is let
+        come to rest before the goal is verified (the robot stands still). Called after
+        each such step, on the run's thread."""
+
     def event(self, event: RunEvent) -> None:
         """A run event: perturbation, replan, contact, ..."""
 

@@ -22,6 +22,7 @@ from tampbt.execution.context import ExecutionContext
 from tampbt.geometry.regions import region_at
 from tampbt.geometry.scene import Scene
 from tampbt.tamp.config import StartState, TampConfig
+from tampbt.tamp.manager import NoTampSolution
 from tampbt.tamp.record import RECORD_FILES, record_texts
 from tampbt.tamp.solution import TampSolution
 from tampbt.task import Plan, State
@@ -70,12 +71,30 @@ def replan_tasks(ctx: ExecutionContext, reason: str) -> TampSolution | None:
     try:
         solution = ctx.manager.solve_from(task, ctx.motion_state())
     except (PlanningError, TampbtError) as error:
-        ctx.fail("goal unreachable: " + "; ".join(lost) if lost else
-                 f"goal unreachable from the perceived state: {error.message}")
+        if isinstance(error, NoTampSolution) and error.timed_out and not lost:
+            ctx.note(PLANNER_TIMEOUT, "a motion was not found within its planner's time "
+                     "limit: the run ends without proof that the goal is unreachable")
+        ctx.fail(no_plan_reason(error, lost))
         return None
     ctx.note("replan_tasks", f"new plan of {len(solution.plan)} actions "
              f"(task {solution.timings['task_s']:.2f} s, motion {solution.timings['motion_s']:.2f} s)")
     return solution
+
+
+PLANNER_TIMEOUT = "planner_timeout"
+"""The event kind noted when task replanning found no plan because a motion was not found
+within its planner's time limit (campaigns count such runs apart: ``planner_timeout``)."""
+
+
+def no_plan_reason(error: TampbtError, lost: list[str]) -> str:
+    """Why replanning from the perceived state found no plan, truthfully: a goal object
+    lost; else, when a motion of the chain ran out of planning time, that (the goal may
+    be reachable with more time); else the goal is unreachable, with the chain."""
+    if lost:
+        return "goal unreachable: " + "; ".join(lost)
+    if isinstance(error, NoTampSolution) and error.timed_out:
+        return f"no plan found from the perceived state within the time limits: {error.message}"
+    return f"goal unreachable from the perceived state: {error.message}"
 
 
 def perceived_scene(ctx: ExecutionContext) -> tuple[Scene, tuple[str, ...]]:

@@ -15,6 +15,7 @@ world; the trees and nodes are the same for all but ``open-loop`` (docs/executio
 from __future__ import annotations
 
 import json
+import shutil
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
@@ -42,6 +43,8 @@ from tampbt.execution.nodes import execution_factory
 from tampbt.execution.observe import RunObserver
 from tampbt.execution.perturb import Applied, Injector, Perturbation
 from tampbt.execution.record import StateRecorder
+from tampbt.execution.settle import REST_TIME_S, SETTLE_TIMEOUT_S, Settled, Uprights, settle
+from tampbt.execution.throttle import Throttled
 from tampbt.generate import action_document, generate_trees
 from tampbt.robot.backend import RobotBackend, RobotContact, RobotLost
 from tampbt.robot.perception import BackendPerception
@@ -83,6 +86,8 @@ class RunOptions:
     open_loop: bool = False  # alias of strategy="open-loop" (kept equal to it)
     gui: bool = False  # open pybullet's own window on the simulation (needs a display)
     backend: str = "sim"  # one of BACKENDS (a Runner's backend_factory overrides it)
+    rest_time_s: float = REST_TIME_S  # the goal is verified once the world rested this long
+    settle_timeout_s: float = SETTLE_TIMEOUT_S  # ... or, still moving after this, fails
 
     def __post_init__(self) -> None:
         if self.backend not in BACKENDS:
@@ -121,6 +126,8 @@ class RunResult:
     goal_after_s: float | None = None  # first applied perturbation -> goal verified (sim s)
     unplanned_contacts: list[dict] = field(default_factory=list)
     strategy: str = "trees"  # the execution strategy of the run (RunOptions.strategy)
+    # how the world settled before the goal was verified: at_rest, waited_s, problems
+    settled: dict = field(default_factory=dict)
 
     @property
     def perturbed(self) -> bool:
@@ -152,6 +159,9 @@ def make_backend(problem: TampProblem, options: RunOptions) -> RobotBackend:
 class Runner:
     """One execution of a TAMP problem against a robot backend (see module docstring).
 
+    Without ``options.record_dir`` the run's files go to a ``tampbt-run-*`` temporary
+    folder that :meth:`run` deletes when it ends.
+
     ``backend_factory`` makes the backend (default :func:`make_backend`, by
     ``options.backend``). Perturbations need a backend with world control (the
     simulation, in process or served over ROS): on another a :class:`UsageError`.
@@ -167,6 +177,8 @@ class Runner:
         # states.jsonl for replays (tampbt view) is recorded for every run
         self.observers = [StateRecorder(), *observers]
         self.say = progress or (lambda message: None)
+        # without a record folder the run works in a temporary one, deleted at its end
+        self._temporary = options.record_dir is None
         self.run_dir = options.record_dir or Path(_tempdir())
         try:
             self.run_dir.mkdir(parents=True, exist_ok=True)
@@ -217,13 +229,19 @@ class Runner:
     # ------------------------------------------------------------------ the loop
     def run(self) -> RunResult:
         """Plan, execute, verify; see the class docstring. The run's logs are complete and
-        every observer is closed (ports, threads) however the run ends, an error included."""
+        every observer is closed (ports, threads) however the run ends, an error included.
+        A run without ``record_dir`` leaves nothing behind: its temporary folder is
+        deleted however it ends (Ctrl-C included), and its result has no ``record_dir``."""
         try:
             return self._run()
         finally:
-            self._close_loggers()
-            for observer in self.observers:
-                observer.close()
+            try:
+                self._close_loggers()
+                for observer in self.observers:
+                    observer.close()
+            finally:
+                if self._temporary:
+                    shutil.rmtree(self.run_dir, ignore_errors=True)
 
     def _close_loggers(self) -> None:
         loggers, self._loggers = self._loggers, []
@@ -259,7 +277,8 @@ class Runner:
 
             require_ros()
             check_master()  # fail at once, not after planning
-        manager = TampManager(self.problem, progress=lambda m: None)
+        # the planner's progress, throttled: a long task replanning is never silent
+        manager = TampManager(self.problem, progress=Throttled(self.say, prefix="planning: "))
         self.say("planning task and motions")
         solution = manager.solve()
         self.say(f"plan of {len(solution.plan)} actions: " + " ".join(solution.plan.lines()))
@@ -270,7 +289,7 @@ class Runner:
                              "none (a real robot, or a server without the world services)",
                              hint="drop --perturb, or run against tampbt sim-server")
         perception = BackendPerception(backend, position_noise=opts.position_noise,
-                                       seed=opts.seed)
+                                       seed=opts.seed, scene=self.problem.scene)
         replans = ReplanBudget(max_motion=opts.max_motion_replans,
                                max_task=opts.max_task_replans)
         ctx = ExecutionContext(self.problem, solution, backend, perception, manager,
@@ -283,6 +302,8 @@ class Runner:
         status and whether the goal holds there. A robot that stops answering ends the
         execution as a failure, with the reason."""
         ctx, backend = run.ctx, run.backend
+        ctx.uprights = Uprights.of(ctx.problem.scene, {
+            label: backend.object_pose(label) for label in backend.object_labels})
         for observer in self.observers:
             observer.started(ctx, backend)
         self._snapshot(backend, "start")
@@ -301,7 +322,7 @@ class Runner:
             status = NodeStatus.FAILURE
             self._close_loggers()
         try:
-            verified = self._goal_in_simulator(ctx, backend)
+            verified = self._verify(run, status)
         except RobotLost:
             verified = False
         self._snapshot(backend, "end")
@@ -410,12 +431,13 @@ class Runner:
             sim_time_s=round(sim_time, 3),
             wall_time_s=round(time.perf_counter() - run.started, 3),
             ticks=ctx.tick, goal_verified=verified, tree_status=status.name,
-            plan=ctx.cursor.solution.plan.lines(), record_dir=str(self.run_dir),
+            plan=ctx.cursor.solution.plan.lines(),
+            record_dir=None if self._temporary else str(self.run_dir),
             events=[_event(e) for e in ctx.events], replan_motion_ms=run.motion_ms,
             replan_tasks_s=run.tasks_s,
             perturbations=[r.to_json(sim_time if ok else None) for r in run.records],
             unplanned_contacts=[e.to_json() for e in episodes],
-            strategy=self.options.strategy)
+            strategy=self.options.strategy, settled=_settled_json(run.settled))
         bit = next((p for p in result.perturbations if p["applied"]), None)
         if bit is not None:
             result.recovery_s, result.goal_after_s = bit["recovery_s"], bit["goal_after_s"]
@@ -433,6 +455,8 @@ class Runner:
                     f"{first.robot_part} with {first.other} at t={first.start:.2f} s")
         if ctx.failure:
             return ctx.failure
+        if succeeded and run.settled is not None and run.settled.reason is not None:
+            return f"the tree succeeded, but the goal check failed: {run.settled.reason}"
         if succeeded:
             return ("the playback ended" if self.options.strategy == "open-loop" else
                     "the tree succeeded") + " but the simulator's state does not satisfy the goal"
@@ -483,6 +507,9 @@ class Runner:
             run.records.append(_PerturbationRecord(applied))
             run.ctx.note("perturbation", f"{applied.perturbation}: {applied.effect}"
                          + ("" if applied.changed else " (not applied)"))
+            if applied.changed and run.ctx.uprights is not None:
+                run.ctx.uprights.moved_by_others({
+                    label: backend.object_pose(label) for label in backend.object_labels})
             self._snapshot(backend, f"perturbation_{applied.perturbation.kind}")
 
     def _open_loop(self, run: _Execution) -> NodeStatus:
@@ -505,6 +532,32 @@ class Runner:
                         ctx.failure = "timed out"
                         return NodeStatus.FAILURE
         return NodeStatus.SUCCESS
+
+    def _verify(self, run: _Execution, status: NodeStatus) -> bool:
+        """Let the world come to rest (:func:`~tampbt.execution.settle.settle`, the robot
+        standing still, contacts still watched), then whether the goal holds in the
+        simulator with every object at rest, upright and where it was put (the problems
+        go to ``run.settled``). A run that already failed is not waited for."""
+        ctx, backend = run.ctx, run.backend
+        if status is NodeStatus.SUCCESS and ctx.failure:
+            return False  # the tree finished, but a place's own check failed it
+        if status is NodeStatus.SUCCESS and ctx.uprights is not None:
+            settled = settle(backend, ctx.uprights, lambda dt: self._settle_step(run, dt),
+                             self.options.tick_s, rest_time_s=self.options.rest_time_s,
+                             timeout_s=self.options.settle_timeout_s)
+            run.settled = settled
+            if settled.reason is not None:
+                ctx.note("failure", f"goal check: {settled.reason}")
+                return False
+        return self._goal_in_simulator(ctx, backend)
+
+    def _settle_step(self, run: _Execution, dt: float) -> None:
+        """One tick of settling: time passes, contacts are still unplanned ones."""
+        for episode in self._advance(run, None):
+            run.ctx.note("contact", f"unplanned contact: {episode.robot_part} with "
+                         f"{episode.other} ({episode.depth * 1000:.1f} mm deep)")
+        for observer in self.observers:
+            observer.waited(run.ctx)
 
     def _goal_in_simulator(self, ctx: ExecutionContext, backend: RobotBackend) -> bool:
         truth = GeometricState(
@@ -564,6 +617,7 @@ class _Execution:
     contacts: ContactLog = field(default_factory=ContactLog)
     motion_ms: list[float] = field(default_factory=list)  # each ReplanMotion's wall time
     tasks_s: list[float] = field(default_factory=list)  # each ReplanTasks' wall time
+    settled: Settled | None = None  # how the world came to rest before the goal check
 
 
 @dataclass
@@ -596,6 +650,15 @@ def _contacts(backend: RobotBackend) -> list[RobotContact]:
     """What the world saw the robot touch since the last call (none on a real robot)."""
     world = backend.world_control
     return world.take_contacts() if world is not None else []
+
+
+def _settled_json(settled: Settled | None) -> dict:
+    """``summary.json``'s ``settled``: whether the world came to rest before the goal
+    check, after how long (simulated s), and what was wrong then ({} when not waited)."""
+    if settled is None:
+        return {}
+    return {"at_rest": settled.at_rest, "waited_s": round(settled.waited_s, 3),
+            "problems": list(settled.problems)}
 
 
 def _event(e: RunEvent) -> dict:

@@ -24,6 +24,7 @@ from tampbt.geometry.scene_model import (
     MAX_SPEED,
     MAX_TIME_S,
     PYBULLET_DATA_PREFIX,
+    UPRIGHT_TOLERANCE_DEG,
     WORKSPACE_M,
     Body,
     Camera,
@@ -51,7 +52,7 @@ from tampbt.geometry.scene_reader import (
 __all__ = [
     "BASE_JOINTS", "BASE_ONLY_LINK", "BASE_ONLY_URDF", "DEFAULT_RGBA", "MAX_JOINT_VALUE",
     "MAX_MASS_KG", "MAX_SCALE", "MAX_SIZE_M", "MAX_SPEED", "MAX_TIME_S", "PYBULLET_DATA_PREFIX",
-    "WORKSPACE_M", "Body", "Camera", "CollisionConfig", "Grasp", "Gripper", "Mimic",
+    "UPRIGHT_TOLERANCE_DEG", "WORKSPACE_M", "Body", "Camera", "CollisionConfig", "Grasp", "Gripper", "Mimic",
     "MobileBase", "PlannerConfig", "Query", "Region", "RobotSpec", "Scene", "Shape", "ShapeKind",
     "base_grasps", "default_grasps", "parse_scene", "read_scene", "read_srdf_disabled",
 ]

@@ -71,6 +71,11 @@ class Grasp:
     pose: Pose
 
 
+UPRIGHT_TOLERANCE_DEG = 10.0
+"""How far (degrees) an object may be tilted from its start orientation when the goal is
+verified, unless its ``<object upright_tolerance=...>`` says otherwise (docs/scene.md)."""
+
+
 @dataclass(frozen=True)
 class Body:
     """An obstacle (``label`` is its name) or a movable object (``label`` as in the PDDL).
@@ -87,6 +92,8 @@ class Body:
     grasps: tuple[Grasp, ...] = ()
     movable: bool = False
     line: int | None = None
+    # degrees an object may tilt at the goal check; None: it may lie any way
+    upright_tolerance: float | None = UPRIGHT_TOLERANCE_DEG
 
     def grasp(self, name: str) -> Grasp:
         """The grasp called ``name``; KeyError listing the known ones otherwise."""

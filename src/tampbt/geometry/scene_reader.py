@@ -27,6 +27,7 @@ from tampbt.geometry.scene_model import (
     MAX_SPEED,
     MAX_TIME_S,
     PYBULLET_DATA_PREFIX,
+    UPRIGHT_TOLERANCE_DEG,
     WORKSPACE_M,
     Body,
     Camera,
@@ -137,7 +138,8 @@ def default_grasps(shapes: Sequence[Shape]) -> tuple[Grasp, ...]:
 
 
 def _body(r: _Reader, node: XmlNode, movable: bool) -> Body:
-    attributes = (*_POSE, "label" if movable else "name", "urdf", "scale", "mass")
+    attributes = (*_POSE, "label" if movable else "name", "urdf", "scale", "mass",
+                  *(("upright", "upright_tolerance") if movable else ()))
     children = (*_SHAPES, "grasp") if movable else _SHAPES
     key = "label" if movable else "name"
     r.check(node, attributes, children, required=(key,))
@@ -166,7 +168,20 @@ def _body(r: _Reader, node: XmlNode, movable: bool) -> Body:
         grasps=tuple(grasps),
         movable=movable,
         line=node.line,
+        upright_tolerance=_upright_tolerance(r, node) if movable else UPRIGHT_TOLERANCE_DEG,
     )
+
+
+def _upright_tolerance(r: _Reader, node: XmlNode) -> float | None:
+    """An object's ``upright_tolerance`` (degrees, default UPRIGHT_TOLERANCE_DEG), or None
+    for ``upright="false"`` (it may lie any way when the goal is verified)."""
+    if not r.boolean(node, "upright", True):
+        if "upright_tolerance" in node.attrib:
+            raise r.error(node, f"<object> {node.attrib['label']!r}: upright=\"false\" "
+                          "takes no upright_tolerance")
+        return None
+    return r.number(node, "upright_tolerance", UPRIGHT_TOLERANCE_DEG,
+                    lambda v: 0 < v <= 180, "in (0, 180] degrees")
 
 
 @dataclass

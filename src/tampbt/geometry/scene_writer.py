@@ -30,6 +30,7 @@ from tampbt.geometry.scene import (
     BASE_ONLY_LINK,
     BASE_ONLY_URDF,
     PYBULLET_DATA_PREFIX,
+    UPRIGHT_TOLERANCE_DEG,
     Body,
     Camera,
     CollisionConfig,
@@ -277,6 +278,11 @@ def _body(parent: ET.Element, body: Body, movable: bool, planned: RobotSpec,
     if body.scale != 1.0:
         e.set("scale", number_text(body.scale))
     e.set("mass", number_text(body.mass))
+    tolerance = body.upright_tolerance
+    if movable and tolerance is None:
+        e.set("upright", "false")
+    elif movable and tolerance is not None and tolerance != UPRIGHT_TOLERANCE_DEG:
+        e.set("upright_tolerance", number_text(tolerance))
     for shape in body.shapes:
         _shape(e, shape)
     if not movable or body.grasps == _implicit_grasps(body, planned):

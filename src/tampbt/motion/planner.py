@@ -50,6 +50,19 @@ _INT_PARAMS: dict[str, frozenset[str]] = {
 }
 
 
+class NoPathInTime(PlanningError):
+    """No collision-free path within ``time_limit`` seconds: the planner ran out of time
+    (OMPL's ``Approximate solution`` or ``Timeout``), which is not a proof that no path
+    exists. ``planner`` and ``status`` are OMPL's names."""
+
+    def __init__(self, time_limit: float, planner: str, status: str) -> None:
+        super().__init__(f"no collision-free path within {time_limit:g} s ({planner} ran out "
+                         f"of time: {status})", hint="raise time_limit or try another planner")
+        self.time_limit = time_limit
+        self.planner = planner
+        self.status = status
+
+
 def _ompl() -> tuple[Any, Any, Any]:
     from ompl import base as ob
     from ompl import geometric as og
@@ -191,8 +204,9 @@ class MotionPlanner:
         planning_time = time.perf_counter() - t0
         if not ss.haveExactSolutionPath():
             world.set_configuration(start_q)
-            raise PlanningError(f"{cfg.name} found no collision-free path in {limit:g} s "
-                                f"({status})", hint="raise time_limit or try another planner")
+            # OMPL stops at the limit without an exact path (an approximate one, or none):
+            # time ran out, nothing proved that no path exists
+            raise NoPathInTime(limit, cfg.name, str(status))
         path = ss.getSolutionPath()
         before = _waypoints(path, space)
         t1 = time.perf_counter()

@@ -147,6 +147,12 @@ class RobotBackend(Protocol):
         """Pose of object ``label`` (KeyError when it is not perceived)."""
         ...
 
+    def object_twist(self, label: str) -> tuple[np.ndarray, np.ndarray] | None:
+        """Linear (m/s) and angular (rad/s) velocity of object ``label`` in the world
+        frame, or ``None`` when the backend does not measure it (then rest is judged by
+        the poses over time). KeyError when it is not perceived."""
+        ...
+
     def advance(self, dt: float) -> None:
         """Let ``dt`` seconds pass (simulation: step physics; real robot: wait)."""
         ...

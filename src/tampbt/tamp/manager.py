@@ -64,8 +64,32 @@ from tampbt.task import Atom, GroundAction, PlannerResult, PlanningTask, PlanSta
 from tampbt.task.forbid import STATE_FORBID_PLANNERS, StateForbid, fluent_atoms, violated
 
 __all__ = ["EDGE_MARGIN", "FAILURE_KINDS", "FINGER_CLEARANCE", "MAX_SPOTS", "PLACE_CLEARANCE",
-           "SPOT_SPACING", "ActionInfeasible", "MotionState", "Search", "Spots", "TampManager",
-           "free_spots", "solve_tamp"]
+           "SPOT_SPACING", "ActionInfeasible", "MotionState", "NoTampSolution", "Search", "Spots",
+           "TampManager", "chain_of_reasons", "free_spots", "solve_tamp"]
+
+
+class NoTampSolution(PlanningError):
+    """No plan whose motions were all found. ``timed_out``: some motion of the chain was
+    not found within its planner's time limit (no proof that none exists), so the goal
+    may well be reachable with more time."""
+
+    def __init__(self, message: str, *, timed_out: bool, file: str | None = None,
+                 hint: str | None = None) -> None:
+        super().__init__(message, file=file, hint=hint)
+        self.timed_out = timed_out
+
+
+def chain_of_reasons(reasons: Sequence[tuple[str, str]]) -> str:
+    """The backtracking chain, ``(move a b) infeasible twice (in 2 states): no path ...;
+    then ...``: each (action, reason) once, in the order first met, with how often it
+    came (the same action failing for the same reason in each state it was tried in)."""
+    counts: Counter[tuple[str, str]] = Counter(reasons)
+    parts = []
+    for (what, why), n in counts.items():  # a Counter keeps the order first met
+        often = "" if n == 1 else f" twice (in {n} states)" if n == 2 else \
+            f" {n} times (in {n} states)"
+        parts.append(f"{what} infeasible{often}: {why}")
+    return "; then ".join(parts)
 
 
 @dataclass
@@ -120,7 +144,8 @@ class TampManager:
         raises PlanningError with the chain of reasons."""
         task = task or self.problem.task
         forbids = _Forbids(self._restricted(task), self.planner in STATE_FORBID_PLANNERS)
-        reasons: list[str] = []
+        reasons: list[tuple[str, str]] = []  # (action, why), in the order met
+        timed_out = False  # some motion was not found within its planner's time limit
         timings = {"task_s": 0.0, "motion_s": 0.0}
         bound = self.problem.config.max_task_replans + 1
         for attempt in range(bound):
@@ -128,11 +153,11 @@ class TampManager:
             result = self._task_plan(task, forbids)
             timings["task_s"] += time.perf_counter() - start
             if result.status is not PlanStatus.SOLVED or result.plan is None:
-                chain = "; then ".join(reasons) if reasons else ""
+                chain = chain_of_reasons(reasons)
                 what = f"task planning: {result.status} ({result.message})".rstrip(" ()")
-                raise PlanningError(
+                raise NoTampSolution(
                     f"no TAMP solution: {chain + '; then ' if chain else ''}{what}",
-                    file=str(task.problem_file),
+                    timed_out=timed_out, file=str(task.problem_file),
                     hint="the chain says which actions had no feasible motion")
             self.progress(f"task plan {attempt + 1} (of at most {bound}{forbids.summary()}): "
                           f"{len(result.plan)} actions ({result.time_s:.2f} s); planning motions")
@@ -142,7 +167,8 @@ class TampManager:
                 steps = self._plan_motions(task, result.plan.actions, _copy(start_state))
             except ActionInfeasible as infeasible:
                 timings["motion_s"] += time.perf_counter() - start
-                reasons.append(f"{infeasible.action} infeasible: {infeasible.reason}")
+                reasons.append((str(infeasible.action), infeasible.reason))
+                timed_out = timed_out or infeasible.timed_out
                 self._forbid(task, result.plan.actions, infeasible, forbids)
                 continue
             timings["motion_s"] += time.perf_counter() - start
@@ -152,14 +178,15 @@ class TampManager:
                 steps=tuple(steps),
                 initial_state=task.init,
                 timings=timings,
-                backtracking=tuple(reasons),
+                backtracking=tuple(f"{what} infeasible: {why}" for what, why in reasons),
                 planner=self.planner,
             )
-        raise PlanningError("no TAMP solution within the replanning bound "
-                            f"({self.problem.config.max_task_replans}): " + "; ".join(reasons),
-                            file=self.problem.config.path,
-                            hint="raise max_task_replans on <tamp>, or see why each action "
-                                 "failed")
+        raise NoTampSolution("no TAMP solution within the replanning bound "
+                             f"({self.problem.config.max_task_replans}): "
+                             + chain_of_reasons(reasons), timed_out=timed_out,
+                             file=self.problem.config.path,
+                             hint="raise max_task_replans on <tamp>, or see why each action "
+                                  "failed")
 
     def _task_plan(self, task: PlanningTask, forbids: _Forbids) -> PlannerResult:
         """``task`` planned with ``forbids``, the plan checked against the per-state ones."""
@@ -269,6 +296,9 @@ class TampManager:
                 self._failures[error.kind] += 1
             if error.kind is None:
                 raise  # a pick/place verdict: it says what was tried already
+            if error.timed_out:  # the reason names the limit and where it is set
+                raise ActionInfeasible(action, f"{error.reason}; change: raise that limit",
+                                       error.kind, timed_out=True) from None
             # a move or arm motion: one path, no alternatives
             change = {"out of time": f"raise budget= (now {budget:g} s)",
                       "no path": "raise the scene planner's time_limit or budget=",

@@ -9,17 +9,20 @@ perturbation and the injector's state it may use).
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, NamedTuple
 
 from tampbt.errors import UsageError
+from tampbt.geometry.regions import supports
 
 if TYPE_CHECKING:
     import numpy as np
 
     from tampbt.execution.context import ExecutionContext
     from tampbt.execution.perturbations.spec import Perturbation
+    from tampbt.geometry.pose import Pose
+    from tampbt.geometry.scene import Region
     from tampbt.tamp.problem import TampProblem
 
 
@@ -49,6 +52,7 @@ class Strike:
     """How many perturbations were applied before this one (names new bodies)."""
 
 
+Vec3 = tuple[float, float, float]
 Apply = Callable[["ExecutionContext", Strike], "Effect | None"]
 Targets = Callable[["ExecutionContext"], tuple[str, ...]]
 Recoverable = Callable[["TampProblem | None", "str | None"], bool]
@@ -127,3 +131,26 @@ def object_target(ctx: ExecutionContext, p: Perturbation) -> str | None:
         raise UsageError(f"perturbation {p}: no object {label!r} in the scene",
                          hint="objects: " + ", ".join(targets))
     return label
+
+
+def free_spots_in(ctx: ExecutionContext, label: str, region: Region,
+                  poses: Mapping[str, Pose], height: float) -> tuple[Vec3, ...]:
+    """Where ``label`` can rest in ``region``, ``height`` above its bottom, among the other
+    objects at ``poses``, best first: the planner's footprint test (place's free-spot
+    search), the objects the region stands on (a tower's lower blocks) not counted as in
+    the way, since they are under the spot, not beside it."""
+    below = set(supports(ctx.problem.scene, region, poses))
+    others = {k: v for k, v in poses.items() if k not in below}
+    return ctx.manager.spots(label, region, others, height).free
+
+
+def centre_first(ctx: ExecutionContext, label: str, region: Region,
+                 poses: Mapping[str, Pose], height: float) -> Vec3 | None:
+    """The region's centre if ``label`` fits there, else its best free spot
+    (:func:`free_spots_in`); ``None`` when the region has no room for it."""
+    centre = replace(region, size=(0.0, 0.0, region.size[2]))  # a grid of one: the centre
+    for spots in (free_spots_in(ctx, label, centre, poses, height),
+                  free_spots_in(ctx, label, region, poses, height)):
+        if spots:
+            return spots[0]
+    return None

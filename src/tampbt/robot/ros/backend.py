@@ -384,6 +384,12 @@ class RosBackend:
             raise KeyError(f"object {label!r} is not perceived")
         return poses[label]
 
+    def object_twist(self, label: str) -> None:
+        """None: the perception services report poses only, so rest is judged by the
+        poses over time (KeyError when ``label`` is not perceived)."""
+        self.object_pose(label)
+        return None
+
     def held_object(self) -> str | None:
         """The label the held-object service reports, or ``None``."""
         if "held" not in self._cache:

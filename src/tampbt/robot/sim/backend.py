@@ -312,6 +312,14 @@ class SimBackend:
             raise KeyError(f"object {label!r} was removed")
         return self._world.object_pose(label)
 
+    def object_twist(self, label: str) -> tuple[np.ndarray, np.ndarray]:
+        """Ground-truth linear (m/s) and angular (rad/s) velocity of object ``label`` (its
+        centre of mass; KeyError as :meth:`object_pose`)."""
+        if self._control.was_removed(label):
+            raise KeyError(f"object {label!r} was removed")
+        linear, angular = self._physics.velocity(self._world.object_body(label))
+        return np.asarray(linear, dtype=float), np.asarray(angular, dtype=float)
+
     def base_pose(self) -> tuple[float, float, float] | None:
         """(x, y, yaw) of the base frame, or ``None`` for a fixed robot."""
         if not self._mobile:

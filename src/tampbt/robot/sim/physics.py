@@ -129,6 +129,12 @@ class Physics:
         """One physics step."""
         self._p.stepSimulation(physicsClientId=self._cid)
 
+    def velocity(self, body: int) -> tuple[tuple[float, float, float],
+                                            tuple[float, float, float]]:
+        """Linear (m/s) and angular (rad/s) velocity of ``body``'s base, world frame."""
+        linear, angular = self._p.getBaseVelocity(body, physicsClientId=self._cid)
+        return tuple(linear), tuple(angular)
+
     def position_control(self, body: int, joints: Sequence[int], positions: list[float],
                          forces: list[float], position_gains: list[float],
                          velocity_gains: list[float],

@@ -47,11 +47,14 @@ class ActionInfeasible(PlanningError):
     ``kind`` is one of :data:`FAILURE_KINDS` for a single failed try, ``None`` for the
     verdict on the whole action."""
 
-    def __init__(self, action: GroundAction, reason: str, kind: str | None = None) -> None:
+    def __init__(self, action: GroundAction, reason: str, kind: str | None = None,
+                 timed_out: bool = False) -> None:
         super().__init__(f"{action}: {reason}")
         self.action = action
         self.reason = reason
         self.kind = kind
+        # the motion planner ran out of time (no proof that no path exists)
+        self.timed_out = timed_out
 
 
 @dataclass
@@ -163,6 +166,23 @@ class MotionTools:
         line = f" line {geometry.line}" if geometry.line else ""
         return f'<{geometry.kind} name="{geometry.name}"> ({self.problem.config.path}{line})'
 
+    def _limit_source(self, action: GroundAction, cut: bool) -> str:
+        """Where the time limit of ``action``'s connection is set: the action's
+        ``budget=`` when what was left of it cut the planner's limit short, the manager's
+        override, else the scene's ``<planner time_limit>`` (its line) or its default."""
+        geometry = self.problem.action_geometry(action)
+        budget = f"budget= on {self.where(geometry)}"
+        if cut:
+            return f"what was left of {budget}"
+        if self.motion_time_limit_s:
+            return f"the manager's motion_time_limit_s; or {budget}"
+        planner, scene = self.motion.config, self.problem.scene.path or "the scene"
+        if planner.line is None:
+            return (f"the default time_limit of {planner.time_limit:g} s: no <planner> in "
+                    f"{scene}; or {budget}")
+        return (f'<planner time_limit="{planner.time_limit:g}"> in {scene} line '
+                f"{planner.line}; or {budget}")
+
     def arm_home(self, q: np.ndarray) -> np.ndarray:
         """``q`` with the arm at home (the base where it is)."""
         home = q.copy()
@@ -173,6 +193,7 @@ class MotionTools:
     def connect(self, action: GroundAction, name: str, start: np.ndarray, goal: np.ndarray,
                 group: str = "arm") -> Motion:
         """A collision-free motion ``name`` of ``group`` from ``start`` to ``goal``."""
+        from tampbt.motion.planner import NoPathInTime
         from tampbt.tamp.solution import Motion
 
         escape = None
@@ -197,6 +218,12 @@ class MotionTools:
         try:
             trajectory = self.motion.plan(start if escape is None else escape, goal,
                                           time_limit=limit, group=group)
+        except NoPathInTime:
+            # the planner ran out of time: say so, with the limit and where it is set
+            raise ActionInfeasible(action, f"no path for '{name}' within {limit:g} s (the "
+                                   f"limit: {self._limit_source(action, cut)})",
+                                   "out of time" if cut else "no path",
+                                   timed_out=True) from None
         except PlanningError as error:
             kind = "in collision" if "in collision" in error.message else (
                 "out of time" if cut else "no path")
