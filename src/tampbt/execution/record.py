@@ -91,7 +91,6 @@ class StateRecorder(RunObserver):
         self._segment = 0
         self._path_key: tuple[int, int | None] | None = None
         self._obstacles: set[str] = set()
-        self._waited: ExecutionContext | None = None  # set while the world settles
 
     def _write(self, record: dict[str, Any]) -> None:
         if self._out is not None:
@@ -149,17 +148,13 @@ class StateRecorder(RunObserver):
             self._state(ctx, step)
 
     def waited(self, ctx: ExecutionContext) -> None:
-        # the world coming to rest after the tree ended: recorded at the same interval,
-        # and its last moment, so that a replay shows it settle
+        # the world coming to rest after the tree ended, recorded at the same interval so
+        # that a replay shows it settle (the backend is closed by finished(): no state then)
         backend = self._backend
         if backend is not None and backend.time - self._last_t >= self.interval_s - 1e-9:
             self._state(ctx)
-        self._waited = ctx
 
     def finished(self, result: RunResult) -> None:
-        backend, ctx = self._backend, self._waited
-        if backend is not None and ctx is not None and backend.time > self._last_t + 1e-9:
-            self._state(ctx)
         self.close()
 
     def _state(self, ctx: ExecutionContext, step: int | None = None) -> None:
