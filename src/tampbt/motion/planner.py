@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import math
 import re
-import signal
-import threading
 import time
 from dataclasses import dataclass, replace
 from typing import Any
@@ -202,7 +200,7 @@ class MotionPlanner:
 
         checks0 = world.collision_checks
         t0 = time.perf_counter()
-        status = _solve(ob, ss, float(limit))
+        status = ss.solve(float(limit))
         planning_time = time.perf_counter() - t0
         if not ss.haveExactSolutionPath():
             world.set_configuration(start_q)
@@ -375,30 +373,3 @@ def check_trajectory(
                 raise PlanningError(f"trajectory is in collision at t={times[k - 1] + s * dt:.3f} s:"
                                     f" {contacts[0]}")
     world.set_configuration(q)
-
-
-def _solve(ob: Any, ss: Any, limit: float) -> Any:
-    """``ss.solve`` for at most ``limit`` seconds, stopped early by Ctrl-C.
-
-    A KeyboardInterrupt raised inside one of OMPL's callbacks can be swallowed there (the
-    solve then runs on to its limit, minutes for an optimising planner), so while OMPL
-    plans, Ctrl-C only sets a flag that the termination condition reads; it is raised here
-    once OMPL has returned. Only where Ctrl-C means KeyboardInterrupt (the main thread,
-    Python's own handler)."""
-    stop = threading.Event()
-    main = threading.current_thread() is threading.main_thread()
-    previous = signal.getsignal(signal.SIGINT) if main else None
-    catch = previous is signal.default_int_handler
-    condition = ob.plannerOrTerminationCondition(ob.timedPlannerTerminationCondition(limit),
-                                                 ob.PlannerTerminationCondition(stop.is_set))
-    if catch:
-        signal.signal(signal.SIGINT, lambda *_: stop.set())
-    try:
-        status = ss.solve(condition)
-    finally:
-        if catch:
-            signal.signal(signal.SIGINT, previous)
-    if stop.is_set():
-        raise KeyboardInterrupt
-    return status
-
