@@ -130,12 +130,14 @@ def settle(backend: RobotBackend, uprights: Uprights, advance: Callable[[float],
     still_since: float | None = None
     moving = ""
     previous = _poses(backend)
+    ticks = 0
     while True:
         held = backend.held_object()
         poses = _poses(backend)
         moving = _moving(backend, previous, poses, held, tick_s)
         previous = poses
-        now = backend.time
+        # the ticks waited bound it too: a backend whose clock does not move still ends
+        now = max(backend.time, began + ticks * tick_s)
         if moving:
             still_since = None
         elif still_since is None:
@@ -147,6 +149,7 @@ def settle(backend: RobotBackend, uprights: Uprights, advance: Callable[[float],
                            f"{moving} {timeout_s:g} s after the execution ended (at "
                            f"t={now:.2f} s): the world did not come to rest")
         advance(tick_s)
+        ticks += 1
 
 
 def _poses(backend: RobotBackend) -> dict[str, Pose]:
