@@ -197,12 +197,6 @@ class PlanCursor:
                                                  self.action(index))
 
 
-def robot_predicates(problem: TampProblem) -> frozenset[str]:
-    """Predicates that say where the robot itself is (robot-at-region tests)."""
-    return frozenset(p for p, t in problem.config.predicates.items()
-                     if t.test == "robot-at-region")
-
-
 class PerceptionCache:
     """This tick's perception: the observation (perception runs once per tick) and the
     symbolic state read from it, with ``robot-at`` sticky (while the base drives between
@@ -364,7 +358,7 @@ class ExecutionContext:
 
     def __post_init__(self, solution: TampSolution, perception: Perception) -> None:
         self.cursor = PlanCursor(self.problem, solution, literal=self.strategy == "literal")
-        self.perceived = PerceptionCache(perception, robot_predicates(self.problem))
+        self.perceived = PerceptionCache(perception, self.problem.config.robot_predicates)
         self.watch = WorldWatch()
 
     # ------------------------------------------------------------------ plan

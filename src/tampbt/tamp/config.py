@@ -108,6 +108,15 @@ class TampConfig:
     kinds: dict[str, Kind] = field(default_factory=dict)  # user-defined, by name
     configurations: Configurations | None = None  # explicit-configuration ground actions
 
+    @property
+    def robot_predicates(self) -> frozenset[str]:
+        """Predicates that say where the robot itself is (robot-at-region tests)."""
+        return frozenset(p for p, t in self.predicates.items() if t.test == "robot-at-region")
+
+    def kind(self, name: str) -> Kind | None:
+        """The action kind called ``name``: built-in, or user-defined here."""
+        return registry.KINDS.get(name) or self.kinds.get(name)
+
     def binding(self, pddl_object: str) -> ObjectBinding | None:
         """The scene binding of a PDDL object (case-insensitive), if any."""
         return self.objects.get(pddl_object.lower())

@@ -10,14 +10,13 @@ from __future__ import annotations
 from tampbt.errors import InputError
 from tampbt.geometry.scene import Scene
 from tampbt.tamp.config import ActionGeometry, TampConfig
-from tampbt.tamp.kinds import KINDS
 
 
 def uses_gripper(config: TampConfig, action: ActionGeometry) -> bool:
     """Whether a configured action closes or opens the gripper: its kind declares it
     (:attr:`~tampbt.tamp.kinds.base.Kind.grasps`, ``releases``; a user-defined kind from
     its ``<gripper>`` primitives)."""
-    kind = KINDS.get(action.kind) or config.kinds.get(action.kind)
+    kind = config.kind(action.kind)
     return kind is not None and kind.uses_gripper
 
 

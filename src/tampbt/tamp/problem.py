@@ -24,7 +24,6 @@ from tampbt.tamp.config import (
     read_config,
 )
 from tampbt.tamp.gripper_check import check_gripper_actions
-from tampbt.tamp.kinds import KINDS
 from tampbt.tamp.kinds import PREDICATE_TESTS as TEST_SPECS
 from tampbt.tamp.kinds.base import Kind
 from tampbt.task import Atom, GroundAction, PlanningTask, State, load_task
@@ -61,7 +60,7 @@ class TampProblem:
 
     def kind(self, geometry: ActionGeometry) -> Kind:
         """The kind of an action: built-in, or user-defined in the configuration."""
-        kind = KINDS.get(geometry.kind) or self.config.kinds.get(geometry.kind)
+        kind = self.config.kind(geometry.kind)
         if kind is None:
             raise InputError(f"unknown action kind {geometry.kind!r}", file=self.config.path,
                              line=geometry.line)
@@ -211,7 +210,9 @@ def _check_actions(config: TampConfig, task: PlanningTask) -> None:
             if param not in params:
                 raise _error(config, f"{role}={param!r}: action {action.name!r} has no such "
                              "parameter", action.line, "parameters: " + " ".join(params))
-        if not _kind(config, action.kind).grasps:
+        kind = config.kind(action.kind)
+        assert kind is not None, action.kind  # the reader checked it
+        if not kind.grasps:
             continue
         for pddl_object in task.objects_of_type(
                 dict(task.action_parameters(action.name))[action.roles["object"]]):
@@ -271,7 +272,7 @@ def _check_initial_state(problem: TampProblem) -> None:
     mapped = set(config.predicates)
     pddl_init = {a for a in task.init.atoms if a.predicate in mapped}
     derived_mapped = {a for a in derived.atoms if a.predicate in mapped}
-    robot_at = {p for p, t in config.predicates.items() if t.test == "robot-at-region"}
+    robot_at = config.robot_predicates
     mid_drive = start is not None and start.configuration is not None
     if mid_drive and robot_at and not any(a.predicate in robot_at for a in derived_mapped):
         # a <start> with the base between regions (a run's record, taken mid-drive): the
@@ -298,9 +299,3 @@ def load_tamp_problem(config_path: str) -> TampProblem:
     scene = load_scene(config.scene)
     return cross_check(config, task, scene)
 
-
-def _kind(config: TampConfig, name: str) -> Kind:
-    """A configured action's kind (built-in or user-defined; the reader checked it)."""
-    kind = KINDS.get(name) or config.kinds.get(name)
-    assert kind is not None, name
-    return kind
