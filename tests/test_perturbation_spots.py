@@ -58,3 +58,14 @@ def test_a_relocation_into_a_taken_region_is_not_applied(tmp_path: Path) -> None
     assert math.dist(before["block_c"], after["block_c"]) < 0.002  # not moved
     assert result.outcome == "success", result.reason
     assert result.unplanned_contacts == []
+
+
+def test_obstacle_ahead_once_the_task_level_is_past_the_plan_is_no_crash(tmp_path: Path) -> None:
+    # relocate@7.93 makes ReplanTasks shorten the plan; when obstacle:ahead's window came,
+    # the task level's step was past the new plan's last one and the kind indexed past the
+    # steps (IndexError: the campaign's worker died, 16 of 20 seeds were counted crashes)
+    result = _run(BARTENDER, tmp_path, "relocate@7.93", "obstacle:ahead@12.38")
+    assert result.outcome == "success", result.reason
+    relocate, ahead = result.perturbations
+    assert relocate["applied"] and not ahead["applied"], result.perturbations
+    assert "never applicable" in ahead["effect"], ahead

@@ -300,9 +300,10 @@ def test_an_interrupted_campaign_leaves_no_temporary_folder(tmp_path: Path) -> N
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=_env(tmp), cwd=tmp_path,
         start_new_session=True)
     try:
-        # the event: a run's temporary folder exists (the run is under way)
-        _interrupt_when(process, lambda: any(p.name.startswith("tampbt-run-")
-                                             for p in tmp.iterdir()), 240)
+        # the event: a run's temporary folder exists (the run is under way; the workers'
+        # folders are in the campaign's own tampbt-campaign-* folder)
+        _interrupt_when(process, lambda: any(tmp.glob("tampbt-campaign-*/tampbt-run-*")),
+                        240)
     finally:
         _wait(process)
     deadline = time.monotonic() + 30  # the workers end after the campaign process

@@ -400,6 +400,29 @@ def test_server_killed_mid_action_fails_the_run_with_the_reason(
 
 
 @needs_ros
+def test_sim_server_stops_on_sigterm_with_0_and_on_ctrl_c_with_130(
+        ros_env: dict[str, str]) -> None:
+    """SIGTERM is a service manager's stop (exit 0); Ctrl-C is an interrupt like any
+    other command's: ``interrupted``, 130. Both stop serving (the master forgets the
+    node's services) and exit at once: rospy's shutdown joins threads that poll every
+    0.5 s, which the server no longer waits for."""
+    import rosgraph
+
+    def services() -> list[str]:
+        return [name for name, _ in rosgraph.Master("/test").getSystemState()[2]]
+
+    for sig, code in ((signal.SIGTERM, 0), (signal.SIGINT, 130)):
+        with sim_server(ros_env) as server:
+            os.killpg(server.pid, sig)
+            out, _ = server.communicate(timeout=60)
+            assert server.returncode == code, out[-3000:]
+            assert "Traceback" not in out, out[-3000:]
+            if sig == signal.SIGINT:
+                assert out.rstrip().splitlines()[-1] == "interrupted", out[-3000:]
+        assert not [name for name in services() if name.startswith("/tampbt_sim/")]
+
+
+@needs_ros
 def test_master_absent_is_one_line_exit_4(tmp_path: Path) -> None:
     env = {**os.environ, "ROS_MASTER_URI": f"http://127.0.0.1:{_free_port()}",
            "ROS_IP": "127.0.0.1", "ROS_HOME": str(tmp_path)}

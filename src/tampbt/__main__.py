@@ -2,6 +2,10 @@
 
 import sys
 
-from tampbt.cli import main
+try:
+    from tampbt.cli import entry_point
+except KeyboardInterrupt:  # Ctrl-C in the first milliseconds
+    print("interrupted", file=sys.stderr)
+    sys.exit(130)
 
-sys.exit(main())
+entry_point()

@@ -9,9 +9,12 @@ non-zero; ``--debug`` shows the traceback instead.
 from __future__ import annotations
 
 import argparse
+import atexit
 import os
+import signal
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from tampbt import __version__
 from tampbt.errors import TampbtError
@@ -88,8 +91,30 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def entry_point() -> NoReturn:
+    """The ``tampbt`` command (console script and ``python -m tampbt``): :func:`main`, then
+    exit with its code; Ctrl-C at any moment ends it with ``interrupted`` and exit 130.
+
+    Once the command has ended, a Ctrl-C while the interpreter shuts down exits at once
+    with the command's own code (while threads are joined), or is ignored (during the exit
+    handlers and the interpreter's teardown): the work is done, so neither a traceback
+    nor a death by signal would tell the truth."""
+    try:
+        code = main()
+    except KeyboardInterrupt:  # before the command's handler runs (arguments, imports)
+        print("interrupted", file=sys.stderr)
+        code = 130
+    sys.stdout.flush()
+    sys.stderr.flush()
+    signal.signal(signal.SIGINT, lambda *_: os._exit(code))
+    # atexit runs handlers last-registered first: this one before any library's, so
+    # from here to the exit Python's own default handler (a traceback) is never restored
+    atexit.register(signal.signal, signal.SIGINT, signal.SIG_IGN)
+    sys.exit(code)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``tampbt`` console script; returns the exit code."""
+    """Run ``tampbt ARGV`` (default ``sys.argv[1:]``) in this process; the exit code."""
     os.environ.setdefault("PYTHONHASHSEED", "0")
     words = list(sys.argv[1:] if argv is None else argv)
     _Parser.json_errors = "--json" in words
@@ -125,4 +150,4 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    entry_point()

@@ -134,8 +134,6 @@ def import_tampconfig(path: str, args: argparse.Namespace, out_dir: Path,
     """``path`` itself when it is not a ktmpb tampconfig; else the ``tamp.xml`` of its
     import into ``out_dir`` (made atomically: nothing is left there when it fails).
     A Kautham problem file has no task: a one-line error says what to pass instead."""
-    from tampbt.kautham.importer import import_kautham as run_import
-
     root = kautham_root(path)
     _check_direct_arguments(args, path, root, ("Config",))
     if root == "Problem":
@@ -144,6 +142,8 @@ def import_tampconfig(path: str, args: argparse.Namespace, out_dir: Path,
                          "renders its scene)")
     if root is None:
         return path
+    from tampbt.kautham.importer import import_kautham as run_import
+
     progress(f"importing the ktmpb tampconfig {path} into {out_dir}/")
     made = [p for p in (out_dir.parent, *out_dir.parent.parents) if not p.exists()]
     try:

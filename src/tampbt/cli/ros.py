@@ -20,12 +20,14 @@ commands that perturbations use), tampbt_sim/take_contacts, tampbt_sim/snapshot.
 docs/ros.md has every name, type and frame.
 
 Then `tampbt run SCENARIO --backend ros` executes the trees against it, with the same
-outcome as the simulation in process for the same --seed. Runs until Ctrl-C or SIGTERM.
+outcome as the simulation in process for the same --seed. Runs until SIGTERM (a service
+manager's stop: exit 0) or Ctrl-C (SIGINT: `interrupted`, exit 130).
 
 SCENARIO is a TAMP configuration file (docs/tamp.md) or a built-in example:
   {", ".join(EXAMPLES)}
 
-exit codes: 0 stopped by a signal, 2 bad input, 4 the ROS master is unreachable.
+exit codes: 0 stopped by SIGTERM, 2 bad input, 4 the ROS master is unreachable, 130
+interrupted (Ctrl-C).
 """
 
 
@@ -50,9 +52,15 @@ def serve(args: argparse.Namespace) -> int:
 
     problem = load_tamp_problem(resolve_config(args.scenario))
     stop = threading.Event()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.set())
+    stopped_by: list[int] = []
+
+    def stop_serving(signum: int, _frame: object) -> None:
+        stopped_by.append(signum)
+        stop.set()
+
     server = SimServer(problem.scene, seed=args.seed)
+    for sig in (signal.SIGINT, signal.SIGTERM):  # until here Ctrl-C raises where it lands
+        signal.signal(sig, stop_serving)
     try:
         import rosgraph
         import rospy
@@ -63,4 +71,6 @@ def serve(args: argparse.Namespace) -> int:
             pass
     finally:
         server.close()
+    if stopped_by and stopped_by[0] == signal.SIGINT:
+        raise KeyboardInterrupt  # Ctrl-C: `interrupted`, exit 130, as every command
     return 0

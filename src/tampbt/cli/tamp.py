@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from tampbt.atomic import write_bytes_atomic
 from tampbt.cli.common import Progress, print_json
 from tampbt.cli.kautham import add_direct_arguments, import_tampconfig
 from tampbt.scenarios import EXAMPLES, resolve_config
 from tampbt.task import PLANNERS
+
+if TYPE_CHECKING:
+    from tampbt.tamp.solution import TampSolution
 
 PLAN_HELP = """\
 Plans the task (FF-style planner) and every action's motions (OMPL), feeding actions
@@ -64,9 +66,28 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(handler=plan)
 
 
+def _pictures(solution: TampSolution, files: dict[str, str]) -> dict[str, bytes]:
+    """PNG diagrams of the main tree and of the first pick's tree (name -> bytes), drawn
+    from the trees written to a scratch folder, so that they are written with the trees
+    in one step: an interrupt while they are drawn leaves no trees without pictures."""
+    import tempfile
+
+    from tampbt.bt import read_file, to_graphviz
+    from tampbt.generate import write_files
+
+    first_pick = next((s.node_name for s in solution.steps if s.grasps is not None),
+                      solution.steps[0].node_name if solution.steps else None)
+    with tempfile.TemporaryDirectory(prefix="tampbt-pictures-") as scratch:
+        trees = {name: text for name, text in files.items() if name.endswith(".xml") and not name.startswith("record/")}
+        document = read_file(write_files(trees, Path(scratch) / "trees").main)
+        return {name: to_graphviz(document, main_tree_id=tree_id).pipe(format="png")
+                for tree_id, name in (("MainTree", "main.png"),
+                                      (first_pick, f"{first_pick}.png"))
+                if tree_id is not None}
+
+
 def plan(args: argparse.Namespace) -> int:
     """Handler of ``tampbt plan``."""
-    from tampbt.bt import read_file, to_graphviz
     from tampbt.generate import generate_text, write_files
     from tampbt.tamp.manager import solve_tamp
     from tampbt.tamp.problem import load_tamp_problem
@@ -90,23 +111,12 @@ def plan(args: argparse.Namespace) -> int:
                           Path(args.output).resolve() / "record",
                           comment=f"the problem planned from {config}")
     files.update({f"record/{name}": text for name, text in record.items()})
-    written = write_files(files, args.output)
-    pictures = []
-    if not args.no_pictures:
-        first_pick = next((s.node_name for s in solution.steps if s.grasps is not None),
-                          solution.steps[0].node_name if solution.steps else None)
-        document = read_file(written.main)
-        for tree_id, name in (("MainTree", "main.png"), (first_pick, f"{first_pick}.png")):
-            if tree_id is None:
-                continue
-            png = to_graphviz(document, main_tree_id=tree_id).pipe(format="png")
-            target = Path(args.output) / name
-            write_bytes_atomic(target, png)
-            pictures.append(str(target))
+    pictures = {} if args.no_pictures else _pictures(solution, files)
+    written = write_files({**files, **pictures}, args.output)
     summary: dict[str, Any] = {
         "status": "solved", "config": config, "plan": solution.plan.lines(),
         "length": len(solution.plan), "main": str(written.main),
-        "files": [str(p) for p in written.files] + pictures,
+        "files": [str(p) for p in written.files],
         "timings": {k: round(v, 4) for k, v in solution.timings.items()},
         "backtracking": list(solution.backtracking),
     }

@@ -104,11 +104,8 @@ def view(args: argparse.Namespace) -> int:
     print(f"view: http://localhost:{args.port} (replay of {recording.run_dir}, "
           f"{recording.end:.1f} s; Ctrl-C to end)", flush=True)
     try:
-        while True:
+        while True:  # until Ctrl-C: `interrupted`, exit 130, as for every command
             time.sleep(1.0)
-    except KeyboardInterrupt:
-        pass  # the way to end a replay: not an error
     finally:
         replay.close()
         stop_server(server)
-    return 0

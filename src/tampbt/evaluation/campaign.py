@@ -11,11 +11,15 @@ the campaign's own order.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import os
+import shutil
+import signal
 import socket
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -142,44 +146,111 @@ def _record_dir(root: Path | None, job: Job) -> str | None:
 def _local_runs(jobs: list[Job], bundle: Bundle | None, where: Where,
                 record_root: Path | None) -> Iterator[dict]:
     """Jobs on ``where.workers`` processes, as they finish. A worker that dies takes its
-    pool down: its jobs are retried once in a fresh pool, then recorded as crashes."""
+    pool down: its jobs are retried once in a fresh pool, then recorded as crashes.
+
+    Ctrl-C is the campaign process's to handle (the workers ignore SIGINT): on it, or on
+    any early end, the workers are stopped (SIGTERM: the run in hand cleans up, its
+    planner included; SIGKILL after :data:`STOP_GRACE_S`) and the temporary folder they
+    work in is removed."""
     if where.workers <= 1 and os.environ.get("TAMPBT_CAMPAIGN_INPROCESS") == "1":
         for job in jobs:  # debugging aid: no subprocess at all
             yield run_job(job, bundle, _record_dir(record_root, job))
         return
     queue = list(jobs)
     tries: dict[str, int] = {}
-    while queue:
-        pool = ProcessPoolExecutor(max_workers=max(1, where.workers),
-                                   initializer=_die_with_parent)
-        running: dict[Future, Job] = {}
-        broken = False
-        try:
-            while queue or running:
-                while queue and len(running) < max(1, where.workers) * 2 and not broken:
-                    job = queue.pop(0)
-                    running[pool.submit(run_job, job, bundle,
-                                        _record_dir(record_root, job))] = job
-                if not running:
-                    break
-                finished, _ = wait(running, return_when=FIRST_COMPLETED)
-                for future in finished:
-                    job = running.pop(future)
-                    try:
-                        yield future.result()
-                    except BrokenProcessPool:
-                        broken = True
-                        tries[job.id] = tries.get(job.id, 0) + 1
-                        if tries[job.id] >= 2:
-                            yield _crash(job, "the worker process died (twice)")
-                        else:
-                            queue.insert(0, job)
-                if broken and not running:
-                    break
-        finally:
-            pool.shutdown(wait=False, cancel_futures=True)
-        if not broken:
-            return
+    scratch = tempfile.mkdtemp(prefix="tampbt-campaign-")
+    try:
+        while queue:
+            pool = ProcessPoolExecutor(max_workers=max(1, where.workers),
+                                       initializer=_worker_start, initargs=(scratch,))
+            running: dict[Future, Job] = {}
+            broken = False
+            ended = False
+            try:
+                while queue or running:
+                    while queue and len(running) < max(1, where.workers) * 2 and not broken:
+                        job = queue.pop(0)
+                        running[pool.submit(_worker_job, job, bundle,
+                                            _record_dir(record_root, job))] = job
+                    if not running:
+                        break
+                    finished, _ = wait(running, return_when=FIRST_COMPLETED)
+                    for future in finished:
+                        job = running.pop(future)
+                        try:
+                            yield future.result()
+                        except BrokenProcessPool:
+                            broken = True
+                            tries[job.id] = tries.get(job.id, 0) + 1
+                            if tries[job.id] >= 2:
+                                yield _crash(job, "the worker process died (twice)")
+                            else:
+                                queue.insert(0, job)
+                    if broken and not running:
+                        break
+                ended = True
+            finally:
+                if not ended:  # interrupted, or the consumer stopped early
+                    _stop_workers(pool)
+                pool.shutdown(wait=ended, cancel_futures=True)
+            if not broken:
+                return
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+STOP_GRACE_S = 2.0
+"""How long a worker told to stop may take to clean up before it is killed."""
+
+
+class _Stop(BaseException):
+    """Raised in a worker by SIGTERM while it runs a job (see :func:`_worker_job`)."""
+
+
+def _worker_start(scratch: str) -> None:
+    """In a new worker process: die with the campaign process (even if it is SIGKILLed);
+    leave Ctrl-C to it; end at once on SIGTERM while idle; keep temporary folders in
+    ``scratch``, which the campaign removes."""
+    _die_with_parent()
+    tempfile.tempdir = scratch
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _exit_now)
+
+
+def _exit_now(_signum: int, _frame: object) -> None:
+    os._exit(1)
+
+
+def _raise_stop(_signum: int, _frame: object) -> None:
+    raise _Stop  # unwinds the run: its finally blocks end its planner, remove its folder
+
+
+def _worker_job(job: Job, bundle: Bundle | None, record_dir: str | None) -> dict:
+    """:func:`run_job` in a worker; SIGTERM during it ends the process once the run has
+    unwound (cleaned up)."""
+    signal.signal(signal.SIGTERM, _raise_stop)
+    try:
+        return run_job(job, bundle, record_dir)
+    except _Stop:
+        os._exit(1)
+    finally:
+        signal.signal(signal.SIGTERM, _exit_now)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """SIGTERM to every worker of ``pool``, SIGKILL to those still there after the grace.
+    (The executor has no public way to end its workers before Python 3.14.)"""
+    workers = list((getattr(pool, "_processes", None) or {}).values())
+    for worker in workers:
+        with contextlib.suppress(ProcessLookupError, ValueError):
+            worker.terminate()
+    deadline = time.monotonic() + STOP_GRACE_S
+    for worker in workers:
+        with contextlib.suppress(ValueError):
+            worker.join(max(0.0, deadline - time.monotonic()))
+            if worker.is_alive():
+                worker.kill()
+                worker.join(1.0)
 
 
 def _die_with_parent() -> None:
@@ -188,7 +259,6 @@ def _die_with_parent() -> None:
     if not sys.platform.startswith("linux"):
         return
     import ctypes
-    import signal
 
     pr_set_pdeathsig = 1
     libc = ctypes.CDLL(None, use_errno=True)

@@ -14,6 +14,7 @@ world; the trees and nodes are the same for all but ``open-loop`` (docs/executio
 
 from __future__ import annotations
 
+import contextlib
 import json
 import shutil
 import time
@@ -21,6 +22,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from tampbt.atomic import write_text_atomic
 from tampbt.bt import (
     FileLogger2,
     JsonLinesLogger,
@@ -193,6 +195,7 @@ class Runner:
         self.frames: list[Path] = []
         self._loggers: list = []
         self._segment = 0
+        self._sim_time: float | None = None  # simulated time when execution ended
 
     # ------------------------------------------------------------------ setup
     def _build_tree(self, ctx: ExecutionContext, folder: Path) -> Tree:
@@ -232,8 +235,13 @@ class Runner:
         every observer is closed (ports, threads) however the run ends, an error included.
         A run without ``record_dir`` leaves nothing behind: its temporary folder is
         deleted however it ends (Ctrl-C included), and its result has no ``record_dir``."""
+        started = time.perf_counter()
         try:
             return self._run()
+        except KeyboardInterrupt:
+            if not self._temporary:
+                self._write_interrupted(time.perf_counter() - started)
+            raise
         finally:
             try:
                 self._close_loggers()
@@ -242,6 +250,18 @@ class Runner:
             finally:
                 if self._temporary:
                     shutil.rmtree(self.run_dir, ignore_errors=True)
+
+    def _write_interrupted(self, wall_s: float) -> None:
+        """summary.json of a run cut by Ctrl-C: the record folder then says how it ended
+        (its logs and pictures are whole, and go up to the interrupt)."""
+        summary = {"outcome": "interrupted",
+                   "reason": "interrupted (Ctrl-C) before the run ended: the logs here go "
+                             "up to that moment",
+                   "sim_time_s": None if self._sim_time is None else round(self._sim_time, 3),
+                   "wall_time_s": round(wall_s, 3), "strategy": self.options.strategy,
+                   "record_dir": str(self.run_dir)}
+        with contextlib.suppress(OSError):
+            write_text_atomic(self.run_dir / "summary.json", json.dumps(summary, indent=1))
 
     def _close_loggers(self) -> None:
         loggers, self._loggers = self._loggers, []
@@ -259,12 +279,12 @@ class Runner:
         try:
             status, verified = self._execute(run)
         finally:
-            sim_time = run.backend.time
+            sim_time = self._sim_time = run.backend.time
             run.backend.close()
             ctx.manager.close()
         run.records += [_PerturbationRecord(a) for a in run.injector.never_applied(sim_time)]
         result = self._result(run, status, verified, sim_time)
-        (self.run_dir / "summary.json").write_text(json.dumps(result.to_json(), indent=1))
+        write_text_atomic(self.run_dir / "summary.json", json.dumps(result.to_json(), indent=1))
         for observer in self.observers:
             observer.finished(result)
         return result

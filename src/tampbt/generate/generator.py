@@ -39,6 +39,7 @@ from tampbt.generate.templates_io import (
     TemplateSet,
     step_template,
 )
+from tampbt.interrupts import deferred_interrupts
 from tampbt.task.model import GroundAction
 
 if TYPE_CHECKING:
@@ -371,19 +372,23 @@ def generate_text(solution: TampSolution, task: PlanningTask | None = None, *,
 # ---------------------------------------------------------------------------- writing
 
 
-def _write_file(path: Path, text: str) -> None:
+def _write_file(path: Path, content: str | bytes) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(text, encoding="utf-8")
+    if isinstance(content, bytes):
+        path.write_bytes(content)
+    else:
+        path.write_text(content, encoding="utf-8")
 
 
-def write_files(files: Mapping[str, str], out_dir: str | Path) -> GeneratedTrees:
-    """Write ``files`` (relative path -> text) into ``out_dir`` without ever leaving it
-    half-written.
+def write_files(files: Mapping[str, str | bytes], out_dir: str | Path) -> GeneratedTrees:
+    """Write ``files`` (relative path -> text, or bytes for a picture) into ``out_dir``
+    without ever leaving it half-written.
 
     Everything is first written to a temporary folder beside ``out_dir``. A new ``out_dir``
     is then renamed into place in one step; an existing one (which may hold other outputs,
     kept) gets each generated file and the ``actions/`` folder replaced by atomic renames,
-    ``main.xml`` last, and stale generated files of an earlier run removed.
+    ``main.xml`` last, and stale generated files of an earlier run removed; a Ctrl-C
+    during those renames takes effect once they are all done.
     """
     out_dir = Path(out_dir).absolute()
     if out_dir.exists() and not out_dir.is_dir():
@@ -397,7 +402,8 @@ def write_files(files: Mapping[str, str], out_dir: str | Path) -> GeneratedTrees
             if not out_dir.exists():
                 os.replace(new, out_dir)
             else:
-                _replace_into(new, out_dir, stage / "old", set(files))
+                with deferred_interrupts():
+                    _replace_into(new, out_dir, stage / "old", set(files))
     except OSError as error:
         raise OutputError(f"cannot write to output folder {out_dir}: "
                           f"{error.strerror or error}") from None

@@ -31,9 +31,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from tampbt.errors import InputError, read_text_file
+from tampbt.kautham.meshlib import trimesh
 
 RGBA = tuple[float, float, float, float]
 DEFAULT_RGBA: RGBA = (0.8, 0.8, 0.8, 1.0)  # Inventor's default diffuse colour

@@ -36,10 +36,10 @@ from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
-import trimesh
 
 from tampbt.errors import InputError, read_text_file
 from tampbt.kautham.inventor import RGBA, Part, read_inventor
+from tampbt.kautham.meshlib import trimesh
 from tampbt.kautham.vrml import read_vrml
 from tampbt.xmlfile import XmlNode, parse_xml
 

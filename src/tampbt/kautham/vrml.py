@@ -19,7 +19,6 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
-import trimesh
 
 from tampbt.errors import InputError, read_text_file
 from tampbt.kautham.inventor import (
@@ -39,6 +38,7 @@ from tampbt.kautham.inventor import (
     sphere,
     transform_matrix,
 )
+from tampbt.kautham.meshlib import trimesh
 
 _GROUP_FIELDS = dict.fromkeys(["children", "bboxCenter", "bboxSize"], "")
 _TRANSFORM_FIELDS = dict.fromkeys(

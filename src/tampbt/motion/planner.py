@@ -20,6 +20,7 @@ from tampbt.errors import InputError, PlanningError
 from tampbt.geometry.pose import Floats, wrap_angle, wrap_angles
 from tampbt.geometry.scene import PlannerConfig
 from tampbt.geometry.world import CollisionWorld
+from tampbt.interrupts import deferred_interrupts
 from tampbt.motion.spaces import Space, space_for
 from tampbt.motion.timing import time_parameterize
 from tampbt.motion.trajectory import Trajectory
@@ -200,7 +201,11 @@ class MotionPlanner:
 
         checks0 = world.collision_checks
         t0 = time.perf_counter()
-        status = ss.solve(float(limit))
+        # OMPL's own timed condition (what solve(seconds) makes), ended early by Ctrl-C:
+        # raised in a callback, the interrupt would abort a planner that runs threads
+        termination = ob.timedPlannerTerminationCondition(float(limit))
+        with deferred_interrupts(on_interrupt=termination.terminate):
+            status = ss.solve(termination)
         planning_time = time.perf_counter() - t0
         if not ss.haveExactSolutionPath():
             world.set_configuration(start_q)

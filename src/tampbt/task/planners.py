@@ -23,7 +23,6 @@ import importlib.util
 import os
 import re
 import resource
-import signal
 import subprocess
 import sys
 import tempfile
@@ -33,6 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from tampbt.errors import PlanningError, UsageError
+from tampbt.interrupts import kill_group
 from tampbt.task.model import Plan
 from tampbt.task.problem import PlanningTask
 
@@ -154,12 +154,12 @@ def _run(command: list[str], cwd: Path, deadline: float, stdin_path: Path | None
                 return _Run(proc.returncode, out.decode("utf-8", "replace"),
                             _children_cpu_s() - cpu_before)
             except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
+                kill_group(proc.pid)
                 out, _ = proc.communicate()
                 return _Run(None, out.decode("utf-8", "replace"))
             except BaseException:
                 # Ctrl-C: the planner runs in its own session and would go on orphaned
-                os.killpg(proc.pid, signal.SIGKILL)
+                kill_group(proc.pid)
                 raise
     finally:
         if stdin_path:

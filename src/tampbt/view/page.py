@@ -85,7 +85,7 @@ def check_port(port: int) -> None:
 
 def start_server(port: int) -> viser.ViserServer:
     """A quiet viser server on ``port`` (checked free first)."""
-    import viser
+    from tampbt.view.viserlib import viser
 
     check_port(port)
     with contextlib.redirect_stdout(io.StringIO()):  # viser prints a banner regardless
@@ -129,7 +129,7 @@ class RunPage:
 
     def __init__(self, server: viser.ViserServer, scene: Scene, title: str, *,
                  shadows: bool = False) -> None:
-        from viser.extras import ViserUrdf
+        from tampbt.view.viserlib import ViserUrdf
 
         self.server = server
         self.scene = scene
@@ -225,7 +225,7 @@ class RunPage:
                                 position=position, wxyz=wxyz)
 
     def _body(self, folder: str, body: Body) -> viser.FrameHandle:
-        from viser.extras import ViserUrdf
+        from tampbt.view.viserlib import ViserUrdf
 
         name = f"{folder}/{body.label}"
         frame = self.server.scene.add_frame(name, show_axes=False, position=_xyz(body.pose),
@@ -247,7 +247,7 @@ class RunPage:
         """A frame per link of ``model`` under ``root`` holding its visual shapes, posed at
         the joints' zero (the robot's are posed by :meth:`show`); meshes are read with
         trimesh (one that fails is left out, said in :attr:`note`)."""
-        import trimesh
+        from tampbt.kautham.meshlib import trimesh
 
         frames = {}
         for i, matrix in model.link_matrices({}).items():

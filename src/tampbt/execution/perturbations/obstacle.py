@@ -52,10 +52,10 @@ def ahead(ctx: ExecutionContext, strike: Strike) -> Effect | None:
     """A box on the path ahead of the drive the robot is on now: the first point of
     the rest of its route at least :data:`AHEAD_M` from the robot and from the route's
     end; waits (None) until a drive with such room is under way."""
-    base, current = ctx.observe().base, ctx.cursor.current_step
-    if base is None or current is None:
+    # executing(): None also when the task level has gone past the plan's last step
+    base, running = ctx.observe().base, ctx.cursor.executing()
+    if base is None or running is None:
         return None
-    running = ctx.cursor.step(current)
     here = np.asarray(base[:2])
     for motion in running.motions:
         traj = motion.trajectory

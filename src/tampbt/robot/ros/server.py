@@ -25,6 +25,9 @@ from tampbt.robot.ros import check_master, require_ros
 from tampbt.robot.ros import interfaces as names
 from tampbt.robot.sim import SimBackend
 
+SHUTDOWN_HOOKS_S = 2.0
+"""The most :meth:`SimServer.close` waits for rospy's shutdown hooks (unregistering)."""
+
 
 @dataclass
 class _Served:
@@ -284,6 +287,13 @@ class SimServer:
         self._timer.shutdown()
         for service in self._services:
             service.shutdown()
-        rospy.signal_shutdown("tampbt sim-server closed")
+        # rospy's shutdown runs its hooks (unregistering from the master: milliseconds),
+        # then joins its XML-RPC thread, which polls every 0.5 s, and sleeps 0.1 s: run it
+        # beside, and go on once the hooks have run (the threads are daemons)
+        hooks_ran = threading.Event()
+        rospy.core.add_shutdown_hook(lambda _reason: hooks_ran.set())
+        threading.Thread(target=rospy.signal_shutdown, args=("tampbt sim-server closed",),
+                         name="rospy-shutdown", daemon=True).start()
+        hooks_ran.wait(SHUTDOWN_HOOKS_S)
         with self.lock:
             self.sim.close()
