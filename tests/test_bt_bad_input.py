@@ -214,14 +214,17 @@ def test_v3_name_in_format_4_is_not_recognized(tmp_path: Path) -> None:
     assert error.hint is not None and "SequenceWithMemory" in error.hint
 
 
-def test_v3_name_in_format_3_loads(tmp_path: Path) -> None:
+def test_v3_name_in_format_3_is_refused_as_btcpp_4_refuses_it(tmp_path: Path) -> None:
+    # BT.CPP 4 reads BTCPP_format only to warn when it is missing; SequenceStar is
+    # registered only in a USE_V3_COMPATIBLE_NAMES build (off by default): "not recognized"
     xml = wrap("<SequenceStar>\n  <Grip force=\"1\"/>\n</SequenceStar>").replace(
         'BTCPP_format="4"', 'BTCPP_format="3"')
     path = tmp_path / "tree.xml"
     path.write_text(xml)
-    tree = factory().create_tree_from_file(path)
-    assert tree.root.registration_id == "SequenceWithMemory"
-    assert tree.tick_while_running() is SUCCESS
+    with pytest.raises(InputError) as caught:
+        factory().create_tree_from_file(path)
+    assert "SequenceStar" in caught.value.message
+    assert "SequenceWithMemory" in str(caught.value.hint)
 
 
 def test_undeclared_port_on_a_multi_line_element_names_the_attribute_line(tmp_path: Path

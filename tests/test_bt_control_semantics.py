@@ -17,7 +17,6 @@ import pytest
 
 from tampbt.bt import Blackboard, ConditionNode, Factory, NodeStatus, StatefulActionNode, input_port
 from tampbt.bt.status import FAILURE, RUNNING, SKIPPED, SUCCESS
-from tampbt.errors import InputError
 
 S, F, R = SUCCESS, FAILURE, RUNNING
 
@@ -315,12 +314,12 @@ def test_while_do_without_else_fails_when_the_condition_fails() -> None:
     assert run.tick() == (F, ["x:tick", "y:halt"])
 
 
-def test_switch_is_refused_with_the_line_not_half_supported() -> None:
-    # docs/bt.md: Switch is not supported; a tree using it must not load
-    with pytest.raises(InputError) as error:
-        Run('<Switch2 variable="{v}" case_1="a" case_2="b">'
-            f"{a('x')}{a('y')}{a('z')}</Switch2>", x=[S], y=[S], z=[S])
-    assert "Switch2" in str(error.value) and error.value.line is not None
+def test_switch_without_its_variable_runs_the_default_branch() -> None:
+    # BT.CPP 4.10: a variable that is not on the blackboard matches no case (the traces
+    # in tests/data/btcpp-cases check the rest of Switch)
+    run = Run('<Switch2 variable="{v}" case_1="a" case_2="b">'
+              f"{a('x')}{a('y')}{a('z')}</Switch2>", x=[S], y=[S], z=[S])
+    assert run.tick() == (S, ["z:start"])
 
 
 # ---------------------------------------------------------------------------- decorators

@@ -198,20 +198,22 @@ def test_include_relative_to_including_file(tmp_path: Path) -> None:
 
 def test_format_3_read_and_write() -> None:
     v3 = ('<root main_tree_to_execute="Main" BTCPP_format="3"><BehaviorTree ID="Main">'
-          '<SequenceStar><SubTree ID="Sub" port="parent_key"/>'
-          '<SubTreePlus ID="Sub" port="{other}" lit="5" __autoremap="true"/></SequenceStar>'
-          '</BehaviorTree><BehaviorTree ID="Sub"><SetBlackboard value="x" output_key="port"/>'
-          "</BehaviorTree></root>")
+          '<SequenceWithMemory><SubTree ID="Sub" port="parent_key"/>'
+          '<SubTreePlus ID="Sub" port="{other}" lit="5" __autoremap="true"/>'
+          '</SequenceWithMemory></BehaviorTree><BehaviorTree ID="Sub">'
+          '<SetBlackboard value="x" output_key="port"/></BehaviorTree></root>')
     doc = read_text(v3)
     seq = doc.trees["Main"].root
     assert seq.id == "SequenceWithMemory"
     assert seq.children[0].attributes == {"port": "{parent_key}"}
     assert seq.children[1].attributes == {"port": "{other}", "lit": "5", "_autoremap": "true"}
+    # format 3 is written for BehaviorTree.CPP 3, whose name is SequenceStar
     out3 = write_document(doc, format=3)
     assert 'BTCPP_format="3"' in out3 and "<SequenceStar>" in out3
     assert '<SubTree ID="Sub" port="parent_key"/>' in out3
     assert '<SubTreePlus ID="Sub" port="{other}" lit="5" __autoremap="true"/>' in out3
-    assert write_document(read_text(out3)) == write_document(doc)
+    back = read_text(out3.replace("SequenceStar", "SequenceWithMemory"))
+    assert write_document(back) == write_document(doc)
     tree = Factory().create_tree_from_document(doc)
     assert tree.tick_once() is NodeStatus.SUCCESS
     assert tree.blackboard.get("parent_key") == "x"

@@ -1,7 +1,10 @@
-"""Every BehaviorTree.CPP 4.10 golden trace in ../shared/btcpp-conformance must be
-reproduced exactly: root statuses, the full event stream, blackboards, node listing.
+"""Every BehaviorTree.CPP 4.10 golden trace in ../shared/btcpp-conformance and in
+tests/data/btcpp-cases (the built-ins added for issue 24) must be reproduced exactly: root
+statuses, the full event stream, blackboards, node listing.
 
-The three scripted leaf types and the driver follow the data set's README.
+The three scripted leaf types and the driver follow the data set's README; the driver also
+takes tests/data/btcpp-cases/README.md's extensions (SharedQueue and std::vector entries in
+the input blackboard, scripting enums, ticks that throw).
 """
 
 from __future__ import annotations
@@ -23,14 +26,19 @@ from tampbt.bt import (
     input_port,
     output_port,
 )
+from tampbt.bt import types as T
 from tampbt.bt.blackboard import EMPTY
+from tampbt.bt.node import NodeExecutionError
 from tampbt.errors import InputError
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared"
 CASES = SHARED / "btcpp-conformance" / "cases"
 CASE_NAMES = sorted(p.name[: -len(".xml")] for p in CASES.glob("*.xml")) if CASES.is_dir() else []
+#: cases of the built-ins tampbt added for issue 24, recorded from BT.CPP 4.10.0 (README.md)
+OWN_CASES = Path(__file__).resolve().parent / "data" / "btcpp-cases"
+OWN_CASE_NAMES = sorted(p.name[: -len(".input.json")] for p in OWN_CASES.glob("*.input.json"))
 
-pytestmark = pytest.mark.skipif(not CASES.is_dir(), reason="../shared/btcpp-conformance absent")
+_ITEM_TYPES = {"int": int, "bool": bool, "double": float, "string": str}
 
 _PORTS = (input_port("id", str), input_port("in", str), output_port("out", str))
 
@@ -103,14 +111,38 @@ def _make_factory(scripts: _Scripts) -> Factory:
     return factory
 
 
+def input_value(value: Any) -> tuple[Any, str | None]:
+    """An input blackboard value and its type tag: JSON scalars as they are,
+    ``{"queue": T, "values": [...]}`` a SharedQueue, ``{"vector": T, ...}`` a list holding
+    a ``std::vector<T>``."""
+    if not isinstance(value, dict):
+        return value, None
+    if "queue" in value:
+        item_type = _ITEM_TYPES[value["queue"]]
+        return T.SharedQueue(item_type, [item_type(v) for v in value["values"]]), None
+    item_type = _ITEM_TYPES[value["vector"]]
+    return [item_type(v) for v in value["values"]], T.vector_tag(item_type)
+
+
+def input_blackboard(spec: dict[str, Any]) -> Blackboard:
+    """The root blackboard with the input entries, set before the tree is created."""
+    bb = Blackboard()
+    for key, value in spec.get("blackboard", {}).items():
+        bb.set(key, *input_value(value))
+    return bb
+
+
 def _json_value(entry: Any) -> Any:
-    if entry.value is EMPTY:
+    value = entry.value
+    if value is EMPTY:
         return None
+    if isinstance(value, T.SharedQueue | list):
+        return list(value)  # a queue or vector: an array of its values
     if entry.tag == "double":
-        return float(entry.value)
+        return float(value)
     if entry.tag == "bool":
-        return bool(entry.value)
-    return entry.value
+        return bool(value)
+    return value
 
 
 def _snapshot(tree: Any) -> dict[str, dict[str, Any]]:
@@ -144,21 +176,32 @@ def _node_listing(tree: Any) -> list[dict[str, Any]]:
     return listing
 
 
+@pytest.mark.skipif(not CASES.is_dir(), reason="../shared/btcpp-conformance absent")
 @pytest.mark.parametrize("case", CASE_NAMES)
 def test_case(case: str) -> None:
-    spec = json.loads((CASES / f"{case}.input.json").read_text())
-    expected = json.loads((CASES / f"{case}.trace.json").read_text())
+    replay(CASES, case)
+
+
+@pytest.mark.parametrize("case", OWN_CASE_NAMES)
+def test_builtin_case(case: str) -> None:
+    replay(OWN_CASES, case)
+
+
+def replay(folder: Path, case: str) -> None:
+    """Run ``folder/case`` in tampbt and compare with its recorded trace."""
+    spec = json.loads((folder / f"{case}.input.json").read_text())
+    expected = json.loads((folder / f"{case}.trace.json").read_text())
     events: list[dict[str, Any]] = []
     scripts = _Scripts(spec["scripts"], events)
     factory = _make_factory(scripts)
-    bb = Blackboard()
-    for key, value in spec.get("blackboard", {}).items():
-        bb.set(key, value)
+    for name, value in spec.get("enums", {}).items():
+        factory.register_scripting_enum(name, value)
+    bb = input_blackboard(spec)
     if "creation_error" in expected:
         with pytest.raises(InputError):
-            factory.create_tree_from_file(CASES / f"{case}.xml", bb)
+            factory.create_tree_from_file(folder / f"{case}.xml", bb)
         return
-    tree = factory.create_tree_from_file(CASES / f"{case}.xml", bb)
+    tree = factory.create_tree_from_file(folder / f"{case}.xml", bb)
 
     assert _node_listing(tree) == expected["nodes"]
     assert [{"instance_name": s.instance_name, "tree_id": s.tree_id}
@@ -183,7 +226,13 @@ def test_case(case: str) -> None:
     for i in range(1, spec["ticks"] + 1):
         events.clear()
         executions[0] = 0
-        status = tick()
+        try:
+            status = tick()
+        except NodeExecutionError as error:
+            ticks.append({"tick": i, "exception": str(error), "root_executions": executions[0],
+                          "events": list(events), "blackboard": _snapshot(tree)})
+            reason = "exception"
+            break
         record: dict[str, Any] = {"tick": i, "root_status": status.name,
                                   "root_executions": executions[0], "events": list(events),
                                   "blackboard": _snapshot(tree)}
@@ -198,7 +247,9 @@ def test_case(case: str) -> None:
             break
 
     for got, want in zip(ticks, expected["ticks"], strict=False):
-        assert got["root_status"] == want["root_status"], f"tick {got['tick']}"
+        # a tick that threw in BT.CPP must throw here (the messages differ)
+        assert ("exception" in got) == ("exception" in want), f"tick {got['tick']}"
+        assert got.get("root_status") == want.get("root_status"), f"tick {got['tick']}"
         assert got["root_executions"] == want["root_executions"], f"tick {got['tick']}"
         assert got["events"] == want["events"], f"tick {got['tick']}"
         assert _same_json(got["blackboard"], want["blackboard"]), f"tick {got['tick']}"

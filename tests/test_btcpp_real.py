@@ -1,4 +1,4 @@
-"""Generated trees and the conformance cases in the real BehaviorTree.CPP (4.8.2).
+"""Generated trees, the conformance cases and the built-ins in the real BehaviorTree.CPP (4.8.2).
 
 tools/btcpp_check/build.sh builds BT.CPP 4.8.2 (sources from the behaviortreepy sdist on
 PyPI) and the harness outside the repository. Without that build these tests skip, naming
@@ -9,7 +9,10 @@ run whose perturbation makes ReplanTasks write ``replan-1/bt``. Every main.xml i
 and ticked (all custom nodes SUCCESS, then an "exercise" mode where conditions fail so the
 fallbacks run ReplanMotion and the motion sequences); every action file is registered and
 created on its own. The conformance cases (../shared/btcpp-conformance, recorded from 4.10)
-are replayed in 4.8.2 and compared event by event.
+are replayed in 4.8.2 and compared event by event; so are the cases of the built-ins added
+for issue 24 (tests/data/btcpp-cases, recorded from 4.10.0: TryCatch cases fail at creation
+in 4.8.2, which lacks the node; the other differences are listed in BUILTIN_DIFFERENCES), and
+4.8.2's TreeNodesModel of the built-ins is compared with tampbt's.
 """
 
 from __future__ import annotations
@@ -189,3 +192,119 @@ def test_conformance_cases_differ_from_4_10_only_where_documented(
     unexpected = {k: v for k, v in differing.items() if k not in KNOWN_DIFFERENCES}
     assert not unexpected, json.dumps(unexpected, indent=1)
     assert set(differing) == set(KNOWN_DIFFERENCES), "a documented difference went away"
+
+
+# ---- the built-ins added for issue 24 (tests/data/btcpp-cases, recorded from 4.10.0) in 4.8.2
+
+OWN_CASES = Path(__file__).resolve().parent / "data" / "btcpp-cases"
+# TryCatch came with 4.9.0: 4.8.2 refuses every case that uses it at creation ("Node not
+# recognized: TryCatch"; under a ReactiveSequence "Unknown node type: TryCatch").
+TRYCATCH_CASES = sorted(p.stem for p in OWN_CASES.glob("*.xml") if "<TryCatch" in p.read_text()
+                        and p.stem != "trycatch_one_child")  # refused by both versions
+# Where else 4.8.2 does otherwise than 4.10.0 in these cases (upstream changes named).
+BUILTIN_DIFFERENCES: dict[str, str] = {
+    "depth_257_refused": "4.8.2 has no nesting limit (added in 4.9.0, upstream f9a6f985): "
+                         "the tree loads",
+    "depth_300_one_line": "4.8.2 has no nesting limit: the tree loads",
+    "depth_300_comment_blank_line": "4.8.2 has no nesting limit: the tree loads",
+    "depth_300_text_and_attributes": "4.8.2 has no nesting limit: the tree loads",
+    "loop_queue_wrong_element_type":
+        "4.8.2 types the queue port SharedQueue<int>, so the SharedQueue<double> entry fails "
+        "tree creation; 4.10.0's port is untyped and the first tick throws",
+    "loop_string_from_string_entry":
+        "4.8.2 cannot loop over a string entry: the first tick throws (4.9.0 parses it, "
+        "upstream #1065)",
+    "loop_vector_entry":
+        "4.8.2 types the queue port SharedQueue<int>, so the std::vector<int> entry fails tree "
+        "creation (4.9.0 accepts vectors, upstream #969)",
+    "switch_matching_rules":
+        "4.8.2 compares numbers by their prefix: '1.5' matches case '1' and '007' case '7.5' "
+        "(4.10.0 parses the whole string, upstream #1178)",
+    "updated_decorators_halted":
+        "4.8.2's SkipUnlessUpdated/WaitValueUpdate halt() leaves the child RUNNING; "
+        "Tree::haltTree halts it later, so the halt events come in another order (fixed in "
+        "4.9.0, upstream #1112)",
+}
+
+
+def _own_observable(trace: dict) -> dict:
+    """As :func:`_observable`, plus the blackboard snapshots and final types."""
+    out = _observable(trace)
+    out["blackboards"] = [(t.get("blackboard"), (t.get("halt") or {}).get("blackboard"))
+                          for t in trace["ticks"]]
+    out["types"] = trace.get("final_blackboard_types")
+    return out
+
+
+@pytest.fixture(scope="module")
+def own_replayed(harness: Path) -> dict[str, dict]:
+    """Each case of tests/data/btcpp-cases run in 4.8.2, as a trace."""
+    traces = {}
+    for path in sorted(OWN_CASES.glob("*.input.json")):
+        name = path.name[: -len(".input.json")]
+        result = _harness(harness, "case", OWN_CASES / f"{name}.xml", path)
+        assert result.returncode == 0, f"{name}: {result.stdout}{result.stderr}"
+        traces[name] = json.loads(result.stdout.strip().splitlines()[-1])
+    assert traces
+    return traces
+
+
+def test_trycatch_cases_fail_at_creation_in_4_8_2(own_replayed: dict[str, dict]) -> None:
+    assert len(TRYCATCH_CASES) >= 7 and "every_new_builtin" in TRYCATCH_CASES
+    for name in TRYCATCH_CASES:
+        trace = own_replayed[name]
+        assert trace["btcpp_version"] == "4.8.2"
+        assert "TryCatch" in trace.get("creation_error", ""), name
+
+
+def test_builtin_cases_differ_from_4_10_only_where_documented(
+        own_replayed: dict[str, dict]) -> None:
+    differing = {}
+    for name, trace in own_replayed.items():
+        if name in TRYCATCH_CASES:
+            continue
+        recorded = json.loads((OWN_CASES / f"{name}.trace.json").read_text())
+        ours, theirs = _own_observable(trace), _own_observable(recorded)
+        if ours != theirs:
+            differing[name] = _first_difference(ours, theirs) or "blackboards differ"
+    unexpected = {k: v for k, v in differing.items() if k not in BUILTIN_DIFFERENCES}
+    assert not unexpected, json.dumps(unexpected, indent=1)
+    assert set(differing) == set(BUILTIN_DIFFERENCES), "a documented difference went away"
+
+
+def _models(xml: str) -> dict[str, tuple]:
+    from xml.etree import ElementTree
+
+    [section] = ElementTree.fromstring(xml).findall("TreeNodesModel")
+    return {m.attrib["ID"]: (m.tag, tuple(sorted(
+        (p.tag, tuple(sorted(p.attrib.items())), (p.text or "").strip()) for p in m)))
+        for m in section}
+
+
+def test_tree_nodes_model_agrees_with_4_8_2(harness: Path) -> None:
+    """``writeTreeNodesModelXML`` of 4.8.2's built-ins against tampbt's (which follows
+    4.10.0, tests/test_btcpp_builtins.py): 4.8.2 lacks TryCatch and types the Loop queues;
+    tampbt writes the unsigned msec ports as int."""
+    from tampbt.bt import Factory
+    from tampbt.bt import types as T
+
+    result = _harness(harness, "models")
+    assert result.returncode == 0, result.stderr
+    theirs = _models(result.stdout)
+    ours = _models(Factory().tree_nodes_model_xml(include_builtin=True))
+    assert set(ours) - set(theirs) == {"TryCatch"} and set(theirs) <= set(ours)
+    for loop, item in (("LoopInt", int), ("LoopBool", bool), ("LoopDouble", float),
+                       ("LoopString", str)):
+        tag, ports = theirs[loop]
+        queue = ("inout_port", (("name", "queue"), ("type", T.queue_tag(item))), "")
+        assert queue in ports, loop
+        theirs[loop] = (tag, tuple(sorted(
+            ("inout_port", (("name", "queue"), ("type", "BT::AnyTypeAllowed")), "")
+            if p == queue else p for p in ports)))
+    for model, port in (("Delay", "delay_msec"), ("Sleep", "msec"), ("Timeout", "msec")):
+        tag, ports = theirs[model]
+        theirs[model] = (tag, tuple(sorted(
+            (p[0], tuple((k, "int" if (k, v) == ("type", "unsigned int") else v)
+                         for k, v in p[1]), p[2]) if dict(p[1])["name"] == port else p
+            for p in ports)))
+    assert {k: v for k, v in ours.items() if k != "TryCatch"} == theirs

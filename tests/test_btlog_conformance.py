@@ -55,21 +55,35 @@ needs_btcpp = pytest.mark.skipif(
     bp is None and not REQUIRED,
     reason="behaviortreepy (BT.CPP 4.8.2 bindings, a dev dependency) is not installed")
 
-# Built-in nodes of BT.CPP 4.8.2 tampbt does not implement (docs/bt.md, "Not supported"):
-# BT.CPP lists them in every TreeNodesModel, tampbt cannot.
-UNSUPPORTED_BUILTINS = {
-    "LoopBool", "LoopDouble", "LoopInt", "LoopString", "SkipUnlessUpdated", "Switch2",
-    "Switch3", "Switch4", "Switch5", "Switch6", "WaitValueUpdate", "WasEntryUpdated",
-}
+# Built-in nodes of BT.CPP 4.8.2 tampbt does not implement: none since it has all 42 of
+# 4.10; TryCatch came in BT.CPP 4.9.0, so 4.8.2's TreeNodesModel lacks it.
+UNSUPPORTED_BUILTINS: set[str] = set()
+NEWER_THAN_4_8_2 = {"TryCatch"}
 # Port attributes tampbt writes differently: it has no unsigned type, names its enum type
 # without the namespace and writes a double default as Python does, where BT.CPP uses
 # std::to_string. (model ID, port, attribute) -> (BT.CPP's spelling, tampbt's).
-SPELLINGS = {
+def _cpp(name: str, *arguments: str) -> str:
+    """A C++ template type as the demangler spells it (``> >``, never ``>>``)."""
+    joined = ", ".join(arguments)
+    return f"{name}<{joined}{' ' if joined.endswith('>') else ''}>"
+
+
+_CXX11_STRING = _cpp("std::__cxx11::basic_string", "char", _cpp("std::char_traits", "char"),
+                     _cpp("std::allocator", "char"))
+SPELLINGS: dict[tuple[str, str, str], tuple[str | tuple[str, ...], str]] = {
     ("Delay", "delay_msec", "type"): ("unsigned int", "int"),
     ("Sleep", "msec", "type"): ("unsigned int", "int"),
     ("Timeout", "msec", "type"): ("unsigned int", "int"),
     ("Precondition", "else", "type"): ("BT::NodeStatus", "NodeStatus"),
     ("ObjectAtPose", "tolerance", "default"): ("0.020000", "0.02"),
+    # 4.8.2 types a Loop's queue as its SharedQueue<T>; 4.10 (and tampbt) as any type,
+    # since 4.10 also takes a vector, a string or another queue there
+    # (the string's spelling depends on the compiler that built the wheel: both are seen)
+    **{(f"Loop{name}", "queue", "type"): (
+        tuple(_cpp("std::shared_ptr", _cpp("std::deque", item, _cpp("std::allocator", item)))
+              for item in items), "BT::AnyTypeAllowed")
+       for name, items in (("Int", ("int",)), ("Bool", ("bool",)), ("Double", ("double",)),
+                           ("String", ("std::string", _CXX11_STRING)))},
 }
 
 S, F, R = "SUCCESS", "FAILURE", "RUNNING"
@@ -279,11 +293,12 @@ def _respell(models: dict[str, tuple[Any, ...]], which: int,
         fixed = []
         for port_tag, port_attrs, text, children in ports:
             attributes = dict(port_attrs)
-            for (model, port, attribute), known in SPELLINGS.items():
+            for (model, port, attribute), (theirs, ours) in SPELLINGS.items():
                 if (model, port) == (model_id, attributes["name"]):
-                    assert attributes.get(attribute) in (known[0], known[which]), \
-                        (model_id, attributes)
-                    attributes[attribute] = known[0]
+                    accepted = theirs if isinstance(theirs, tuple) else (theirs,)
+                    allowed = accepted if which == 0 else (*accepted, ours)
+                    assert attributes.get(attribute) in allowed, (model_id, attributes)
+                    attributes[attribute] = accepted[0]
             fixed.append((port_tag, tuple(sorted(attributes.items())),
                           "" if model_id in no_text else text, children))
         out[model_id] = (tag, attrs, tuple(fixed))
@@ -304,9 +319,10 @@ def _assert_same_header(ours: BtLog, theirs: BtLog, custom: set[str],
     assert ours_root[-1].tag == "TreeNodesModel"
     ours_models, theirs_models = _models(ours_root), _models(theirs_root)
     assert set(theirs_models) - set(ours_models) == UNSUPPORTED_BUILTINS
-    assert set(ours_models) <= set(theirs_models)
+    assert set(ours_models) - set(theirs_models) == NEWER_THAN_4_8_2
     assert custom <= set(ours_models)
-    assert _respell(ours_models, 1, no_text) == {
+    assert {k: v for k, v in _respell(ours_models, 1, no_text).items()
+            if k not in NEWER_THAN_4_8_2} == {
         k: v for k, v in _respell(theirs_models, 0, no_text).items()
         if k not in UNSUPPORTED_BUILTINS}
 

@@ -4,11 +4,16 @@
 // Usage: harness tree MAIN.xml...   |   harness file ACTION.xml...   (see check.sh)
 //        harness bench SECONDS TREE.xml...   (bench/bt_tick.py: ns per node tick)
 //        harness case NAME.xml NAME.input.json  (a ../shared/btcpp-conformance case: prints
-//        its trace as JSON, the schema of NAME.trace.json without blackboard snapshots)
+//        its trace as JSON, the schema of NAME.trace.json; input blackboard values may also
+//        be {"queue": T, "values": [...]} (SharedQueue<T>) or {"vector": T, "values": [...]}
+//        (std::vector<T>), T one of int bool double string; "enums": {"NAME": int} registers
+//        scripting enums; see tests/data/btcpp-cases/README.md)
+//        harness models  (writeTreeNodesModelXML of the built-in nodes)
 //        harness btlog MAIN.xml OUT.btlog  (BT.CPP's own FileLogger2 while MAIN.xml is
 //        ticked once all-SUCCESS and halted: tests/test_btlog_conformance.py)
 #include <behaviortree_cpp/bt_factory.h>
 #include <behaviortree_cpp/contrib/json.hpp>
+#include <behaviortree_cpp/decorators/loop_node.h>
 #include <behaviortree_cpp/loggers/abstract_logger.h>
 #include <behaviortree_cpp/loggers/bt_file_logger_v2.h>
 #include <behaviortree_cpp/xml_parsing.h>
@@ -235,6 +240,121 @@ public:
   void flush() override {}
 };
 
+// ---- trace contents beyond the events: node listing, blackboard snapshots, value types
+template <typename T>
+static Json queueJson(const Any& value, bool& done)
+{
+  done = false;
+  if(value.type() == typeid(SharedQueue<T>))
+  {
+    done = true;
+    auto queue = value.cast<SharedQueue<T>>();
+    if(!queue) return nullptr;
+    Json out = Json::array();
+    for(const auto& item : *queue) out.push_back(item);
+    return out;
+  }
+  if(value.type() == typeid(std::vector<T>))
+  {
+    done = true;
+    Json out = Json::array();
+    for(const auto& item : value.cast<std::vector<T>>()) out.push_back(static_cast<T>(item));
+    return out;
+  }
+  return nullptr;
+}
+
+// an entry's value as JSON: string, bool, integer, double, a queue or vector as an array,
+// null while empty; any other type as "<demangled type>"
+static Json valueJson(const Any& value)
+{
+  if(value.empty()) return nullptr;
+  const auto& type = value.type();
+  if(type == typeid(std::string)) return value.cast<std::string>();
+  if(type == typeid(bool)) return value.cast<bool>();
+  if(type == typeid(double) || type == typeid(float)) return value.cast<double>();
+  if(value.isIntegral()) return value.cast<int64_t>();
+  bool done = false;
+  Json out = queueJson<int>(value, done);
+  if(!done) out = queueJson<bool>(value, done);
+  if(!done) out = queueJson<double>(value, done);
+  if(!done) out = queueJson<std::string>(value, done);
+  if(done) return out;
+  return "<" + demangle(type) + ">";
+}
+
+static Json snapshot(const Tree& tree, bool types)
+{
+  Json out = Json::object();
+  for(const auto& subtree : tree.subtrees)
+  {
+    Json entries = Json::object();
+    auto keys = subtree->blackboard->getKeys();
+    std::vector<std::string> sorted(keys.begin(), keys.end());
+    std::sort(sorted.begin(), sorted.end());
+    for(const auto& key : sorted)
+    {
+      auto entry = subtree->blackboard->getEntry(key);
+      if(!entry) continue;
+      if(types) entries[key] = entry->value.empty() ? "empty" : demangle(entry->value.type());
+      else entries[key] = valueJson(entry->value);
+    }
+    out[subtree->instance_name] = entries;
+  }
+  return out;
+}
+
+static void listNodes(const TreeNode* node, const TreeNode* parent, Json& out)
+{
+  Json item = { { "uid", node->UID() }, { "parent", nullptr }, { "path", node->fullPath() },
+                { "name", node->name() }, { "node", node->registrationName() },
+                { "kind", toStr(node->type()) } };
+  if(parent) item["parent"] = parent->UID();
+  Json ports = Json::object();
+  for(const auto& [name, value] : node->config().input_ports) ports[name] = value;
+  for(const auto& [name, value] : node->config().output_ports) ports[name] = value;
+  if(!ports.empty()) item["ports"] = ports;
+  out.push_back(item);
+  if(auto control = dynamic_cast<const ControlNode*>(node))
+  {
+    for(const auto* child : control->children()) listNodes(child, node, out);
+  }
+  else if(auto decorator = dynamic_cast<const DecoratorNode*>(node))
+  {
+    if(decorator->child()) listNodes(decorator->child(), node, out);
+  }
+}
+
+template <typename T>
+static void setSequence(Blackboard& bb, const std::string& key, const Json& spec, bool queue)
+{
+  std::vector<T> items;
+  for(const auto& item : spec.at("values")) items.push_back(item.get<T>());
+  if(queue) bb.set(key, std::make_shared<std::deque<T>>(items.begin(), items.end()));
+  else bb.set(key, items);
+}
+
+// a blackboard entry of the input: string -> std::string, bool, integer -> int,
+// float -> double, {"queue"|"vector": T, "values": [...]} -> SharedQueue<T> / std::vector<T>
+static void setInputEntry(Blackboard& bb, const std::string& key, const Json& value)
+{
+  if(value.is_string()) bb.set(key, value.get<std::string>());
+  else if(value.is_boolean()) bb.set(key, value.get<bool>());
+  else if(value.is_number_integer()) bb.set(key, value.get<int>());
+  else if(value.is_number()) bb.set(key, value.get<double>());
+  else if(value.is_object())
+  {
+    const bool queue = value.contains("queue");
+    const std::string type = value.at(queue ? "queue" : "vector").get<std::string>();
+    if(type == "int") setSequence<int>(bb, key, value, queue);
+    else if(type == "bool") setSequence<bool>(bb, key, value, queue);
+    else if(type == "double") setSequence<double>(bb, key, value, queue);
+    else if(type == "string") setSequence<std::string>(bb, key, value, queue);
+    else throw RuntimeError("blackboard entry ", key, ": unknown element type ", type);
+  }
+  else throw RuntimeError("blackboard entry ", key, ": unsupported JSON value");
+}
+
 static int runCase(const std::string& xml, const std::string& input_path)
 {
   std::ifstream in(input_path);
@@ -244,21 +364,18 @@ static int runCase(const std::string& xml, const std::string& input_path)
   Json trace = Json::object();
   trace["format"] = "btcpp-conformance-trace/1";
   trace["btcpp_version"] = LibraryVersionString();
+  trace["case"] = std::filesystem::path(xml).stem().string();
   trace["tick_fn"] = input.value("tick_fn", std::string("tickOnce"));
   trace["ticks"] = Json::array();
   BehaviorTreeFactory factory;
   factory.registerNodeType<ScriptedAction>("ScriptedAction");
   factory.registerNodeType<ScriptedCondition>("ScriptedCondition");
   factory.registerNodeType<ScriptedSyncAction>("ScriptedSyncAction");
+  const Json enums = input.value("enums", Json::object());
+  for(auto& [name, value] : enums.items()) factory.registerScriptingEnum(name, value.get<int>());
   auto bb = Blackboard::create();
   const Json entries = input.value("blackboard", Json::object());  // kept: items() refers to it
-  for(auto& [key, value] : entries.items())
-  {
-    if(value.is_string()) bb->set(key, value.get<std::string>());
-    else if(value.is_boolean()) bb->set(key, value.get<bool>());
-    else if(value.is_number_integer()) bb->set(key, value.get<int>());
-    else bb->set(key, value.get<double>());
-  }
+  for(auto& [key, value] : entries.items()) setInputEntry(*bb, key, value);
   Tree tree;
   try
   {
@@ -271,6 +388,13 @@ static int runCase(const std::string& xml, const std::string& input_path)
     std::cout << trace.dump() << "\n";
     return 0;
   }
+  trace["nodes"] = Json::array();
+  listNodes(tree.rootNode(), nullptr, trace["nodes"]);
+  trace["subtrees"] = Json::array();
+  for(const auto& subtree : tree.subtrees)
+    trace["subtrees"].push_back({ { "instance_name", subtree->instance_name },
+                                  { "tree_id", subtree->tree_ID } });
+  trace["initial_blackboard"] = snapshot(tree, false);
   Json events = Json::array();
   g_events = &events;
   int executions = 0;
@@ -297,11 +421,12 @@ static int runCase(const std::string& xml, const std::string& input_path)
       tick["root_status"] = toStr(s);
       tick["root_executions"] = executions;
       tick["events"] = events;
+      tick["blackboard"] = snapshot(tree, false);
       if(i == halt_after)
       {
         events = Json::array();
         tree.haltTree();
-        tick["halt"] = { { "events", events } };
+        tick["halt"] = { { "events", events }, { "blackboard", snapshot(tree, false) } };
       }
       trace["ticks"].push_back(tick);
       if((s == NodeStatus::SUCCESS || s == NodeStatus::FAILURE) && !keep_going)
@@ -315,12 +440,14 @@ static int runCase(const std::string& xml, const std::string& input_path)
       tick["exception"] = e.what();
       tick["root_executions"] = executions;
       tick["events"] = events;
+      tick["blackboard"] = snapshot(tree, false);
       trace["ticks"].push_back(tick);
       reason = "exception";
       break;
     }
   }
   trace["end"] = { { "reason", reason }, { "ticks_run", run } };
+  trace["final_blackboard_types"] = snapshot(tree, true);
   g_events = nullptr;
   std::cout << trace.dump() << std::endl;
   return 0;
@@ -389,6 +516,12 @@ int main(int argc, char** argv)
       return 2;
     }
     return runCase(argv[2], argv[3]);
+  }
+  if(what == "models")
+  {
+    BehaviorTreeFactory factory;
+    std::cout << writeTreeNodesModelXML(factory, true) << "\n";
+    return 0;
   }
   if(what == "btlog")
   {

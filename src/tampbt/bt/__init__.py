@@ -48,6 +48,7 @@ from tampbt.bt.render import render, to_graphviz, tree_to_text
 from tampbt.bt.script import Script, ScriptError, run_script
 from tampbt.bt.status import FAILURE, IDLE, RUNNING, SKIPPED, SUCCESS, NodeKind, NodeStatus
 from tampbt.bt.tree import SubtreeInstance, Tree, WakeUpSignal
+from tampbt.bt.types import SharedQueue
 from tampbt.bt.xml_reader import read_file, read_text
 from tampbt.bt.xml_writer import write_document, write_tree_instance
 
@@ -93,6 +94,7 @@ __all__ = [
     "ScriptError",
     "Sequence",
     "SequenceWithMemory",
+    "SharedQueue",
     "StatefulActionNode",
     "StatusChangeLogger",
     "SubTreeNode",

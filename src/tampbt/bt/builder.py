@@ -8,6 +8,7 @@ assignment). Every error is an :class:`~tampbt.errors.InputError` naming file an
 
 from __future__ import annotations
 
+from enum import Enum
 from typing import TYPE_CHECKING, Any
 
 from tampbt.bt import types as T
@@ -45,7 +46,8 @@ if TYPE_CHECKING:
     from tampbt.bt.factory import Factory
 
 MAX_DEPTH = 256
-_SIMPLE_DEFAULTS = (str, int, float, bool)
+# defaults BT.CPP writes into a node's input ports when the XML leaves the port out
+_SIMPLE_DEFAULTS = (str, int, float, bool, Enum)
 
 
 def _error(message: str, n: NodeModel | None, hint: str | None = None,
@@ -69,7 +71,7 @@ def verify_document(doc: Document, factory: Factory) -> None:
         if tree.id in manifests:
             raise _error(f"The attribute [ID] of tag <BehaviorTree> must not use the name of a "
                          f"registered Node ('{tree.id}')", where)
-        _verify_node(tree.root, factory, 0)
+        _verify_node(tree.root, factory, 1)  # BT.CPP: the BehaviorTree element is depth 0
     for model in doc.subtree_models.values():
         for port in model.ports:
             error = port_name_error(port.name)
@@ -79,7 +81,8 @@ def verify_document(doc: Document, factory: Factory) -> None:
 
 def _verify_node(n: NodeModel, factory: Factory, depth: int) -> None:
     if depth > MAX_DEPTH:
-        raise _error(f"Maximum XML nesting depth exceeded (limit: {MAX_DEPTH})", n)
+        raise _error(f"Maximum XML nesting depth exceeded (limit: {MAX_DEPTH}). The XML is "
+                     "too deeply nested.", n)
     manifests = factory.manifests
     count = len(n.children)
     if n.subtree_id is not None:
@@ -99,14 +102,18 @@ def _verify_node(n: NodeModel, factory: Factory, depth: int) -> None:
     manifest = manifests.get(n.id)
     if manifest is None:
         renamed = V3_RENAMES.get(n.id)
-        hint = (f"'{n.id}' is the BTCPP_format=\"3\" name: write {renamed} in format 4"
-                if renamed else "register it on the Factory, or check the spelling")
+        hint = (f"'{n.id}' is the format-3 name of {renamed}: BT.CPP 4 refuses it in every "
+                "file, BTCPP_format=\"3\" included (it registers it only when built with "
+                "USE_V3_COMPATIBLE_NAMES)" if renamed else
+                "register it on the Factory, or check the spelling")
         raise _error(f"Node not recognized: {n.id}", n, hint=hint)
     kind = manifest.kind
     if kind is NodeKind.DECORATOR and count != 1:
         raise _error(f"The node '{n.id}' must have exactly 1 child (it has {count})", n)
     if kind is NodeKind.CONTROL and count == 0:
         raise _error(f"The node '{n.id}' must have 1 or more children", n)
+    if n.id == "TryCatch" and count < 2:
+        raise _error("The node 'TryCatch' must have at least 2 children", n)
     if kind in (NodeKind.ACTION, NodeKind.CONDITION) and count:
         raise _error(f"The node '{n.id}' must not have any child (it has {count})", n)
     for child in n.children:
@@ -165,7 +172,8 @@ class Builder:
     def _recurse(self, element: NodeModel, parent: TreeNode | None, record: SubtreeInstance,
                  prefix: str, bb: Blackboard, ancestors: set[str], depth: int) -> TreeNode:
         if depth > MAX_DEPTH:
-            raise _error(f"Maximum XML nesting depth exceeded (limit: {MAX_DEPTH})", element)
+            raise _error("Maximum XML nesting depth exceeded during tree instantiation "
+                         f"(limit: {MAX_DEPTH}). The XML is too deeply nested.", element)
         node = self.create_node(element, bb, parent, prefix)
         record.nodes.append(node)
         if isinstance(node, SubTreeNode):

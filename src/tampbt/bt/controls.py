@@ -7,7 +7,12 @@ result, so the logged transition stream matches BT.CPP's.
 
 from __future__ import annotations
 
-from tampbt.bt.node import ControlNode, LogicError, NodeConfig, TreeNode, input_port
+import math
+import re
+from typing import ClassVar
+
+from tampbt.bt import types as T
+from tampbt.bt.node import ControlNode, LogicError, NodeConfig, PortInfo, TreeNode, input_port
 from tampbt.bt.status import FAILURE, IDLE, RUNNING, SKIPPED, SUCCESS, NodeStatus
 
 
@@ -514,3 +519,208 @@ class WhileDoElse(ControlNode):
             return RUNNING
         self.reset_children()
         return st
+
+
+class TryCatch(ControlNode):
+    """Children 1..N-1 are a Sequence (the try block); if one fails, the last child (the
+    catch) runs and the node returns FAILURE whatever it returned. With ``catch_on_halt``
+    a halt during the try block runs the catch child once, synchronously (halted if it
+    returns RUNNING)."""
+
+    ports = (input_port("catch_on_halt", bool, False, "If true, execute the catch child when "
+                        "the node is halted during the try-block"),)
+    __slots__ = ("_idx", "_in_catch", "_skipped")
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self._idx = 0
+        self._skipped = 0
+        self._in_catch = False
+
+    def tick(self) -> NodeStatus:
+        """One step (see class docstring)."""
+        children = self.children
+        n = len(children)
+        if n < 2:
+            raise LogicError(f"[{self.name}]: TryCatch requires at least 2 children",
+                             node_path=self.path, registration_id=self.registration_id)
+        status = self.status
+        if status is IDLE or status is SKIPPED:
+            self._skipped = 0
+            self._in_catch = False
+        self.set_status(RUNNING)
+        try_count = n - 1
+        while not self._in_catch:
+            if self._idx >= try_count:
+                all_skipped = self._skipped == try_count
+                self.reset_children()
+                self._idx = 0
+                self._skipped = 0
+                return SKIPPED if all_skipped else SUCCESS
+            st = children[self._idx].execute_tick()
+            if st is SUCCESS:
+                self._idx += 1
+            elif st is RUNNING:
+                return RUNNING
+            elif st is FAILURE:
+                # BT.CPP re-enters tick() here: the catch child runs in the same tick
+                self.reset_children()
+                self._idx = 0
+                self._in_catch = True
+            elif st is SKIPPED:
+                self._idx += 1
+                self._skipped += 1
+            else:
+                raise self._idle_child()
+        if children[-1].execute_tick() is RUNNING:
+            return RUNNING
+        self.reset_children()
+        self._idx = 0
+        self._in_catch = False
+        return FAILURE
+
+    def halt(self) -> None:
+        """Run the catch child first if ``catch_on_halt`` and the try block was active."""
+        children = self.children
+        status = self.status
+        if not self._in_catch and status is not IDLE and status is not SKIPPED and \
+                len(children) >= 2 and self.get_input("catch_on_halt", False):
+            for index in range(len(children) - 1):
+                self.halt_child(index)
+            if children[-1].execute_tick() is RUNNING:
+                self.halt_child(len(children) - 1)
+        self._idx = 0
+        self._skipped = 0
+        self._in_catch = False
+        super().halt()
+
+
+_FLT_EPSILON = 1.1920928955078125e-07
+_CHARS_INT_FULL = re.compile(r"-?[0-9]+\Z")
+
+
+def _switch_int(text: str, enums: dict[str, int]) -> int | None:
+    # std::from_chars<int> of the whole string (or a scripting enum), as SwitchNode does
+    value = enums.get(text)
+    if value is not None:
+        return value
+    if _CHARS_INT_FULL.match(text) is None:
+        return None
+    number = int(text)
+    return number if -(2**31) <= number < 2**31 else None
+
+
+def _switch_real(text: str, enums: dict[str, int]) -> float | None:
+    # std::from_chars<double> of the whole string (or a scripting enum)
+    value = enums.get(text)
+    if value is not None:
+        return float(value)
+    found = T.DOUBLE_CHARS.match(text)
+    if found is None or found.end() != len(text):
+        return None
+    number = float(text.split("(")[0])
+    if math.isinf(number) and "inf" not in text.lower():
+        return None  # out of range
+    return number
+
+
+def switch_cases_match(variable: str, case: str, enums: dict[str, int]) -> bool:
+    """BT.CPP ``CheckStringEquality``: the same string, else the same int (both parse
+    completely, scripting enums count), else doubles at most FLT_EPSILON apart."""
+    if variable == case:
+        return True
+    a, b = _switch_int(variable, enums), _switch_int(case, enums)
+    if a is not None and b is not None and a == b:
+        return True
+    x, y = _switch_real(variable, enums), _switch_real(case, enums)
+    return x is not None and y is not None and abs(x - y) <= _FLT_EPSILON
+
+
+class _Switch(ControlNode):
+    """Tick the child of the first ``case_N`` equal to ``variable`` (compared as string,
+    int or double), else the last child (default); halt a previously RUNNING branch when
+    the match changes. Never sets itself RUNNING: its status is the child's."""
+
+    NUM_CASES: ClassVar[int] = 0
+    __slots__ = ("_case_keys", "_running_child")
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self._running_child = -1
+        self._case_keys = tuple(f"case_{i}" for i in range(1, self.NUM_CASES + 1))
+
+    @classmethod
+    def provided_ports(cls) -> tuple[PortInfo, ...]:
+        """``variable`` and ``case_1`` .. ``case_N``, all strings."""
+        return (input_port("variable", str),
+                *(input_port(f"case_{i}", str) for i in range(1, cls.NUM_CASES + 1)))
+
+    def tick(self) -> NodeStatus:
+        """One step (see class docstring)."""
+        cases = self.NUM_CASES
+        children = self.children
+        if len(children) != cases + 1:
+            raise LogicError("Wrong number of children in SwitchNode; must be (num_cases + "
+                             "default)", node_path=self.path,
+                             registration_id=self.registration_id)
+        match = cases
+        variable = self.get_input("variable", None)
+        if variable is not None:
+            enums = self.config.enums
+            for index, key in enumerate(self._case_keys):
+                value = self.get_input(key, None)
+                if value is not None and switch_cases_match(variable, value, enums):
+                    match = index
+                    break
+        running = self._running_child
+        if running != -1 and running != match:
+            self.halt_child(running)
+        st = children[match].execute_tick()
+        if st is SKIPPED:
+            self._running_child = -1
+        elif st is RUNNING:
+            self._running_child = match
+        else:
+            self.reset_children()
+            self._running_child = -1
+        return st
+
+    def halt(self) -> None:
+        """Forget the running branch and halt the children."""
+        self._running_child = -1
+        super().halt()
+
+
+class Switch2(_Switch):
+    """Switch with 2 cases and a default (3 children)."""
+
+    NUM_CASES = 2
+    __slots__ = ()
+
+
+class Switch3(_Switch):
+    """Switch with 3 cases and a default (4 children)."""
+
+    NUM_CASES = 3
+    __slots__ = ()
+
+
+class Switch4(_Switch):
+    """Switch with 4 cases and a default (5 children)."""
+
+    NUM_CASES = 4
+    __slots__ = ()
+
+
+class Switch5(_Switch):
+    """Switch with 5 cases and a default (6 children)."""
+
+    NUM_CASES = 5
+    __slots__ = ()
+
+
+class Switch6(_Switch):
+    """Switch with 6 cases and a default (7 children)."""
+
+    NUM_CASES = 6
+    __slots__ = ()

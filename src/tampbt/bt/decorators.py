@@ -1,11 +1,27 @@
-"""Built-in decorators (and the SubTree node), re-implemented from BT.CPP 4.10."""
+"""Built-in decorators (and the SubTree node), re-implemented from BT.CPP 4.10: also the
+Loop nodes over queues and the entry-update decorators."""
 
 from __future__ import annotations
 
 import threading
-from typing import TYPE_CHECKING
+from collections import deque
+from typing import TYPE_CHECKING, Any, ClassVar
 
-from tampbt.bt.node import DecoratorNode, LogicError, NodeConfig, input_port
+from tampbt.bt import types as T
+from tampbt.bt.blackboard import EMPTY
+from tampbt.bt.node import (
+    INPUT,
+    DecoratorNode,
+    LogicError,
+    NodeConfig,
+    PortInfo,
+    TreeNode,
+    bidirectional_port,
+    input_port,
+    is_blackboard_pointer,
+    output_port,
+    strip_blackboard_pointer,
+)
 from tampbt.bt.script import Script, ScriptError
 from tampbt.bt.status import FAILURE, IDLE, RUNNING, SKIPPED, SUCCESS, NodeKind, NodeStatus
 
@@ -385,3 +401,186 @@ class SubTreeNode(DecoratorNode):
         if st is SUCCESS or st is FAILURE:
             self.reset_child()
         return st
+
+
+class _Loop(DecoratorNode):
+    """Pop one value of ``queue`` into ``value`` and tick the child, one value per tick
+    while the child completes (RUNNING in between, no wake-up); FAILURE as soon as the
+    child fails; ``if_empty`` once the queue is empty.
+
+    ``queue`` is a literal (``"1;2;3"``, parsed when the node is created and copied again
+    whenever the loop starts) or a ``{key}`` holding a :class:`~tampbt.bt.types.SharedQueue`
+    of the loop's type, consumed in place (the values are popped from the blackboard's
+    queue), a string parsed when the loop starts, or a list (BT.CPP's ``std::vector<T>``)
+    copied when the loop starts.
+    """
+
+    ITEM: ClassVar[type] = object
+    __slots__ = ("_child_running", "_current", "_queue_binding", "_static_queue")
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self._child_running = False
+        self._current: deque[Any] | None = None
+        self._static_queue: T.SharedQueue | None = None
+        raw = config.input_ports.get("queue", config.output_ports.get("queue"))
+        if raw is None:
+            raise LogicError("[queue] not found", node_path=config.path)
+        self._queue_binding = None
+        if is_blackboard_pointer(raw):
+            self._queue_binding = self._binding("queue", INPUT)
+        else:
+            try:
+                self._static_queue = T.parse_shared_queue(raw, self.ITEM)
+            except T.ConversionError as error:
+                raise LogicError(str(error), node_path=config.path) from None
+
+    @classmethod
+    def provided_ports(cls) -> tuple[PortInfo, ...]:
+        """``queue`` (any type), ``if_empty`` (default SUCCESS), ``value`` (the item type)."""
+        return (bidirectional_port("queue"),
+                input_port("if_empty", NodeStatus, SUCCESS, "Status to return if queue is "
+                           "empty: SUCCESS, FAILURE, SKIPPED"),
+                output_port("value", cls.ITEM))
+
+    def _read_queue(self) -> None:
+        binding = self._queue_binding
+        assert binding is not None and binding.key is not None
+        entry = self._entry(binding)
+        if entry is None:
+            entry = self.blackboard.create_entry(binding.key)
+        value = entry.value
+        if isinstance(value, T.SharedQueue) and value.item_type is self.ITEM:
+            self._current = value
+        elif self._current is None:
+            if value is EMPTY:
+                raise LogicError("Any::cast failed because it is empty", node_path=self.path,
+                                 registration_id=self.registration_id)
+            if isinstance(value, (list, tuple)):
+                try:
+                    items = [T.convert_value(item, self.ITEM) for item in value]
+                except T.ConversionError as error:
+                    raise LogicError(str(error), node_path=self.path) from None
+                self._current = deque(items)
+            elif isinstance(value, str):
+                try:
+                    self._current = T.parse_shared_queue(value, self.ITEM)
+                except T.ConversionError as error:
+                    raise LogicError(str(error), node_path=self.path) from None
+            else:
+                raise LogicError("LoopNode: port 'queue' must contain either SharedQueue<T>, "
+                                 "std::vector<T>, or a string", node_path=self.path,
+                                 registration_id=self.registration_id)
+
+    def tick(self) -> NodeStatus:
+        """One step (see class docstring)."""
+        if self.status is IDLE:
+            self._child_running = False
+            self._current = None
+            if self._static_queue is not None:
+                self._current = T.SharedQueue(self.ITEM, self._static_queue)
+        if not self._child_running:
+            if self._static_queue is None:
+                self._read_queue()
+            current = self._current
+            if current:
+                self.set_output("value", current.popleft())
+            else:
+                return self.get_input("if_empty")
+        if self.status is IDLE:
+            self.set_status(RUNNING)
+        st = _child(self).execute_tick()
+        self._child_running = st is RUNNING
+        if st is SUCCESS or st is FAILURE:
+            self.reset_child()
+        return FAILURE if st is FAILURE else RUNNING
+
+
+class LoopInt(_Loop):
+    """Loop over a queue of ints (``SharedQueue<int>``)."""
+
+    ITEM = int
+    __slots__ = ()
+
+
+class LoopBool(_Loop):
+    """Loop over a queue of bools (``SharedQueue<bool>``)."""
+
+    ITEM = bool
+    __slots__ = ()
+
+
+class LoopDouble(_Loop):
+    """Loop over a queue of doubles (``SharedQueue<double>``)."""
+
+    ITEM = float
+    __slots__ = ()
+
+
+class LoopString(_Loop):
+    """Loop over a queue of strings (``SharedQueue<std::string>``)."""
+
+    ITEM = str
+    __slots__ = ()
+
+
+def entry_key(node: TreeNode) -> str:
+    """The blackboard key of an entry-update node's ``entry`` port: ``{key}`` or a bare
+    ``key``; a missing or empty port fails the node's creation (as BT.CPP)."""
+    raw = node.config.input_ports.get("entry")
+    if not raw:
+        raise LogicError(f"Missing port 'entry' in {node.name}", node_path=node.path)
+    return strip_blackboard_pointer(raw) if is_blackboard_pointer(raw) else raw
+
+
+#: The ``entry`` port of WasEntryUpdated, SkipUnlessUpdated and WaitValueUpdate.
+ENTRY_PORT = input_port("entry", T.BtAny, description="Entry to check")
+
+
+class _EntryUpdated(DecoratorNode):
+    """Tick the child only if the ``entry`` was written since the last check (its sequence
+    id changed; the first check compares with 0), else return ``IF_NOT_UPDATED``. A RUNNING
+    child is ticked again without a new check. Never sets itself RUNNING."""
+
+    IF_NOT_UPDATED: ClassVar[NodeStatus] = SKIPPED
+    ports = (ENTRY_PORT,)
+    __slots__ = ("_executing", "_key", "_sequence_id")
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self._key = entry_key(self)
+        self._sequence_id = 0
+        self._executing = False
+
+    def tick(self) -> NodeStatus:
+        """One step (see class docstring)."""
+        if not self._executing:
+            entry = self.blackboard.get_entry(self._key)
+            if entry is None:
+                return self.IF_NOT_UPDATED
+            previous = self._sequence_id
+            self._sequence_id = entry.sequence_id
+            if previous == entry.sequence_id:
+                return self.IF_NOT_UPDATED
+        st = _child(self).execute_tick()
+        self._executing = st is RUNNING
+        return st
+
+    def halt(self) -> None:
+        """Forget the running child and halt it."""
+        self._executing = False
+        super().halt()
+
+
+class SkipUnlessUpdated(_EntryUpdated):
+    """Tick the child if ``entry`` was updated since the last check, else SKIPPED."""
+
+    IF_NOT_UPDATED = SKIPPED
+    __slots__ = ()
+
+
+class WaitValueUpdate(_EntryUpdated):
+    """Tick the child if ``entry`` was updated since the last check, else RUNNING."""
+
+    IF_NOT_UPDATED = RUNNING
+    __slots__ = ()

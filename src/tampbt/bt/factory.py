@@ -103,6 +103,7 @@ _BUILTINS: tuple[tuple[str, type[TreeNode]], ...] = (
     ("ReactiveFallback", controls.ReactiveFallback),
     ("IfThenElse", controls.IfThenElse),
     ("WhileDoElse", controls.WhileDoElse),
+    ("TryCatch", controls.TryCatch),
     ("Inverter", decorators.Inverter),
     ("RetryUntilSuccessful", decorators.RetryUntilSuccessful),
     ("KeepRunningUntilFailure", decorators.KeepRunningUntilFailure),
@@ -121,6 +122,18 @@ _BUILTINS: tuple[tuple[str, type[TreeNode]], ...] = (
     ("UnsetBlackboard", leaves.UnsetBlackboard),
     ("Sleep", leaves.Sleep),
     ("SubTree", decorators.SubTreeNode),
+    ("Switch2", controls.Switch2),
+    ("Switch3", controls.Switch3),
+    ("Switch4", controls.Switch4),
+    ("Switch5", controls.Switch5),
+    ("Switch6", controls.Switch6),
+    ("LoopInt", decorators.LoopInt),
+    ("LoopBool", decorators.LoopBool),
+    ("LoopDouble", decorators.LoopDouble),
+    ("LoopString", decorators.LoopString),
+    ("WasEntryUpdated", leaves.WasEntryUpdated),
+    ("SkipUnlessUpdated", decorators.SkipUnlessUpdated),
+    ("WaitValueUpdate", decorators.WaitValueUpdate),
 )
 
 #: Registration IDs every factory starts with.

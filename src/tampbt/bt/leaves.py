@@ -1,5 +1,5 @@
 """Built-in leaves: AlwaysSuccess/Failure, Script, ScriptCondition, SetBlackboard,
-UnsetBlackboard, Sleep."""
+UnsetBlackboard, Sleep, WasEntryUpdated."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import threading
 
 from tampbt.bt import types as T
 from tampbt.bt.blackboard import EMPTY, BlackboardError
+from tampbt.bt.decorators import ENTRY_PORT, entry_key
 from tampbt.bt.node import (
     ConditionNode,
     LogicError,
@@ -187,3 +188,25 @@ class Sleep(StatefulActionNode):
         if self._timer is not None:
             self._timer.cancel()
             self._timer = None
+
+
+class WasEntryUpdated(SyncActionNode):
+    """SUCCESS if the ``entry`` was written since this node last checked it (its sequence
+    id changed; the first check compares with 0), FAILURE if not or if it does not exist."""
+
+    ports = (ENTRY_PORT,)
+    __slots__ = ("_key", "_sequence_id")
+
+    def __init__(self, name: str, config: NodeConfig) -> None:
+        super().__init__(name, config)
+        self._key = entry_key(self)
+        self._sequence_id = 0
+
+    def tick(self) -> NodeStatus:
+        """Compare the entry's sequence id with the last one seen."""
+        entry = self.blackboard.get_entry(self._key)
+        if entry is None:
+            return FAILURE
+        previous = self._sequence_id
+        self._sequence_id = entry.sequence_id
+        return SUCCESS if previous != entry.sequence_id else FAILURE

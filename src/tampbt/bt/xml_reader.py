@@ -10,6 +10,7 @@ from __future__ import annotations
 import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
+from xml.parsers import expat
 
 import defusedxml
 from defusedxml.ElementTree import DefusedXMLParser
@@ -22,10 +23,14 @@ from tampbt.xmlfile import refused_construct
 
 _KIND_TAGS = {k.value: k for k in NodeKind}
 _PORT_TAGS = {"input_port": "input", "output_port": "output", "inout_port": "inout"}
+#: BT.CPP 4.10's nesting limit: the child of <BehaviorTree> is depth 1, depth 256 loads.
 MAX_DEPTH = 256
+DEPTH_ERROR = f"Maximum XML nesting depth exceeded (limit: {MAX_DEPTH}). The XML is too " \
+    "deeply nested."
 
-# Format 3 spellings that format 4 renamed (accepted only in BTCPP_format="3" files:
-# BT.CPP 4 refuses them with "Node not recognized").
+# Format 3 spellings that format 4 renamed. BT.CPP 4 refuses them with "Node not
+# recognized" in every file, BTCPP_format="3" included (it registers SequenceStar only when
+# built with USE_V3_COMPATIBLE_NAMES, off by default); so does tampbt, with a hint.
 V3_RENAMES = {"SequenceStar": "SequenceWithMemory"}
 
 
@@ -56,6 +61,113 @@ class _LineParser(DefusedXMLParser):
 
 def _line(element: ET.Element) -> int | None:
     return getattr(element, "sourceline", None)
+
+
+_QUOTED = re.compile(rb"""=\s*("[^"]*"|'[^']*')""")
+_NEWLINE_REF = re.compile(rb"&#(?:0*10|[xX]0*[aA]);")
+
+
+class _Reprint:
+    """Follows tinyxml2's ``XMLPrinter`` (not compact) over a document to know the line
+    each element starts on in the printed text (see :func:`printed_element_lines`)."""
+
+    def __init__(self, source: bytes) -> None:
+        self.source = source
+        self.lines: list[int] = []
+        self.line = 1
+        self.first = True
+        self.just_opened = False
+        self.depth = 0
+        self.text_depth = -1
+        self.pending: list[str] = []
+        parser = self.parser = expat.ParserCreate()
+        parser.buffer_text = True
+        parser.StartElementHandler = self.start
+        parser.EndElementHandler = self.end
+        parser.CharacterDataHandler = self.pending.append
+        parser.CommentHandler = self.node
+        parser.ProcessingInstructionHandler = lambda target, data: self.node(f"{target} {data}")
+        parser.XmlDeclHandler = lambda *_: self.node("")
+        parser.StartCdataSectionHandler = self.flush
+        parser.EndCdataSectionHandler = self.cdata_end
+
+    def prepare(self) -> None:
+        """``PrepareForNewNode``: a new line unless first or inside an element with text."""
+        self.just_opened = False
+        if self.first:
+            self.first = False
+        elif self.text_depth < 0:
+            self.line += 1
+
+    def push_text(self, text: str) -> None:
+        """``PushText``: written where it is, with its own newlines."""
+        self.text_depth = self.depth - 1
+        self.just_opened = False
+        self.line += text.count("\n")
+
+    def flush(self) -> None:
+        """A run of text is a node unless it is only whitespace (then it is dropped)."""
+        if self.pending:
+            text = "".join(self.pending)
+            self.pending.clear()
+            if text.strip(" \t\n\r\v\f"):
+                self.push_text(text)
+
+    def cdata_end(self) -> None:
+        """A CDATA section is a text node, whitespace or not."""
+        text = "".join(self.pending)
+        self.pending.clear()
+        self.push_text(text)
+
+    def start(self, _name: str, _attributes: object) -> None:
+        """``OpenElement``; attributes go on the tag's line, their newlines kept."""
+        self.flush()
+        self.prepare()
+        self.lines.append(self.line)
+        found = _START_TAG.match(self.source, self.parser.CurrentByteIndex)
+        if found is not None:
+            for value in _QUOTED.findall(found.group(1)):
+                self.line += value.count(b"\n") + len(_NEWLINE_REF.findall(value))
+        self.depth += 1
+        self.just_opened = True
+
+    def end(self, _name: str) -> None:
+        """``CloseElement``: ``/>``, or ``</tag>`` on a line of its own."""
+        self.flush()
+        self.depth -= 1
+        if not self.just_opened and self.text_depth < 0:
+            self.line += 1
+        if self.text_depth == self.depth:
+            self.text_depth = -1
+        if self.depth == 0:
+            self.line += 1
+        self.just_opened = False
+
+    def node(self, text: str) -> None:
+        """A comment, declaration or processing instruction."""
+        self.flush()
+        self.prepare()
+        self.line += text.count("\n")
+
+
+def printed_element_lines(source: bytes) -> list[int]:
+    """The line of every element, in document order, in the document as tinyxml2's
+    ``XMLPrinter`` writes it again. BT.CPP checks a file (``VerifyXML``) by parsing that
+    reprint, so its "Error at line N" counts one line per element, comment and declaration
+    and one per closing tag of an element with children, keeps the newlines inside
+    attribute values, comments and text, and drops blank lines and the layout of the tags.
+    """
+    reprint = _Reprint(source)
+    reprint.parser.Parse(source, True)
+    return reprint.lines
+
+
+class _TooDeep(Exception):
+    """An element nested deeper than :data:`MAX_DEPTH` (turned into an InputError)."""
+
+    def __init__(self, element: ET.Element) -> None:
+        super().__init__()
+        self.element = element
 
 
 def parse_bt_xml(text: str | bytes, file: str | None = None) -> ET.Element:
@@ -97,6 +209,19 @@ class _Reader:
 
     def read(self, text: str | bytes, file: str | None, base_dir: Path) -> Document:
         root = parse_bt_xml(text, file)
+        try:
+            return self._read(root, file, base_dir)
+        except _TooDeep as too_deep:
+            line = _line(too_deep.element)
+            source = text.encode("utf-8") if isinstance(text, str) else text
+            index = next(i for i, e in enumerate(root.iter()) if e is too_deep.element)
+            btcpp_line = printed_element_lines(source)[index]
+            hint = None if btcpp_line == line else (
+                f"BT.CPP reports line {btcpp_line}: it numbers the lines of the document as "
+                "tinyxml2 prints it again, one element per line")
+            raise InputError(DEPTH_ERROR, file=file, line=line, hint=hint) from None
+
+    def _read(self, root: ET.Element, file: str | None, base_dir: Path) -> Document:
         if root.tag != "root":
             raise InputError("The XML must have a root node called <root>", file=file,
                              line=_line(root))
@@ -128,7 +253,7 @@ class _Reader:
                 if len(elements) != 1:
                     raise InputError(f"The tag <BehaviorTree> with ID '{tree_id}' must have "
                                      "exactly 1 child", file=file, line=_line(child))
-                tree_root = self._node(elements[0], file, doc.format, 0)
+                tree_root = self._node(elements[0], file, doc.format, 1)
                 doc.trees[tree_id] = TreeModel(tree_id, tree_root, _line(child), file)
             elif child.tag == "TreeNodesModel":
                 models_seen += 1
@@ -170,8 +295,7 @@ class _Reader:
     def _node(self, element: ET.Element, file: str | None, fmt: int, depth: int) -> NodeModel:
         line = _line(element)
         if depth > MAX_DEPTH:
-            raise InputError(f"Maximum XML nesting depth exceeded (limit: {MAX_DEPTH})",
-                             file=file, line=line)
+            raise _TooDeep(element)
         tag = element.tag
         attributes = dict(element.attrib)
         explicit: str | None = None
@@ -208,8 +332,6 @@ class _Reader:
             if "ID" in attributes:
                 raise InputError(f"Attribute [ID] is not allowed in <{tag}>", file=file,
                                  line=line)
-        if fmt == 3:
-            node_id = V3_RENAMES.get(node_id, node_id)
         children = [self._node(child, file, fmt, depth + 1) for child in element]
         return NodeModel(node_id, attributes, children, None, explicit, line, file,
                          dict(getattr(element, "attribute_lines", {})))

@@ -1,0 +1,11 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<root BTCPP_format="4" main_tree_to_execute="MainTree">
+  <BehaviorTree ID="MainTree">
+    <Sequence name="seq">
+      <LoopInt name="loop" queue="{q}" value="{v}">
+        <ScriptedAction name="use" id="use"/>
+      </LoopInt>
+      <ScriptedSyncAction name="after" id="after"/>
+    </Sequence>
+  </BehaviorTree>
+</root>
