@@ -166,8 +166,8 @@ def soak_sim_server(args: argparse.Namespace) -> dict:
             t0 = time.monotonic()
             result = subprocess.run(
                 [sys.executable, "-m", "tampbt", "run", args.scenario, "--backend", "ros",
-                 "--json", "--no-snapshots"], env=env, capture_output=True, text=True,
-                timeout=600, cwd=scratch)
+                 "--json", "--record", str(scratch / "run")], env=env, capture_output=True,
+                text=True, timeout=600, cwd=scratch)
             try:
                 outcome = json.loads(result.stdout)["outcome"]
             except (ValueError, KeyError):

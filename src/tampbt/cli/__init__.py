@@ -43,9 +43,24 @@ pipeline:
   demo          the bartender, perturbed, with pictures
 """
 
-# Registration order is the order in `tampbt --help`.
-_COMMAND_MODULES = ("task", "motion", "tamp", "run", "view", "ros", "campaign", "bt", "demo",
-                    "scenes", "kautham")
+# Every subcommand: the module that registers it and its line in `tampbt --help` (the
+# same line as the module's own add_parser help; tests/test_cli_startup.py holds them
+# equal). The order is the order in `tampbt --help`. Only the module of the command
+# given is imported: `tampbt --help` and `tampbt plan-task` load no geometry, no planner.
+COMMANDS: dict[str, tuple[str, str]] = {
+    "plan-task": ("task", "plan a PDDL task (validated plan out)"),
+    "plan-motion": ("motion", "plan a collision-free trajectory in a scene (OMPL)"),
+    "snapshot": ("motion", "render a scene to a PNG picture (offscreen)"),
+    "plan": ("tamp", "plan a TAMP problem and write its BTs"),
+    "run": ("run", "execute the trees in simulation"),
+    "view": ("view", "replay a recorded run in the browser"),
+    "sim-server": ("ros", "serve the simulation over ROS 1"),
+    "campaign": ("campaign", "robustness campaign: strategies x perturbations x seeds"),
+    "render": ("bt", "BehaviorTree.CPP XML -> PNG/SVG diagram"),
+    "demo": ("demo", "the bartender, perturbed, with pictures"),
+    "scenes": ("scenes", "list the built-in scenes"),
+    "import-kautham": ("kautham", "import a ktmpb/Kautham problem into tampbt files"),
+}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -71,8 +86,15 @@ def _print_error_json(message: str, file: str | None, line: int | None, column: 
                 "column": column, "hint": hint})
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The full parser with every stage's subcommands registered."""
+def _command_word(words: Sequence[str]) -> str | None:
+    """The subcommand in ``words``: the first word that is not a global option."""
+    return next((w for w in words if not w.startswith("-")), None)
+
+
+def build_parser(words: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The parser for ``tampbt WORDS``: the subcommand named in ``words`` registered by
+    its module, every other one by its help line alone (enough for `tampbt --help` and
+    for refusing an unknown command). ``words=None``: every module registered."""
     import importlib
 
     parser = _Parser(
@@ -85,9 +107,15 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"tampbt {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks for errors")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for name in _COMMAND_MODULES:
-        module = importlib.import_module(f"tampbt.cli.{name}")
-        module.register(subparsers)
+    given = None if words is None else _command_word(words)
+    given_module = COMMANDS[given][0] if given in COMMANDS else None
+    for name, (module_name, help_line) in COMMANDS.items():
+        if name in subparsers.choices:
+            continue  # registered with another command of its module
+        if words is None or module_name == given_module:
+            importlib.import_module(f"tampbt.cli.{module_name}").register(subparsers)
+        else:
+            subparsers.add_parser(name, help=help_line)
     return parser
 
 
@@ -118,7 +146,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     os.environ.setdefault("PYTHONHASHSEED", "0")
     words = list(sys.argv[1:] if argv is None else argv)
     _Parser.json_errors = "--json" in words
-    parser = build_parser()
+    parser = build_parser(words)
     args = parser.parse_args(words)
     as_json = bool(getattr(args, "json", False))
     if args.command is None:

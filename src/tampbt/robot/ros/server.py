@@ -25,6 +25,24 @@ from tampbt.robot.ros import check_master, require_ros
 from tampbt.robot.ros import interfaces as names
 from tampbt.robot.sim import SimBackend
 
+
+def _release_freed_memory() -> None:
+    """Hand the memory the closed simulation freed back to the system (glibc's
+    ``malloc_trim``; elsewhere nothing). rospy runs each client connection's calls on a
+    thread of its own, so a run's allocations land in one of glibc's per-thread arenas,
+    and freed memory stays in them: without this, a server's resident memory grew by
+    about 15 MiB a run for dozens of runs (bench/soak.py sim-server)."""
+    import ctypes
+    import ctypes.util
+
+    name = ctypes.util.find_library("c")
+    if name is None:
+        return
+    trim = getattr(ctypes.CDLL(name), "malloc_trim", None)
+    if trim is not None:
+        trim(0)
+
+
 SHUTDOWN_HOOKS_S = 2.0
 """The most :meth:`SimServer.close` waits for rospy's shutdown hooks (unregistering)."""
 
@@ -211,6 +229,7 @@ class SimServer:
             self.goals.clear()
             self.sim.close()
             self.sim = SimBackend(self.scene, seed=self.seed)
+            _release_freed_memory()
             self._publish_joints()
             return TriggerResponse(success=True, message="simulation reset to t=0")
 
