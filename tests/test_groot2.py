@@ -396,20 +396,37 @@ def test_replace_hooks_agree(sides) -> None:
     assert tick_both(sides) == "RUNNING"  # the stepper runs again
 
 
+def _subscribed(ctx: zmq.Context, port: int) -> zmq.Socket:
+    """A SUB socket on ``port`` whose connection is up (handshake done, so its
+    subscription is on the way): an event, not a sleep, so a loaded machine still gets
+    the first message published after it."""
+    from zmq.utils.monitor import recv_monitor_message
+
+    sub = ctx.socket(zmq.SUB)
+    sub.setsockopt(zmq.SUBSCRIBE, b"")
+    sub.setsockopt(zmq.RCVTIMEO, 60000)  # only a bound on a hang
+    monitor = sub.get_monitor_socket(zmq.EVENT_HANDSHAKE_SUCCEEDED)
+    monitor.setsockopt(zmq.RCVTIMEO, 60000)
+    sub.connect(f"tcp://127.0.0.1:{port}")
+    try:
+        while recv_monitor_message(monitor)["event"] != zmq.EVENT_HANDSHAKE_SUCCEEDED:
+            pass
+    finally:
+        sub.disable_monitor()
+        monitor.close()
+    return sub
+
+
 def test_breakpoints_agree(sides) -> None:
     ctx = zmq.Context()
     try:
-        subs = []
-        for side in sides:
-            sub = ctx.socket(zmq.SUB)
-            sub.setsockopt(zmq.SUBSCRIBE, b"")
-            sub.setsockopt(zmq.RCVTIMEO, 10000)
-            sub.connect(f"tcp://127.0.0.1:{side.port + 1}")
-            subs.append(sub)
+        subs = [_subscribed(ctx, side.port + 1) for side in sides]
         hook = {"enabled": True, "uid": FIRST_FAILURE, "mode": 0, "once": False,
                 "desired_status": "SKIPPED", "position": 0}
         both(sides, RequestType.HOOK_INSERT, json.dumps(hook).encode())
-        time.sleep(0.3)  # the SUB sockets join before anything is published
+        # a subscription is the first message on a connection whose handshake is done;
+        # a request round trip to both sides (read-only) gives it that long to land
+        both(sides, RequestType.STATUS)
         for side in sides:
             side.start_tick()
         for sub in subs:

@@ -364,6 +364,29 @@ def test_replay_screenshot_shows_the_run_at_the_time_asked(
     assert _changed(_scene_part(a), _scene_part(b)) > 2000
 
 
+def _drawn(driver, limit_s: float = 60.0) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """A screenshot once the 3D view is drawn (many colours)."""
+    deadline = time.monotonic() + limit_s
+    while True:
+        picture = _pixels(driver.get_screenshot_as_png())
+        if len(np.unique(_scene_part(picture).reshape(-1, 3), axis=0)) > 200 or \
+                time.monotonic() > deadline:
+            return picture
+        time.sleep(0.2)
+
+
+def _until_changed(driver, before: np.ndarray, pixels: int,  # type: ignore[no-untyped-def]
+                   limit_s: float = 60.0) -> np.ndarray:
+    """A screenshot once more than ``pixels`` of the 3D view differ from ``before``."""
+    deadline = time.monotonic() + limit_s
+    while True:
+        picture = _pixels(driver.get_screenshot_as_png())
+        if _changed(_scene_part(before), _scene_part(picture)) > pixels or \
+                time.monotonic() > deadline:
+            return picture
+        time.sleep(0.2)
+
+
 @needs_browser
 def test_live_page_nudge_button_is_applied_and_replanned(tmp_path: Path) -> None:
     """The Must-show test: the run's page in headless Chromium, the nudge button clicked,
@@ -394,14 +417,13 @@ def test_live_page_nudge_button_is_applied_and_replanned(tmp_path: Path) -> None
             button = WebDriverWait(driver, 60).until(lambda d: d.find_element(
                 By.XPATH, "//button[normalize-space()='nudge']"))
             button.click()
-            # the robot on the page: hiding it changes the 3D view
-            time.sleep(2.0)
-            shown = _pixels(driver.get_screenshot_as_png())
+            # the robot on the page: hiding it changes the 3D view (polled: a loaded
+            # machine draws late; the bound only ends a hang)
+            shown = _drawn(driver)
             toggle = driver.find_element(
                 By.XPATH, "//*[normalize-space()='show robot']/following::input[1]")
             toggle.click()
-            time.sleep(2.0)
-            hidden = _pixels(driver.get_screenshot_as_png())
+            hidden = _until_changed(driver, shown, 3000)
         out, _ = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
