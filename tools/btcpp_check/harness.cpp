@@ -2,7 +2,8 @@
 // stand-ins for the node catalogue with its exact ports (src/tampbt/generate/nodes.py; the
 // test tests/test_btcpp_harness.py keeps the two in step), then creates and ticks each tree.
 // Usage: harness tree MAIN.xml...   |   harness file ACTION.xml...   (see check.sh)
-//        harness bench SECONDS TREE.xml...   (bench/bt_tick.py: ns per node tick)
+//        harness bench SECONDS [--mode=N] TREE.xml...   (bench/bt_tick.py: ns per node
+//        tick; the catalogue stand-ins in mode N, default 0, and the Bench* user leaves)
 //        harness case NAME.xml NAME.input.json  (a ../shared/btcpp-conformance case: prints
 //        its trace as JSON, the schema of NAME.trace.json; input blackboard values may also
 //        be {"queue": T, "values": [...]} (SharedQueue<T>) or {"vector": T, "values": [...]}
@@ -32,6 +33,8 @@ using namespace BT;
 // mode 0: every custom node returns SUCCESS and writes nothing (the brief's trivial stand-ins)
 // mode 1: "exercise": PlanConsistent writes plan_step=1, reason=""; every other condition
 //         returns FAILURE so the fallbacks run ReplanMotion and the action sequences.
+// mode 2: "execute" (bench only): PlanConsistent writes plan_step=1, reason=""; GoalReached
+//         returns FAILURE, every other node SUCCESS, so the whole action plan is ticked.
 static int g_mode = 0;
 static std::map<std::string, int> g_ticks;
 
@@ -42,13 +45,14 @@ static void registerCatalogue(BehaviorTreeFactory& f)
       g_ticks[id]++;
       if(id == "PlanConsistent")
       {
-        if(g_mode == 1)
+        if(g_mode == 1 || g_mode == 2)
         {
           self.setOutput("plan_step", 1);
           self.setOutput("reason", std::string(""));
         }
         return NodeStatus::SUCCESS;
       }
+      if(g_mode == 2) return id == "GoalReached" ? NodeStatus::FAILURE : NodeStatus::SUCCESS;
       return g_mode == 1 ? NodeStatus::FAILURE : NodeStatus::SUCCESS;
     }, ports);
   };
@@ -113,6 +117,74 @@ static void printTicks()
   std::cout << "\n";
 }
 
+// ---- user leaves of bench/bt_tick.py (the same classes are written there in Python): a
+// user's class-based nodes, as opposed to the simple-function catalogue stand-ins above
+class BenchAction : public SyncActionNode
+{
+public:
+  using SyncActionNode::SyncActionNode;
+  static PortsList providedPorts() { return {}; }
+  NodeStatus tick() override { return NodeStatus::SUCCESS; }
+};
+
+class BenchCondition : public ConditionNode
+{
+public:
+  using ConditionNode::ConditionNode;
+  static PortsList providedPorts() { return {}; }
+  NodeStatus tick() override { return NodeStatus::SUCCESS; }
+};
+
+// RUNNING on the first tick, SUCCESS on the next
+class BenchStateful : public StatefulActionNode
+{
+public:
+  using StatefulActionNode::StatefulActionNode;
+  static PortsList providedPorts() { return {}; }
+  NodeStatus onStart() override { return NodeStatus::RUNNING; }
+  NodeStatus onRunning() override { return NodeStatus::SUCCESS; }
+  void onHalted() override {}
+};
+
+// reads its input port on every tick (a missing or unconvertible value is an error)
+template <typename T>
+class BenchRead : public SyncActionNode
+{
+public:
+  using SyncActionNode::SyncActionNode;
+  static PortsList providedPorts() { return { InputPort<T>("value") }; }
+  NodeStatus tick() override
+  {
+    auto v = getInput<T>("value");
+    if(!v) throw RuntimeError("BenchRead: ", v.error());
+    return NodeStatus::SUCCESS;
+  }
+};
+
+// writes 7 to its output port on every tick
+class BenchWriteInt : public SyncActionNode
+{
+public:
+  using SyncActionNode::SyncActionNode;
+  static PortsList providedPorts() { return { OutputPort<int>("value") }; }
+  NodeStatus tick() override
+  {
+    auto res = setOutput("value", 7);
+    if(!res) throw RuntimeError("BenchWriteInt: ", res.error());
+    return NodeStatus::SUCCESS;
+  }
+};
+
+static void registerBenchLeaves(BehaviorTreeFactory& f)
+{
+  f.registerNodeType<BenchAction>("BenchAction");
+  f.registerNodeType<BenchCondition>("BenchCondition");
+  f.registerNodeType<BenchStateful>("BenchStateful");
+  f.registerNodeType<BenchRead<int>>("BenchReadInt");
+  f.registerNodeType<BenchRead<std::string>>("BenchReadString");
+  f.registerNodeType<BenchWriteInt>("BenchWriteInt");
+}
+
 // Best time of one tickOnce() over batches, measured as bench/bt_tick.py measures tampbt:
 // batch size doubled until a batch takes > 2 ms (short batches: some run unpreempted on a
 // busy machine), then batches repeated for `seconds`.
@@ -121,12 +193,19 @@ static int bench(double seconds, int argc, char** argv)
 {
   using clock = std::chrono::steady_clock;
   int failures = 0;
-  for(int i = 3; i < argc; i++)
+  int first = 3;
+  if(argc > 3 && std::string(argv[3]).rfind("--mode=", 0) == 0)
+  {
+    g_mode = std::stoi(std::string(argv[3]).substr(7));
+    first = 4;
+  }
+  for(int i = first; i < argc; i++)
   {
     try
     {
       BehaviorTreeFactory factory;
       registerCatalogue(factory);
+      registerBenchLeaves(factory);
       Tree tree = factory.createTreeFromFile(std::filesystem::absolute(argv[i]));
       const size_t nodes = countNodes(tree);
       NodeStatus status = tree.tickOnce();
@@ -536,7 +615,7 @@ int main(int argc, char** argv)
   {
     if(argc < 4)
     {
-      std::cerr << "usage: harness bench SECONDS TREE.xml...\n";
+      std::cerr << "usage: harness bench SECONDS [--mode=N] TREE.xml...\n";
       return 2;
     }
     return bench(std::stod(argv[2]), argc, argv);

@@ -62,16 +62,32 @@ class Entry:
 class Blackboard:
     """Key/value store of one tree scope (see module docstring for lookup rules)."""
 
-    __slots__ = ("_parent", "_remap", "_storage", "autoremap", "version")
+    __slots__ = ("_autoremap", "_found", "_found_version", "_parent", "_remap", "_storage",
+                 "version")
 
     def __init__(self, parent: Blackboard | None = None) -> None:
         self._storage: dict[str, Entry] = {}
         self._parent = parent
         self._remap: dict[str, str] = {}
-        self.autoremap = False
+        self._autoremap = False
         # One structural-change counter shared by a whole blackboard family: port bindings
         # cache the Entry they resolved and re-resolve only when an entry was added/removed.
         self.version: list[int] = parent.version if parent is not None else [0]
+        # get_entry's results, valid while the family's version is _found_version: a key
+        # remapped through N SubTree levels (scripts' variables, SetBlackboard) costs one
+        # dict lookup instead of N
+        self._found: dict[str, Entry] = {}
+        self._found_version = -1
+
+    @property
+    def autoremap(self) -> bool:
+        """Whether keys missing here are looked up in the parent (``_autoremap``)."""
+        return self._autoremap
+
+    @autoremap.setter
+    def autoremap(self, value: bool) -> None:
+        self._autoremap = value
+        self.version[0] += 1  # lookups resolved before are stale
 
     @classmethod
     def create(cls, parent: Blackboard | None = None) -> Blackboard:
@@ -104,6 +120,20 @@ class Blackboard:
     # -- lookup ----------------------------------------------------------------------
     def get_entry(self, key: str) -> Entry | None:
         """The entry ``key`` refers to, following remapping; ``None`` if there is none."""
+        version = self.version[0]
+        if self._found_version == version:
+            entry = self._found.get(key)
+            if entry is not None:
+                return entry
+        else:
+            self._found.clear()
+            self._found_version = version
+        entry = self._resolve(key)
+        if entry is not None:
+            self._found[key] = entry
+        return entry
+
+    def _resolve(self, key: str) -> Entry | None:
         if key[:1] == "@":
             return self.root().get_entry(key[1:])
         entry = self._storage.get(key)
@@ -114,7 +144,7 @@ class Blackboard:
             external = self._remap.get(key)
             if external is not None:
                 return parent.get_entry(external)
-            if self.autoremap and key[:1] != "_":
+            if self._autoremap and key[:1] != "_":
                 return parent.get_entry(key)
         return None
 
@@ -151,7 +181,7 @@ class Blackboard:
             if parent is None:
                 raise BlackboardError("Missing parent blackboard")
             return parent._create_entry_impl(external, info)
-        if self.autoremap and key[:1] != "_" and parent is not None:
+        if self._autoremap and key[:1] != "_" and parent is not None:
             return parent._create_entry_impl(key, info)
         entry = Entry(info)
         self._storage[key] = entry

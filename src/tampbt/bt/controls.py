@@ -182,15 +182,43 @@ class Fallback(ControlNode):
             self.status = RUNNING  # set_status(RUNNING) inlined (hot path)
             if self._obs:
                 self._notify(status, RUNNING)
+        if self._async:
+            return self._tick_async(children, n)
         idx = self._idx
-        is_async = self._async
+        # a for loop, as in Sequence.tick
+        for child in children[idx:] if idx else children:
+            st = child.execute_tick()
+            if st is FAILURE:
+                idx += 1
+            elif st is RUNNING:
+                self._idx = idx
+                return RUNNING
+            elif st is SUCCESS:
+                self.reset_children()
+                self._idx = 0
+                return SUCCESS
+            elif st is SKIPPED:
+                idx += 1
+                self._skipped += 1
+            else:
+                self._idx = idx
+                raise self._idle_child()
+        all_skipped = self._skipped == n
+        self.reset_children()
+        self._idx = 0
+        self._skipped = 0
+        return SKIPPED if all_skipped else FAILURE
+
+    def _tick_async(self, children: list[TreeNode], n: int) -> NodeStatus:
+        # AsyncFallback: the loop above plus a wake-up after a child that failed from IDLE
+        idx = self._idx
         while idx < n:
             child = children[idx]
             prev = child.status
             st = child.execute_tick()
             if st is FAILURE:
                 idx += 1
-                if is_async and prev is IDLE and idx < n and self._wake is not None:
+                if prev is IDLE and idx < n and self._wake is not None:
                     self._idx = idx
                     self._wake.emit()
                     return RUNNING
@@ -238,27 +266,32 @@ class ReactiveSequence(ControlNode):
 
     def tick(self) -> NodeStatus:
         """One step (see class docstring)."""
-        all_skipped = True
-        if self.status is IDLE:
+        status = self.status
+        if status is IDLE:
             self._running_child = -1
-        self.set_status(RUNNING)
+        if status is not RUNNING:  # set_status(RUNNING) inlined (hot path)
+            self.status = RUNNING
+            if self._obs:
+                self._notify(status, RUNNING)
         children = self.children
+        all_skipped = True
         for index, child in enumerate(children):
             st = child.execute_tick()
-            all_skipped = all_skipped and st is SKIPPED
-            if st is RUNNING:
-                for i in range(len(children)):
-                    if i != index:
+            if st is SUCCESS:
+                all_skipped = False
+            elif st is RUNNING:
+                for i, other in enumerate(children):
+                    if i != index and other.status is not IDLE:  # halt_child: no-op if IDLE
                         self.halt_child(i)
                 if self._running_child == -1:
                     self._running_child = index
                 return RUNNING
-            if st is FAILURE:
+            elif st is FAILURE:
                 self.reset_children()
                 return FAILURE
-            if st is SKIPPED:
+            elif st is SKIPPED:
                 self.halt_child(index)
-            elif st is not SUCCESS:
+            else:
                 raise self._idle_child()
         self.reset_children()
         return SKIPPED if all_skipped else SUCCESS
@@ -280,27 +313,32 @@ class ReactiveFallback(ControlNode):
 
     def tick(self) -> NodeStatus:
         """One step (see class docstring)."""
-        all_skipped = True
-        if self.status is IDLE:
+        status = self.status
+        if status is IDLE:
             self._running_child = -1
-        self.set_status(RUNNING)
+        if status is not RUNNING:  # set_status(RUNNING) inlined (hot path)
+            self.status = RUNNING
+            if self._obs:
+                self._notify(status, RUNNING)
         children = self.children
+        all_skipped = True
         for index, child in enumerate(children):
             st = child.execute_tick()
-            all_skipped = all_skipped and st is SKIPPED
-            if st is RUNNING:
-                for i in range(len(children)):
-                    if i != index:
+            if st is FAILURE:
+                all_skipped = False
+            elif st is RUNNING:
+                for i, other in enumerate(children):
+                    if i != index and other.status is not IDLE:  # halt_child: no-op if IDLE
                         self.halt_child(i)
                 if self._running_child == -1:
                     self._running_child = index
                 return RUNNING
-            if st is SUCCESS:
+            elif st is SUCCESS:
                 self.reset_children()
                 return SUCCESS
-            if st is SKIPPED:
+            elif st is SKIPPED:
                 self.halt_child(index)
-            elif st is not FAILURE:
+            else:
                 raise self._idle_child()
         self.reset_children()
         return SKIPPED if all_skipped else FAILURE
@@ -624,16 +662,32 @@ def _switch_real(text: str, enums: dict[str, int]) -> float | None:
     return number
 
 
-def switch_cases_match(variable: str, case: str, enums: dict[str, int]) -> bool:
+def switch_cases_match(variable: str, case: str, enums: dict[str, int],
+                       parsed: dict[str, tuple[int | None, float | None]] | None = None
+                       ) -> bool:
     """BT.CPP ``CheckStringEquality``: the same string, else the same int (both parse
-    completely, scripting enums count), else doubles at most FLT_EPSILON apart."""
+    completely, scripting enums count), else doubles at most FLT_EPSILON apart.
+
+    ``parsed`` memoises each string's (int, double) parse for ``enums`` (a Switch node
+    keeps one: its cases are usually literals, compared on every tick)."""
     if variable == case:
         return True
-    a, b = _switch_int(variable, enums), _switch_int(case, enums)
+    if parsed is None:
+        parsed = {}
+    a, x = parsed.get(variable) or _switch_parse(variable, enums, parsed)
+    b, y = parsed.get(case) or _switch_parse(case, enums, parsed)
     if a is not None and b is not None and a == b:
         return True
-    x, y = _switch_real(variable, enums), _switch_real(case, enums)
     return x is not None and y is not None and abs(x - y) <= _FLT_EPSILON
+
+
+def _switch_parse(text: str, enums: dict[str, int],
+                  parsed: dict[str, tuple[int | None, float | None]]
+                  ) -> tuple[int | None, float | None]:
+    if len(parsed) > 256:  # a variable taking ever new values: stay bounded
+        parsed.clear()
+    result = parsed[text] = (_switch_int(text, enums), _switch_real(text, enums))
+    return result
 
 
 class _Switch(ControlNode):
@@ -642,12 +696,14 @@ class _Switch(ControlNode):
     the match changes. Never sets itself RUNNING: its status is the child's."""
 
     NUM_CASES: ClassVar[int] = 0
-    __slots__ = ("_case_keys", "_running_child")
+    __slots__ = ("_case_keys", "_parsed", "_running_child")
 
     def __init__(self, name: str, config: NodeConfig) -> None:
         super().__init__(name, config)
         self._running_child = -1
         self._case_keys = tuple(f"case_{i}" for i in range(1, self.NUM_CASES + 1))
+        # string -> its (int, double) parse: the comparisons of every tick parse nothing
+        self._parsed: dict[str, tuple[int | None, float | None]] = {}
 
     @classmethod
     def provided_ports(cls) -> tuple[PortInfo, ...]:
@@ -667,9 +723,11 @@ class _Switch(ControlNode):
         variable = self.get_input("variable", None)
         if variable is not None:
             enums = self.config.enums
+            parsed = self._parsed
             for index, key in enumerate(self._case_keys):
                 value = self.get_input(key, None)
-                if value is not None and switch_cases_match(variable, value, enums):
+                if value is not None and (value == variable or switch_cases_match(
+                        variable, value, enums, parsed)):
                     match = index
                     break
         running = self._running_child

@@ -3,8 +3,13 @@ Loop nodes over queues and the entry-update decorators."""
 
 from __future__ import annotations
 
+import heapq
+import itertools
+import os
 import threading
+import time
 from collections import deque
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, ClassVar
 
 from tampbt.bt import types as T
@@ -29,7 +34,7 @@ if TYPE_CHECKING:
     from tampbt.bt.tree import SubtreeInstance
 
 
-def _child(node: DecoratorNode):
+def _child(node: DecoratorNode) -> TreeNode:
     child = node.child
     if child is None:
         raise LogicError(f"Decorator [{node.name}] has no child", node_path=node.path)
@@ -43,14 +48,20 @@ class Inverter(DecoratorNode):
 
     def tick(self) -> NodeStatus:
         """One step."""
-        self.set_status(RUNNING)
-        st = _child(self).execute_tick()
-        if st is SUCCESS:
+        # set_status(RUNNING) and _child() inlined: a Python call costs as much as the
+        # rest of a decorator's tick
+        status = self.status
+        if status is not RUNNING:
+            self.status = RUNNING
+            if self._obs:
+                self._notify(status, RUNNING)
+        child = self.child
+        if child is None:
+            child = _child(self)
+        st = child.execute_tick()
+        if st is SUCCESS or st is FAILURE:
             self.reset_child()
-            return FAILURE
-        if st is FAILURE:
-            self.reset_child()
-            return SUCCESS
+            return FAILURE if st is SUCCESS else SUCCESS
         if st is RUNNING or st is SKIPPED:
             return st
         raise LogicError(f"[{self.name}]: A children should not return IDLE",
@@ -64,8 +75,15 @@ class ForceSuccess(DecoratorNode):
 
     def tick(self) -> NodeStatus:
         """One step."""
-        self.set_status(RUNNING)
-        st = _child(self).execute_tick()
+        status = self.status  # set_status(RUNNING) inlined (as Inverter)
+        if status is not RUNNING:
+            self.status = RUNNING
+            if self._obs:
+                self._notify(status, RUNNING)
+        child = self.child
+        if child is None:
+            child = _child(self)
+        st = child.execute_tick()
         if st is SUCCESS or st is FAILURE:
             self.reset_child()
             return SUCCESS
@@ -79,8 +97,15 @@ class ForceFailure(DecoratorNode):
 
     def tick(self) -> NodeStatus:
         """One step."""
-        self.set_status(RUNNING)
-        st = _child(self).execute_tick()
+        status = self.status  # set_status(RUNNING) inlined (as Inverter)
+        if status is not RUNNING:
+            self.status = RUNNING
+            if self._obs:
+                self._notify(status, RUNNING)
+        child = self.child
+        if child is None:
+            child = _child(self)
+        st = child.execute_tick()
         if st is SUCCESS or st is FAILURE:
             self.reset_child()
             return FAILURE
@@ -123,8 +148,14 @@ class RetryUntilSuccessful(DecoratorNode):
         """One step."""
         max_attempts = self.get_input("num_attempts")
         do_loop = self._tries < max_attempts or max_attempts == -1
-        self.set_status(RUNNING)
-        child = _child(self)
+        status = self.status  # set_status(RUNNING) inlined (as Inverter)
+        if status is not RUNNING:
+            self.status = RUNNING
+            if self._obs:
+                self._notify(status, RUNNING)
+        child = self.child
+        if child is None:
+            child = _child(self)
         while do_loop:
             prev = child.status
             st = child.execute_tick()
@@ -233,24 +264,97 @@ class RunOnce(DecoratorNode):
         return st
 
 
+class _TimerQueue:
+    """One daemon thread that runs every :class:`_Timer` of the process (BT.CPP gives each
+    Timeout/Delay a TimerQueue thread). A thread per timer, as ``threading.Timer`` starts,
+    costs tens of microseconds each time a Timeout's child starts, i.e. on every tick of a
+    Timeout over a quick child; here arming is a heap push and cancelling a flag (cancelled
+    entries are dropped when due, or all at once when they are over half the heap)."""
+
+    def __init__(self) -> None:
+        self._reset()
+        # a forked child has no thread, and maybe a lock a thread of the parent held
+        os.register_at_fork(after_in_child=self._reset)
+
+    def _reset(self) -> None:
+        self._lock = threading.Lock()
+        self._wake = threading.Condition(self._lock)
+        self._heap: list[tuple[float, int, _Timer]] = []
+        self._count = itertools.count()
+        self._cancelled = 0
+        self._started = False
+
+    def add(self, timer: _Timer, seconds: float) -> None:
+        deadline = time.monotonic() + seconds
+        with self._lock:
+            if not self._started:
+                self._started = True
+                threading.Thread(target=self._run, args=(self._heap,), name="tampbt-timers",
+                                 daemon=True).start()
+            heap = self._heap
+            heapq.heappush(heap, (deadline, next(self._count), timer))
+            if heap[0][2] is timer:  # a new earliest deadline: the thread sleeps too long
+                self._wake.notify()
+
+    def cancel(self, timer: _Timer) -> None:
+        with self._lock:
+            if timer.state != _PENDING:
+                return
+            timer.state = _CANCELLED
+            self._cancelled += 1
+            heap = self._heap
+            if self._cancelled > 64 and 2 * self._cancelled > len(heap):
+                heap[:] = [item for item in heap if item[2].state == _PENDING]
+                heapq.heapify(heap)
+                self._cancelled = 0
+
+    def _run(self, heap: list[tuple[float, int, _Timer]]) -> None:
+        while True:
+            due: list[_Timer] = []
+            with self._lock:
+                while not due:
+                    while heap and heap[0][2].state != _PENDING:
+                        heapq.heappop(heap)
+                        self._cancelled -= 1
+                    if not heap:
+                        self._wake.wait()
+                        continue
+                    wait = heap[0][0] - time.monotonic()
+                    if wait > 0:
+                        self._wake.wait(wait)
+                        continue
+                    while heap and heap[0][0] <= time.monotonic():
+                        timer = heapq.heappop(heap)[2]
+                        if timer.state == _PENDING:
+                            timer.state = _FIRED
+                            timer.expired = True
+                            due.append(timer)
+                        else:
+                            self._cancelled -= 1
+            for timer in due:  # outside the lock: a callback may arm another timer
+                timer.on_expire()
+
+
+_PENDING, _FIRED, _CANCELLED = 0, 1, 2
+_TIMERS = _TimerQueue()
+
+
 class _Timer:
-    """A one-shot background timer whose expiry sets a flag and wakes the tree up."""
+    """A one-shot timer whose expiry sets a flag and wakes the tree up (runs on the shared
+    :class:`_TimerQueue` thread)."""
 
-    __slots__ = ("_thread", "expired")
+    __slots__ = ("expired", "on_expire", "state")
 
-    def __init__(self, msec: int, on_expire) -> None:
+    def __init__(self, msec: int, on_expire: Callable[[], None]) -> None:
         self.expired = False
-
-        def fire() -> None:
-            self.expired = True
-            on_expire()
-
-        self._thread = threading.Timer(msec / 1000.0, fire)
-        self._thread.daemon = True
-        self._thread.start()
+        self.state = _PENDING
+        self.on_expire = on_expire
+        _TIMERS.add(self, msec / 1000.0)
 
     def cancel(self) -> None:
-        self._thread.cancel()
+        """Stop it unless it already fired (as ``threading.Timer.cancel``)."""
+        if self.state == _PENDING:
+            _TIMERS.cancel(self)
 
 
 class Timeout(DecoratorNode):
@@ -289,7 +393,9 @@ class Timeout(DecoratorNode):
         st = child.execute_tick()
         if st is SUCCESS or st is FAILURE:
             self._started = False
-            self._cancel()
+            if timer is not None:  # _cancel() inlined
+                timer.cancel()
+                self._timer = None
             self.reset_child()
         return st
 
@@ -395,9 +501,15 @@ class SubTreeNode(DecoratorNode):
 
     def tick(self) -> NodeStatus:
         """Tick the subtree root; reset it when it completes."""
-        if self.status is IDLE:
-            self.set_status(RUNNING)
-        st = _child(self).execute_tick()
+        status = self.status
+        if status is IDLE:  # set_status(RUNNING) inlined (as Inverter)
+            self.status = RUNNING
+            if self._obs:
+                self._notify(status, RUNNING)
+        child = self.child
+        if child is None:
+            child = _child(self)
+        st = child.execute_tick()
         if st is SUCCESS or st is FAILURE:
             self.reset_child()
         return st

@@ -12,6 +12,7 @@ the blackboard entry they point to.
 from __future__ import annotations
 
 import time
+import types
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -35,6 +36,8 @@ if TYPE_CHECKING:
 
 INPUT = "input"
 OUTPUT = "output"
+
+_TAG_OF_TYPE = T._PY_TO_TAG  # exact Python type -> C++ tag (T.tag_of_value without a call)
 INOUT = "inout"
 
 NO_DEFAULT: Any = type("NoDefault", (), {"__repr__": lambda self: "NO_DEFAULT",
@@ -163,6 +166,23 @@ class _Binding:
         self.version = -1
 
 
+#: Methods every node class gets its own copy of (see TreeNode.__init_subclass__).
+_PER_CLASS_METHODS = ("execute_tick", "tick")
+
+
+def _own_copy(fn: types.FunctionType) -> types.FunctionType:
+    """``fn`` with a code object of its own: the same function, with its own inline caches."""
+    copy = types.FunctionType(fn.__code__.replace(), fn.__globals__, fn.__name__,
+                              fn.__defaults__, fn.__closure__)
+    copy.__kwdefaults__ = fn.__kwdefaults__
+    copy.__qualname__ = fn.__qualname__
+    copy.__doc__ = fn.__doc__
+    copy.__module__ = fn.__module__
+    copy.__annotations__ = fn.__annotations__
+    copy.__dict__.update(fn.__dict__)
+    return copy
+
+
 class TreeNode:
     """Base of every node. Subclasses implement :meth:`tick` (and :meth:`halt` if they keep
     state). Class attribute ``ports`` declares the ports (see :func:`input_port`)."""
@@ -170,8 +190,22 @@ class TreeNode:
     KIND: ClassVar[NodeKind] = NodeKind.ACTION
     ports: ClassVar[Sequence[PortInfo]] = ()
 
-    __slots__ = ("__dict__", "_bindings", "_obs", "_plain", "_post_s", "_pre_s", "_pre_tick_s",
-                 "_wake", "blackboard", "config", "name", "parent", "registration_id", "status")
+    __slots__ = ("__dict__", "_bindings", "_env_c", "_obs", "_plain", "_post_s", "_pre_s",
+                 "_pre_tick_s", "_wake", "blackboard", "config", "name", "parent",
+                 "registration_id", "status")
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        # CPython (3.11+) specialises attribute and method look-ups in place, for one type
+        # per site: in an execute_tick shared by every class (self.tick(), self.status, ...)
+        # each node of another class than the last misses and the site de-optimises, which
+        # made a tree of mixed leaves ~40% slower per node than one of a single class.
+        # Each class that inherits these methods gets a copy with its own caches.
+        super().__init_subclass__(**kwargs)
+        for name in _PER_CLASS_METHODS:
+            if name not in cls.__dict__:
+                fn = getattr(cls, name, None)
+                if isinstance(fn, types.FunctionType):
+                    setattr(cls, name, _own_copy(fn))
 
     def __init__(self, name: str, config: NodeConfig) -> None:
         self.name = name
@@ -187,6 +221,7 @@ class TreeNode:
         self._plain = True
         self._wake: Any = None
         self._bindings: dict[str, _Binding] = {}
+        self._env_c: Environment | None = None
 
     # Pre/post condition scripts (index order of PRE_CONDITIONS / POST_CONDITIONS) and the
     # pre-tick function; setting any of them keeps ``_plain`` right for the fast path.
@@ -320,7 +355,12 @@ class TreeNode:
                          registration_id=self.registration_id)
 
     def _env(self) -> Environment:
-        return Environment(self.blackboard, self.config.enums)
+        # one Environment per node, not one per script run (pre/post conditions run on
+        # every tick); rebuilt if the node's blackboard was replaced
+        env = self._env_c
+        if env is None or env.vars is not self.blackboard or env.enums is not self.config.enums:
+            env = self._env_c = Environment(self.blackboard, self.config.enums)
+        return env
 
     def _check_pre(self) -> NodeStatus | None:
         pre = self._pre_s
@@ -484,7 +524,9 @@ class TreeNode:
             if default is not NO_DEFAULT:
                 return default
             raise PortError(binding.error)
-        entry = self._entry(binding)
+        # _entry() inlined: the cached entry while the blackboard family's structure holds
+        entry = binding.entry if binding.version == self.blackboard.version[0] else \
+            self._entry(binding)
         if entry is None or entry.value is EMPTY:
             if default is not NO_DEFAULT:
                 return default
@@ -513,6 +555,17 @@ class TreeNode:
             binding = self._bindings["\0" + name] = self._binding(name, OUTPUT)
         if binding.key is None:
             return False
+        # The common write, a value of the entry's own type into a typed entry that holds
+        # one, straight into the cached entry: what Blackboard.set would do, minus the
+        # key's resolution and the type checks it would pass anyway.
+        entry = binding.entry if binding.version == self.blackboard.version[0] else \
+            self._entry(binding)
+        if entry is not None:
+            tag = _TAG_OF_TYPE.get(type(value))
+            if tag is not None and entry.tag == tag and entry.info == tag:
+                entry.value = value
+                entry.sequence_id += 1
+                return True
         try:
             self.blackboard.set(binding.key, value)
         except BlackboardError as error:
@@ -659,9 +712,14 @@ class ControlNode(TreeNode):
     def halt_child(self, index: int) -> None:
         """Halt child ``index`` if RUNNING and reset it."""
         child = self.children[index]
-        if child.status is RUNNING:
+        prev = child.status
+        if prev is RUNNING:
             child.halt_node()
-        child.reset_status()
+            prev = child.status
+        if prev is not IDLE:  # reset_status() inlined (as DecoratorNode.reset_child)
+            child.status = IDLE
+            if child._obs:
+                child._notify(prev, IDLE)
 
     def halt_children(self, first: int = 0) -> None:
         """:meth:`halt_child` for every child from ``first``."""
@@ -704,9 +762,14 @@ class DecoratorNode(TreeNode):
         child = self.child
         if child is None:
             return
-        if child.status is RUNNING:
+        prev = child.status
+        if prev is RUNNING:
             child.halt_node()
-        child.reset_status()
+            prev = child.status
+        if prev is not IDLE:  # reset_status() inlined: one call per reset, not two
+            child.status = IDLE
+            if child._obs:
+                child._notify(prev, IDLE)
 
     halt_child = reset_child
 
@@ -738,16 +801,6 @@ class DecoratorNode(TreeNode):
         return st
 
 
-def _call_simple(fn: Callable[[TreeNode], Any], node: TreeNode) -> NodeStatus:
-    """The status a simple node's function returns; a bool maps to SUCCESS/FAILURE."""
-    result = fn(node)
-    if result is True:
-        return SUCCESS
-    if result is False:
-        return FAILURE
-    return result
-
-
 class SimpleConditionNode(ConditionNode):
     """Wraps a callable ``fn(node) -> NodeStatus | bool`` as a condition."""
 
@@ -759,7 +812,12 @@ class SimpleConditionNode(ConditionNode):
 
     def tick(self) -> NodeStatus:
         """Call the function; a bool maps to SUCCESS/FAILURE."""
-        return _call_simple(self._fn, self)
+        result = self._fn(self)  # _call_simple inlined: one call per tick, not two
+        if result is True:
+            return SUCCESS
+        if result is False:
+            return FAILURE
+        return result
 
 
 class SimpleActionNode(SyncActionNode):
@@ -775,9 +833,17 @@ class SimpleActionNode(SyncActionNode):
         """Call the function; a bool maps to SUCCESS/FAILURE. As BT.CPP's
         ``SimpleActionNode::tick``, an IDLE node becomes RUNNING before the call, so its
         loggers see IDLE -> RUNNING -> SUCCESS/FAILURE."""
-        if self.status is IDLE:
-            self.set_status(RUNNING)
-        return _call_simple(self._fn, self)
+        status = self.status
+        if status is IDLE:  # set_status(RUNNING) inlined
+            self.status = RUNNING
+            if self._obs:
+                self._notify(status, RUNNING)
+        result = self._fn(self)  # _call_simple inlined (as SimpleConditionNode)
+        if result is True:
+            return SUCCESS
+        if result is False:
+            return FAILURE
+        return result
 
 
 def iter_tree(root: TreeNode) -> Iterable[TreeNode]:

@@ -12,6 +12,7 @@ assignment to a fresh entry copies the type of the right-hand side.
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -418,31 +419,63 @@ def _compare_values(a: Any, b: Any, op: str, is_float: bool) -> bool:
     return a >= b
 
 
+def _compare_pair(lv: Any, rv: Any, op: str, env: Environment) -> bool:
+    """One comparison of a chain, with BT.CPP's operand checks and conversions."""
+    if lv is EMPTY:
+        raise _not_init("left", op)
+    if rv is EMPTY:
+        raise _not_init("right", op)
+    if _is_num(lv) and _is_num(rv):
+        return _compare_values(float(lv), float(rv), op, True)
+    if isinstance(lv, str) and isinstance(rv, str):
+        return _compare_values(lv, rv, op, False)
+    if isinstance(lv, str) and _is_num(rv):
+        return _compare_values(_string_to_double(lv, env), float(rv), op, True)
+    if _is_num(lv) and isinstance(rv, str):
+        return _compare_values(float(lv), _string_to_double(rv, env), op, True)
+    raise ScriptError(
+        f"Can't mix different types in Comparison. Left operand "
+        f"[{T.tag_of_value(lv)}] right operand [{T.tag_of_value(rv)}]")
+
+
+_TRUE_VALUE: Value = (1.0, T.DOUBLE)
+_FALSE_VALUE: Value = (0.0, T.DOUBLE)
+# the comparisons of two doubles (_compare_values with is_float), without its op dispatch
+_DOUBLE_COMPARE: dict[str, Callable[[float, float], bool]] = {
+    "==": lambda a, b: abs(a - b) <= _FLOAT_EPS,
+    "!=": lambda a, b: not abs(a - b) <= _FLOAT_EPS,
+    "<": operator.lt, ">": operator.gt, "<=": operator.le, ">=": operator.ge,
+}
+
+
 def _comparison(operands: list[Evaluator], ops: list[str]) -> Evaluator:
+    if len(ops) == 1:
+        # one comparison (``plan_step > 1``: the pre-conditions that run on every tick):
+        # ints and doubles compared directly, anything else as in a chain
+        left, right = operands
+        op = ops[0]
+        compare = _DOUBLE_COMPARE[op]
+
+        def ev1(env: Environment) -> Value:
+            lv = left(env)[0]
+            rv = right(env)[0]
+            tl, tr = type(lv), type(rv)
+            if (tl is int or tl is float) and (tr is int or tr is float):
+                ok = compare(float(lv), float(rv))
+            else:
+                ok = _compare_pair(lv, rv, op, env)
+            return _TRUE_VALUE if ok else _FALSE_VALUE
+
+        return ev1
+
     def ev(env: Environment) -> Value:
         lv = operands[0](env)[0]
         for i, op in enumerate(ops):
             rv = operands[i + 1](env)[0]
-            if lv is EMPTY:
-                raise _not_init("left", op)
-            if rv is EMPTY:
-                raise _not_init("right", op)
-            if _is_num(lv) and _is_num(rv):
-                ok = _compare_values(float(lv), float(rv), op, True)
-            elif isinstance(lv, str) and isinstance(rv, str):
-                ok = _compare_values(lv, rv, op, False)
-            elif isinstance(lv, str) and _is_num(rv):
-                ok = _compare_values(_string_to_double(lv, env), float(rv), op, True)
-            elif _is_num(lv) and isinstance(rv, str):
-                ok = _compare_values(float(lv), _string_to_double(rv, env), op, True)
-            else:
-                raise ScriptError(
-                    f"Can't mix different types in Comparison. Left operand "
-                    f"[{T.tag_of_value(lv)}] right operand [{T.tag_of_value(rv)}]")
-            if not ok:
-                return 0.0, T.DOUBLE
+            if not _compare_pair(lv, rv, op, env):
+                return _FALSE_VALUE
             lv = rv
-        return 1.0, T.DOUBLE
+        return _TRUE_VALUE
 
     return ev
 
@@ -584,7 +617,16 @@ class Script:
 
     def evaluate_bool(self, env: Environment) -> bool:
         """Run and cast the result to bool (pre-conditions, ScriptCondition)."""
-        value = self(env)[0]
+        statements = self._statements
+        if len(statements) == 1:  # __call__ inlined for the usual one-statement condition
+            try:
+                value = statements[0](env)[0]
+            except ScriptError as error:
+                raise ScriptError(f"Error in script [{self.source}]\n{error}") from None
+        else:
+            value = self(env)[0]
+        if type(value) is float:  # a comparison's result: _to_bool without the call
+            return value != 0.0
         if value is EMPTY:
             raise ScriptError(f"Error in script [{self.source}]: result is empty")
         if isinstance(value, str):

@@ -140,9 +140,10 @@ class Tree:
         (BT.CPP ``tickOnce``). A completed root is reset to IDLE."""
         root = self.root
         status = root.execute_tick()
-        consume = self.wake_up.consume
-        while status is RUNNING and consume():
-            status = root.execute_tick()
+        if status is RUNNING:
+            consume = self.wake_up.consume
+            while status is RUNNING and consume():
+                status = root.execute_tick()
         if status is SUCCESS or status is FAILURE:
             root.reset_status()
         elif status is IDLE:
