@@ -112,19 +112,26 @@ def make_tree(xml: str = TREE_XML) -> Tree:
     return factory.create_tree("Main")
 
 
-def free_port_pair() -> int:
-    """A port P with P and P+1 free now (the OS picks P: tests never collide on it)."""
+def free_port_pair(before: int = 0) -> int:
+    """A port P with P and P+1 free now, and the ``before`` ports below P too (the OS
+    picks P: tests never collide on it)."""
     for _ in range(100):
         with socket.socket() as first:
             first.bind(("", 0))
             port = first.getsockname()[1]
-            if port >= 65534:
+            if port >= 65534 or port - before < 1024:
                 continue
-            with socket.socket() as second:
-                try:
-                    second.bind(("", port + 1))
-                except OSError:
-                    continue
+            others = [port + 1] + [port - k for k in range(1, before + 1)]
+            taken = False
+            for other in others:
+                with socket.socket() as probe:
+                    try:
+                        probe.bind(("", other))
+                    except OSError:
+                        taken = True
+                        break
+            if taken:
+                continue
         return port
     raise RuntimeError("no two consecutive free ports")
 
@@ -498,7 +505,7 @@ def test_set_tree_serves_the_edited_tree_under_a_new_id() -> None:
 
 def test_close_frees_both_ports_and_a_taken_port_is_refused() -> None:
     tree = make_tree()
-    port = free_port_pair()
+    port = free_port_pair(before=1)  # port - 1 must be free too: the second publisher's
     publisher = Groot2Publisher(tree, port)
     with pytest.raises(PortInUseError) as caught:
         Groot2Publisher(make_tree(), port - 1)  # its PUB port is our REP port
