@@ -14,11 +14,15 @@ temporary folders).
 server; after each run the server's memory, descriptors and threads are read. Growth
 from run ``--from`` to the last.
 
-Both print a table, write bench/results/soak-KIND.json and draw the curves (memory per
-run) to bench/results/soak-KIND.png.
+Growth is measured on the peak: the largest resident memory over the 100 runs from
+``--from`` against the largest over the last 100 (a sample taken during a run and one
+taken between runs differ by a run's working set). Both print a table, write
+bench/results/soak-KIND.json and draw the curves (memory per run) to
+bench/results/soak-KIND.png; ``--report FILE.json`` prints and draws a written result again.
 
     python bench/soak.py campaign --runs 1000 --workers 2
     python bench/soak.py sim-server --runs 200
+    python bench/soak.py --report bench/results/soak-campaign.json
 """
 
 from __future__ import annotations
@@ -62,13 +66,17 @@ def _children(pid: int) -> list[int]:
     return sorted(found)
 
 
+WINDOW = 100  # runs per window of the growth measure
+
+
 def _growth(series: list[float], start: int) -> float:
-    """Relative growth from the value at index ``start`` to the mean of the last tenth
-    (a mean: one sample's garbage-collection phase is no trend)."""
-    if len(series) <= start:
+    """Relative growth of the peak: the largest value over the last :data:`WINDOW`
+    samples against the largest over the window from ``start``. A peak, because a
+    process sampled between runs and one sampled during a run differ by a run's working
+    set (the two levels in the curves); a leak raises the peak."""
+    if len(series) < start + WINDOW:
         return float("nan")
-    tail = series[max(start + 1, len(series) - max(1, len(series) // 10)):]
-    return (sum(tail) / len(tail)) / series[start] - 1.0
+    return max(series[-WINDOW:]) / max(series[start:start + WINDOW]) - 1.0
 
 
 def soak_campaign(args: argparse.Namespace) -> dict:
@@ -94,7 +102,7 @@ def soak_campaign(args: argparse.Namespace) -> dict:
                 continue
         samples.append({"run": done, "t_s": round(time.monotonic() - started, 2),
                         "outcome": record.get("outcome"), "workers": workers,
-                        "temporary": len(list(tmpdir.glob("tampbt-*")))})
+                        "temporary": len(list(tmpdir.rglob("tampbt-run-*")))})
         if done % 50 == 0 or done == total:
             rss = ", ".join(f"{w['rss_mb']:.0f}" for w in workers.values())
             print(f"  {done}/{total} runs, {time.monotonic() - started:.0f} s, worker "
@@ -107,23 +115,40 @@ def soak_campaign(args: argparse.Namespace) -> dict:
     outcomes: dict[str, int] = {}
     for record in records:
         outcomes[record["outcome"]] = outcomes.get(record["outcome"], 0) + 1
-    series: dict[str, list[float]] = {}
-    for s in samples:
-        for pid, w in s["workers"].items():
-            series.setdefault(pid, []).append(w["rss_mb"])
-    fds = {pid: [s["workers"][pid]["fds"] for s in samples if pid in s["workers"]]
-           for pid in series}
-    rows = [{"worker": pid, "samples": len(values),
-             "rss_at_from_mb": round(values[min(args.start, len(values) - 1)], 1),
-             "rss_end_mb": round(values[-1], 1), "rss_max_mb": round(max(values), 1),
-             "growth": round(_growth(values, min(args.start, len(values) - 1)), 4),
-             "fds_first": fds[pid][0], "fds_max": max(fds[pid]), "fds_end": fds[pid][-1]}
-            for pid, values in series.items() if len(values) > args.start]
+    rows = _campaign_rows(samples, args.start)
     return {"kind": "campaign", "runs": args.runs, "workers": args.workers,
             "scenario": args.scenario, "from_run": args.start, "outcomes": outcomes,
             "wall_s": round(time.monotonic() - started, 1), "rows": rows,
             "max_temporary_during": max((s["temporary"] for s in samples), default=0),
             "left": left, "samples": samples}
+
+
+def _campaign_rows(samples: list[dict], start: int) -> list[dict]:
+    """Per worker: memory at and after run ``start``, its growth, descriptors."""
+    series: dict[str, list[float]] = {}
+    fds: dict[str, list[int]] = {}
+    for sample in samples:
+        for pid, w in sample["workers"].items():
+            series.setdefault(pid, []).append(w["rss_mb"])
+            fds.setdefault(pid, []).append(w["fds"])
+    return [{"worker": pid, "samples": len(values),
+             "rss_at_from_mb": round(max(values[start:start + WINDOW]), 1),
+             "rss_end_mb": round(max(values[-WINDOW:]), 1), "rss_max_mb": round(max(values), 1),
+             "growth": round(_growth(values, start), 4),
+             "fds_first": fds[pid][0], "fds_max": max(fds[pid]), "fds_end": fds[pid][-1]}
+            for pid, values in series.items() if len(values) >= start + WINDOW]
+
+
+def _server_row(samples: list[dict], start: int, before_first: float) -> dict:
+    """The server's memory at and after run ``start``, its growth, descriptors, threads."""
+    rss = [s["rss_mb"] for s in samples]
+    return {"worker": "sim-server", "samples": len(rss),
+            "rss_before_first_mb": round(before_first, 1),
+            "rss_at_from_mb": round(max(rss[start:start + WINDOW]), 1),
+            "rss_end_mb": round(max(rss[-WINDOW:]), 1), "rss_max_mb": round(max(rss), 1),
+            "growth": round(_growth(rss, start), 4), "fds_first": samples[0]["fds"],
+            "fds_max": max(s["fds"] for s in samples), "fds_end": samples[-1]["fds"],
+            "threads_first": samples[0]["threads"], "threads_end": samples[-1]["threads"]}
 
 
 def _free_port() -> int:
@@ -179,19 +204,11 @@ def soak_sim_server(args: argparse.Namespace) -> dict:
                 print(f"  {run}/{args.runs} runs, {time.monotonic() - started:.0f} s, server "
                       f"{s['rss_mb']:.0f} MiB, {s['fds']} fds, {s['threads']} threads",
                       file=sys.stderr, flush=True)
-        rss = [s["rss_mb"] for s in samples]
-        start = min(args.start, len(rss) - 1)
+        start = args.start
         outcomes: dict[str, int] = {}
         for s in samples:
             outcomes[s["outcome"]] = outcomes.get(s["outcome"], 0) + 1
-        rows = [{"worker": "sim-server", "samples": len(rss),
-                 "rss_before_first_mb": round(first["rss_mb"], 1),
-                 "rss_at_from_mb": round(rss[start], 1), "rss_end_mb": round(rss[-1], 1),
-                 "rss_max_mb": round(max(rss), 1), "growth": round(_growth(rss, start), 4),
-                 "fds_first": samples[0]["fds"], "fds_max": max(s["fds"] for s in samples),
-                 "fds_end": samples[-1]["fds"],
-                 "threads_first": samples[0]["threads"],
-                 "threads_end": samples[-1]["threads"]}]
+        rows = [_server_row(samples, start, first["rss_mb"])]
         return {"kind": "sim-server", "runs": args.runs, "scenario": args.scenario,
                 "from_run": args.start + 1, "outcomes": outcomes,
                 "wall_s": round(time.monotonic() - started, 1), "rows": rows,
@@ -237,7 +254,7 @@ def _plot(result: dict, target: Path) -> None:
 
 
 def _table(result: dict) -> str:
-    head = (f"{'process':<12} {'samples':>7} {'MiB@from':>9} {'MiB end':>8} {'MiB max':>8} "
+    head = (f"{'process':<12} {'samples':>7} {'peak@from':>9} {'peak end':>8} {'MiB max':>8} "
             f"{'growth':>7} {'fds 1st':>7} {'fds max':>7} {'fds end':>7}")
     lines = [head, "-" * len(head)]
     for row in result["rows"]:
@@ -256,17 +273,31 @@ def _table(result: dict) -> str:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("kind", choices=["campaign", "sim-server"])
+    parser.add_argument("kind", nargs="?", choices=["campaign", "sim-server"])
+    parser.add_argument("--report", type=Path, metavar="FILE.json",
+                        help="print and draw a written result again")
     parser.add_argument("--runs", type=int, help="default 1000 (campaign), 200 (sim-server)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--scenario", default="bartender")
     parser.add_argument("--from", dest="start", type=int, default=100,
                         help="the run from which growth is measured (default 100)")
     args = parser.parse_args()
+    if args.report is not None:
+        result = json.loads(args.report.read_text())
+        if result["kind"] == "campaign":
+            result["rows"] = _campaign_rows(result["samples"], result["from_run"])
+        else:
+            result["rows"] = [_server_row(result["samples"], result["from_run"] - 1,
+                                          result["rows"][0]["rss_before_first_mb"])]
+        print(_table(result))
+        _plot(result, args.report.with_suffix(".png"))
+        return
+    if args.kind is None:
+        parser.error("name the soak: campaign or sim-server (or --report FILE.json)")
     if args.runs is None:
         args.runs = 1000 if args.kind == "campaign" else 200
-    if args.start >= args.runs:
-        parser.error("--from must be below --runs")
+    if args.start + WINDOW > args.runs:
+        parser.error(f"--from must leave at least {WINDOW} runs")
     result = soak_campaign(args) if args.kind == "campaign" else soak_sim_server(args)
     print(_table(result))
     RESULTS.mkdir(exist_ok=True)
