@@ -30,6 +30,7 @@ from pathlib import Path
 from tampbt.errors import UsageError
 from tampbt.evaluation.runs import Bundle, bundle_scenario, run_job
 from tampbt.evaluation.spec import Campaign, Job
+from tampbt.interrupts import kill_group
 
 OnRecord = Callable[[dict, int, int], None]  # record, runs done, runs in all
 
@@ -149,9 +150,9 @@ def _local_runs(jobs: list[Job], bundle: Bundle | None, where: Where,
     pool down: its jobs are retried once in a fresh pool, then recorded as crashes.
 
     Ctrl-C is the campaign process's to handle (the workers ignore SIGINT): on it, or on
-    any early end, the workers are stopped (SIGTERM: the run in hand cleans up, its
-    planner included; SIGKILL after :data:`STOP_GRACE_S`) and the temporary folder they
-    work in is removed."""
+    any early end, the workers are stopped (SIGTERM: a worker kills its planners and
+    exits; SIGKILL after :data:`STOP_GRACE_S`) and the temporary folder they work in is
+    removed."""
     if where.workers <= 1 and os.environ.get("TAMPBT_CAMPAIGN_INPROCESS") == "1":
         for job in jobs:  # debugging aid: no subprocess at all
             yield run_job(job, bundle, _record_dir(record_root, job))
@@ -170,7 +171,7 @@ def _local_runs(jobs: list[Job], bundle: Bundle | None, where: Where,
                 while queue or running:
                     while queue and len(running) < max(1, where.workers) * 2 and not broken:
                         job = queue.pop(0)
-                        running[pool.submit(_worker_job, job, bundle,
+                        running[pool.submit(run_job, job, bundle,
                                             _record_dir(record_root, job))] = job
                     if not running:
                         break
@@ -203,38 +204,40 @@ STOP_GRACE_S = 2.0
 """How long a worker told to stop may take to clean up before it is killed."""
 
 
-class _Stop(BaseException):
-    """Raised in a worker by SIGTERM while it runs a job (see :func:`_worker_job`)."""
-
-
 def _worker_start(scratch: str) -> None:
     """In a new worker process: die with the campaign process (even if it is SIGKILLed);
-    leave Ctrl-C to it; end at once on SIGTERM while idle; keep temporary folders in
-    ``scratch``, which the campaign removes."""
+    leave Ctrl-C to it; on SIGTERM end at once with the planners it started; keep
+    temporary folders in ``scratch``, which the campaign removes."""
     _die_with_parent()
     tempfile.tempdir = scratch
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, _exit_now)
+    signal.signal(signal.SIGTERM, _end_worker)
 
 
-def _exit_now(_signum: int, _frame: object) -> None:
+def _end_worker(_signum: int, _frame: object) -> None:
+    """SIGTERM in a worker: kill the planners it started (each in a session of its own,
+    so nothing else ends them), then exit. Raising instead, to unwind the run, is not
+    safe: the handler may run inside a C++ library's callback (OMPL, an extension
+    module being imported), where an exception aborts the process with a traceback.
+    The run's folder is in the campaign's scratch folder, which the campaign removes."""
+    for child in _children(os.getpid()):
+        kill_group(child)  # a session leader's group: the planner and what it started
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(child, signal.SIGKILL)
     os._exit(1)
 
 
-def _raise_stop(_signum: int, _frame: object) -> None:
-    raise _Stop  # unwinds the run: its finally blocks end its planner, remove its folder
-
-
-def _worker_job(job: Job, bundle: Bundle | None, record_dir: str | None) -> dict:
-    """:func:`run_job` in a worker; SIGTERM during it ends the process once the run has
-    unwound (cleaned up)."""
-    signal.signal(signal.SIGTERM, _raise_stop)
-    try:
-        return run_job(job, bundle, record_dir)
-    except _Stop:
-        os._exit(1)
-    finally:
-        signal.signal(signal.SIGTERM, _exit_now)
+def _children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (Linux's /proc; elsewhere none)."""
+    found = []
+    for entry in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            ppid = int(entry.read_text().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+        if ppid == pid:
+            found.append(int(entry.parent.name))
+    return found
 
 
 def _stop_workers(pool: ProcessPoolExecutor) -> None:
