@@ -138,7 +138,10 @@ def test_mapping_stays_in_bounds(cs: ControlSet, values: list[float],
     conf = configuration(cs, values[:len(cs.controls)], robot, frame)
     assert -1.0 <= conf.joints[0] <= 1.0 and 0.0 <= conf.joints[1] <= 0.04
     assert conf.joints[2] == 0.0
-    for axis in range(2):
+    if not cs.moves_base(robot.name):
+        # no base DOF named: Kautham's se3Enabled is off, the base stays at Home
+        assert conf.base.position == (0.0, 0.0, 0.0)
+    for axis in range(2 if cs.moves_base(robot.name) else 0):
         assert low - 1e-9 <= conf.base.position[axis] <= low + width + 1e-9
     assert conf.base.position[2] == 0.0  # no Home: a fixed axis stays at Home's 0
     assert sum(q * q for q in conf.base.quaternion) == pytest.approx(1.0)

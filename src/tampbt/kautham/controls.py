@@ -16,7 +16,8 @@ DOF names are ``ROBOT/DOF``: ``X``, ``Y``, ``Z`` (base position), ``X1``, ``X2``
     parameter = offset + sum_k eigValue_k * value_k * (control_k - 0.5)
 
 with offset 0.5 for a DOF the ``<Offset>`` does not list, clipped to [0, 1]. A joint's
-parameter scales to its limits (:mod:`tampbt.kautham.dofs`); X, Y, Z scale to the
+parameter scales to its limits (:mod:`tampbt.kautham.dofs`); a file that names no base DOF
+of a robot leaves its base at Home (Kautham's ``se3Enabled``); else X, Y, Z scale to the
 problem's ``<Limits>`` taken into the Home frame (equal min and max: that axis stays at
 Home), (X1, X2, X3) give a quaternion by Kuffner's uniform parametrisation
 (:func:`kuffner_quaternion`), and the base pose is Home composed with that pose. As every
@@ -97,6 +98,13 @@ class ControlSet:
         """The DOFs of ``robot`` some control drives (a nonzero coefficient)."""
         return frozenset(d.dof for c in self.controls for d in c.dofs
                          if d.robot == robot and c.eig_value * d.value != 0.0)
+
+    def moves_base(self, robot: str) -> bool:
+        """Whether the file names a base DOF (X, Y, Z, X1, X2, X3) of ``robot``, as an
+        offset or in a control: Kautham's ``se3Enabled``. Without one the base is fixed
+        at its Home (an arm bolted to a table), whatever the offsets' defaults."""
+        return any(d.robot == robot and d.dof in BASE_DOFS
+                   for d in (*self.offsets, *(d for c in self.controls for d in c.dofs)))
 
     def parameter(self, robot: str, dof: str, controls: Sequence[float]) -> float:
         """The DOF's normalised parameter for ``controls`` (one per control), in [0, 1]."""
@@ -250,8 +258,10 @@ def configuration(cs: ControlSet, controls: Sequence[float], robot: RobotDofs,
     """The configuration of ``robot`` that the control values ``controls`` of ``cs``
     give. ``robot_name`` is the name the control file uses (default: the URDF's)."""
     name = robot_name or robot.name
-    base_params = [cs.parameter(name, d, controls) for d in BASE_DOFS]
     joints = tuple(j.value(cs.parameter(name, j.link, controls)) for j in robot.joints)
+    if not cs.moves_base(name):
+        return KauthamConf(base.home, joints)
+    base_params = [cs.parameter(name, d, controls) for d in BASE_DOFS]
     return KauthamConf(base.pose(base_params), joints)
 
 

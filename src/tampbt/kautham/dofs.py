@@ -28,6 +28,9 @@ class JointDof:
     lower: float
     upper: float
     line: int
+    mimic: tuple[str, float, float] | None = None
+    """The URDF's ``<mimic joint= multiplier= offset=>``: the joint this one follows,
+    ``value = multiplier * leader + offset`` (offset in metres for a prismatic joint)."""
 
     @property
     def movable(self) -> bool:
@@ -108,6 +111,12 @@ def read_robot_dofs(path: Path, scale: float = 1.0) -> RobotDofs:
                 upper = attr_float(limit, "upper", path, 0.0)
             if kind == "prismatic":
                 lower, upper = lower * scale, upper * scale
+        mimic = None
+        node = next((c for c in joint.children if c.tag == "mimic"), None)
+        if node is not None and node.attrib.get("joint"):
+            offset = attr_float(node, "offset", path, 0.0)
+            mimic = (node.attrib["joint"], attr_float(node, "multiplier", path, 1.0),
+                     offset * scale if kind == "prismatic" else offset)
         dofs.append(JointDof(link_name, joint.attrib.get("name", ""), kind, lower, upper,
-                             joint.line))
+                             joint.line, mimic))
     return RobotDofs(name, path, str(base.attrib.get("name", "")), tuple(dofs))

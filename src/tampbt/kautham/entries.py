@@ -21,7 +21,7 @@ def configure_entries(imp: Importer, task: PlanningTask, robot: RobotMapping,
     its configurations); returns the configured Picks and Places with their whole
     configurations, for the checks in the scene."""
     cfg, report = imp.loaded.config, imp.report
-    robot_pddl = cfg.robots[0].name.lower()
+    robot_pddl = imp.robot_pddl(task)
     for at in (a for a in task.init if a.predicate == "at" and a.args[:1] == (robot_pddl,)):
         regions.base.setdefault(at.args[1], []).append(robot.home[:2])
     grasp_qs: list[GraspConf] = []

@@ -163,6 +163,42 @@ class Importer:
         return self.loaded.conf(robot.control_file, robot.controls, robot.line,
                                 "the initial robot controls")
 
+    def robot_pddl(self, task: PlanningTask) -> str:
+        """The PDDL object the robot stands for: the ``robot=`` of the action entries (the
+        objects the configured ground actions name), else ``<Initial><Robot name=>``.
+        InputError when the entries name several, or one the PDDL problem lacks, or when an
+        entry's ``<Rob>`` is not a robot of the Kautham problem."""
+        cfg, problem = self.loaded.config, self.loaded.problem
+        robots = [r.model for r in problem.robots]
+        for entry in cfg.actions:
+            if entry.rob is not None and not 0 <= entry.rob < len(robots):
+                listed = ", ".join(f"{i} = {Path(m).stem}" for i, m in enumerate(robots))
+                raise InputError(f"<Rob> {entry.rob}: the Kautham problem "
+                                 f"{problem.file.name} has {len(robots)} robot(s): {listed}",
+                                 file=cfg.file, line=entry.line,
+                                 hint="<Rob> is the robot's index in the problem file, from 0")
+        named: dict[str, int] = {}
+        for e in cfg.actions:
+            if "robot" in dict(e.roles):
+                named.setdefault(e.role("robot"), e.line)
+        if len(named) > 1:
+            raise InputError(f"the entries name several robots ({', '.join(sorted(named))}); "
+                             "tampbt imports one robot per configuration", file=cfg.file,
+                             line=sorted(named.values())[1])
+        if named:
+            name, line = next(iter(named.items()))
+        elif cfg.robots:
+            name, line = cfg.robots[0].name.lower(), cfg.robots[0].line
+        else:
+            raise InputError("no robot named: neither an entry's robot= nor <Initial><Robot>",
+                             file=cfg.file, line=1)
+        if name not in task.objects_of_type("robot"):
+            have = task.objects_of_type("robot") or ("none",)
+            raise InputError(f"robot {name!r} is not a robot of the PDDL problem (its robots: "
+                             f"{', '.join(have)})", file=cfg.file, line=line,
+                             hint="robot= names the PDDL object the Kautham robot stands for")
+        return name
+
     def base_of(self, conf: KauthamConf) -> tuple[float, float, float]:
         """The planar base (x, y in metres, yaw) of a configuration."""
         p = conf.base.position

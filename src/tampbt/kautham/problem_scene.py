@@ -21,19 +21,25 @@ from tampbt.kautham.writing import body_name, fmt, metres_per_unit, values
 def import_kautham_problem(problem: Path, out_dir: Path, *, search: Sequence[Path] = (),
                            unit: float | None = None) -> Path:
     """Import the scene of the Kautham problem file ``problem`` alone (no task) into
-    ``out_dir``: the robot at its first query's init (its Home without a query or control
-    file), every obstacle at its query's init (or Home) as a static obstacle. Returns the
-    ``scene.xml`` written; nothing is written unless the whole import succeeds."""
+    ``out_dir``: every robot at its first query's init (its Home without a query or
+    control file; the first is the scene's planned robot, the others stand as obstacles),
+    every obstacle at its query's init (or Home) as a static obstacle. A robot whose
+    control file names no base DOF is fixed at its Home. Returns the ``scene.xml``
+    written; nothing is written unless the whole import succeeds."""
     kproblem = read_problem(Path(problem))
     resolver = Resolver(tuple(search))
-    body = kproblem.robots[0]
-    robot_src = resolver.resolve(body.model, kproblem.file, body.line, "robot model",
-                                 models=True)
-    robot = read_robot_dofs(robot_src, body.scale)
-    name = body.kautham_name or robot.name
-    scale = unit if unit is not None else metres_per_unit(body)
+    robots: list[_ProblemRobot] = []
+    for body in kproblem.robots:
+        src = resolver.resolve(body.model, kproblem.file, body.line, "robot model",
+                               models=True)
+        dofs = read_robot_dofs(src, body.scale)
+        name = body.kautham_name or dofs.name
+        taken = {r.name for r in robots}
+        robots.append(_ProblemRobot(body.line, src, body.scale, dofs, name,
+                                    f"{name}_{body.line}" if name in taken else name))
+    scale = unit if unit is not None else metres_per_unit(kproblem.robots[0])
     query = kproblem.queries[0] if kproblem.queries else None
-    base, joints = _robot_start(kproblem, resolver, query, robot, name)
+    starts = _robot_starts(kproblem, resolver, query, robots)
     obstacle_names: list[str] = []
     sources: list[Path] = []
     for obstacle in kproblem.obstacles:
@@ -51,7 +57,8 @@ def import_kautham_problem(problem: Path, out_dir: Path, *, search: Sequence[Pat
             f"<!-- Imported by tampbt from the Kautham problem {kproblem.file.name} "
             f"alone (no task); lengths x {fmt(scale)} (metres). -->",
             f"<scene name={quoteattr(kproblem.file.stem)}>"])
-        scene.robot(robot_src, body.scale, robot, name, base, joints)
+        for robot, (base, joints, fixed) in zip(robots, starts, strict=True):
+            scene.robot(robot, base, joints, fixed)
         for i, (obstacle, oname, path) in enumerate(zip(kproblem.obstacles, obstacle_names,
                                                         sources, strict=True)):
             pose = obstacle_poses.get(i)
@@ -64,21 +71,40 @@ def import_kautham_problem(problem: Path, out_dir: Path, *, search: Sequence[Pat
     return out_dir / "scene.xml"
 
 
-def _robot_start(kproblem: KauthamProblem, resolver: Resolver, query: KauthamQuery | None,
-                 robot: RobotDofs, name: str) -> tuple[Pose, tuple[float, ...]]:
-    """The robot's base pose and joint values: at the query's init when the problem has a
-    robot control file, else its Home (joints at 0, within their limits)."""
-    body = kproblem.robots[0]
-    base = body.home.pose() if body.home else Pose()
-    joints = tuple(min(max(0.0, j.lower), j.upper) for j in robot.joints)
-    if query is not None and kproblem.robot_controls:
-        cs = read_control_set(resolver.resolve(kproblem.robot_controls, kproblem.file,
-                                               kproblem.controls_line, "control file"))
-        cs.check({name: robot})
-        conf = configuration(cs, query.robot_values(cs.names, "init", kproblem.file), robot,
-                             body.base_frame(), name)
-        base, joints = conf.base, conf.joints
-    return base, joints
+@dataclass(frozen=True)
+class _ProblemRobot:
+    """One ``<Robot>`` of the problem: its model and the names it goes by."""
+
+    line: int
+    src: Path  # its URDF
+    body_scale: float
+    dofs: RobotDofs
+    kautham_name: str  # what control files call it
+    name: str  # the scene's name (the Kautham name, made unique)
+
+
+def _robot_starts(kproblem: KauthamProblem, resolver: Resolver, query: KauthamQuery | None,
+                  robots: list[_ProblemRobot]
+                  ) -> list[tuple[Pose, tuple[float, ...], bool]]:
+    """Each robot's base pose, joint values and whether its base is fixed: at the query's
+    init when the problem has a robot control file, else at Home (joints at 0, within
+    their limits; the base fixed)."""
+    bodies = kproblem.robots
+    starts = []
+    for body, robot in zip(bodies, robots, strict=True):
+        base = body.home.pose() if body.home else Pose()
+        joints = tuple(min(max(0.0, j.lower), j.upper) for j in robot.dofs.joints)
+        starts.append((base, joints, True))
+    if query is None or not kproblem.robot_controls:
+        return starts
+    cs = read_control_set(resolver.resolve(kproblem.robot_controls, kproblem.file,
+                                           kproblem.controls_line, "control file"))
+    cs.check({r.kautham_name: r.dofs for r in robots})
+    values = query.robot_values(cs.names, "init", kproblem.file)
+    for i, (body, robot) in enumerate(zip(bodies, robots, strict=True)):
+        conf = configuration(cs, values, robot.dofs, body.base_frame(), robot.kautham_name)
+        starts[i] = (conf.base, conf.joints, not cs.moves_base(robot.kautham_name))
+    return starts
 
 
 def _obstacle_starts(kproblem: KauthamProblem, resolver: Resolver,
@@ -107,28 +133,33 @@ class _SceneLines:
     lines: list[str]
     points: list[tuple[float, float]] = field(default_factory=list)  # the camera frames
 
-    def robot(self, src: Path, body_scale: float, robot: RobotDofs, name: str, base: Pose,
-              joints: tuple[float, ...]) -> None:
-        """The ``<robot>``: its movable joints at ``joints``, on a planar mobile base at
-        ``base`` (the scene's mobile base places it)."""
+    def robot(self, robot: _ProblemRobot, base: Pose, joints: tuple[float, ...],
+              fixed: bool) -> None:
+        """The ``<robot>`` with its movable joints at ``joints``: fixed at ``base`` (in
+        Kautham units) when its base does not move and it has joints to plan, else on a
+        planar mobile base at ``base``'s x, y and heading, its URDF base carrying the
+        rest of the pose (height, tilt) relative to the base frame."""
         scale, work = self.scale, self.work
-        urdf = convert_urdf(src, work / "models", scale=scale * body_scale,
+        urdf = convert_urdf(robot.src, work / "models", scale=scale * robot.body_scale,
                             search=self.search, static=False).urdf
-        movable = [(j, v) for j, v in zip(robot.joints, joints, strict=True) if j.movable]
-        x, y = base.position[0] * scale, base.position[1] * scale
+        movable = [(j, v) for j, v in zip(robot.dofs.joints, joints, strict=True)
+                   if j.movable]
+        pose = Pose.of([v * scale for v in base.position], base.quaternion)
+        x, y, yaw = pose.position[0], pose.position[1], pose.yaw()
+        mount = pose if fixed and movable else Pose.planar(x, y, yaw).inverse() @ pose
         lines = self.lines
-        lines.append(f"  <robot name={quoteattr(name)} "
+        lines.append(f"  <robot name={quoteattr(robot.name)} "
                      f"urdf={quoteattr(str(urdf.relative_to(work)))} "
-                     f"xyz=\"0 0 {fmt(base.position[2] * scale)}\" "
-                     f"end_effector={quoteattr(robot.base_link)}>")
+                     f"xyz=\"{values(mount.position)}\" quat=\"{values(mount.quaternion)}\" "
+                     f"end_effector={quoteattr(robot.dofs.base_link)}>")
         if movable:
             lines.append(f"    <joints names={quoteattr(' '.join(j.joint for j, _ in movable))}/>")
             lines.append("    <home values=\"" + values(
                 [v * (scale if j.kind == "prismatic" else 1.0) for j, v in movable]) + "\"/>")
-        # a planar base at the configuration: the scene's mobile base places the robot
-        lines.append(f"    <mobile_base x=\"{fmt(x - 1)} {fmt(x + 1)}\" "
-                     f"y=\"{fmt(y - 1)} {fmt(y + 1)}\" yaw=\"-3.14159265 3.14159265\" "
-                     f"home=\"{values((x, y, base.yaw()))}\"/>")
+        if not (fixed and movable):
+            lines.append(f"    <mobile_base x=\"{fmt(x - 1)} {fmt(x + 1)}\" "
+                         f"y=\"{fmt(y - 1)} {fmt(y + 1)}\" yaw=\"-3.14159265 3.14159265\" "
+                         f"home=\"{values((x, y, yaw))}\"/>")
         lines.append("  </robot>")
         self.points.append((x, y))
 

@@ -18,7 +18,7 @@ def write_tamp_xml(imp: Importer, out: Path, task: PlanningTask, placed: Sequenc
     """Write ``out/domain.pddl``, ``out/problem.pddl`` and ``out/tamp.xml``
     (``region_names``: PDDL location -> scene region, base region or None)."""
     cfg, report = imp.loaded.config, imp.report
-    robot_pddl = cfg.robots[0].name.lower()
+    robot_pddl = imp.robot_pddl(task)
     (out / "domain.pddl").write_text(task.domain_text, encoding="utf-8")
     (out / "problem.pddl").write_text(task.problem_text, encoding="utf-8")
     t = ['<?xml version="1.0"?>',

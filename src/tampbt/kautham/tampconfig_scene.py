@@ -10,6 +10,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 from tampbt.geometry.pose import Pose
+from tampbt.kautham.dofs import JointDof
 from tampbt.kautham.import_state import GraspConf, Importer, Placed, Regions
 from tampbt.kautham.robot_mapping import RobotMapping
 from tampbt.kautham.scene_checks import measure, settle
@@ -72,7 +73,10 @@ def _robot_lines(imp: Importer, out: Path, robot: RobotMapping, robot_urdf: Path
     """The ``<robot>`` element; a tool frame added to ``robot_urdf`` (and the grasps turned
     alike) when the end effector's z axis does not point to the fingers."""
     unit, arm, grip, end_effector = robot.unit, robot.arm, robot.grip, robot.end_effector
-    tcp = _approach_tcp(robot_urdf, end_effector, [j.link for j in grip]) if grip else None
+    leaders = {j.joint for j in grip}
+    fingers = [j.link for j in grip] + [j.link for j in imp.loaded.robot.joints
+                                        if j.mimic is not None and j.mimic[0] in leaders]
+    tcp = _approach_tcp(robot_urdf, end_effector, fingers) if grip else None
     if tcp is not None:
         # tampbt approaches along the end effector's z axis: a fixed frame turned so that
         # its z points to the fingers is added to the converted URDF, and planned instead
@@ -90,26 +94,31 @@ def _robot_lines(imp: Importer, out: Path, robot: RobotMapping, robot_urdf: Path
         for p in placed:
             p.grasps = [(name, g @ tcp) for name, g in p.grasps]
         end_effector = TOOL_LINK
+    mount = robot.mount if robot.mount is not None else Pose.of((0.0, 0.0, robot.z))
     lines = [f"  <robot name={quoteattr(imp.loaded.robot_name)} "
-             f"urdf={quoteattr(str(robot_urdf.relative_to(out)))} xyz=\"0 0 {fmt(robot.z)}\" "
+             f"urdf={quoteattr(str(robot_urdf.relative_to(out)))} "
+             f"xyz=\"{values(mount.position)}\" quat=\"{values(mount.quaternion)}\" "
              f"end_effector={quoteattr(end_effector)}>"]
     if arm:
         lines.append(f"    <joints names={quoteattr(' '.join(j.joint for j in arm))}/>")
         lines.append(f"    <home values=\"{values(robot.arm_values(robot.confs[0]))}\"/>")
-    lines.append(f"    <mobile_base x=\"{fmt(robot.x[0])} {fmt(robot.x[1])}\" "
-                 f"y=\"{fmt(robot.y[0])} {fmt(robot.y[1])}\" "
-                 f"yaw=\"{fmt(robot.yaw[0])} {fmt(robot.yaw[1])}\" "
-                 f"home=\"{values(robot.home)}\"/>")
+    if not robot.fixed:
+        lines.append(f"    <mobile_base x=\"{fmt(robot.x[0])} {fmt(robot.x[1])}\" "
+                     f"y=\"{fmt(robot.y[0])} {fmt(robot.y[1])}\" "
+                     f"yaw=\"{fmt(robot.yaw[0])} {fmt(robot.yaw[1])}\" "
+                     f"home=\"{values(robot.home)}\"/>")
     if robot.base_only:
         lines.append('    <gripper type="attach" reach="{reach}" lift="0.01"/>')
     else:
-        # open = the joints' upper limit: a configured half-open gripper (the warehouse's
-        # controls at 0.5) does not fit round the can
-        open_values = [j.upper * (unit if j.kind == "prismatic" else 1.0) for j in grip]
+        # open and closed = the leaders' limits, open the end where the fingers are
+        # farther apart (a configured half-open gripper, the warehouse's controls at 0.5,
+        # does not fit round the can)
         if grip:
+            followers = [j for j in imp.loaded.robot.joints if j.mimic is not None]
+            open_values, closed_values = _gripper_ends(robot_urdf, grip, followers, unit)
             lines.append(f"    <gripper joints={quoteattr(' '.join(j.joint for j in grip))} "
                          f"open=\"{values(open_values)}\" "
-                         f"closed=\"{values([j.lower * unit for j in grip])}\"/>")
+                         f"closed=\"{values(closed_values)}\"/>")
     lines.append("  </robot>")
     return lines
 
@@ -221,6 +230,50 @@ def _box(points: Sequence[Sequence[float]], margin: float, dims: int) -> tuple[
     centre = [(a + b) / 2 for a, b in zip(lows, highs, strict=True)]
     size = [b - a for a, b in zip(lows, highs, strict=True)]
     return centre, size
+
+
+def _gripper_ends(urdf: Path, grip: Sequence[JointDof], followers: Sequence[JointDof],
+                  unit: float) -> tuple[list[float], list[float]]:
+    """The gripper joints' (open, closed) values: their two limits, open the one where the
+    finger links (the gripper joints' children and those of the joints that mimic them,
+    moved as their ``<mimic>`` says) are spread wider. Values in metres and radians."""
+    from tampbt.geometry.bullet import connect, pybullet, quiet_fds
+
+    def scaled(j: JointDof, v: float) -> float:
+        return v * unit if j.kind == "prismatic" else v
+
+    lower = [scaled(j, j.lower) for j in grip]
+    upper = [scaled(j, j.upper) for j in grip]
+    names = {j.joint for j in grip}
+    linked = [f for f in followers if f.mimic is not None and f.mimic[0] in names]
+    p = pybullet()
+    client = connect()
+    try:
+        with quiet_fds():
+            body = p.loadURDF(str(urdf), useFixedBase=True, physicsClientId=client)
+        index = {p.getJointInfo(body, i, physicsClientId=client)[1].decode(): i
+                 for i in range(p.getNumJoints(body, physicsClientId=client))}
+
+        def spread(leaders: list[float]) -> float:
+            value = {j.joint: v for j, v in zip(grip, leaders, strict=True)}
+            for f in linked:
+                assert f.mimic is not None
+                leader, multiplier, offset = f.mimic
+                value[f.joint] = multiplier * value[leader] + scaled(f, offset)
+            for name, v in value.items():
+                if name in index:
+                    p.resetJointState(body, index[name], v, physicsClientId=client)
+            centres = []
+            for name in value:
+                if name in index:
+                    low, high = p.getAABB(body, index[name], physicsClientId=client)
+                    centres.append([(a + b) / 2 for a, b in zip(low, high, strict=True)])
+            return max((math.dist(a, b) for a in centres for b in centres), default=0.0)
+
+        wider_at_upper = spread(upper) >= spread(lower)
+    finally:
+        p.disconnect(physicsClientId=client)
+    return (upper, lower) if wider_at_upper else (lower, upper)
 
 
 def _approach_tcp(urdf: Path, end_effector: str, fingers: Sequence[str]) -> Pose | None:
