@@ -127,15 +127,17 @@ PDDL_DOMAIN = """(define (domain arm)
 
 
 def _tampconfig(tmp: Path, *, entry_robot: str = "ARM", rob: int = 0,
-                pddl_robot: str = "arm") -> Path:
+                pddl_robot: str = "arm", extra: str = "", domain: str = PDDL_DOMAIN,
+                goal: str = "(in box b)") -> Path:
     """A ktmpb configuration over :func:`_world`: pick the box by IK (a top grasp) and
     place it in a pose region. ``<Initial><Robot name=>`` is ``KAUTHAM_ARM``, not the PDDL
     object: the entries' ``robot=`` says which PDDL object the robot is."""
     _world(tmp)
-    (tmp / "domain.pddl").write_text(PDDL_DOMAIN)
+    (tmp / "domain.pddl").write_text(domain)
     (tmp / "problem.pddl").write_text(
         f"(define (problem p) (:domain arm) (:objects {pddl_robot} - robot box - obstacle "
-        "a b - location) (:init (handEmpty) (in box a)) (:goal (in box b)))")
+        f"a b - location) (:init (handEmpty) (in box a) {'(armat arm work)' if 'armat' in domain else ''})"
+        f" (:goal {goal}))")
     config = tmp / "tampconfig.xml"
     config.write_text(f"""<?xml version="1.0"?>
 <Config>
@@ -155,7 +157,7 @@ def _tampconfig(tmp: Path, *, entry_robot: str = "ARM", rob: int = 0,
     <Place robot="{entry_robot}" object="BOX" region="B">
       <Rob>{rob}</Rob><Obj>box</Obj><Cont>arm.cntr</Cont>
       <Poseregion>0.15 0.2 0.1 0.15 0.06 0 0 1 0</Poseregion>
-    </Place>
+    </Place>{extra}
   </Actions>
 </Config>
 """)
@@ -235,3 +237,83 @@ def test_a_rob_index_the_problem_lacks(tmp_path: Path) -> None:
         import_kautham(config, tmp_path / "out")
     assert "<Rob> 1: the Kautham problem problem.xml has 1 robot(s): 0 = arm" in str(err.value)
     assert err.value.line == _line_of(config, "<Pick")
+
+
+RETRACT_DOMAIN = PDDL_DOMAIN.replace("(:types robot obstacle location)", """(:types robot obstacle location armpose)
+  (:constants work rest - armpose)""").replace(
+    "(in ?o - obstacle ?l - location))", "(in ?o - obstacle ?l - location) (armat ?r - robot ?p - armpose))"
+).rstrip()[:-1] + """
+  (:action retractarm :parameters (?r - robot ?from - armpose ?to - armpose)
+    :precondition (and (handEmpty) (armat ?r ?from))
+    :effect (and (armat ?r ?to) (not (armat ?r ?from)))))
+"""
+
+RETRACT = """
+    <Retractarm robot="ARM" pose_from="WORK" pose_to="REST">
+      <Rob>0</Rob><Cont>arm.cntr</Cont>
+      <InitControls>0.5 0.5 0</InitControls><GoalControls>0.75 0.25 0</GoalControls>
+      <Note>ktmpb's module may read more</Note>
+    </Retractarm>"""
+
+
+def test_an_action_of_ktmpbs_own_becomes_a_configured_kind(tmp_path: Path) -> None:
+    config = _tampconfig(tmp_path, extra=RETRACT, domain=RETRACT_DOMAIN,
+                         goal="(and (in box b) (armat arm rest))")
+    result = import_kautham(config, tmp_path / "out")
+    tamp = result.tamp.read_text()
+    assert '<kind name="retractarm" roles="robot pose_from pose_to">' in tamp
+    assert '<retractarm name="retractarm" robot="?r" pose_from="?from" pose_to="?to"/>' in tamp
+    # only its configured groundings may be planned: from work to rest (GoalControls: j1
+    # at 0.75 of [-3, 3], j2 at 0.25 of [-2, 2]) and back (InitControls)
+    assert '<configurations only="retractarm">' in tamp
+    assert '<configured action="(retractarm arm work rest)" configuration="1.5 -1"/>' in tamp
+    assert '<configured action="(retractarm arm rest work)" configuration="0 0"/>' in tamp
+    report = (tmp_path / "out" / "import-report.md").read_text()
+    assert "<Note> of <Retractarm" in report and "not used" in report
+
+
+def test_an_action_whose_meaning_cannot_be_derived(tmp_path: Path) -> None:
+    dummy = """
+    <Retractarm robot="ARM" pose_from="WORK" pose_to="REST"><Rob>0</Rob><DummyTag>1</DummyTag>
+    </Retractarm>"""
+    config = _tampconfig(tmp_path, extra=dummy, domain=RETRACT_DOMAIN)
+    with pytest.raises(InputError) as err:
+        import_kautham(config, tmp_path / "out")
+    assert "tampbt cannot tell what this action does: it has no <Cont> and <GoalControls>" \
+        in str(err.value)
+    assert err.value.line == _line_of(config, "<Retractarm")
+    assert "joints, pose, offset, gripper, drive and wait (docs/kinds.md)" in (err.value.hint
+                                                                              or "")
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_action_the_domain_lacks(tmp_path: Path) -> None:
+    config = _tampconfig(tmp_path, extra=RETRACT)
+    with pytest.raises(InputError) as err:
+        import_kautham(config, tmp_path / "out")
+    assert "the PDDL domain has no action 'retractarm'" in str(err.value)
+    assert "the domain's actions: pick, place" in (err.value.hint or "")
+
+
+def test_only_named_schemas_round_trip(tmp_path: Path) -> None:
+    """``<configurations only="retractarm">`` reads as a schema list (only=true/false
+    stay booleans) and is written back as read."""
+    from tampbt.tamp.config import parse_config, read_config
+    from tampbt.tamp.config_writer import config_xml
+
+    config = _tampconfig(tmp_path, extra=RETRACT, domain=RETRACT_DOMAIN,
+                         goal="(and (in box b) (armat arm rest))")
+    result = import_kautham(config, tmp_path / "out")
+    read = read_config(result.tamp)
+    assert read.configurations is not None
+    assert read.configurations.only is False
+    assert read.configurations.only_actions == ("retractarm",)
+    assert read.configurations.restricted_schemas(("pick", "place", "retractarm")) == [
+        "retractarm"]
+    out = tmp_path / "out"
+    text = config_xml(read, domain=out / "domain.pddl", problem=out / "problem.pddl",
+                      scene=out / "scene.xml", relative_to=out)
+    again = parse_config(text, str(out / "again.xml"), out)
+    assert again.configurations is not None
+    assert again.configurations.only_actions == ("retractarm",)
+    assert set(again.configurations.actions) == set(read.configurations.actions)

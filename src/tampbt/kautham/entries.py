@@ -6,10 +6,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
+from tampbt.errors import InputError
 from tampbt.kautham.controls import KauthamConf
 from tampbt.kautham.ik_entries import ik_entry
 from tampbt.kautham.import_state import Configured, GraspConf, Importer, Placed, Regions
 from tampbt.kautham.robot_mapping import RobotMapping
+from tampbt.kautham.tampconfig import ActionEntry
 from tampbt.task.problem import PlanningTask
 
 
@@ -41,6 +43,9 @@ def configure_entries(imp: Importer, task: PlanningTask, robot: RobotMapping,
                 imp.configured.append(Configured(action, base=imp.base_of(conf),
                                                  source=f"line {entry.line}"))
             continue
+        if entry.custom:
+            _custom_entry(imp, task, robot, entry, c)
+            continue
         region, obj_name = entry.role("region"), entry.role("object")
         action = f"({entry.kind.lower()} {robot_pddl} {obj_name} {region})"
         grasp = c.get("grasp0")
@@ -70,3 +75,51 @@ def configure_entries(imp: Importer, task: PlanningTask, robot: RobotMapping,
         arm_q = robot.arm_values(grasp) if not robot.base_only else ()
         grasp_qs.append((entry, configured, (*base, *arm_q)))
     return grasp_qs
+
+
+def _custom_entry(imp: Importer, task: PlanningTask, robot: RobotMapping, entry: ActionEntry,
+                  confs: Mapping[str, KauthamConf]) -> None:
+    """An action of ktmpb's own (``<Retractarm>``, ``<Approach_section>``): its tag names
+    the PDDL action, its attributes the arguments in order; like ktmpb's modules for them
+    it moves the robot from ``<InitControls>`` to ``<GoalControls>`` (in ``<Cont>``), and
+    back the other way for the ground action with the last two arguments swapped. It
+    becomes a kind of tamp.xml whose groundings are configured (the others forbidden)."""
+    cfg, report = imp.loaded.config, imp.report
+    name, args = entry.key()
+    where = f"<{entry.kind} {' '.join(f'{r}={v!r}' for r, v in entry.roles)}>"
+    if name not in task.action_names:
+        raise InputError(f"{where}: the PDDL domain has no action {name!r}", file=cfg.file,
+                         line=entry.line, hint="a ktmpb action's tag is its PDDL action's "
+                         f"name; the domain's actions: {', '.join(task.action_names)}")
+    params = task.action_parameters(name)
+    if len(params) != len(args):
+        raise InputError(f"{where}: {len(args)} argument(s), but the PDDL action {name} has "
+                         f"{len(params)} ({' '.join(v for v, _ in params)})", file=cfg.file,
+                         line=entry.line, hint="one attribute per parameter, in order")
+    goal, init = confs.get("goal"), confs.get("init")
+    if goal is None:
+        raise InputError(
+            f"{where}: tampbt cannot tell what this action does: it has no <Cont> and "
+            "<GoalControls> (the configuration the robot ends in)", file=cfg.file,
+            line=entry.line, hint="give <Cont> and <GoalControls> (with <InitControls>, it "
+            "also runs the other way), as ktmpb's APPROACH_SECTION and RETRACTARM read them; "
+            "or write it in tamp.xml as a kind of your own from the primitives joints, pose, "
+            "offset, gripper, drive and wait (docs/kinds.md)")
+    reverse = (name, (args[0], args[2], args[1])) if init is not None and len(args) == 3 \
+        else None
+    for (schema, arguments), conf in (((name, args), goal), (reverse, init)):
+        if schema is None or conf is None:
+            continue
+        imp.configured.append(Configured(
+            f"({schema} {' '.join(arguments)})",
+            base=None if robot.fixed else imp.base_of(conf),
+            configuration=robot.arm_values(conf) if robot.arm else None,
+            source=f"line {entry.line}"))
+    imp.custom_kinds.setdefault(name, (tuple(r for r, _ in entry.roles),
+                                       tuple(v for v, _ in params), entry.line))
+    report.map(f"{cfg.file.name}:{entry.line}: {where} -> kind {name!r}: the robot to its "
+               "<GoalControls>" + (" (and back to <InitControls> in reverse)" if reverse
+                                  else ""))
+    for tag, line in entry.unused:
+        report.drop(f"{cfg.file.name}:{line}: <{tag}> of {where} not used (read by ktmpb's "
+                    f"own {entry.kind.upper()} module)")

@@ -72,6 +72,9 @@ class Importer:
         self.report = ImportReport(loaded.config.file, loaded.problem.file)
         self.report.units = self.unit
         self.configured: list[Configured] = []
+        # ktmpb's own actions: PDDL action name -> (the entry's roles, the schema's
+        # parameters, the entry's line), for tamp.xml's <kinds> and <actions>
+        self.custom_kinds: dict[str, tuple[tuple[str, ...], tuple[str, ...], int]] = {}
 
     # -- PDDL ----------------------------------------------------------------------------
     def task(self) -> tuple[PlanningTask, Path, Path]:

@@ -42,8 +42,16 @@ def write_tamp_xml(imp: Importer, out: Path, task: PlanningTask, placed: Sequenc
             continue
         t.append(f"    <predicate name={quoteattr(predicate)} test=\"{test}\"/>")
         report.map(f"predicate {predicate!r} -> {test}")
-    t += ["  </predicates>", "  <actions>"]
+    t.append("  </predicates>")
+    t += _kinds_lines(imp)
+    t.append("  <actions>")
     for name in task.action_names:
+        if name in imp.custom_kinds:
+            roles, variables, _ = imp.custom_kinds[name]
+            attrs_text = " ".join(f"{r}=\"{v}\"" for r, v in zip(roles, variables,
+                                                                  strict=True))
+            t.append(f"    <{name} name={quoteattr(name)} {attrs_text}/>")
+            continue
         roles = action_roles(name, task.action_parameters(name))
         if roles is None:
             report.drop(f"action {name!r}: not a pick, place or move")
@@ -51,12 +59,12 @@ def write_tamp_xml(imp: Importer, out: Path, task: PlanningTask, placed: Sequenc
         kind, mapping = roles
         attrs_text = " ".join(f"{role}=\"{var}\"" for role, var in mapping)
         t.append(f"    <{kind} name={quoteattr(name)} {attrs_text}/>")
-    ik_entries = [e for e in cfg.actions if e.kind != "Move" and not e.grasps]
-    only = "false" if ik_entries else "true"
+    ik_entries = [e for e in cfg.actions if e.kind in ("Pick", "Place") and not e.grasps]
+    only = " ".join(imp.custom_kinds) or "false" if ik_entries else "true"
     if ik_entries:
         report.drop(f"<configurations only=\"true\">: {len(ik_entries)} Pick/Place entr"
                     f"{'y is' if len(ik_entries) == 1 else 'ies are'} planned by IK, so task "
-                    "planning may use every grounding (only=\"false\")")
+                    f"planning may use every grounding (only=\"{only}\")")
     t += ["  </actions>", f'  <configurations only="{only}">']
     seen: set[str] = set()
     for item in imp.configured:
@@ -75,6 +83,23 @@ def write_tamp_xml(imp: Importer, out: Path, task: PlanningTask, placed: Sequenc
         report.map(f"{item.action}: configured from {cfg.file.name} {item.source}")
     t += ["  </configurations>", "</tamp>"]
     (out / "tamp.xml").write_text("\n".join(t) + "\n", encoding="utf-8")
+
+
+def _kinds_lines(imp: Importer) -> list[str]:
+    """The ``<kinds>`` of ktmpb's own actions: kinds whose groundings are all configured
+    (their primitive is never planned: ``only="..."`` forbids the unconfigured ones)."""
+    if not imp.custom_kinds:
+        return []
+    file = imp.loaded.config.file.name
+    t = ["  <kinds>"]
+    for name, (roles, _, line) in imp.custom_kinds.items():
+        t.append(f"    <!-- {file} line {line}: ktmpb's own action; its configured "
+                 "groundings below -->")
+        t.append(f"    <kind name={quoteattr(name)} roles={quoteattr(' '.join(roles))}>")
+        t.append('      <joints values="home"/>' if imp.loaded.robot.joints
+                 else '      <wait seconds="0.1"/>')
+        t.append("    </kind>")
+    return [*t, "  </kinds>"]
 
 
 def predicate_tests(task: PlanningTask) -> dict[str, str | None]:

@@ -110,6 +110,10 @@ class ActionEntry:
     grasp_transforms: tuple[NamedValues, ...]
     pose_region: tuple[float, ...] | None
     line: int
+    custom: bool = False
+    """An action of ktmpb's own kind (``<Retractarm>``, ``<Approach_section>``, ...): its
+    attributes are the ground action's arguments in order, its children ktmpb's."""
+    unused: tuple[tuple[str, int], ...] = ()  # a custom entry's children tampbt does not read
 
     def role(self, name: str) -> str:
         """The PDDL object the entry gives for ``name`` (lower case)."""
@@ -117,6 +121,8 @@ class ActionEntry:
 
     def key(self) -> tuple[str, tuple[str, ...]]:
         """(action, arguments by role) in lower case: the ground action it configures."""
+        if self.custom:
+            return (self.kind.lower(), tuple(value for _, value in self.roles))
         return (self.kind.lower(), tuple(self.role(r) for r in ACTION_ROLES[self.kind]))
 
     def reversed_key(self) -> tuple[str, tuple[str, ...]] | None:
@@ -235,8 +241,15 @@ _ENTRY_CHILDREN = ("Rob", "Obj", "Link", "Cont", "Regioncontrols", "Graspcontrol
                    "InitControls", "GoalControls", "Pose", "Grasptransf", "Poseregion")
 
 
-def _entry(node: XmlNode, file: Path) -> ActionEntry:
-    roles = ACTION_ROLES[node.tag]
+def _entry_roles(node: XmlNode, file: Path) -> tuple[tuple[str, ...], bool]:
+    """The entry's roles (attribute names) and whether it is one of ktmpb's own kinds."""
+    custom = node.tag not in ACTION_ROLES
+    roles = tuple(node.attrib) if custom else ACTION_ROLES[node.tag]
+    if custom and not roles:
+        raise InputError(f"<{node.tag}> names no arguments", file=file, line=node.line,
+                         hint="ktmpb's own actions give the ground action's arguments as "
+                         'attributes, in order: <Retractarm robot="madar" '
+                         'region_from="a" region_to="b">')
     for name in node.attrib:
         if name not in roles:
             raise InputError(f"unknown attribute {name!r} on <{node.tag}>", file=file,
@@ -245,11 +258,20 @@ def _entry(node: XmlNode, file: Path) -> ActionEntry:
     if missing:
         raise InputError(f"<{node.tag}> needs attribute {missing[0]!r}", file=file,
                          line=node.line, hint=f"a {node.tag} names {', '.join(roles)}")
+    return roles, custom
+
+
+def _entry(node: XmlNode, file: Path) -> ActionEntry:
+    roles, custom = _entry_roles(node, file)
     fields: dict[str, object] = {}
     grasps: list[NamedValues] = []
     transforms: list[NamedValues] = []
+    unused: list[tuple[str, int]] = []
     for child in node.children:
         tag = child.tag
+        if custom and tag not in _ENTRY_CHILDREN:
+            unused.append((tag, child.line))  # read by the action's own ktmpb module
+            continue
         if tag not in _ENTRY_CHILDREN:
             raise InputError(f"unknown element <{tag}> in <{node.tag}>", file=file,
                              line=child.line, hint=f"allowed: {', '.join(_ENTRY_CHILDREN)}")
@@ -282,7 +304,7 @@ def _entry(node: XmlNode, file: Path) -> ActionEntry:
         get("Rob"), get("Obj"), get("Link"), get("Cont"),  # type: ignore[arg-type]
         get("Regioncontrols"), tuple(grasps), get("InitControls"),  # type: ignore[arg-type]
         get("GoalControls"), get("Pose"), tuple(transforms),  # type: ignore[arg-type]
-        get("Poseregion"), node.line)  # type: ignore[arg-type]
+        get("Poseregion"), node.line, custom, tuple(unused))  # type: ignore[arg-type]
 
 
 def _defects(file: Path, objects: list[InitialObject],
@@ -350,11 +372,9 @@ def read_tampconfig(path: Path) -> KtmpbConfig:
                 else:
                     unknown.append((state.tag, state.line))
         elif child.tag == "Actions":
-            for entry in child.children:
-                if entry.tag not in ACTION_ROLES:
-                    raise InputError(f"unknown action <{entry.tag}> in <Actions>", file=path,
-                                     line=entry.line, hint="allowed: <Pick>, <Place>, <Move>")
-                actions.append(_entry(entry, path))
+            # <Pick>, <Place>, <Move>, or an action of ktmpb's own (its tag is the PDDL
+            # action's name, its attributes the arguments)
+            actions.extend(_entry(entry, path) for entry in child.children)
         else:
             unknown.append((child.tag, child.line))
     if files is None:

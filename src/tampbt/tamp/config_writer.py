@@ -161,7 +161,8 @@ def _action(section: ET.Element, action: ActionGeometry, kinds: dict[str, Kind])
 
 def _configurations(root: ET.Element, configurations: Configurations) -> None:
     section = ET.SubElement(root, "configurations",
-                            {"only": "true" if configurations.only else "false"})
+                            {"only": "true" if configurations.only
+                             else " ".join(configurations.only_actions) or "false"})
     for text, c in configurations.actions.items():
         e = ET.SubElement(section, "configured", {"action": text})
         if c.base is not None:

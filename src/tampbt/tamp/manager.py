@@ -29,7 +29,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from tampbt.errors import PlanningError
+from tampbt.errors import InputError, PlanningError
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.scene import Region
 from tampbt.geometry.world import CollisionWorld
@@ -239,12 +239,22 @@ class TampManager:
         """With ``<configurations only="true">``: every ground action not configured,
         forbidden before the first plan (and said)."""
         configured = self.problem.config.configurations
-        if configured is None or not configured.only:
+        if configured is None:
             return []
-        others = unconfigured(task, list(task.action_names), configured)
+        schemas = configured.restricted_schemas(tuple(task.action_names))
+        if not schemas:
+            return []
+        unknown = [name for name in schemas if name not in task.action_names]
+        if unknown:
+            raise InputError(f"<configurations only=...> names {', '.join(unknown)}, not "
+                             "an action of the domain", file=self.problem.config.path,
+                             line=configured.line,
+                             hint=f"the domain's actions: {', '.join(task.action_names)}")
+        others = unconfigured(task, schemas, configured)
+        which = "true" if configured.only else " ".join(schemas)
         self.progress(f"task planning restricted to the {len(configured.actions)} configured "
                       f"ground action(s): {len(others)} other(s) forbidden "
-                      f"(<configurations only=\"true\"> line {configured.line})")
+                      f"(<configurations only=\"{which}\"> line {configured.line})")
         return others
 
     def initial_state(self) -> MotionState:

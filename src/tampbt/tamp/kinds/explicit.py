@@ -63,6 +63,13 @@ class Configurations:
     actions: dict[str, ConfiguredAction]
     only: bool = False
     line: int | None = None
+    only_actions: tuple[str, ...] = ()
+    """``only="SCHEMA ..."``: task planning may use only the configured groundings of
+    these action schemas (the others as usual); ``only="true"`` is every schema."""
+
+    def restricted_schemas(self, all_schemas: tuple[str, ...]) -> list[str]:
+        """The schemas whose unconfigured groundings are forbidden."""
+        return list(all_schemas) if self.only else list(self.only_actions)
 
     def get(self, action: GroundAction) -> ConfiguredAction | None:
         return self.actions.get(str(action))
@@ -103,7 +110,11 @@ def parse_configurations(r: ElementReader, node: XmlNode) -> Configurations:
             raise r.error(child, f"{action}: give configuration= (arm joints) or base= "
                           "(x y yaw)")
         found[str(action)] = configured
-    return Configurations(found, r.boolean(node, "only", False), node.line)
+    only = node.attrib.get("only", "false").strip()
+    if only.lower() in ("true", "false", "1", "0", "yes", "no"):
+        return Configurations(found, r.boolean(node, "only", False), node.line)
+    # a list of action schemas (ktmpb's own actions: their groundings need configurations)
+    return Configurations(found, False, node.line, tuple(only.lower().split()))
 
 
 def unconfigured(task: PlanningTask, names: list[str], configured: Configurations
