@@ -317,3 +317,25 @@ def test_only_named_schemas_round_trip(tmp_path: Path) -> None:
     assert again.configurations is not None
     assert again.configurations.only_actions == ("retractarm",)
     assert set(again.configurations.actions) == set(read.configurations.actions)
+
+
+def test_a_fixed_arms_configured_pick_of_a_lowered_object_is_carried(tmp_path: Path) -> None:
+    """Kautham has no gravity: the box 1 cm above the table is lowered onto it, and the
+    fixed arm's configured grasp, recorded for the box up there, says so (planned_for):
+    planning carries its configurations down by IK instead of closing 1 cm too high."""
+    config = _tampconfig(tmp_path)
+    text = config.read_text().replace(
+        '<Object name="BOX" kthname="box">0.1 0 0.06 0 0 1 0</Object>',
+        '<Object name="BOX" kthname="box">0.228 0 0.07 0 0 1 0</Object>').replace(
+        '<Grasptransf grasp="top">0 0 0.04 1 0 0 0</Grasptransf>',
+        # j1 a quarter turn (the arm over the table), j2 at 1.3 rad: the hand over the box
+        '<Graspcontrols grasp="g">0.2382 0.825 0</Graspcontrols>')
+    config.write_text(text)
+    result = import_kautham(config, tmp_path / "out")
+    tamp = result.tamp.read_text()
+    line = next(x for x in tamp.splitlines() if 'action="(pick arm box a)"' in x)
+    assert 'planned_for="0.228 0 0.07 0 0 0 1"' in line
+    assert "base=" not in line  # a fixed base has no base configuration
+    report = (tmp_path / "out" / "import-report.md").read_text()
+    assert "lowered onto it" in report
+    assert "configured for box 1.0 cm higher than it rests" in report

@@ -140,7 +140,7 @@ def test_tiago_kitchen_imported_and_run(kitchen_run: Path) -> None:
     report = json.loads((kitchen_run / "imported" / "import-report.json").read_text())
     # the problem lists glass.urdf twice: both are Kautham's "glass"
     assert any("'glass' is in the problem twice" in d["message"] for d in report["defects"])
-    assert any("torso_lift_joint 0.9 cm higher" in m for m in report["mapped"])
+    assert any("torso_lift_joint 1.1 cm higher" in m for m in report["mapped"])
     summary = json.loads((kitchen_run / "run" / "summary.json").read_text())
     reference = Plan.parse((KITCHEN / "ff-domains" / "manipulation_problem_redcan.ff")
                            .read_text())

@@ -23,10 +23,10 @@
         <Pick robot="UR3" object="PAWNB1" region="SQ51">
             <Rob>0</Rob>
             <Obj>pawnB1</Obj>
-            <Link>8</Link> <!-- tool0; the pads are 0.137 m along its z: they hold the pawn 1.3 cm above its centre -->
+            <Link>8</Link> <!-- tool0; the pads are 0.137 m along its z: they hold the pawn 1.8 cm above its centre, clear of the board -->
             <Cont>controls/ur3_robotniq_1.cntr</Cont>
-            <Grasptransf grasp="top">0 0 0.15 1 0 0 0</Grasptransf>
-            <Grasptransf grasp="top_turned">0 0 0.15 0.7071068 0.7071068 0 0</Grasptransf>
+            <Grasptransf grasp="top">0 0 0.155 1 0 0 0</Grasptransf>
+            <Grasptransf grasp="top_turned">0 0 0.155 0.7071068 0.7071068 0 0</Grasptransf>
         </Pick>
         <Place robot="UR3" object="PAWNB1" region="SQ61">
             <Rob>0</Rob>

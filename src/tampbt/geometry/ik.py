@@ -6,6 +6,7 @@ collision (naming the bodies)."""
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -56,6 +57,7 @@ def solve_ik(
         world_q = ik.converge(q, seed, attempt % 2 == 1, restarts)
         if world_q is None:
             continue
+        world_q = _nearest_turn(world, world_q, current, ik.arm)
         if not collision_free:
             return world_q
         found = world.collisions(world_q)
@@ -77,6 +79,30 @@ def solve_ik(
         f"{best[0] * 1000:.1f} mm, {best[1]:.3f} rad after {len(seed_list)} seeds",
         hint="the target may be out of the arm's reach or outside its joint limits",
     )
+
+
+def _nearest_turn(world: CollisionWorld, q: np.ndarray, near: np.ndarray,
+                  arm: Sequence[int]) -> np.ndarray:
+    """``q`` with each revolute arm joint whose range spans more than a turn moved by
+    whole turns (the same pose) as close to ``near`` as its limits allow: an IK answer
+    a turn away from where the arm is (a UR's joints span +-2 pi) would have the motion
+    swing the arm once round, through whatever is beside it."""
+    p, out = world.bullet, q.copy()
+    joints = world.robot_model.joints
+    for slot, index in zip(arm, world.robot_model.arm_joints, strict=True):
+        if joints[index].type != p.JOINT_REVOLUTE:
+            continue
+        low, high = world.lower[slot], world.upper[slot]
+        if high - low <= 2 * math.pi:
+            continue
+        turns = round((near[slot] - out[slot]) / (2 * math.pi))
+        for k in sorted(range(turns - 1, turns + 2), key=lambda t: abs(t - turns)):
+            moved = out[slot] + 2 * math.pi * k
+            if low <= moved <= high:
+                out[slot] = moved
+                break
+    world.set_configuration(out)
+    return out
 
 
 def _check_target(world: CollisionWorld, target: Pose) -> None:

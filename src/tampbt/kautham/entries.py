@@ -61,8 +61,10 @@ def configure_entries(imp: Importer, task: PlanningTask, robot: RobotMapping,
             if value:
                 report.drop(f"{cfg.file.name}:{entry.line}: {action}: <{tag}> not used "
                             "(its <Graspcontrols> are)")
-        base = imp.base_of(grasp)
-        regions.base.setdefault(region, []).append(base[:2])
+        # a fixed base has no base configuration (the scene's q is the arm's alone)
+        base = None if robot.fixed else imp.base_of(grasp)
+        if base is not None:
+            regions.base.setdefault(region, []).append(base[:2])
         reg = c.get("region")
         if robot.base_only:
             configured = Configured(action, base=base, source=f"line {entry.line}")
@@ -73,7 +75,7 @@ def configure_entries(imp: Importer, task: PlanningTask, robot: RobotMapping,
                 after=robot.arm_values(reg) if reg else None, source=f"line {entry.line}")
         imp.configured.append(configured)
         arm_q = robot.arm_values(grasp) if not robot.base_only else ()
-        grasp_qs.append((entry, configured, (*base, *arm_q)))
+        grasp_qs.append((entry, configured, (*(base or ()), *arm_q)))
     return grasp_qs
 
 

@@ -11,6 +11,7 @@ from pathlib import Path
 from tampbt.errors import InputError, read_text_file
 from tampbt.geometry.pose import Pose
 from tampbt.kautham.controls import KauthamConf
+from tampbt.kautham.inertia import fill_inertials
 from tampbt.kautham.load import Loaded
 from tampbt.kautham.models import convert_urdf
 from tampbt.kautham.problem import KauthamBody
@@ -44,6 +45,7 @@ class Configured:
     configuration: tuple[float, ...] | None = None
     after: tuple[float, ...] | None = None
     source: str = ""
+    planned_for: Pose | None = None  # the object pose a pick's configurations were made for
 
 
 # A configured Pick or Place, and its whole configuration (base x y yaw, then the arm).
@@ -97,6 +99,10 @@ class Importer:
                                  search=self.search, static=static)
         for warning in converted.warnings:
             self.report.warn(f"{model.name}: {warning}")
+        if not static:  # simulated: the robot, and the objects (static=False) it moves
+            movable = body is not self.loaded.robot_body
+            for note in fill_inertials(converted.urdf, movable=movable):
+                self.report.map(f"{converted.urdf.name}: {note}")
         self.report.models.append((str(model), str(converted.urdf.relative_to(out))))
         return converted.urdf
 

@@ -20,17 +20,23 @@ if TYPE_CHECKING:
 # A pick whose hand (or base-only robot) is farther than this from the object at the
 # grasp configuration does not meet it: a defect of the original configuration.
 MEET_M = 0.3
+# An object this far into what is under it is taken as standing on it (raised onto it).
+SINK_M = 0.005
 
 
 def measure(imp: Importer, out: Path, grasp_qs: Sequence[GraspConf], regions: Regions,
-            base_only: bool, lowered: dict[str, float]) -> float:
+            base_only: bool, lowered: dict[str, float], fixed: bool = False) -> float:
     """Load the scene written so far and, at each configured grasp: report collisions (other
     than with the object taken) and a grasp that does not meet its object; find where each
     object is held (the hand in its frame) and so where each place puts it. A place of an
     object lowered onto its support (``lowered``: label -> metres) raises the hand by as
     much with a prismatic joint that lifts it straight up (TIAGo's torso), so that the
-    object is released where ktmpb releases it. Returns the attach gripper's reach: the
-    largest gap at a grasp that meets its object, plus 2 cm."""
+    object is released where ktmpb releases it. A ``fixed`` arm's configured pick of a
+    lowered object was recorded for the object where Kautham has it: the pick says so
+    (``planned_for``), and planning carries its configurations down to the object by IK
+    (as after a nudge) instead of pressing the hand into the support; the grasp is
+    measured there. Returns the attach gripper's reach: the largest gap at a grasp that
+    meets its object, plus 2 cm."""
     from tampbt.geometry.scene import read_scene
     from tampbt.geometry.world import CollisionWorld
 
@@ -46,6 +52,16 @@ def measure(imp: Importer, out: Path, grasp_qs: Sequence[GraspConf], regions: Re
             label = obj.kthname
             if entry.kind != "Pick":
                 continue
+            resting = world.object_pose(label)
+            drop = lowered.get(label, 0.0)
+            if fixed and drop > 0.0:
+                recorded = Pose.of((resting.position[0], resting.position[1],
+                                    resting.position[2] + drop), resting.quaternion)
+                configured.planned_for = recorded
+                world.set_object_pose(label, recorded)
+                report.map(f"{configured.action}: configured for {label} {drop * 100:.1f} cm "
+                           "higher than it rests (Kautham has no gravity): its "
+                           "configurations are carried down to it by IK when planned")
             world.set_configuration(q)
             _report_collisions(imp, world, q, label, configured, entry)
             gap = world.object_distance(label, limit=2.0)
@@ -59,6 +75,7 @@ def measure(imp: Importer, out: Path, grasp_qs: Sequence[GraspConf], regions: Re
             gaps.append(gap)
             held.setdefault(entry.role("object"),
                             world.object_pose(label).inverse() @ world.end_effector_pose())
+            world.set_object_pose(label, resting)
         for entry, configured, q in grasp_qs:
             obj = cfg.object_named(entry.role("object"))
             grasp = held.get(entry.role("object"))
@@ -134,18 +151,30 @@ def settle(imp: Importer, out: Path, placed: list[Placed]) -> dict[str, float]:
             if not item.movable or body is None:
                 continue
             low, high = p.getAABB(body, physicsClientId=world.client)
+            # the rays start a little inside the object: one that sinks a millimetre into
+            # its support (the TX90's can in the transparent table) still finds it
+            start = low[2] + min(SINK_M, 0.25 * (high[2] - low[2]))
             starts, ends = [], []
             for fx, fy in ((0.5, 0.5), (0.25, 0.25), (0.25, 0.75), (0.75, 0.25), (0.75, 0.75)):
                 x = low[0] + fx * (high[0] - low[0])
                 y = low[1] + fy * (high[1] - low[1])
-                starts.append((x, y, low[2] - 1e-4))
+                starts.append((x, y, start))
                 ends.append((x, y, low[2] - 5.0))
             hits = [h for h in p.rayTestBatch(starts, ends, physicsClientId=world.client)
                     if h[0] >= 0 and h[0] != body and h[0] not in skip]
             if not hits:
                 imp.report.warn(f"object {item.name!r} has nothing under it")
                 continue
-            gap = low[2] - max(h[3][2] for h in hits)
+            # the gap to the supports found: their closest distance to the object, which
+            # (unlike the box, enlarged by Bullet's margin) is between the shapes themselves
+            gap = min(min((c[8] for c in p.getClosestPoints(
+                body, support, 5.0, physicsClientId=world.client)), default=5.0)
+                for support in {h[0] for h in hits})
+            if -SINK_M < gap < -1e-4:
+                x, y, z = item.pose.position
+                item.pose = Pose.of((x, y, z - gap), item.pose.quaternion)
+                imp.report.map(f"object {item.name!r}: {-gap * 1000:.1f} mm into its support in "
+                               "the Kautham scene; raised onto it")
             if gap > 0.002:
                 x, y, z = item.pose.position
                 item.pose = Pose.of((x, y, z - gap), item.pose.quaternion)

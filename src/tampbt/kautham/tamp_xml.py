@@ -8,7 +8,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
-from tampbt.kautham.import_state import Importer, Placed
+from tampbt.kautham.import_state import Configured, Importer, Placed
 from tampbt.kautham.writing import values
 from tampbt.task.problem import PlanningTask
 
@@ -71,18 +71,27 @@ def write_tamp_xml(imp: Importer, out: Path, task: PlanningTask, placed: Sequenc
         if item.action in seen:
             continue
         seen.add(item.action)
-        parts = [f"action={quoteattr(item.action)}"]
-        if item.base is not None:
-            parts.append(f"base=\"{values(item.base)}\"")
-        for key, numbers in (("pre", item.pre), ("configuration", item.configuration),
-                             ("after", item.after)):
-            if numbers is not None:
-                parts.append(f"{key}=\"{values(numbers)}\"")
+        parts = _configured_attributes(item)
         t.append(f"    <!-- {cfg.file.name} {item.source} -->")
         t.append(f"    <configured {' '.join(parts)}/>")
         report.map(f"{item.action}: configured from {cfg.file.name} {item.source}")
     t += ["  </configurations>", "</tamp>"]
     (out / "tamp.xml").write_text("\n".join(t) + "\n", encoding="utf-8")
+
+
+def _configured_attributes(item: Configured) -> list[str]:
+    """The attributes of one ``<configured>`` element."""
+    parts = [f"action={quoteattr(item.action)}"]
+    if item.base is not None:
+        parts.append(f"base=\"{values(item.base)}\"")
+    for key, numbers in (("pre", item.pre), ("configuration", item.configuration),
+                         ("after", item.after)):
+        if numbers is not None:
+            parts.append(f"{key}=\"{values(numbers)}\"")
+    if item.planned_for is not None:
+        pose = (*item.planned_for.position, *item.planned_for.quaternion)
+        parts.append(f"planned_for=\"{values(pose)}\"")
+    return parts
 
 
 def _kinds_lines(imp: Importer) -> list[str]:

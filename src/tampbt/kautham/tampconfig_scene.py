@@ -62,7 +62,7 @@ def write_tampconfig_scene(imp: Importer, out: Path, task: PlanningTask, robot: 
                 regions.objects.setdefault(args[1], []).append(p.pose.position)
 
     write_scene([], 1.0)
-    reach = measure(imp, out, grasp_qs, regions, robot.base_only, lowered)
+    reach = measure(imp, out, grasp_qs, regions, robot.base_only, lowered, robot.fixed)
     region_lines, region_names = _region_lines(imp, task, regions)
     write_scene(region_lines, reach)
     return region_names
