@@ -339,3 +339,56 @@ def test_a_fixed_arms_configured_pick_of_a_lowered_object_is_carried(tmp_path: P
     report = (tmp_path / "out" / "import-report.md").read_text()
     assert "lowered onto it" in report
     assert "configured for box 1.0 cm higher than it rests" in report
+
+
+def test_mass_properties_for_the_simulation(tmp_path: Path) -> None:
+    """Kautham is kinematic: links without <inertial> get one from their shapes (not a
+    robot's root), and an object's centre of mass outside its shapes is moved in."""
+    import defusedxml.ElementTree as SafeET
+
+    from tampbt.kautham.inertia import fill_inertials
+
+    arm = tmp_path / "arm.urdf"
+    arm.write_text(_arm_urdf("arm").replace(
+        '<link name="finger_left"><inertial><mass value="0.5"/><inertia ixx="0.001" ixy="0" '
+        'ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>', '<link name="finger_left">'
+    ).replace('<link name="base_link"><inertial><mass value="0.5"/><inertia ixx="0.001" '
+              'ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>',
+              '<link name="base_link">'))
+    notes = fill_inertials(arm, movable=False)
+    assert len(notes) == 1 and "'finger_left' has no <inertial>" in notes[0]
+    links = {link.get("name"): link for link in SafeET.parse(arm).getroot().findall("link")}
+    assert links["base_link"].find("inertial") is None  # a robot's root never moves
+    finger = links["finger_left"].find("inertial")
+    assert finger is not None
+    x, y, z = (float(v) for v in finger.find("origin").get("xyz").split())
+    assert (x, y) == pytest.approx((0.0, 0.0), abs=2e-3) and z == pytest.approx(0.025, abs=5e-3)
+    assert 0.01 <= float(finger.find("mass").get("value")) <= 5.0
+
+    can = tmp_path / "can.urdf"  # the IOC lab's can: its shapes 6.5 cm from its frame
+    can.write_text("""<?xml version="1.0"?>
+<robot name="can"><link name="base">
+  <inertial><origin xyz="0 0 0"/><mass value="0.05"/>
+    <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>
+  <collision><origin xyz="0 0 0.065"/><geometry><cylinder radius="0.03" length="0.12"/>
+  </geometry></collision></link></robot>
+""")
+    notes = fill_inertials(can, movable=True)
+    assert len(notes) == 1 and "outside its shapes" in notes[0]
+    origin = SafeET.parse(can).getroot().find("link/inertial/origin")
+    assert [float(v) for v in origin.get("xyz").split()] == pytest.approx([0, 0, 0.065],
+                                                                         abs=2e-3)
+    assert fill_inertials(can, movable=True) == []  # nothing more to do
+
+
+def test_an_object_sunk_into_its_support_is_raised_onto_it(tmp_path: Path) -> None:
+    config = _tampconfig(tmp_path)
+    # the table's top is at 0.04, the box 0.04 high: centred at 0.059 it is 1 mm into it
+    config.write_text(config.read_text().replace(
+        '<Object name="BOX" kthname="box">0.1 0 0.06 0 0 1 0</Object>',
+        '<Object name="BOX" kthname="box">0.1 0 0.059 0 0 1 0</Object>'))
+    result = import_kautham(config, tmp_path / "out")
+    box = read_scene(result.scene).object("box")
+    assert box.pose.position[2] == pytest.approx(0.06, abs=5e-4)
+    report = (tmp_path / "out" / "import-report.md").read_text()
+    assert "mm into its support in the Kautham scene; raised onto it" in report
