@@ -234,7 +234,9 @@ def test_an_entry_robot_the_pddl_lacks(tmp_path: Path) -> None:
 def test_a_rob_index_the_problem_lacks(tmp_path: Path) -> None:
     config = _tampconfig(tmp_path, rob=1)
     with pytest.raises(InputError) as err:
-        import_kautham(config, tmp_path / "out")
+        import_kautham(config, tmp_path / "new" / "deeper" / "out")
+    # a failed import leaves nothing, not even the folders above the output it made
+    assert not (tmp_path / "new").exists()
     assert "<Rob> 1: the Kautham problem problem.xml has 1 robot(s): 0 = arm" in str(err.value)
     assert err.value.line == _line_of(config, "<Pick")
 

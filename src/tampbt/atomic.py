@@ -63,7 +63,9 @@ def folder_beside(path: Path, suffix: str = "") -> Iterator[Path]:
 @contextmanager
 def atomic_folder(out_dir: Path) -> Iterator[Path]:
     """A fresh folder beside ``out_dir`` to write into: when the block ends it replaces
-    ``out_dir`` at once; on an error it is removed, so nothing half-written is left."""
+    ``out_dir`` at once; on an error it is removed, with the folders above ``out_dir``
+    that were made for it, so nothing half-written (nor an empty parent) is left."""
+    made = [p for p in (out_dir.parent, *out_dir.parent.parents) if not p.exists()]
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     with deferred_interrupts():
         work = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
@@ -72,6 +74,11 @@ def atomic_folder(out_dir: Path) -> Iterator[Path]:
     except BaseException:
         with deferred_interrupts():
             shutil.rmtree(work, ignore_errors=True)
+            for folder in made:  # deepest first; one that holds something else stays
+                try:
+                    folder.rmdir()
+                except OSError:
+                    break
         raise
     with deferred_interrupts():  # the swap is one step to a reader, and to Ctrl-C
         if out_dir.exists():
