@@ -394,3 +394,16 @@ def test_an_object_sunk_into_its_support_is_raised_onto_it(tmp_path: Path) -> No
     assert box.pose.position[2] == pytest.approx(0.06, abs=5e-4)
     report = (tmp_path / "out" / "import-report.md").read_text()
     assert "mm into its support in the Kautham scene; raised onto it" in report
+
+
+def test_a_base_inside_another_body_names_both(tmp_path: Path) -> None:
+    config = _tampconfig(tmp_path)
+    problem = tmp_path / "problem.xml"
+    # the arm's Home in the middle of the table: its base 4 cm inside the table top
+    problem.write_text(problem.read_text().replace('<Home X="-0.35" Y="0" Z="0"',
+                                                   '<Home X="0.0" Y="0" Z="0"'))
+    with pytest.raises(InputError) as err:
+        import_kautham(config, tmp_path / "out")
+    assert "the robot's base link 'base_link' is 4.0 cm inside 'table'" in str(err.value)
+    assert err.value.file == str(problem) and err.value.line == _line_of(problem, "<Robot")
+    assert not (tmp_path / "out").exists()

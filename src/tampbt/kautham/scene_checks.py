@@ -45,6 +45,8 @@ def measure(imp: Importer, out: Path, grasp_qs: Sequence[GraspConf], regions: Re
     gaps: list[float] = []
     held: dict[str, Pose] = {}
     with CollisionWorld(scene) as world:
+        if fixed:
+            _check_base(imp, world)
         for entry, configured, q in grasp_qs:
             obj = cfg.object_named(entry.role("object"))
             if obj is None or len(q) != world.dof:
@@ -96,6 +98,33 @@ def measure(imp: Importer, out: Path, grasp_qs: Sequence[GraspConf], regions: Re
                    f"an object at a configured grasp is {max(gaps):.3f} m")
         return reach
     return 0.05
+
+
+# A fixed base this far inside another body is not standing on it.
+INSIDE_M = 0.01
+
+
+def _check_base(imp: Importer, world: CollisionWorld) -> None:
+    """InputError, naming both, when a fixed robot's base (its root link and the links
+    fixed to it) is more than :data:`INSIDE_M` inside another body at its Home: the
+    scene lets a base touch what it stands on, so nothing else would say so."""
+    from tampbt.errors import InputError
+
+    p, cid, rid = world.bullet, world.client, world.robot_id
+    for body, name in world.body_names().items():
+        if body == rid:
+            continue
+        for link in world.robot_model.fixed_to_base():
+            points = p.getClosestPoints(rid, body, 0.0, linkIndexA=link, physicsClientId=cid)
+            depth = -min((c[8] for c in points), default=0.0)
+            if depth > INSIDE_M:
+                problem, robot = imp.loaded.problem, imp.loaded.robot_body
+                link_name = world.link_name(rid, link) or imp.loaded.robot.base_link
+                raise InputError(
+                    f"the robot's base link {link_name!r} is {depth * 100:.1f} cm inside "
+                    f"{name!r} at the robot's Home", file=problem.file, line=robot.line,
+                    hint="move the robot's <Home> (or the obstacle) so that the base stands "
+                    "on what is under it, not in it")
 
 
 def _report_collisions(imp: Importer, world: CollisionWorld, q: Sequence[float], label: str,
