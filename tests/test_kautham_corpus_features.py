@@ -407,3 +407,18 @@ def test_a_base_inside_another_body_names_both(tmp_path: Path) -> None:
     assert "the robot's base link 'base_link' is 4.0 cm inside 'table'" in str(err.value)
     assert err.value.file == str(problem) and err.value.line == _line_of(problem, "<Robot")
     assert not (tmp_path / "out").exists()
+
+
+def test_an_error_in_a_file_the_import_writes_names_the_source(tmp_path: Path) -> None:
+    from tampbt.kautham.importer import staged_error
+
+    work, source = tmp_path / ".out.x1y2", tmp_path / "tampconfig.xml"
+    error = InputError("x limits must be 'min max' with min < max",
+                       file=work / "scene.xml", line=7)
+    mapped = staged_error(error, work, source)
+    assert mapped.file == str(source)
+    assert "the import would write an invalid scene.xml:7 (x limits must be" in str(mapped)
+    assert "nothing was written" in str(mapped)
+    # an error in the user's own files is kept as it is
+    own = InputError("bad", file=tmp_path / "problem.xml", line=3)
+    assert staged_error(own, work, source) is own

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 from tampbt.cli.common import Progress, print_json
 from tampbt.cli.kautham import add_direct_arguments, import_scene
-from tampbt.errors import UsageError
+from tampbt.errors import InputError, UsageError
 
 if TYPE_CHECKING:
     from tampbt.geometry.scene import PlannerConfig
@@ -196,8 +196,13 @@ def snapshot(args: argparse.Namespace) -> int:
         raise UsageError("--width and --height must be between 16 and 4096")
     with tempfile.TemporaryDirectory(prefix="tampbt-kautham-") as tmp:
         # a Kautham file's import is only needed while the scene loads its models
-        scene = load_scene(import_scene(args.scene, args, Path(tmp) / "imported"))
-        world = CollisionWorld(scene)
+        try:
+            scene = load_scene(import_scene(args.scene, args, Path(tmp) / "imported"))
+            world = CollisionWorld(scene)
+        except InputError as error:  # one in the imported files names the Kautham file
+            from tampbt.kautham.importer import staged_error
+
+            raise staged_error(error, Path(tmp), Path(args.scene)) from None
     with world:
         if args.at:
             world.set_configuration(parse_conf(args.at, world.dof, "--at", world.names))

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from tampbt.atomic import atomic_folder
+from tampbt.errors import InputError
 from tampbt.kautham.entries import configure_entries
 from tampbt.kautham.import_state import Importer, Regions
 from tampbt.kautham.load import load
@@ -56,8 +57,24 @@ def import_kautham(tampconfig: Path, out_dir: Path, *, problem: Path | None = No
     imp = Importer(loaded, search, unit)
     out_dir = Path(out_dir)
     with atomic_folder(out_dir) as work:
-        result = _write(imp, work, out_dir)
+        try:
+            result = _write(imp, work, out_dir)
+        except InputError as error:
+            raise staged_error(error, work, Path(tampconfig)) from None
     return ImportResult(out_dir, out_dir / "scene.xml", out_dir / "tamp.xml", result)
+
+
+def staged_error(error: InputError, work: Path, source: Path) -> InputError:
+    """``error`` as the user can act on it: one raised on a file the import was writing
+    (in the staging folder, removed with it) is the importer's making, not the user's, so
+    it names ``source`` and says which written file and line it was."""
+    if error.file is None or not Path(error.file).is_relative_to(work):
+        return error
+    written = Path(error.file).relative_to(work)
+    where = f"{written}:{error.line}" if error.line is not None else str(written)
+    return InputError(f"the import would write an invalid {where} ({error.message}); nothing "
+                      "was written", file=source, hint=error.hint or "please report it with "
+                      "the files: the importer made this file")
 
 
 def _write(imp: Importer, out: Path, final: Path) -> ImportReport:
