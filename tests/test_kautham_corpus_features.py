@@ -422,3 +422,26 @@ def test_an_error_in_a_file_the_import_writes_names_the_source(tmp_path: Path) -
     # an error in the user's own files is kept as it is
     own = InputError("bad", file=tmp_path / "problem.xml", line=3)
     assert staged_error(own, work, source) is own
+
+
+def test_a_linkage_gripper_closes_and_says_radians(tmp_path: Path) -> None:
+    """The imported linkage (one leader, one mimic) closes and opens in the simulator, and
+    its messages give the revolute leader in radians."""
+    from tampbt.robot.sim.backend import SimBackend
+
+    result = import_kautham(_tampconfig(tmp_path), tmp_path / "out")
+    with SimBackend(read_scene(result.scene)) as backend:
+        for closing in (True, False):
+            skill = backend.close_gripper() if closing else backend.open_gripper()
+            for _ in range(2400):
+                if not skill.running:
+                    break
+                backend.advance(1 / 240)
+            state = skill.state()
+            if closing:  # nothing between the fingers: they close until they meet
+                assert state.status.name == "FAILED"
+                assert "rad with no object between them" in state.message
+                assert backend.gripper_opening()[0] > 0.5
+            else:
+                assert state.status.name == "SUCCEEDED"
+                assert backend.gripper_opening()[0] == pytest.approx(0.0, abs=1e-2)

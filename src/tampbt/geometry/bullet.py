@@ -65,6 +65,9 @@ def connect() -> int:
 # guide order) so that callers say ``info.lower_limit``, not ``info[8]``.
 
 
+JOINT_PRISMATIC = 1  # pybullet.JOINT_PRISMATIC (a constant of its C API)
+
+
 class JointInfo(NamedTuple):
     """One joint of a body, as ``getJointInfo`` gives it (names decoded)."""
 

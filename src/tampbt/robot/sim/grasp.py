@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tampbt.geometry.bullet import JOINT_PRISMATIC
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.world import CollisionWorld
 from tampbt.robot.sim.physics import Physics
@@ -97,6 +98,13 @@ class Hand:
     def hold_fingers(self) -> None:
         """Hold the fingers where they stand."""
         self._target = self.measured()
+
+    def describe(self, positions: np.ndarray) -> str:
+        """Finger positions as a message gives them: metres for a prismatic joint,
+        radians for a revolute one (a Robotiq linkage's driver)."""
+        kinds = [self._world.robot_model.joints[j].type for j in self.fingers]
+        return ", ".join(f"{v:.4f} {'m' if k == JOINT_PRISMATIC else 'rad'}"
+                         for v, k in zip(positions.tolist(), kinds, strict=True))
 
     def measured(self) -> np.ndarray:
         """Measured finger joint positions (empty without fingers)."""

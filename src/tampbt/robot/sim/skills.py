@@ -372,7 +372,7 @@ class Skills:
                 self._gripper = None
             elif timeout or stopped:
                 skill.finish(SkillStatus.FAILED,
-                             f"fingers did not open (stuck at {pos.round(4).tolist()} m)")
+                             f"fingers did not open (stuck at {hand.describe(pos)})")
                 self._gripper = None
             return
         if not (reached or stopped or timeout):
@@ -383,7 +383,7 @@ class Skills:
             return
         label = hand.object_between_fingers()
         if label is None:
-            skill.finish(SkillStatus.FAILED, f"fingers stopped at {pos.round(4).tolist()} m "
+            skill.finish(SkillStatus.FAILED, f"fingers stopped at {hand.describe(pos)} "
                                              "with no object between them")
             return
         hand.attach(label)
