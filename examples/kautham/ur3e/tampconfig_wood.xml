@@ -22,10 +22,11 @@
         <Pick robot="UR3E" object="WOOD" region="FAR">
             <Rob>0</Rob>
             <Obj>wood_piece</Obj>
-            <Link>7</Link> <!-- rg6_gripper_base_link; the finger tips are 0.23 m along its z -->
+            <Link>7</Link> <!-- rg6_gripper_base_link. The RG6 tips swing down 5 cm as they close:
+                 they meet the piece 0.2-0.28 m along its z, so 0.27 keeps them off the desk -->
             <Cont>controls/ur3e_robot.cntr</Cont>
-            <Grasptransf grasp="top">0 0 0.235 1 0 0 0</Grasptransf>
-            <Grasptransf grasp="top_turned">0 0 0.235 0.7071068 0.7071068 0 0</Grasptransf>
+            <Grasptransf grasp="top">0 0 0.27 1 0 0 0</Grasptransf>
+            <Grasptransf grasp="top_turned">0 0 0.27 0.7071068 0.7071068 0 0</Grasptransf>
         </Pick>
         <Place robot="UR3E" object="WOOD" region="NEAR">
             <Rob>0</Rob>
