@@ -445,3 +445,17 @@ def test_a_linkage_gripper_closes_and_says_radians(tmp_path: Path) -> None:
             else:
                 assert state.status.name == "SUCCEEDED"
                 assert backend.gripper_opening()[0] == pytest.approx(0.0, abs=1e-2)
+
+
+def test_a_tampconfig_on_a_two_robot_problem_keeps_the_other_robot(tmp_path: Path) -> None:
+    config = _tampconfig(tmp_path)
+    _world(tmp_path, two_robots=True)  # the same problem with a second, mobile arm
+    # its control file drives both: six controls
+    config.write_text(config.read_text().replace('controlfile="arm.cntr">0.5 0.5 0<',
+                                                 'controlfile="arm.cntr">0.5 0.5 0 0.9 0.5 0.5<'))
+    result = import_kautham(config, tmp_path / "out")
+    scene = read_scene(result.scene)
+    assert [r.name for r in scene.robots] == ["arm", "arm2"]
+    assert scene.robots[1].mobile_base is not None  # standing where its query puts it
+    report = (tmp_path / "out" / "import-report.md").read_text()
+    assert "1 further robot(s) of the problem stand in the scene as obstacles" in report

@@ -112,10 +112,11 @@ def read_robot_dofs(path: Path, scale: float = 1.0) -> RobotDofs:
             if kind == "prismatic":
                 lower, upper = lower * scale, upper * scale
         mimic = None
-        node = next((c for c in joint.children if c.tag == "mimic"), None)
-        if node is not None and node.attrib.get("joint"):
-            offset = attr_float(node, "offset", path, 0.0)
-            mimic = (node.attrib["joint"], attr_float(node, "multiplier", path, 1.0),
+        mimic_node = next((c for c in joint.children if c.tag == "mimic"), None)
+        if mimic_node is not None and mimic_node.attrib.get("joint"):
+            offset = attr_float(mimic_node, "offset", path, 0.0)
+            mimic = (mimic_node.attrib["joint"],
+                     attr_float(mimic_node, "multiplier", path, 1.0),
                      offset * scale if kind == "prismatic" else offset)
         dofs.append(JointDof(link_name, joint.attrib.get("name", ""), kind, lower, upper,
                              joint.line, mimic))

@@ -107,11 +107,12 @@ def _custom_entry(imp: Importer, task: PlanningTask, robot: RobotMapping, entry:
             "also runs the other way), as ktmpb's APPROACH_SECTION and RETRACTARM read them; "
             "or write it in tamp.xml as a kind of your own from the primitives joints, pose, "
             "offset, gripper, drive and wait (docs/kinds.md)")
-    reverse = (name, (args[0], args[2], args[1])) if init is not None and len(args) == 3 \
-        else None
-    for (schema, arguments), conf in (((name, args), goal), (reverse, init)):
-        if schema is None or conf is None:
-            continue
+    runs: list[tuple[tuple[str, ...], KauthamConf]] = [(args, goal)]
+    if init is not None and len(args) == 3:
+        runs.append(((args[0], args[2], args[1]), init))
+    reverse = len(runs) > 1
+    for arguments, conf in runs:
+        schema = name
         imp.configured.append(Configured(
             f"({schema} {' '.join(arguments)})",
             base=None if robot.fixed else imp.base_of(conf),

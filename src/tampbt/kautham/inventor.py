@@ -2,11 +2,20 @@
 
 No maintained Python library reads these formats (trimesh, pycollada and meshio do not), so
 this module reads the node types that Kautham's demo models use and nothing more:
-``Separator``, ``Group``, ``Transform``, ``Translation``, ``Rotation``, ``Scale``,
-``MatrixTransform``, ``Material`` (``diffuseColor``, ``transparency``), ``MaterialBinding``,
-``Cube``, ``Cylinder``, ``Sphere``, ``Cone``, ``Coordinate3`` and ``IndexedFaceSet``
-(``coordIndex``, ``materialIndex``). Any other node, or an unknown field of a known node, is
-an :class:`~tampbt.errors.InputError` naming the file, the line and the node.
+``Separator``, ``Group``, ``Transform``, ``Translation``, ``Rotation``, ``RotationXYZ``,
+``Scale``, ``MatrixTransform``, ``Material`` (``diffuseColor``, ``transparency``),
+``MaterialBinding``, ``Cube``, ``Cylinder``, ``Sphere``, ``Cone``, ``Coordinate3``,
+``IndexedFaceSet`` (``coordIndex``, ``materialIndex``) and ``IndexedTriangleStripSet``
+(:func:`triangle_strips`), both with an optional ``vertexProperty`` (``VertexProperty``:
+its ``vertex`` points, its ``orderedRGBA`` colours with their ``materialBinding``). Nodes
+without geometry (``Info``, ``Callback``, ``ShapeHints``, ``Normal``, ``LightModel``,
+``DrawStyle``, ``PickStyle``) are read and ignored; line and point sets
+(``IndexedLineSet``, ``LineSet``, ``PointSet``) are skipped with a warning (no volume to
+collide with). Coin's VRML97 node classes in an Inventor file (``VRMLGroup``,
+``VRMLShape``, ...) are read by :mod:`tampbt.kautham.vrml`'s VRML 2.0 reader (see
+:func:`read_inventor_text`). Any other node, or an unknown field of a known node, is an
+:class:`~tampbt.errors.InputError` naming the file, the line and the node. The file's
+header line says whether it is Inventor / VRML 1.0 or VRML 2.0, whatever its suffix.
 
 Semantics kept from the Inventor Mentor: transforms accumulate in order within a group (each
 one post-multiplies the current matrix, so it acts on what follows in local coordinates);
@@ -58,7 +67,7 @@ class Part:
 _NUMBER = re.compile(r"[+-]?(?:0[xX][0-9a-fA-F]+|(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)")
 _TOKEN = re.compile(
     r"""(?P<space>[ \t\r,]+)|(?P<newline>\n)|(?P<comment>\#[^\n]*)"""
-    r"""|(?P<string>"(?:[^"\\\n]|\\.)*")|(?P<symbol>[{}\[\]()|])"""
+    r"""|(?P<string>"(?:[^"\\]|\\[\s\S])*")|(?P<symbol>[{}\[\]()|])"""
     r"""|(?P<word>[^\s,{}\[\]()|"#]+)"""
 )
 
@@ -85,7 +94,9 @@ def parse_number(text: str) -> float | None:
 
 
 def tokenize_inventor(text: str, file: str | Path) -> list[IvToken]:
-    """The tokens of ``text``; commas count as blanks (VRML), ``#`` starts a comment."""
+    """The tokens of ``text``; commas count as blanks (VRML), ``#`` starts a comment. A
+    quoted string may run over several lines (Inventor's, VRML 1.0's and VRML97's SFString
+    may hold any character but an unescaped '"': glass.wrl's Info)."""
     tokens: list[IvToken] = []
     line = 1
     pos = 0
@@ -93,11 +104,13 @@ def tokenize_inventor(text: str, file: str | Path) -> list[IvToken]:
         m = _TOKEN.match(text, pos)
         if m is None:  # only an unterminated string gets here
             raise InputError("unterminated quoted string", file=file, line=line,
-                             hint="close the string with \" on the same line")
+                             hint="close the string with \"")
         kind = m.lastgroup
         value = m.group()
         if kind in ("word", "symbol", "string"):
             tokens.append(IvToken(value, line, kind))
+            if kind == "string":
+                line += value.count("\n")
         elif kind == "newline":
             line += 1
         pos = m.end()
@@ -621,25 +634,40 @@ def triangulate_polygons(points: np.ndarray, polygons: Sequence[Sequence[int]]
             for k, t in enumerate(out)]
 
 
-def face_set(points: np.ndarray, index: list[float], f: Fields, name: str
-             ) -> tuple[np.ndarray, list[int], list[str]]:
-    """Triangles of a ``coordIndex`` list (:func:`triangulate_polygons`), for each triangle
-    the number of the polygon it comes from, and the defects found (``FILE:LINE: ...``,
-    one per kind of defect, naming the faces)."""
-    polygons: list[list[int]] = []
-    poly: list[int] = []
+def index_runs(points: np.ndarray, index: list[float], f: Fields, name: str
+               ) -> list[list[int]]:
+    """The runs of a ``coordIndex`` list (the faces of a face set, the strips of a strip
+    set), ended by negative indices; an empty run (``-1 -1``) is none. An index that is
+    not an integer or is beyond ``points`` is an error at the field's line."""
+    runs: list[list[int]] = []
+    run: list[int] = []
     for raw in [*index, -1.0]:
         i = int(raw)
         if i != raw:
             raise f.error(name, f"index {raw:g} is not an integer")
         if i < 0:
-            if poly:  # an empty polygon (-1 -1) is no face
-                polygons.append(poly)
-            poly = []
+            if run:
+                runs.append(run)
+            run = []
             continue
         if i >= len(points):
             raise f.error(name, f"index {i} is beyond the {len(points)} points")
-        poly.append(i)
+        run.append(i)
+    return runs
+
+
+def _listed(items: Sequence[int], noun: str) -> str:
+    """``noun 3`` or ``4 nouns (1, 2, 5, 7)``, naming at most five."""
+    listed = ", ".join(str(k) for k in items[:5]) + (", ..." if len(items) > 5 else "")
+    return f"{noun} {listed}" if len(items) == 1 else f"{len(items)} {noun}s ({listed})"
+
+
+def face_set(points: np.ndarray, index: list[float], f: Fields, name: str
+             ) -> tuple[np.ndarray, list[int], list[str]]:
+    """Triangles of a ``coordIndex`` list (:func:`triangulate_polygons`), for each triangle
+    the number of the polygon it comes from, and the defects found (``FILE:LINE: ...``,
+    one per kind of defect, naming the faces)."""
+    polygons = index_runs(points, index, f, name)
     tris: list[tuple[int, int, int]] = []
     owner: list[int] = []
     defects: dict[str, list[int]] = {}
@@ -651,12 +679,64 @@ def face_set(points: np.ndarray, index: list[float], f: Fields, name: str
     line = f.node.field_lines.get(name, f.node.line)
     messages = []
     for defect, faces in defects.items():
-        listed = ", ".join(str(k) for k in faces[:5]) + (", ..." if len(faces) > 5 else "")
-        what = f"face {listed}" if len(faces) == 1 else f"{len(faces)} faces ({listed})"
         dropped = "; dropped" if defect.startswith(("fewer", "no area")) else ""
-        messages.append(f"{f.file}:{line}: {f.node.type} {name}: {what} of "
+        messages.append(f"{f.file}:{line}: {f.node.type} {name}: {_listed(faces, 'face')} of "
                         f"{len(polygons)}, counting from 0: {defect}{dropped}")
     return np.array(tris, dtype=np.int64).reshape(-1, 3), owner, messages
+
+
+@dataclass(frozen=True)
+class Strips:
+    """The triangles of a triangle strip set (indices into its points), and for each the
+    strip it belongs to and its number among all the strips' triangles (as ``PER_PART``
+    and ``PER_FACE`` materials count them), with the defects found."""
+
+    triangles: np.ndarray  # (T, 3)
+    strip: list[int]
+    face: list[int]
+    defects: list[str]
+
+
+def triangle_strips(points: np.ndarray, index: list[float], f: Fields, name: str) -> Strips:
+    """The triangles of an ``IndexedTriangleStripSet``'s ``coordIndex``: strips ended by
+    ``-1``, a strip of n points giving n - 2 triangles, (v[i], v[i+1], v[i+2]) for even i
+    and (v[i+1], v[i], v[i+2]) for odd i (OpenGL's and Inventor's rule: every triangle
+    winds as the first).
+
+    A triangle with a repeated point is dropped without a word (a strip repeats a point to
+    turn or to go on elsewhere); one of three distinct points on a line (no area), and a
+    strip of fewer than 3 points, are dropped and reported (``FILE:LINE: ...``), as a face
+    set's faces are."""
+    strips = index_runs(points, index, f, name)
+    rows: list[tuple[int, int, int]] = []
+    strip_of: list[int] = []
+    short: list[int] = []
+    for k, run in enumerate(strips):
+        if len(run) < 3:
+            short.append(k)
+        for i in range(len(run) - 2):
+            a, b, c = run[i], run[i + 1], run[i + 2]
+            rows.append((b, a, c) if i % 2 else (a, b, c))
+            strip_of.append(k)
+    tris = np.array(rows, dtype=np.int64).reshape(-1, 3)
+    p = np.asarray(points, dtype=float)[tris]  # (T, 3, 3)
+    repeated = (np.all(p[:, 0] == p[:, 1], axis=1) | np.all(p[:, 1] == p[:, 2], axis=1)
+                | np.all(p[:, 0] == p[:, 2], axis=1))
+    twice_area = np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    size = np.ptp(p, axis=1).max(axis=1) if len(p) else np.zeros(0)
+    flat = ~repeated & (twice_area <= _FLAT * size * size)
+    keep = np.flatnonzero(~repeated & ~flat)
+    line = f.node.field_lines.get(name, f.node.line)
+    where = f"{f.file}:{line}: {f.node.type} {name}"
+    defects = []
+    if short:
+        defects.append(f"{where}: {_listed(short, 'strip')} of {len(strips)}, counting from "
+                       "0: fewer than 3 points; dropped")
+    if flat.any():
+        defects.append(f"{where}: {_listed(np.flatnonzero(flat).tolist(), 'triangle')} of "
+                       f"{len(tris)}, counting from 0: no area (its points are on one line); "
+                       "dropped")
+    return Strips(tris[keep], [strip_of[k] for k in keep], keep.tolist(), defects)
 
 
 def colour_parts(points: np.ndarray, tris: np.ndarray, colours: list[RGBA], line: int,
@@ -677,16 +757,21 @@ def colour_parts(points: np.ndarray, tris: np.ndarray, colours: list[RGBA], line
 # --------------------------------------------------------------------------- Inventor
 
 @dataclass
-class _State:
+class State:
+    """Inventor's traversal state as far as geometry and colour go: the current matrix,
+    the Material's colours and transparencies, the MaterialBinding and the Coordinate3
+    points. :mod:`tampbt.kautham.vrml` carries it through VRML 2.0 groups too (Coin's VRML
+    nodes in Inventor files mix with Inventor's, which change it)."""
+
     matrix: np.ndarray
     diffuse: list[tuple[float, float, float]]
     transparency: list[float]
     binding: str = "OVERALL"
     points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
-    def copy(self) -> _State:
-        return _State(self.matrix.copy(), list(self.diffuse), list(self.transparency),
-                      self.binding, self.points)
+    def copy(self) -> State:
+        return State(self.matrix.copy(), list(self.diffuse), list(self.transparency),
+                     self.binding, self.points)
 
     def rgba(self, k: int = 0) -> RGBA:
         r, g, b = self.diffuse[min(k, len(self.diffuse) - 1)]
@@ -694,8 +779,34 @@ class _State:
         return (r, g, b, alpha)
 
 
+# Inventor 2.1 / VRML 1.0 nodes without geometry that the reader accepts and ignores, with
+# their fields (the Inventor Mentor's and the VRML 1.0 specification's): Info is metadata;
+# ShapeHints (vertex order, solid or not, face type, crease angle: backface culling,
+# two-sided lighting and smooth normals), Normal (normals for lighting: the converted
+# meshes carry none), LightModel (lit or base colour), DrawStyle (filled, lines, points or
+# invisible: drawing only, the shapes stay solid for collision) and PickStyle (mouse
+# picking) change how shapes are drawn, not where they are. Callback (Inventor's
+# SoCallback, no fields) calls the application's function during traversal: nothing in
+# the file (glass.wrl, written by OFF2VRML).
+_IGNORED: dict[str, tuple[str, ...]] = {
+    "Info": ("string",),
+    "Callback": (),
+    "ShapeHints": ("vertexOrdering", "shapeType", "faceType", "creaseAngle"),
+    "Normal": ("vector",),
+    "LightModel": ("model",),
+    "DrawStyle": ("style", "pointSize", "lineWidth", "linePattern"),
+    "PickStyle": ("style",),
+}
+# Line and point sets: no faces, no volume; skipped with a warning.
+_SETS = ("IndexedLineSet", "LineSet", "PointSet")
+
 _BINDINGS = {"DEFAULT", "OVERALL", "PER_PART", "PER_PART_INDEXED", "PER_FACE",
              "PER_FACE_INDEXED", "PER_VERTEX", "PER_VERTEX_INDEXED"}
+# SoVertexProperty's fields (Inventor 2.1; texCoord3 is Coin's and TGS's): the shape's
+# points, and packed colours with their binding; normals and texture coordinates are read
+# and not used (the converted meshes carry neither).
+_VERTEX_PROPERTY = dict.fromkeys(["vertex", "normal", "texCoord", "texCoord3", "orderedRGBA",
+                                  "normalBinding", "materialBinding"], "")
 
 
 class InventorReader:
@@ -705,7 +816,7 @@ class InventorReader:
         self.file = file
         self.parts: list[Part] = []
         self.defects: list[str] = []  # of face sets that gave no triangles at all
-        self.handlers: dict[str, Callable[[Node, _State], None]] = {
+        self.handlers: dict[str, Callable[[Node, State], None]] = {
             "Separator": self._separator, "Group": self._group,
             "Transform": self._transform, "Translation": self._translation,
             "Rotation": self._rotation, "Scale": self._scale,
@@ -713,36 +824,53 @@ class InventorReader:
             "MaterialBinding": self._binding, "Cube": self._cube,
             "Cylinder": self._cylinder, "Sphere": self._sphere, "Cone": self._cone,
             "Coordinate3": self._coordinates, "IndexedFaceSet": self._face_set,
+            "IndexedTriangleStripSet": self._strip_set, "RotationXYZ": self._rotation_xyz,
         }
+        # Nodes without geometry of their own, read (their fields checked) and ignored:
+        # metadata, and state that changes how shapes are drawn, lit or picked, not where
+        # they are (the collision model is the shapes' triangles, as Kautham takes them).
+        for name, allowed in _IGNORED.items():
+            self.handlers[name] = self._ignored(allowed)
+        # Line and point sets: no volume to collide with; skipped and reported.
+        for name in _SETS:
+            self.handlers[name] = self._set
+        self.skipped = SkippedSets()
 
     def read(self, nodes: list[Node]) -> list[Part]:
-        state = _State(np.eye(4), [DEFAULT_RGBA[:3]], [0.0])
+        state = State(np.eye(4), [DEFAULT_RGBA[:3]], [0.0])
         for node in nodes:
             self.visit(node, state)
-        return finish_parts(self.parts, self.defects, self.file)
+        return finish_parts(self.parts, self.defects, self.file, self.skipped)
 
-    def visit(self, node: Node, state: _State) -> None:
+    def visit(self, node: Node, state: State) -> None:
         handler = self.handlers.get(node.type)
         if handler is None:
-            raise InputError(
-                f"unsupported node {node.type}", file=self.file, line=node.line,
-                hint="this reader knows " + ", ".join(self.handlers)
-                + "; convert the model to .obj or .stl")
+            hint = ("this reader knows " + ", ".join(self.handlers)
+                    + "; convert the model to .obj or .stl")
+            if node.type.startswith("VRML"):  # Coin's VRML97 nodes in an Inventor file
+                coin = [name for name in self.handlers if name.startswith("VRML")]
+                takes = (f"takes {', '.join(coin)} and the nodes of their fields"
+                         if coin else "takes none")
+                hint = (f"{node.type} is Coin's VRML 2.0 node in an Inventor / VRML 1.0 "
+                        f"file, where this reader {takes}: export the model as VRML 2.0 "
+                        "('#VRML V2.0 utf8'), .obj or .stl")
+            raise InputError(f"unsupported node {node.type}", file=self.file,
+                             line=node.line, hint=hint)
         handler(node, state)
 
     def fields(self, node: Node, allowed: dict[str, str]) -> Fields:
         return Fields(node, allowed, self.file)
 
-    def _group_children(self, node: Node, state: _State) -> None:
+    def _group_children(self, node: Node, state: State) -> None:
         self.fields(node, {"renderCaching": "", "boundingBoxCaching": "",
                            "renderCulling": "", "pickCulling": ""})
         for child in node.children:
             self.visit(child, state)
 
-    def _separator(self, node: Node, state: _State) -> None:
+    def _separator(self, node: Node, state: State) -> None:
         self._group_children(node, state.copy())
 
-    def _group(self, node: Node, state: _State) -> None:
+    def _group(self, node: Node, state: State) -> None:
         self._group_children(node, state)
 
     def _leaf(self, node: Node, allowed: dict[str, str]) -> Fields:
@@ -751,30 +879,46 @@ class InventorReader:
                              line=node.children[0].line)
         return self.fields(node, allowed)
 
-    def _transform(self, node: Node, state: _State) -> None:
+    def _transform(self, node: Node, state: State) -> None:
         f = self._leaf(node, dict.fromkeys(
             ["translation", "rotation", "scaleFactor", "scaleOrientation", "center"], ""))
         state.matrix = state.matrix @ transform_matrix(f, "scaleFactor")
 
-    def _translation(self, node: Node, state: _State) -> None:
+    def _translation(self, node: Node, state: State) -> None:
         f = self._leaf(node, {"translation": ""})
         state.matrix = state.matrix @ translation_matrix(f.floats("translation", [0, 0, 0], 3))
 
-    def _rotation(self, node: Node, state: _State) -> None:
+    def _rotation(self, node: Node, state: State) -> None:
         f = self._leaf(node, {"rotation": ""})
         state.matrix = state.matrix @ rotation_matrix(f.floats("rotation", [0, 0, 1, 0], 4))
 
-    def _scale(self, node: Node, state: _State) -> None:
+    def _rotation_xyz(self, node: Node, state: State) -> None:
+        f = self._leaf(node, {"axis": "", "angle": ""})
+        axis = f.word("axis", "X")
+        if axis not in ("X", "Y", "Z"):
+            raise f.error("axis", f"must be X, Y or Z, got {axis}")
+        vector = [1.0 if axis == a else 0.0 for a in "XYZ"]
+        state.matrix = state.matrix @ rotation_matrix([*vector, f.number("angle", 0.0)])
+
+    def _ignored(self, allowed: Sequence[str]) -> Callable[[Node, State], None]:
+        def ignore(node: Node, state: State) -> None:
+            self._leaf(node, dict.fromkeys(allowed, ""))
+        return ignore
+
+    def _set(self, node: Node, state: State) -> None:
+        self.skipped.add(node)
+
+    def _scale(self, node: Node, state: State) -> None:
         f = self._leaf(node, {"scaleFactor": ""})
         state.matrix = state.matrix @ scale_matrix(f.floats("scaleFactor", [1, 1, 1], 3))
 
-    def _matrix(self, node: Node, state: _State) -> None:
+    def _matrix(self, node: Node, state: State) -> None:
         f = self._leaf(node, {"matrix": ""})
         m = np.array(f.floats("matrix", [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1], 16))
         # Inventor's matrices act on row vectors (p' = p M): the column form is M^T.
         state.matrix = state.matrix @ m.reshape(4, 4).T
 
-    def _material(self, node: Node, state: _State) -> None:
+    def _material(self, node: Node, state: State) -> None:
         f = self._leaf(node, dict.fromkeys(
             ["ambientColor", "diffuseColor", "specularColor", "emissiveColor", "shininess",
              "transparency"], ""))
@@ -787,65 +931,159 @@ class InventorReader:
             t = f.floats("transparency")
             state.transparency = t or [0.0]
 
-    def _binding(self, node: Node, state: _State) -> None:
+    def _binding(self, node: Node, state: State) -> None:
         f = self._leaf(node, {"value": ""})
         value = f.word("value", "OVERALL")
         if value not in _BINDINGS:
             raise f.error("value", f"unknown binding {value}")
         state.binding = value
 
-    def _add(self, node: Node, state: _State, mesh: trimesh.Trimesh) -> None:
+    def _add(self, node: Node, state: State, mesh: trimesh.Trimesh) -> None:
         mesh.apply_transform(state.matrix)
         self.parts.append(Part(mesh, state.rgba(), True, node.line))
 
-    def _cube(self, node: Node, state: _State) -> None:
+    def _cube(self, node: Node, state: State) -> None:
         f = self._leaf(node, {"width": "", "height": "", "depth": ""})
         extents = [f.number(k, 2.0, positive=True) for k in ("width", "height", "depth")]
         self._add(node, state, trimesh.creation.box(extents=extents))
 
-    def _cylinder(self, node: Node, state: _State) -> None:
+    def _cylinder(self, node: Node, state: State) -> None:
         f = self._leaf(node, {"radius": "", "height": "", "parts": ""})
         self._add(node, state, cylinder(f.number("radius", 1.0, True),
                                         f.number("height", 2.0, True)))
 
-    def _cone(self, node: Node, state: _State) -> None:
+    def _cone(self, node: Node, state: State) -> None:
         f = self._leaf(node, {"bottomRadius": "", "height": "", "parts": ""})
         self._add(node, state, cone(f.number("bottomRadius", 1.0, True),
                                     f.number("height", 2.0, True)))
 
-    def _sphere(self, node: Node, state: _State) -> None:
+    def _sphere(self, node: Node, state: State) -> None:
         f = self._leaf(node, {"radius": ""})
         self._add(node, state, sphere(f.number("radius", 1.0, True)))
 
-    def _coordinates(self, node: Node, state: _State) -> None:
+    def _coordinates(self, node: Node, state: State) -> None:
         f = self._leaf(node, {"point": ""})
         state.points = np.array(f.floats("point", [], multiple=3)).reshape(-1, 3)
 
-    def _face_set(self, node: Node, state: _State) -> None:
+    def _vertex_property(self, f: Fields, state: State) -> State:
+        """The state a vertex shape draws in: ``state``, or with its ``vertexProperty``'s
+        values where it has them (as Coin and Inventor take it: its ``vertex`` points
+        replace Coordinate3's when there are any, its ``orderedRGBA`` colours, with its
+        ``materialBinding``, replace Material's and MaterialBinding's when there are any).
+        The shape's own state only: nothing of it goes on to the shapes after."""
+        vp = f.node_value("vertexProperty")
+        if vp is None:
+            return state
+        if vp.type != "VertexProperty":
+            raise InputError(f"{f.node.type} vertexProperty: expected a VertexProperty "
+                             f"node, got {vp.type}", file=self.file, line=vp.line)
+        v = self._leaf(vp, _VERTEX_PROPERTY)
+        for name in ("normalBinding", "materialBinding"):
+            if v.word(name, "OVERALL") not in _BINDINGS:
+                raise v.error(name, f"unknown binding {v.word(name, 'OVERALL')}")
+        out = state.copy()
+        vertex = v.floats("vertex", [], multiple=3)
+        if vertex:
+            out.points = np.array(vertex).reshape(-1, 3)
+        packed = v.floats("orderedRGBA", [])
+        if packed:
+            bad = [c for c in packed if c != int(c) or not 0 <= c < 2**32]
+            if bad:
+                raise v.error("orderedRGBA", f"{bad[0]:g} is not a packed 0xRRGGBBAA colour")
+            rgba = [[(int(c) >> shift & 0xFF) / 255.0 for shift in (24, 16, 8, 0)]
+                    for c in packed]
+            out.diffuse = [(r, g, b) for r, g, b, _ in rgba]
+            out.transparency = [1.0 - a for *_, a in rgba]
+            out.binding = v.word("materialBinding", "OVERALL")
+        return out
+
+    def _colours(self, state: State, f: Fields, faces: list[int], parts: list[int],
+                 face_noun: str, part_noun: str) -> list[RGBA]:
+        """The colour of each triangle by the material binding: ``faces`` and ``parts``
+        number each triangle's face and part (a face set's parts are its faces, a strip
+        set's its strips); ``*_INDEXED`` bindings look the colour up in materialIndex."""
+        binding = state.binding
+        if binding.startswith("PER_PART"):
+            owner, noun = parts, part_noun
+        elif binding.startswith("PER_FACE"):
+            owner, noun = faces, face_noun
+        else:  # OVERALL, DEFAULT; per-vertex colours are drawn with the first colour
+            return [state.rgba()] * len(faces)
+        if not binding.endswith("_INDEXED"):
+            return [state.rgba(k) for k in owner]
+        index = [int(i) for i in f.floats("materialIndex", [])]
+        count = owner[-1] + 1
+        if len(index) < count:
+            raise f.error("materialIndex", f"has {len(index)} entries for {count} {noun}")
+        bad = [i for i in index if not 0 <= i < len(state.diffuse)]
+        if bad:
+            raise f.error("materialIndex", f"index {bad[0]} is beyond the "
+                          f"{len(state.diffuse)} colours of the Material")
+        return [state.rgba(index[k]) for k in owner]
+
+    def _face_set(self, node: Node, state: State) -> None:
         f = self._leaf(node, dict.fromkeys(
-            ["coordIndex", "materialIndex", "normalIndex", "textureCoordIndex"], ""))
+            ["coordIndex", "materialIndex", "normalIndex", "textureCoordIndex",
+             "vertexProperty"], ""))
+        state = self._vertex_property(f, state)
         tris, owner, defects = face_set(state.points, f.floats("coordIndex", []), f,
                                         "coordIndex")
         if len(tris) == 0:
             self.defects += defects
             return
-        binding = state.binding
-        if binding in ("PER_FACE_INDEXED", "PER_PART_INDEXED"):
-            index = [int(i) for i in f.floats("materialIndex", [])]
-            n_faces = owner[-1] + 1
-            if len(index) < n_faces:
-                raise f.error("materialIndex", f"has {len(index)} entries for {n_faces} faces")
-            bad = [i for i in index if not 0 <= i < len(state.diffuse)]
-            if bad:
-                raise f.error("materialIndex", f"index {bad[0]} is beyond the "
-                              f"{len(state.diffuse)} colours of the Material")
-            colours = [state.rgba(index[face]) for face in owner]
-        elif binding in ("PER_FACE", "PER_PART"):
-            colours = [state.rgba(face) for face in owner]
-        else:  # OVERALL, DEFAULT; per-vertex colours are drawn with the first colour
-            colours = [state.rgba()] * len(owner)
+        colours = self._colours(state, f, owner, owner, "faces", "faces")
         points = trimesh.transform_points(state.points, state.matrix)
         self.parts.extend(colour_parts(points, tris, colours, node.line, defects))
+
+    def _strip_set(self, node: Node, state: State) -> None:
+        """SoIndexedTriangleStripSet: :func:`triangle_strips` of the current points (a
+        ``vertexProperty``'s or Coordinate3's); materials bound as a face set's, by strip
+        for ``PER_PART`` and by triangle for ``PER_FACE``."""
+        f = self._leaf(node, dict.fromkeys(
+            ["coordIndex", "materialIndex", "normalIndex", "textureCoordIndex",
+             "vertexProperty"], ""))
+        state = self._vertex_property(f, state)
+        strips = triangle_strips(state.points, f.floats("coordIndex", []), f, "coordIndex")
+        if len(strips.triangles) == 0:
+            self.defects += strips.defects
+            return
+        colours = self._colours(state, f, strips.face, strips.strip, "triangles", "strips")
+        points = trimesh.transform_points(state.points, state.matrix)
+        self.parts.extend(colour_parts(points, strips.triangles, colours, node.line,
+                                       strips.defects))
+
+
+class SkippedSets:
+    """The line and point sets a reader skipped (they have no volume to collide with), by
+    node type, with their lines: one warning per type for the import report."""
+
+    def __init__(self) -> None:
+        self.lines: dict[str, list[int]] = {}
+
+    def add(self, node: Node) -> None:
+        lines = self.lines.setdefault(node.type, [])
+        if node.line not in lines:  # a USEd node is one set
+            lines.append(node.line)
+
+    def __bool__(self) -> bool:
+        return bool(self.lines)
+
+    def first_line(self) -> int:
+        return min(line for lines in self.lines.values() for line in lines)
+
+    def messages(self, file: str | Path) -> list[str]:
+        return [skipped_message(file, kind, lines) for kind, lines in self.lines.items()]
+
+
+def skipped_message(file: str | Path, kind: str, lines: Sequence[int]) -> str:
+    """The warning for ``kind`` elements skipped at ``lines`` of ``file`` (line or point
+    sets: nothing to collide with)."""
+    if len(lines) == 1:
+        what = f"{kind} skipped"
+    else:
+        listed = ", ".join(str(k) for k in lines[:5]) + (", ..." if len(lines) > 5 else "")
+        what = f"{len(lines)} {kind} skipped (lines {listed})"
+    return f"{file}:{lines[0]}: {what}: line and point sets have no volume to collide with"
 
 
 def check_header(text: str, file: str | Path, headers: tuple[str, ...]) -> str:
@@ -858,21 +1096,42 @@ def check_header(text: str, file: str | Path, headers: tuple[str, ...]) -> str:
                      line=1, hint="expected one of: " + ", ".join(repr(h) for h in headers))
 
 
-def finish_parts(parts: list[Part], defects: list[str], file: str | Path) -> list[Part]:
-    """``parts``, the ``defects`` of face sets left without triangles given to the first;
-    no parts at all is an error (naming the first such defect, if any)."""
+def finish_parts(parts: list[Part], defects: list[str], file: str | Path,
+                 skipped: SkippedSets | None = None) -> list[Part]:
+    """``parts``, the ``defects`` of face sets left without triangles and the warnings of
+    the ``skipped`` line and point sets given to the first; no parts at all is an error
+    (naming the first such defect, or the sets when nothing else was there)."""
+    skipped = skipped or SkippedSets()
     if not parts:
+        if skipped and not defects:
+            kinds = ", ".join(f"{len(lines)} {kind}" for kind, lines in skipped.lines.items())
+            raise InputError(
+                f"the model has no solid shapes: only line and point sets ({kinds}), which "
+                "have no volume to collide with", file=file, line=skipped.first_line(),
+                hint="a model needs faces or primitives (Cube, IndexedFaceSet, ...): "
+                     "export it with its faces")
         raise InputError("the model has no shapes", file=file, line=1,
                          hint=f"its faces were dropped: {defects[0]}" if defects else None)
-    parts[0].defects[:0] = defects
+    parts[0].defects[:0] = defects + skipped.messages(file)
     return parts
 
 
+# The header lines of the texts this reader takes (VRML 1.0 is Inventor's subset); VRML
+# 2.0 goes to tampbt.kautham.vrml. The header decides, not the file's suffix: the demos
+# have Inventor files named .wrl (the IOC lab's can.wrl, the TX90's base_mobile.wrl).
+INVENTOR_HEADERS = ("#Inventor V2.1 ascii", "#Inventor V2.0 ascii", "#VRML V1.0 ascii")
+VRML2_HEADERS = ("#VRML V2.0 utf8",)
+
+
 def read_inventor_text(text: str, file: str | Path) -> list[Part]:
-    """The parts of an Inventor 2.1 ascii or VRML 1.0 text."""
-    check_header(text, file, ("#Inventor V2.1 ascii", "#Inventor V2.0 ascii",
-                              "#VRML V1.0 ascii"))
-    return InventorReader(file).read(parse_nodes(text, file))
+    """The parts of an Inventor 2.1 ascii or VRML 1.0 text, Coin's VRML97 nodes in it
+    (``VRMLGroup``, ``VRMLShape``, ...) read with VRML 2.0's semantics by
+    :func:`tampbt.kautham.vrml.with_coin_nodes`."""
+    # imported here: tampbt.kautham.vrml builds on this module
+    from tampbt.kautham.vrml import with_coin_nodes
+
+    check_header(text, file, INVENTOR_HEADERS)
+    return with_coin_nodes(InventorReader(file)).read(parse_nodes(text, file))
 
 
 def read_inventor(path: Path) -> list[Part]:

@@ -25,6 +25,8 @@ class Loaded:
     robot: RobotDofs
     resolver: Resolver
     control_sets: dict[Path, ControlSet] = field(default_factory=dict)
+    others: dict[str, RobotDofs] = field(default_factory=dict)
+    """The problem's other robots by Kautham name: a control file may name their DOFs."""
 
     @property
     def robot_name(self) -> str:
@@ -38,7 +40,7 @@ class Loaded:
         cs = self.control_sets.get(path)
         if cs is None:
             cs = read_control_set(path)
-            cs.check({self.robot_name: self.robot})
+            cs.check({**self.others, self.robot_name: self.robot})
             self.control_sets[path] = cs
         return cs
 
@@ -67,4 +69,9 @@ def load(tampconfig: Path, problem: Path | None = None,
     body = kproblem.robots[0]
     urdf = resolver.resolve(body.model, kproblem.file, body.line, "robot model", models=True)
     robot = read_robot_dofs(urdf, body.scale)
-    return Loaded(config, kproblem, body, robot, resolver)
+    others = {}
+    for other in kproblem.robots[1:]:
+        dofs = read_robot_dofs(resolver.resolve(other.model, kproblem.file, other.line,
+                                                "robot model", models=True), other.scale)
+        others[other.kautham_name or dofs.name] = dofs
+    return Loaded(config, kproblem, body, robot, resolver, others=others)

@@ -19,32 +19,48 @@ Other repairs: materials without a name get one (pybullet refuses them); materia
 ``<collision>`` (not URDF) are dropped; ``scale`` multiplies every length (origins, mesh
 scales, primitive sizes, prismatic joint limits and velocities, inertias by its square).
 A missing visual mesh is dropped with a warning, and so are a mesh's faces without area
-(the reader's defects); a missing collision mesh, or a model that cannot be read, is an
-:class:`~tampbt.errors.InputError` naming the file. Nothing is written unless the whole
-model converts. A folder that already holds a different conversion under the model's name
-(the same URDF at another scale) gets this one as ``<stem>_2`` (see :func:`convert_urdf`).
+(the reader's defects) and its line and point sets (no volume to collide with; COLLADA's
+``<lines>`` are cut out before pycollada reads the file); a missing collision mesh, a model
+that cannot be read, or a degenerate shape (a primitive without its positive sizes, or any
+shape less than :data:`DEGENERATE_M` across, or as thin as a line) is an
+:class:`~tampbt.errors.InputError` naming the file and line. Nothing is written unless the
+whole model converts. A folder that already holds a different conversion under the model's
+name (the same URDF at another scale) gets this one as ``<stem>_2`` (see
+:func:`convert_urdf`).
 """
 
 from __future__ import annotations
 
+import io
 import itertools
 import math
 import re
+import xml.sax
+import xml.sax.handler
+import xml.sax.xmlreader
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
+import defusedxml.sax
 import numpy as np
 
 from tampbt.errors import InputError, read_text_file
-from tampbt.kautham.inventor import RGBA, Part, read_inventor
+from tampbt.kautham.inventor import RGBA, Part, skipped_message
 from tampbt.kautham.meshlib import trimesh
-from tampbt.kautham.vrml import read_vrml
+from tampbt.kautham.vrml import read_model
 from tampbt.xmlfile import XmlNode, parse_xml
 
 _COPIED = (".stl", ".obj")
 _TRIMESH = (".dae", ".ply", ".off", ".glb", ".gltf")
+# A shape (a URDF primitive, or all of a mesh), in metres after the model's scale, that is
+# less than this across (a point), or whose faces have less area than a strip this wide
+# along its length (a line, a needle), is degenerate: an error. pybullet loads such shapes
+# without a word (a zero or negative box, a point-sized mesh: a margin-sized blob, or an
+# inside-out box), and nothing real is this small; a flat shape (a floor of one quad, a
+# 2 mm plate) is not degenerate.
+DEGENERATE_M = 1e-6
 
 
 @dataclass(frozen=True)
@@ -75,13 +91,141 @@ def obj_text(parts: Sequence[Part], name: str) -> str:
     return "".join(chunks)
 
 
+# COLLADA's primitives (the elements of a <mesh> that index its vertices), and those of
+# them that are lines: no faces, no volume to collide with.
+_COLLADA_PRIMITIVES = ("triangles", "polylist", "polygons", "trifans", "tristrips", "lines",
+                       "linestrips")
+_COLLADA_LINES = ("lines", "linestrips")
+_COLLADA_LINES_TAG = re.compile(rb"<(?:[A-Za-z_][\w.-]*:)?(?:lines|linestrips)[\s/>]")
+
+
+class _ColladaScan(xml.sax.handler.ContentHandler):
+    """Where a COLLADA file's line primitives start and end, and the inputs of its
+    primitives that lack the ``offset`` COLLADA requires of them (line, column: expat's)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.locator: xml.sax.xmlreader.Locator | None = None
+        self.stack: list[tuple[str, int, int]] = []
+        self.lines: list[tuple[str, tuple[int, int], tuple[int, int]]] = []
+        self.no_offset: list[tuple[int, str, str]] = []  # line, primitive, semantic
+
+    def setDocumentLocator(self, locator: xml.sax.xmlreader.Locator) -> None:
+        self.locator = locator
+
+    def here(self) -> tuple[int, int]:
+        if self.locator is None:
+            return (0, 0)
+        return (self.locator.getLineNumber() or 0, self.locator.getColumnNumber() or 0)
+
+    def startElement(self, name: str, attrs: xml.sax.xmlreader.AttributesImpl) -> None:
+        tag = name.rpartition(":")[2]
+        line, column = self.here()
+        parent = self.stack[-1][0] if self.stack else ""
+        if tag == "input" and parent in _COLLADA_PRIMITIVES and "offset" not in attrs:
+            self.no_offset.append((line, parent, attrs.get("semantic", "?")))
+        self.stack.append((tag, line, column))
+
+    def endElement(self, name: str) -> None:
+        tag, line, column = self.stack.pop()
+        if tag in _COLLADA_LINES and not any(t in _COLLADA_LINES for t, _, _ in self.stack):
+            self.lines.append((tag, (line, column), self.here()))
+
+
+def _scan_collada(data: bytes) -> _ColladaScan | None:
+    """:class:`_ColladaScan` of ``data``, or None if it is not well-formed XML (or uses
+    what defusedxml refuses): then pycollada's own error is the one to report."""
+    scan = _ColladaScan()
+    try:
+        defusedxml.sax.parseString(data, scan)
+    except Exception:  # expat's and defusedxml's errors: reported by the real reader
+        return None
+    return scan
+
+
+def _without_lines(data: bytes) -> tuple[bytes, dict[str, list[int]]]:
+    """``data`` less its COLLADA ``<lines>`` and ``<linestrips>`` (line sets: no volume to
+    collide with; the steel cupboard's ``<lines>`` also lack the ``offset`` of their
+    inputs, which pycollada cannot read), each replaced by its newlines so that lines keep
+    their numbers, and the lines where they were, by tag. ``data`` as it is when there are
+    none or they cannot be located exactly."""
+    scan = _scan_collada(data)
+    if scan is None or not scan.lines:
+        return data, {}
+    starts = [0]
+    starts += [m.end() for m in re.finditer(rb"\n", data)]
+
+    def offset(where: tuple[int, int]) -> int:
+        """The byte offset of expat's (line, column): the column counts characters."""
+        line, column = where
+        if not 0 < line <= len(starts):
+            return -1
+        text = data[starts[line - 1]:].split(b"\n", 1)[0].decode("utf-8", "replace")
+        return starts[line - 1] + len(text[:column].encode("utf-8"))
+
+    cuts: list[tuple[int, int]] = []
+    for _tag, start, end in scan.lines:
+        a, b = offset(start), offset(end)
+        if a < 0 or b < a or data[a:a + 1] != b"<":
+            return data, {}
+        if data[b:b + 2] == b"</":  # the end tag starts there
+            b = data.find(b">", b) + 1
+        elif data[b - 2:b] != b"/>":  # an empty element ends there: anything else is odd
+            return data, {}
+        if b <= a:
+            return data, {}
+        cuts.append((a, b))
+    out = bytearray()
+    done = 0
+    for a, b in sorted(cuts):
+        out += data[done:a] + b"\n" * data.count(b"\n", a, b)
+        done = b
+    out += data[done:]
+    by_tag: dict[str, list[int]] = {}
+    for tag, (line, _), _end in sorted(scan.lines, key=lambda found: found[1]):
+        by_tag.setdefault(tag, []).append(line)
+    return bytes(out), by_tag
+
+
+def _collada_defect(data: bytes, path: Path) -> InputError | None:
+    """A precise error for what pycollada cannot read in a COLLADA file, where it is one
+    of the defects known here: an ``<input>`` of a primitive without its ``offset``."""
+    scan = _scan_collada(data)
+    if scan is None or not scan.no_offset:
+        return None
+    line, primitive, semantic = scan.no_offset[0]
+    more = len(scan.no_offset) - 1
+    return InputError(
+        f"COLLADA <input semantic=\"{semantic}\"> of <{primitive}> has no 'offset' "
+        "attribute, which COLLADA requires on a primitive's inputs"
+        + (f" ({more} more such input{'s' if more > 1 else ''})" if more else ""),
+        file=path, line=line,
+        hint="re-export the model, or add offset=\"N\" (the place of its index in each "
+             "vertex of <p>, 0 when all inputs share one index)")
+
+
 def read_trimesh(path: Path) -> list[Part]:
     """The geometries of a COLLADA (or other trimesh-read) file, each a part with its colour
-    (scene transforms applied)."""
+    (scene transforms applied). COLLADA line sets (``<lines>``, ``<linestrips>``) are
+    skipped with a warning, before pycollada reads the file."""
+    skipped: dict[str, list[int]] = {}
+    data: bytes | None = None
+    cut = b""
     try:
-        scene = trimesh.load(str(path), force="scene")
+        if path.suffix.lower() == ".dae":
+            data = path.read_bytes()
+            if _COLLADA_LINES_TAG.search(data):
+                cut, skipped = _without_lines(data)
+        if skipped:  # the file less its line sets, its textures still found beside it
+            scene = trimesh.load(io.BytesIO(cut), file_type="dae", force="scene",
+                                 resolver=trimesh.resolvers.FilePathResolver(str(path)))
+        else:
+            scene = trimesh.load(str(path), force="scene")
         meshes = scene.dump() if isinstance(scene, trimesh.Scene) else [scene]
     except Exception as error:  # pycollada and lxml raise many kinds on a bad file
+        precise = _collada_defect(data, path) if data is not None else None
+        if precise is not None:
+            raise precise from None
         detail = str(error).split("\n", 1)[0][:200] or type(error).__name__
         where = re.search(r"line (\d+), column (\d+)", detail)
         raise InputError(f"cannot read the model: {detail}", file=path,
@@ -104,18 +248,53 @@ def read_trimesh(path: Path) -> list[Part]:
             rgba = (c[0], c[1], c[2], c[3] if len(c) > 3 else 1.0)
         parts.append(Part(mesh, rgba, False, 0))
     if not parts:
+        if skipped:
+            kinds = ", ".join(f"{len(lines)} <{tag}>" for tag, lines in skipped.items())
+            raise InputError(f"the model has no solid shapes: only COLLADA line sets "
+                             f"({kinds}), which have no volume to collide with", file=path,
+                             line=min(min(lines) for lines in skipped.values()),
+                             hint="export the model with its faces")
         raise InputError("the model has no triangles", file=path,
                          hint="the file is truncated or holds no geometry")
+    parts[0].defects[:0] = [skipped_message(path, f"COLLADA <{tag}>", lines)
+                            for tag, lines in skipped.items()]
     return parts
 
 
+def degenerate(extents: Sequence[float], area: float) -> str | None:
+    """Why a shape ``extents`` across (x, y, z) with faces of ``area`` is degenerate (see
+    :data:`DEGENERATE_M`), or None if it is not."""
+    size = max(extents)
+    across = " x ".join(f"{e:.3g}" for e in extents)
+    if size < DEGENERATE_M:
+        return f"it is {across} m (a point)"
+    if area < DEGENERATE_M * size:
+        return f"it is {across} m with {area:.3g} m² of faces (a line)"
+    return None
+
+
+def _mesh_extent(meshes: Sequence[trimesh.Trimesh], factors: Sequence[float]
+                 ) -> tuple[list[float], float]:
+    """The extents (x, y, z) and the face area of ``meshes`` scaled by ``factors``."""
+    scale = np.abs(np.asarray(factors, dtype=float))
+    points = [np.asarray(m.vertices, dtype=float) * scale for m in meshes]
+    every = np.vstack(points) if points else np.zeros((1, 3))
+    area = 0.0
+    for v, m in zip(points, meshes, strict=True):
+        faces = np.asarray(m.faces, dtype=np.int64).reshape(-1, 3)
+        if len(faces):
+            t = v[faces]
+            area += 0.5 * float(np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]),
+                                               axis=1).sum())
+    return [float(e) for e in np.ptp(every, axis=0)], area
+
+
 def read_parts(path: Path) -> list[Part]:
-    """The parts of a mesh file Kautham uses, by its suffix."""
+    """The parts of a mesh file Kautham uses: ``.iv`` and ``.wrl`` by their header line
+    (Inventor / VRML 1.0 or VRML 2.0), the others by their suffix."""
     suffix = path.suffix.lower()
-    if suffix == ".iv":
-        return read_inventor(path)
-    if suffix == ".wrl":
-        return read_vrml(path)
+    if suffix in (".iv", ".wrl"):
+        return read_model(path)
     if suffix in _TRIMESH:
         return read_trimesh(path)
     raise InputError(f"unsupported mesh format {path.suffix!r}", file=path,
@@ -167,6 +346,7 @@ class _Converter:
     parts: dict[Path, list[Part]] = field(default_factory=dict)
     reported: set[Path] = field(default_factory=set)
     names: dict[Path, str] = field(default_factory=dict)
+    copied: dict[Path, trimesh.Trimesh | None] = field(default_factory=dict)
     materials: int = 0
 
     @property
@@ -266,11 +446,14 @@ class _Converter:
                 continue
             for shape in g.children:
                 if shape.tag == "box":
+                    self.check_primitive(shape)
                     self.scaled(shape, "size", s)
                 elif shape.tag in ("cylinder", "capsule"):
+                    self.check_primitive(shape)
                     self.scaled(shape, "radius", s)
                     self.scaled(shape, "length", s)
                 elif shape.tag == "sphere":
+                    self.check_primitive(shape)
                     self.scaled(shape, "radius", s)
                 elif shape.tag == "mesh":
                     factors = self.numbers(shape, "scale", "1 1 1")
@@ -281,6 +464,70 @@ class _Converter:
                                          f"numbers, got {len(factors)}")
                     if s != 1.0 or "scale" in shape.attrib:
                         shape.attrib["scale"] = " ".join(_fmt(f * s) for f in factors)
+
+    def check_primitive(self, shape: XmlNode) -> None:
+        """A URDF box, cylinder, capsule or sphere (as written: before the model's scale)
+        has its sizes, each positive, and is not degenerate at the model's scale: pybullet
+        takes a missing size as a reason to refuse the whole URDF, and a zero or negative
+        one without a word."""
+        needs = {"box": {"size": 3}, "sphere": {"radius": 1},
+                 "cylinder": {"radius": 1, "length": 1}, "capsule": {"radius": 1, "length": 1}}
+        v: dict[str, list[float]] = {}
+        for attr, count in needs[shape.tag].items():
+            v[attr] = self.numbers(shape, attr)
+            if len(v[attr]) != count:
+                raise self.error(shape, f"attribute {attr!r} of <{shape.tag}> needs {count} "
+                                 f"number{'s' if count > 1 else ''}, got {len(v[attr])}")
+            if min(v[attr]) <= 0:
+                raise self.error(shape, f"<{shape.tag}> {attr} must be positive, got "
+                                 f"{shape.attrib[attr]!r}",
+                                 "pybullet would make a shape without volume of it")
+        k = self.scale
+        if shape.tag == "box":
+            a, b, c = (k * e for e in v["size"])
+            extents, area = [a, b, c], 2 * (a * b + b * c + c * a)
+        else:
+            r = k * v["radius"][0]
+            length = k * v["length"][0] if "length" in v else 0.0
+            cap = 2 * r if shape.tag in ("sphere", "capsule") else 0.0
+            extents = [2 * r, 2 * r, length + cap]
+            area = 2 * math.pi * r * length + (4 * math.pi * r * r if cap else
+                                               2 * math.pi * r * r)
+        self.check_degenerate(shape, f"<{shape.tag}>", extents, area)
+
+    def check_degenerate(self, node: XmlNode, what: str, extents: Sequence[float],
+                         area: float) -> None:
+        why = degenerate(extents, area)
+        if why is not None:
+            scaled = f" at scale {self.scale:g}" if self.scale != 1.0 else ""
+            raise self.error(node, f"{what} is degenerate{scaled}: {why}",
+                             "a shape without extent has nothing to collide with: check the "
+                             "model's sizes, units and scale")
+
+    def check_mesh(self, mesh: XmlNode, path: Path, parts: Sequence[Part] | None) -> None:
+        """The mesh ``path`` (its ``parts``, or read here if it is copied) at the scale of its
+        <mesh> (the model's included) is not degenerate. A copied mesh that trimesh cannot
+        read is left to pybullet."""
+        factors = self.numbers(mesh, "scale", "1 1 1")
+        if len(factors) == 1:
+            factors *= 3
+        if parts is not None:
+            meshes = [p.mesh for p in parts]
+        else:
+            if path not in self.copied:
+                try:
+                    loaded = trimesh.load(str(path), force="mesh", process=False)
+                except Exception:  # pybullet reads it, or says why
+                    loaded = None
+                self.copied[path] = loaded if isinstance(loaded, trimesh.Trimesh) else None
+            copy = self.copied[path]
+            if copy is None:
+                return
+            meshes = [copy]
+        extents, area = _mesh_extent(meshes, factors)
+        first = parts[0].line if parts else 0
+        where = f"{path}:{first}" if first else str(path)
+        self.check_degenerate(mesh, f"<mesh> {where}", extents, area)
 
     def visual(self, element: XmlNode) -> list[XmlNode]:
         """The converted visual(s): none if its mesh is missing (a warning)."""
@@ -300,9 +547,11 @@ class _Converter:
             return []
         self.scale_geometry(element)
         if path.suffix.lower() in _COPIED:
+            self.check_mesh(mesh, path, None)
             mesh.attrib["filename"] = self.copy_mesh(path)
             return [element]
         parts = self.source_parts(path)
+        self.check_mesh(mesh, path, parts)
         name = self.unique_name(path)
         has_material = any(c.tag == "material" for c in element.children)
         colours = list(dict.fromkeys(p.rgba for p in parts))
@@ -340,10 +589,12 @@ class _Converter:
                              "a collision mesh cannot be dropped: add the file or pass "
                              "its folder with --search")
         if path.suffix.lower() in _COPIED:
+            self.check_mesh(mesh, path, None)
             mesh.attrib["filename"] = self.copy_mesh(path)
         else:
-            mesh.attrib["filename"] = self.write_obj(self.unique_name(path),
-                                                     self.source_parts(path))
+            parts = self.source_parts(path)
+            self.check_mesh(mesh, path, parts)
+            mesh.attrib["filename"] = self.write_obj(self.unique_name(path), parts)
         if self.static:
             element.attrib["concave"] = "yes"
         return element

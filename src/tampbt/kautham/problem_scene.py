@@ -28,15 +28,7 @@ def import_kautham_problem(problem: Path, out_dir: Path, *, search: Sequence[Pat
     written; nothing is written unless the whole import succeeds."""
     kproblem = read_problem(Path(problem))
     resolver = Resolver(tuple(search))
-    robots: list[_ProblemRobot] = []
-    for body in kproblem.robots:
-        src = resolver.resolve(body.model, kproblem.file, body.line, "robot model",
-                               models=True)
-        dofs = read_robot_dofs(src, body.scale)
-        name = body.kautham_name or dofs.name
-        taken = {r.name for r in robots}
-        robots.append(_ProblemRobot(body.line, src, body.scale, dofs, name,
-                                    f"{name}_{body.line}" if name in taken else name))
+    robots = _problem_robots(kproblem, resolver)
     scale = unit if unit is not None else metres_per_unit(kproblem.robots[0])
     query = kproblem.queries[0] if kproblem.queries else None
     starts = _robot_starts(kproblem, resolver, query, robots)
@@ -69,6 +61,37 @@ def import_kautham_problem(problem: Path, out_dir: Path, *, search: Sequence[Pat
         scene.lines.append("</scene>")
         (work / "scene.xml").write_text("\n".join(scene.lines) + "\n", encoding="utf-8")
     return out_dir / "scene.xml"
+
+
+def other_robot_lines(kproblem: KauthamProblem, resolver: Resolver, work: Path, scale: float,
+                      search: Sequence[Path]) -> list[str]:
+    """The ``<robot>`` elements of the problem's robots after the first, at their first
+    query's init (or Home), their models converted into ``work/models``: a tampconfig
+    imports the first robot for its task, and the others stand in the scene as
+    obstacles (several arms at once are not planned yet)."""
+    robots = _problem_robots(kproblem, resolver)
+    if len(robots) < 2:
+        return []
+    query = kproblem.queries[0] if kproblem.queries else None
+    starts = _robot_starts(kproblem, resolver, query, robots)
+    scene = _SceneLines(work, scale, tuple(search), [])
+    for robot, (base, joints, fixed) in list(zip(robots, starts, strict=True))[1:]:
+        scene.robot(robot, base, joints, fixed)
+    return scene.lines
+
+
+def _problem_robots(kproblem: KauthamProblem, resolver: Resolver) -> list[_ProblemRobot]:
+    """The problem's ``<Robot>`` models and names (a name given twice made unique)."""
+    robots: list[_ProblemRobot] = []
+    for body in kproblem.robots:
+        src = resolver.resolve(body.model, kproblem.file, body.line, "robot model",
+                               models=True)
+        dofs = read_robot_dofs(src, body.scale)
+        name = body.kautham_name or dofs.name
+        taken = {r.name for r in robots}
+        robots.append(_ProblemRobot(body.line, src, body.scale, dofs, name,
+                                    f"{name}_{body.line}" if name in taken else name))
+    return robots
 
 
 @dataclass(frozen=True)

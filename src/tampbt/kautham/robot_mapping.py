@@ -58,8 +58,8 @@ def map_robot(imp: Importer, confs: Sequence[KauthamConf]) -> RobotMapping:
     # stands at the problem's Home, tilted or not.
     name = loaded.robot_name
     if not any(cs.moves_base(name) for cs in loaded.control_sets.values()):
-        home = loaded.robot_body.base_frame().home
-        mount = Pose.of([v * unit for v in home.position], home.quaternion)
+        at_home = loaded.robot_body.base_frame().home
+        mount = Pose.of([v * unit for v in at_home.position], at_home.quaternion)
         planar = (mount.position[0], mount.position[1], mount.yaw())
         return _joints(imp, confs, mount, mount.position[2], (planar[0],) * 2,
                        (planar[1],) * 2, (planar[2],) * 2, planar)

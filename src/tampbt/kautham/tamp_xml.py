@@ -47,8 +47,8 @@ def write_tamp_xml(imp: Importer, out: Path, task: PlanningTask, placed: Sequenc
     t.append("  <actions>")
     for name in task.action_names:
         if name in imp.custom_kinds:
-            roles, variables, _ = imp.custom_kinds[name]
-            attrs_text = " ".join(f"{r}=\"{v}\"" for r, v in zip(roles, variables,
+            custom_roles, variables, _ = imp.custom_kinds[name]
+            attrs_text = " ".join(f"{r}=\"{v}\"" for r, v in zip(custom_roles, variables,
                                                                   strict=True))
             t.append(f"    <{name} name={quoteattr(name)} {attrs_text}/>")
             continue

@@ -12,6 +12,7 @@ from xml.sax.saxutils import quoteattr
 from tampbt.geometry.pose import Pose
 from tampbt.kautham.dofs import JointDof
 from tampbt.kautham.import_state import GraspConf, Importer, Placed, Regions
+from tampbt.kautham.problem_scene import other_robot_lines
 from tampbt.kautham.robot_mapping import RobotMapping
 from tampbt.kautham.scene_checks import measure, settle
 from tampbt.kautham.writing import fmt, values
@@ -38,6 +39,14 @@ def write_tampconfig_scene(imp: Importer, out: Path, task: PlanningTask, robot: 
              f"{imp.loaded.problem.file.name}; lengths x {fmt(robot.unit)} (metres). -->",
              f"<scene name={quoteattr(cfg.file.stem)}>"]
     lines += _robot_lines(imp, out, robot, robot_urdf, placed)
+    others = other_robot_lines(imp.loaded.problem, imp.loaded.resolver, out, robot.unit,
+                               imp.search)
+    count = sum(line.lstrip().startswith("<robot ") for line in others)
+    if count:
+        imp.report.drop(f"{count} further robot(s) of the problem stand in the scene as "
+                        "obstacles at their query's init (one robot is planned per "
+                        "configuration)")
+    lines += others
     lines.append("{bodies}")
     lines += _planner_lines(imp, robot.base_only)
     tail = ['  <collision self_samples="0"/>', "{camera}", "</scene>"]
