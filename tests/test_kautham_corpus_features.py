@@ -459,3 +459,18 @@ def test_a_tampconfig_on_a_two_robot_problem_keeps_the_other_robot(tmp_path: Pat
     assert scene.robots[1].mobile_base is not None  # standing where its query puts it
     report = (tmp_path / "out" / "import-report.md").read_text()
     assert "1 further robot(s) of the problem stand in the scene as obstacles" in report
+
+
+def test_a_base_that_leaves_the_plane_names_the_control_file(tmp_path: Path) -> None:
+    config = _tampconfig(tmp_path)
+    controls = tmp_path / "arm.cntr"
+    controls.write_text(controls.read_text().replace("</ControlSet>", """
+  <Control name="tilt" eigValue="1"><DOF name="arm/X1" value="1"/></Control>
+</ControlSet>"""))
+    config.write_text(config.read_text().replace('controlfile="arm.cntr">0.5 0.5 0<',
+                                                 'controlfile="arm.cntr">0.5 0.5 0 0.9<'))
+    with pytest.raises(InputError) as err:
+        import_kautham(config, tmp_path / "out")
+    assert "the robot's base leaves the plane" in str(err.value)
+    assert err.value.file == str(controls) and err.value.line == _line_of(controls, "arm/X1")
+    assert "/." not in str(err.value)  # no staging folder named

@@ -70,9 +70,11 @@ def map_robot(imp: Importer, confs: Sequence[KauthamConf]) -> RobotMapping:
               or abs(c.base.quaternion[1]) > 1e-6]
     if len(heights) != 1 or tilted:
         moving = next(cs for cs in loaded.control_sets.values() if cs.moves_base(name))
+        dof = next(d for d in (*moving.offsets, *(d for c in moving.controls for d in c.dofs))
+                   if d.robot == name and d.dof in BASE_DOFS)
         raise InputError(f"the robot's base leaves the plane (its Z or X1, X2 vary across the "
-                         f"configurations; {moving.file.name} moves it): tampbt's mobile base "
-                         "is planar (x, y, yaw)", file=cfg.file, line=1,
+                         f"configurations of {cfg.file.name}): tampbt's mobile base is planar "
+                         "(x, y, yaw)", file=moving.file, line=dof.line,
                          hint="give the base fixed Z limits and X1, X2 offsets, or leave the "
                          "base DOFs out of the control files for a fixed base")
     z = next(iter(heights)) * unit
