@@ -22,8 +22,11 @@ holds), ``bartender_execute`` its mode 2 (the goal does not hold: every step's S
 with its ``_successIf``/``_while`` scripts). Prints two tables and writes
 bench/results/bt_tick.json.
 
+``--harness PATH`` measures with another build of the harness (tools/btcpp_check/harness.cpp
+compiled against another BT.CPP, e.g. 4.10, which has TryCatch) instead of 4.8.2.
+
 Usage: python bench/bt_tick.py [--seconds S] [--rounds R] [--sizes 50,200,1000]
-                               [--shapes all|none|NAME,...] [--no-btcpp]
+                               [--shapes all|none|NAME,...] [--no-btcpp] [--harness PATH]
 """
 
 from __future__ import annotations
@@ -349,9 +352,10 @@ def measure_btcpp_file(harness: Path, path: Path, mode: int, seconds: float
     return float(match.group(2)) * nodes, nodes
 
 
-def run_shapes(names: list[str], harness: Path | None, rounds: int, seconds: float
-               ) -> list[dict[str, object]]:
-    """Part 2: us per root tick of each shape, BT.CPP and tampbt alternately."""
+def run_shapes(names: list[str], harness: Path | None, rounds: int, seconds: float,
+               lacks: set[str]) -> list[dict[str, object]]:
+    """Part 2: us per root tick of each shape, BT.CPP and tampbt alternately (BT.CPP not on
+    the shapes in ``lacks``)."""
     rows: list[dict[str, object]] = []
     header = (f"{'shape':<20} {'nodes':>6} {'BT.CPP us':>10} {'tampbt us':>10} "
               f"{'tampbt/BT.CPP':>14}")
@@ -367,7 +371,7 @@ def run_shapes(names: list[str], harness: Path | None, rounds: int, seconds: flo
             ours = float("inf")
             cpp_nodes = None
             for _ in range(max(rounds, 1)):
-                if harness and name not in BTCPP_LACKS:
+                if harness and name not in lacks:
                     ns, cpp_nodes = measure_btcpp_file(harness, path, SHAPE_MODE.get(name, 0),
                                                        seconds)
                     cpp = ns if cpp is None else min(cpp, ns)
@@ -469,6 +473,10 @@ def main(argv: list[str] | None = None) -> int:
                              f"{', '.join(SHAPES)}")
     parser.add_argument("--no-btcpp", action="store_true",
                         help="skip BehaviorTree.CPP (no build, no column)")
+    parser.add_argument("--harness", type=Path, default=None,
+                        help="a BT.CPP harness binary to use instead of building 4.8.2 "
+                             "(tools/btcpp_check/harness.cpp built against another "
+                             "BT.CPP, e.g. 4.10: every shape runs, TryCatch included)")
     parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "bt_tick.json"))
     args = parser.parse_args(argv)
     sizes = [int(s) for s in args.sizes.split(",")] if args.sizes else []
@@ -477,7 +485,17 @@ def main(argv: list[str] | None = None) -> int:
     unknown = [name for name in shapes if name not in SHAPES]
     if unknown:
         parser.error(f"unknown shapes: {', '.join(unknown)}")
-    harness = None if args.no_btcpp else btcpp_harness()
+    if args.no_btcpp:
+        harness = None
+    elif args.harness is not None:
+        if not os.access(args.harness, os.X_OK):
+            parser.error(f"--harness {args.harness}: not an executable file")
+        harness = args.harness.resolve()
+    else:
+        harness = btcpp_harness()
+    lacks = BTCPP_LACKS if args.harness is None else set()
+    btcpp = "4.8.2 (tools/btcpp_check, tickOnce)" if args.harness is None else \
+        f"harness {harness} (tickOnce)"
     rows = []
     header = (f"{'nodes':>6} {'BT.CPP ns':>10} {'tampbt ns':>10} {'py_trees ns':>12} "
               f"{'bare ns':>8} {'tampbt/BT.CPP':>14} {'py_trees/tampbt':>16}")
@@ -504,10 +522,10 @@ def main(argv: list[str] | None = None) -> int:
         ratio = "-" if cpp is None else f"{ours / cpp:.2f}x"
         print(f"{n:>6} {cpp_text:>10} {ours:>10.0f} {theirs:>12.0f} {bare:>8.0f} "
               f"{ratio:>14} {row['speedup_vs_py_trees']:>15.1f}x")
-    shape_rows = run_shapes(shapes, harness, args.rounds, args.seconds) if shapes else []
+    shape_rows = run_shapes(shapes, harness, args.rounds, args.seconds, lacks) if shapes else []
     result = {"benchmark": "bt_tick", "unit": "ns per node tick (best batch)",
               "rounds": args.rounds, "seconds": args.seconds,
-              "btcpp": None if harness is None else "4.8.2 (tools/btcpp_check, tickOnce)",
+              "btcpp": None if harness is None else btcpp,
               "python": sys.version.split()[0], "machine": platform.machine(),
               "processor": platform.processor(), "rows": rows,
               "shapes_unit": "us per root tick, tickOnce (best batch)",

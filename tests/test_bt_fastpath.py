@@ -22,7 +22,7 @@ from tampbt.bt.node import (
     output_port,
 )
 from tampbt.bt.script import Environment, Script, ScriptError
-from tampbt.bt.status import FAILURE, IDLE, RUNNING, SUCCESS, NodeStatus
+from tampbt.bt.status import FAILURE, IDLE, RUNNING, SKIPPED, SUCCESS, NodeStatus
 
 
 class Ok(SyncActionNode):
@@ -286,3 +286,280 @@ def test_get_input_reports_a_missing_entry() -> None:
     with pytest.raises(PortError):
         node.get_input("value")
     assert node.get_input("value", 4) == 4
+
+
+# -- parents running a child's execute_tick inline (TreeNode._inl, ControlNode._plan) --------
+def test_inline_flag_follows_hooks_observers_and_overrides() -> None:
+    class OwnExecute(SyncActionNode):
+        def execute_tick(self) -> NodeStatus:
+            return super().execute_tick()
+
+        def tick(self) -> NodeStatus:
+            return SUCCESS
+
+    f = factory()
+    f.register(OwnExecute)
+    tree = f.create_tree_from_text(tree_xml(
+        '<Sequence><Ok name="a"/><Ok name="b" _skipIf="false"/><OwnExecute name="c"/>'
+        '<Inverter name="d"><Ok/></Inverter></Sequence>'))
+    a, b, c, d = (tree.find_nodes(name)[0] for name in "abcd")
+    assert a._inl and d._inl and not b._inl and not c._inl
+    assert b._inline_tick() is not None  # pre-conditions only: ticked through _checked_tick
+    assert c._inline_tick() is None  # its own execute_tick is called
+    a.set_pre_tick_function(lambda n: None)
+    assert not a._inl and a._inline_tick() is None
+    a.set_pre_tick_function(None)
+    assert a._inl
+    unsubscribe = a.subscribe(lambda *args: None)
+    assert not a._inl
+    unsubscribe()
+    assert a._inl
+
+
+def test_observers_and_hooks_added_after_a_tick_are_honoured() -> None:
+    tree = factory().create_tree_from_text(tree_xml(
+        '<Sequence><Ok name="a"/><Yes name="b"/><Twice name="t"/></Sequence>'))
+    assert tree.tick_once() is RUNNING  # the plan of the Sequence is built
+    seen: list[tuple[str, str, str]] = []
+    b = tree.find_nodes("b")[0]
+    b.subscribe(lambda _t, node, prev, st: seen.append((node.name, prev.name, st.name)))
+    assert tree.tick_once() is SUCCESS  # resumes at t: b is not ticked, only reset
+    assert seen == [("b", "SUCCESS", "IDLE")]
+    tree.find_nodes("a")[0].set_pre_tick_function(lambda n: FAILURE)
+    assert tree.tick_once() is FAILURE  # the hook replaced a's tick: b not reached
+    assert seen == [("b", "SUCCESS", "IDLE")]
+    assert all(n.status is IDLE for n in tree.nodes)
+
+
+def test_a_child_added_after_a_tick_is_ticked() -> None:
+    from tampbt.bt.node import NodeConfig
+
+    tree = factory().create_tree_from_text(tree_xml('<Sequence><Ok/></Sequence>'))
+    assert tree.tick_once() is SUCCESS
+    root = tree.root
+    extra = Write("extra", NodeConfig(tree.blackboard, output_ports={"out": "{late}"}))
+    root.add_child(extra)
+    assert tree.tick_once() is SUCCESS
+    assert tree.blackboard.get("late") == 7
+
+
+def test_inline_ticks_wrap_exceptions_as_execute_tick_does() -> None:
+    from tampbt.bt.node import NodeExecutionError
+
+    class Boom(SyncActionNode):
+        def tick(self) -> NodeStatus:
+            raise ValueError("boom")
+
+    class Named(SyncActionNode):
+        def tick(self) -> NodeStatus:
+            raise NodeExecutionError("mine", node_path="elsewhere")
+
+    f = factory()
+    f.register(Boom)
+    f.register(Named)
+    for body in ('<Sequence><Ok/><Boom name="b"/></Sequence>', '<Inverter><Boom name="b"/>'
+                 '</Inverter>', '<ReactiveFallback><AlwaysFailure/><Boom name="b"/>'
+                 '</ReactiveFallback>', '<Boom name="b"/>'):
+        tree = f.create_tree_from_text(tree_xml(body))
+        with pytest.raises(NodeExecutionError, match="ValueError: boom") as info:
+            tree.tick_once()
+        assert info.value.node_path == "b" and isinstance(info.value.__cause__, ValueError)
+    tree = f.create_tree_from_text(tree_xml('<Fallback><Named/></Fallback>'))
+    with pytest.raises(NodeExecutionError, match="mine") as info:
+        tree.tick_once()
+    assert info.value.node_path == "elsewhere"
+
+
+def test_a_user_decorator_that_leaves_its_child_completed_still_gets_it_reset() -> None:
+    from tampbt.bt.decorators import Inverter
+
+    class KeepsChild(Inverter):
+        def tick(self) -> NodeStatus:
+            assert self.child is not None
+            return self.child.execute_tick()  # no reset: DecoratorNode.execute_tick's job
+
+    f = factory()
+    f.register(KeepsChild)
+    assert not KeepsChild._RESETS_CHILD and not KeepsChild._INLINE
+    tree = f.create_tree_from_text(tree_xml('<Sequence><KeepsChild><Ok name="ok"/>'
+                                            '</KeepsChild><Yes/></Sequence>'))
+    events = transitions(tree)
+    assert tree.tick_once() is SUCCESS
+    assert events.index(("ok", "SUCCESS", "IDLE")) < events.index(("Yes", "IDLE", "SUCCESS"))
+
+
+# -- pre-conditions of a node that has nothing else (TreeNode._checked_tick) --------------------
+@pytest.mark.parametrize(("attrs", "status", "ticked"), [
+    ('_successIf="k &gt; 1"', SUCCESS, False), ('_failureIf="k == 2"', FAILURE, False),
+    ('_skipIf="k &gt;= 2"', SUCCESS, False), ('_while="k &lt; 2"', SUCCESS, False),
+    ('_successIf="k &gt; 5" _while="k &lt;= 2"', SUCCESS, True),
+    ('_failureIf="k == 1"', SUCCESS, True)])
+def test_pre_conditions_decide_or_let_the_node_tick(attrs: str, status: NodeStatus,
+                                                     ticked: bool) -> None:
+    Read.seen = []
+    tree = factory().create_tree_from_text(tree_xml(
+        f'<Sequence><Script code="k:=2"/><Read value="3" {attrs}/></Sequence>'))
+    assert tree.tick_once() is status
+    assert Read.seen == ([3] if ticked else [])
+    assert all(n.status is IDLE for n in tree.nodes)
+
+
+def test_while_false_halts_a_running_node_with_pre_conditions_only() -> None:
+    tree = factory().create_tree_from_text(tree_xml(
+        '<Sequence><Twice name="t" _while="go == 1"/><Ok/></Sequence>'))
+    tree.blackboard.set("go", 1)
+    assert tree.tick_once() is RUNNING
+    tree.blackboard.set("go", 0)
+    assert tree.tick_once() is SUCCESS  # t SKIPPED (halted), Ok runs
+    assert tree.find_nodes("t")[0].status is IDLE
+
+
+def test_pre_condition_errors_name_the_node() -> None:
+    from tampbt.bt.node import NodeExecutionError
+
+    tree = factory().create_tree_from_text(tree_xml(
+        '<Sequence><Ok name="n" _successIf="missing &gt; 1"/></Sequence>'))
+    with pytest.raises(NodeExecutionError, match="missing") as info:
+        tree.tick_once()
+    assert info.value.node_path == "n"
+
+
+# -- scripts: entries cached per variable ----------------------------------------------------
+def test_cached_script_variables_see_replaced_and_remapped_entries() -> None:
+    root = Blackboard()
+    child = Blackboard(root)
+    child.add_subtree_remapping("v", "outer")
+    test = Script("v > 1").bool_function()
+    value = Script("v + 0")
+    env = Environment(child, {})
+    with pytest.raises(ScriptError, match="Variable not found"):
+        test(env)
+    root.set("outer", 5)  # created after the first look-up
+    assert test(env) is True and value(env)[0] == 5.0
+    root.unset("outer")
+    root.set("outer", 0)  # another entry under the same key
+    assert test(env) is False and value(env)[0] == 0.0
+    other = Blackboard()
+    other.set("v", 9)  # the same script on another blackboard
+    assert test(Environment(other, {})) is True and test(env) is False
+    assert test(Environment(child, {"v": 7})) is True  # an enum wins over the entry
+    root.unset("outer")
+    root.set("outer", "text")  # not a number: the full evaluation, its conversion
+    with pytest.raises(ScriptError, match="string to number"):
+        test(env)
+
+
+# -- Switch: the match of each value memoised when no case reads the blackboard ---------------
+def test_switch_with_a_blackboard_case_is_not_memoised() -> None:
+    xml = tree_xml('<Switch2 variable="{v}" case_1="{c}" case_2="b">'
+                   '<Script code="r:=1"/><Script code="r:=2"/><Script code="r:=0"/></Switch2>')
+    tree = factory().create_tree_from_text(xml)
+    switch = tree.root
+    assert switch._matches is None
+    tree.blackboard.set("v", "a")
+    for case, expected in [("a", 1), ("z", 0), ("a", 1)]:
+        tree.blackboard.set("c", case)
+        tree.tick_once()
+        assert tree.blackboard.get("r") == expected
+    literal = factory().create_tree_from_text(tree_xml(
+        '<Switch2 variable="{v}" case_1="a" case_2="b"><Ok/><Ok/><Ok/></Switch2>'))
+    literal.blackboard.set("v", "b")
+    literal.tick_once()
+    assert literal.root._matches == {"b": 1}
+
+
+# -- Timeout: the timer is armed only for a child still running ------------------------------
+def test_timeout_arms_its_timer_only_when_the_child_keeps_running() -> None:
+    tree = factory().create_tree_from_text(tree_xml(
+        '<Sequence><Timeout name="q" msec="50"><Ok/></Timeout>'
+        '<Timeout name="s" msec="500"><Twice/></Timeout></Sequence>'))
+    assert tree.tick_once() is RUNNING
+    assert tree.find_nodes("q")[0]._timer is None
+    assert tree.find_nodes("s")[0]._timer is not None
+    assert tree.tick_once() is SUCCESS
+    assert tree.find_nodes("s")[0]._timer is None
+
+
+def test_timeout_expired_during_the_first_tick_fails_at_the_next() -> None:
+    class Slow(StatefulActionNode):
+        def on_start(self) -> NodeStatus:
+            time.sleep(0.03)
+            return RUNNING
+
+        def on_running(self) -> NodeStatus:
+            return RUNNING
+
+    f = factory()
+    f.register(Slow)
+    tree = f.create_tree_from_text(tree_xml('<Timeout msec="5"><Slow/></Timeout>'))
+    assert tree.tick_exactly_once() is RUNNING
+    assert tree.wake_up.pending  # as if the timer had fired during the tick
+    assert tree.tick_exactly_once() is FAILURE
+    assert all(n.status is IDLE for n in tree.nodes)
+
+
+def test_a_variable_test_follows_every_new_value() -> None:
+    bb = Blackboard()
+    bb.set("x", 1)
+    env = Environment(bb, {})
+    above = Script("x > 1").bool_function()
+    within = Script("x <= 2").bool_function()
+    same = Script("x == 2").bool_function()
+    seen = []
+    for value in (1, 2, 2, 1, 3, 10**20):
+        bb.set("x", value)
+        seen.append((above(env), within(env), same(env)))
+    assert seen == [(False, True, False), (True, True, True), (True, True, True),
+                    (False, True, False), (True, False, False), (True, False, False)]
+    bb.get_entry("x").value = 0  # written behind the blackboard's back: still seen
+    assert above(env) is False
+    entry = bb.get_entry("x")
+    entry.value, entry.tag = True, "bool"  # not a number for scripts: the full evaluation
+    assert above(env) is Script("x > 1").evaluate_bool(env)
+
+
+def test_pre_conditions_on_one_variable_decide_from_its_current_value() -> None:
+    from tampbt.bt.node import NodeExecutionError
+
+    Read.seen = []
+    xml = tree_xml('<Sequence><Read name="r" value="1" _successIf="k &gt; 2" '
+                   '_failureIf="k == 0" _while="k &gt;= -5"/></Sequence>')
+    tree = factory().create_tree_from_text(xml)
+    node = tree.find_nodes("r")[0]
+    assert node._pre_d != node._pre_status  # decided from k's value
+    bb = tree.blackboard
+    expected = {1: (SUCCESS, True), 3: (SUCCESS, False), 0: (FAILURE, False),
+                -9: (SKIPPED, False), 2.5: (SUCCESS, False), 2.0: (SUCCESS, True)}
+    for values in ((1, 1, 3, 0, -9, 1, 3, 3), (2.5, 2.0, 2.0, 0.0 + 2.5)):
+        bb.unset("k")
+        for value in values:
+            bb.set("k", value)
+            Read.seen = []
+            status, ticked = expected[value]
+            assert tree.tick_once() is status, value
+            assert Read.seen == ([1] if ticked else []), value
+    bb.unset("k")
+    bb.set("k", "1")  # a string: compared as a number by the full evaluation
+    assert tree.tick_once() is SUCCESS
+    bb.unset("k")
+    with pytest.raises(NodeExecutionError, match="Variable not found: k"):
+        tree.tick_once()
+    tree.root.halt_node()
+    enum_factory = factory()
+    enum_factory.register_scripting_enum("k", 4)  # an enum of that name wins
+    enum_tree = enum_factory.create_tree_from_text(xml)
+    enum_tree.blackboard.set("k", 1)
+    Read.seen = []
+    assert enum_tree.tick_once() is SUCCESS and Read.seen == []  # 4 > 2
+
+
+def test_pre_conditions_on_several_variables_are_evaluated_one_by_one() -> None:
+    tree = factory().create_tree_from_text(tree_xml(
+        '<Sequence><Ok name="o" _successIf="a &gt; 1" _failureIf="b &gt; 1"/></Sequence>'))
+    node = tree.find_nodes("o")[0]
+    assert node._pre_d == node._pre_status
+    tree.blackboard.set("a", 0)
+    tree.blackboard.set("b", 2)
+    assert tree.tick_once() is FAILURE
+    tree.blackboard.set("b", 0)
+    assert tree.tick_once() is SUCCESS

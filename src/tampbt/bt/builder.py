@@ -274,7 +274,7 @@ class Builder:
         node._pre = self._scripts(config.pre_conditions, PRE_CONDITIONS, element)
         node._post = self._scripts(config.post_conditions, POST_CONDITIONS, element)
         if tree._observers:
-            node._obs = tuple(tree._observers)
+            node._set_observers(tuple(tree._observers))
         if parent is not None:
             if isinstance(parent, ControlNode):
                 parent.add_child(node)

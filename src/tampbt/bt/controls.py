@@ -12,62 +12,105 @@ import re
 from typing import ClassVar
 
 from tampbt.bt import types as T
-from tampbt.bt.node import ControlNode, LogicError, NodeConfig, PortInfo, TreeNode, input_port
+from tampbt.bt.node import (
+    ControlNode,
+    LogicError,
+    NodeConfig,
+    NodeExecutionError,
+    PortInfo,
+    input_port,
+    remapped_key,
+)
 from tampbt.bt.status import FAILURE, IDLE, RUNNING, SKIPPED, SUCCESS, NodeStatus
 
 
 class Sequence(ControlNode):
     """Tick children in order; fail at the first failure; resume at a RUNNING child."""
 
-    __slots__ = ("_async", "_idx", "_skipped")
-    ASYNC = False
+    __slots__ = ("_idx", "_skipped")
 
     def __init__(self, name: str, config: NodeConfig) -> None:
         super().__init__(name, config)
         self._idx = 0
         self._skipped = 0
-        self._async = self.ASYNC
 
     def tick(self) -> NodeStatus:
         """One step (see class docstring)."""
-        children = self.children
-        n = len(children)
+        plan = self._plan or self._make_plan()
         status = self.status
-        if status is IDLE or status is SKIPPED:
-            self._skipped = 0
         if status is not RUNNING:
+            if status is IDLE or status is SKIPPED:
+                self._skipped = 0
             self.status = RUNNING  # set_status(RUNNING) inlined (hot path)
             if self._obs:
                 self._notify(status, RUNNING)
-        if self._async:
-            return self._tick_async(children, n)
         idx = self._idx
         # a for loop is cheaper than indexing; a copy only when resuming mid-way
-        for child in children[idx:] if idx else children:
-            st = child.execute_tick()
+        for child, tick, _ in plan[idx:] if idx else plan:
+            if tick is not None:  # st = child.execute_tick(), inlined (ControlNode._plan)
+                try:
+                    st = tick()
+                except NodeExecutionError:
+                    raise
+                except Exception as error:
+                    raise child._wrap(error) from error
+                if st is SUCCESS or st is FAILURE:
+                    child.status = st
+                else:
+                    st = child._after_tick(st)
+            else:
+                st = child.execute_tick()
             if st is SUCCESS:
                 idx += 1
             elif st is RUNNING:
                 self._idx = idx
                 return RUNNING
-            elif st is FAILURE:
-                self.reset_children()
-                self._idx = 0
-                return FAILURE
             elif st is SKIPPED:
                 idx += 1
                 self._skipped += 1
             else:
-                self._idx = idx
-                raise self._idle_child()
-        all_skipped = self._skipped == n
-        self.reset_children()
+                return self._failed(st, idx)
+        all_skipped = self._skipped == len(plan)
+        for node, inline, _ in plan:  # self.reset_children(), inlined (ControlNode._plan)
+            cs = node.status
+            if cs is not IDLE:
+                if inline is None or cs is RUNNING:
+                    self.reset_children()  # this one and the rest: halts, observers
+                    break
+                node.status = IDLE
         self._idx = 0
         self._skipped = 0
         return SKIPPED if all_skipped else SUCCESS
 
-    def _tick_async(self, children: list[TreeNode], n: int) -> NodeStatus:
-        # AsyncSequence: the loop above plus a wake-up after a child that succeeded from IDLE
+    def _failed(self, st: NodeStatus, idx: int) -> NodeStatus:
+        # the child at idx returned FAILURE (or, an error, IDLE)
+        if st is FAILURE:
+            self.reset_children()
+            self._idx = 0
+            return FAILURE
+        self._idx = idx
+        raise self._idle_child()
+
+    def halt(self) -> None:
+        """Rewind and halt the children."""
+        self._idx = 0
+        self._skipped = 0
+        super().halt()
+
+
+class AsyncSequence(Sequence):
+    """Sequence that returns RUNNING (with a wake-up) after each child that succeeded."""
+
+    __slots__ = ()
+
+    def tick(self) -> NodeStatus:
+        """One step: Sequence's, plus a wake-up after a child that succeeded from IDLE."""
+        children = self.children
+        n = len(children)
+        status = self.status
+        if status is IDLE or status is SKIPPED:
+            self._skipped = 0
+        self.set_status(RUNNING)
         idx = self._idx
         while idx < n:
             child = children[idx]
@@ -82,34 +125,16 @@ class Sequence(ControlNode):
             elif st is RUNNING:
                 self._idx = idx
                 return RUNNING
-            elif st is FAILURE:
-                self.reset_children()
-                self._idx = 0
-                return FAILURE
             elif st is SKIPPED:
                 idx += 1
                 self._skipped += 1
             else:
-                self._idx = idx
-                raise self._idle_child()
+                return self._failed(st, idx)
         all_skipped = self._skipped == n
         self.reset_children()
         self._idx = 0
         self._skipped = 0
         return SKIPPED if all_skipped else SUCCESS
-
-    def halt(self) -> None:
-        """Rewind and halt the children."""
-        self._idx = 0
-        self._skipped = 0
-        super().halt()
-
-
-class AsyncSequence(Sequence):
-    """Sequence that returns RUNNING (with a wake-up) after each child that succeeded."""
-
-    __slots__ = ()
-    ASYNC = True
 
 
 class SequenceWithMemory(ControlNode):
@@ -162,55 +187,90 @@ class SequenceWithMemory(ControlNode):
 class Fallback(ControlNode):
     """Tick children in order until one succeeds; resume at a RUNNING child."""
 
-    __slots__ = ("_async", "_idx", "_skipped")
-    ASYNC = False
+    __slots__ = ("_idx", "_skipped")
 
     def __init__(self, name: str, config: NodeConfig) -> None:
         super().__init__(name, config)
         self._idx = 0
         self._skipped = 0
-        self._async = self.ASYNC
 
     def tick(self) -> NodeStatus:
         """One step (see class docstring)."""
-        children = self.children
-        n = len(children)
+        plan = self._plan or self._make_plan()
         status = self.status
-        if status is IDLE or status is SKIPPED:
-            self._skipped = 0
         if status is not RUNNING:
+            if status is IDLE or status is SKIPPED:
+                self._skipped = 0
             self.status = RUNNING  # set_status(RUNNING) inlined (hot path)
             if self._obs:
                 self._notify(status, RUNNING)
-        if self._async:
-            return self._tick_async(children, n)
         idx = self._idx
         # a for loop, as in Sequence.tick
-        for child in children[idx:] if idx else children:
-            st = child.execute_tick()
+        for child, tick, _ in plan[idx:] if idx else plan:
+            if tick is not None:  # st = child.execute_tick(), inlined (ControlNode._plan)
+                try:
+                    st = tick()
+                except NodeExecutionError:
+                    raise
+                except Exception as error:
+                    raise child._wrap(error) from error
+                if st is SUCCESS or st is FAILURE:
+                    child.status = st
+                else:
+                    st = child._after_tick(st)
+            else:
+                st = child.execute_tick()
             if st is FAILURE:
                 idx += 1
             elif st is RUNNING:
                 self._idx = idx
                 return RUNNING
             elif st is SUCCESS:
-                self.reset_children()
+                for node, inline, _ in plan:  # self.reset_children(), inlined (ControlNode._plan)
+                    cs = node.status
+                    if cs is not IDLE:
+                        if inline is None or cs is RUNNING:
+                            self.reset_children()  # this one and the rest: halts, observers
+                            break
+                        node.status = IDLE
                 self._idx = 0
                 return SUCCESS
-            elif st is SKIPPED:
-                idx += 1
-                self._skipped += 1
             else:
-                self._idx = idx
-                raise self._idle_child()
-        all_skipped = self._skipped == n
+                idx = self._skipped_child(st, idx)
+        all_skipped = self._skipped == len(plan)
         self.reset_children()
         self._idx = 0
         self._skipped = 0
         return SKIPPED if all_skipped else FAILURE
 
-    def _tick_async(self, children: list[TreeNode], n: int) -> NodeStatus:
-        # AsyncFallback: the loop above plus a wake-up after a child that failed from IDLE
+    def _skipped_child(self, st: NodeStatus, idx: int) -> int:
+        # the child at idx returned SKIPPED: the index of the next one (IDLE: an error)
+        if st is SKIPPED:
+            self._skipped += 1
+            return idx + 1
+        self._idx = idx
+        raise self._idle_child()
+
+    def halt(self) -> None:
+        """Rewind and halt the children."""
+        self._idx = 0
+        self._skipped = 0
+        super().halt()
+
+
+class AsyncFallback(Fallback):
+    """Fallback that returns RUNNING (with a wake-up) after each child that failed."""
+
+    __slots__ = ()
+
+    def tick(self) -> NodeStatus:
+        """One step: Fallback's, plus a wake-up after a child that failed from IDLE."""
+        children = self.children
+        n = len(children)
+        status = self.status
+        if status is IDLE or status is SKIPPED:
+            self._skipped = 0
+        self.set_status(RUNNING)
         idx = self._idx
         while idx < n:
             child = children[idx]
@@ -229,30 +289,13 @@ class Fallback(ControlNode):
                 self.reset_children()
                 self._idx = 0
                 return SUCCESS
-            elif st is SKIPPED:
-                idx += 1
-                self._skipped += 1
             else:
-                self._idx = idx
-                raise self._idle_child()
+                idx = self._skipped_child(st, idx)
         all_skipped = self._skipped == n
         self.reset_children()
         self._idx = 0
         self._skipped = 0
         return SKIPPED if all_skipped else FAILURE
-
-    def halt(self) -> None:
-        """Rewind and halt the children."""
-        self._idx = 0
-        self._skipped = 0
-        super().halt()
-
-
-class AsyncFallback(Fallback):
-    """Fallback that returns RUNNING (with a wake-up) after each child that failed."""
-
-    __slots__ = ()
-    ASYNC = True
 
 
 class ReactiveSequence(ControlNode):
@@ -267,34 +310,51 @@ class ReactiveSequence(ControlNode):
     def tick(self) -> NodeStatus:
         """One step (see class docstring)."""
         status = self.status
-        if status is IDLE:
-            self._running_child = -1
-        if status is not RUNNING:  # set_status(RUNNING) inlined (hot path)
-            self.status = RUNNING
+        if status is not RUNNING:
+            if status is IDLE:
+                self._running_child = -1
+            self.status = RUNNING  # set_status(RUNNING) inlined (hot path)
             if self._obs:
                 self._notify(status, RUNNING)
-        children = self.children
+        plan = self._plan or self._make_plan()
         all_skipped = True
-        for index, child in enumerate(children):
-            st = child.execute_tick()
+        for child, tick, index in plan:
+            if tick is not None:  # st = child.execute_tick(), inlined (ControlNode._plan)
+                try:
+                    st = tick()
+                except NodeExecutionError:
+                    raise
+                except Exception as error:
+                    raise child._wrap(error) from error
+                if st is SUCCESS or st is FAILURE:
+                    child.status = st
+                else:
+                    st = child._after_tick(st)
+            else:
+                st = child.execute_tick()
             if st is SUCCESS:
                 all_skipped = False
             elif st is RUNNING:
-                for i, other in enumerate(children):
-                    if i != index and other.status is not IDLE:  # halt_child: no-op if IDLE
-                        self.halt_child(i)
-                if self._running_child == -1:
-                    self._running_child = index
-                return RUNNING
-            elif st is FAILURE:
-                self.reset_children()
-                return FAILURE
+                return _reactive_running(self, index)
             elif st is SKIPPED:
                 self.halt_child(index)
             else:
-                raise self._idle_child()
-        self.reset_children()
+                return self._stopped(st)
+        for node, inline, _ in plan:  # self.reset_children(), inlined (ControlNode._plan)
+            cs = node.status
+            if cs is not IDLE:
+                if inline is None or cs is RUNNING:
+                    self.reset_children()  # this one and the rest: halts, observers
+                    break
+                node.status = IDLE
         return SKIPPED if all_skipped else SUCCESS
+
+    def _stopped(self, st: NodeStatus) -> NodeStatus:
+        # a child returned FAILURE (or, an error, IDLE)
+        if st is FAILURE:
+            self.reset_children()
+            return FAILURE
+        raise self._idle_child()
 
     def halt(self) -> None:
         """Forget the running child and halt the children."""
@@ -314,39 +374,66 @@ class ReactiveFallback(ControlNode):
     def tick(self) -> NodeStatus:
         """One step (see class docstring)."""
         status = self.status
-        if status is IDLE:
-            self._running_child = -1
-        if status is not RUNNING:  # set_status(RUNNING) inlined (hot path)
-            self.status = RUNNING
+        if status is not RUNNING:
+            if status is IDLE:
+                self._running_child = -1
+            self.status = RUNNING  # set_status(RUNNING) inlined (hot path)
             if self._obs:
                 self._notify(status, RUNNING)
-        children = self.children
+        plan = self._plan or self._make_plan()
         all_skipped = True
-        for index, child in enumerate(children):
-            st = child.execute_tick()
+        for child, tick, index in plan:
+            if tick is not None:  # st = child.execute_tick(), inlined (ControlNode._plan)
+                try:
+                    st = tick()
+                except NodeExecutionError:
+                    raise
+                except Exception as error:
+                    raise child._wrap(error) from error
+                if st is SUCCESS or st is FAILURE:
+                    child.status = st
+                else:
+                    st = child._after_tick(st)
+            else:
+                st = child.execute_tick()
             if st is FAILURE:
                 all_skipped = False
             elif st is RUNNING:
-                for i, other in enumerate(children):
-                    if i != index and other.status is not IDLE:  # halt_child: no-op if IDLE
-                        self.halt_child(i)
-                if self._running_child == -1:
-                    self._running_child = index
-                return RUNNING
+                return _reactive_running(self, index)
             elif st is SUCCESS:
-                self.reset_children()
+                for node, inline, _ in plan:  # self.reset_children(), inlined (ControlNode._plan)
+                    cs = node.status
+                    if cs is not IDLE:
+                        if inline is None or cs is RUNNING:
+                            self.reset_children()  # this one and the rest: halts, observers
+                            break
+                        node.status = IDLE
                 return SUCCESS
-            elif st is SKIPPED:
-                self.halt_child(index)
             else:
-                raise self._idle_child()
+                self._skipped_child(st, index)
         self.reset_children()
         return SKIPPED if all_skipped else FAILURE
+
+    def _skipped_child(self, st: NodeStatus, index: int) -> None:
+        # child ``index`` returned SKIPPED: halted (IDLE: an error)
+        if st is not SKIPPED:
+            raise self._idle_child()
+        self.halt_child(index)
 
     def halt(self) -> None:
         """Forget the running child and halt the children."""
         self._running_child = -1
         super().halt()
+
+
+def _reactive_running(node: ReactiveSequence | ReactiveFallback, index: int) -> NodeStatus:
+    # child ``index`` of a reactive control returned RUNNING: the others are halted
+    for i, other in enumerate(node.children):
+        if i != index and other.status is not IDLE:  # halt_child: a no-op if IDLE
+            node.halt_child(i)
+    if node._running_child == -1:
+        node._running_child = index
+    return RUNNING
 
 
 def _threshold(value: int, n: int) -> int:
@@ -394,9 +481,23 @@ class Parallel(ControlNode):
         self.set_status(RUNNING)
         skipped = 0
         completed = self._completed
+        plan = self._plan or self._make_plan()
         for i in range(n):
             if i not in completed:
-                st = children[i].execute_tick()
+                child, tick, _ = plan[i]
+                if tick is not None:  # st = child.execute_tick(), inlined (ControlNode._plan)
+                    try:
+                        st = tick()
+                    except NodeExecutionError:
+                        raise
+                    except Exception as error:
+                        raise child._wrap(error) from error
+                    if st is SUCCESS or st is FAILURE:
+                        child.status = st
+                    else:
+                        st = child._after_tick(st)
+                else:
+                    st = child.execute_tick()
                 if st is SKIPPED:
                     skipped += 1
                 elif st is SUCCESS:
@@ -450,10 +551,22 @@ class ParallelAll(ControlNode):
         self.set_status(RUNNING)
         skipped = 0
         completed = self._completed
-        for i, child in enumerate(children):
+        for child, tick, i in self._plan or self._make_plan():
             if i in completed:
                 continue
-            st = child.execute_tick()
+            if tick is not None:  # st = child.execute_tick(), inlined (ControlNode._plan)
+                try:
+                    st = tick()
+                except NodeExecutionError:
+                    raise
+                except Exception as error:
+                    raise child._wrap(error) from error
+                if st is SUCCESS or st is FAILURE:
+                    child.status = st
+                else:
+                    st = child._after_tick(st)
+            else:
+                st = child.execute_tick()
             if st is SUCCESS:
                 completed.add(i)
             elif st is FAILURE:
@@ -577,45 +690,70 @@ class TryCatch(ControlNode):
 
     def tick(self) -> NodeStatus:
         """One step (see class docstring)."""
-        children = self.children
-        n = len(children)
+        plan = self._plan or self._make_plan()
+        n = len(plan)
         if n < 2:
             raise LogicError(f"[{self.name}]: TryCatch requires at least 2 children",
                              node_path=self.path, registration_id=self.registration_id)
         status = self.status
-        if status is IDLE or status is SKIPPED:
-            self._skipped = 0
-            self._in_catch = False
-        self.set_status(RUNNING)
+        if status is not RUNNING:
+            if status is IDLE or status is SKIPPED:
+                self._skipped = 0
+                self._in_catch = False
+            self.status = RUNNING  # set_status(RUNNING) inlined (hot path)
+            if self._obs:
+                self._notify(status, RUNNING)
         try_count = n - 1
         while not self._in_catch:
             if self._idx >= try_count:
-                all_skipped = self._skipped == try_count
-                self.reset_children()
-                self._idx = 0
-                self._skipped = 0
-                return SKIPPED if all_skipped else SUCCESS
-            st = children[self._idx].execute_tick()
+                return self._tried()
+            child, tick, _ = plan[self._idx]
+            if tick is not None:  # st = child.execute_tick(), inlined (ControlNode._plan)
+                try:
+                    st = tick()
+                except NodeExecutionError:
+                    raise
+                except Exception as error:
+                    raise child._wrap(error) from error
+                if st is SUCCESS or st is FAILURE:
+                    child.status = st
+                else:
+                    st = child._after_tick(st)
+            else:
+                st = child.execute_tick()
             if st is SUCCESS:
                 self._idx += 1
             elif st is RUNNING:
                 return RUNNING
-            elif st is FAILURE:
-                # BT.CPP re-enters tick() here: the catch child runs in the same tick
-                self.reset_children()
-                self._idx = 0
-                self._in_catch = True
-            elif st is SKIPPED:
-                self._idx += 1
-                self._skipped += 1
             else:
-                raise self._idle_child()
-        if children[-1].execute_tick() is RUNNING:
+                self._not_succeeded(st)
+        if plan[-1][0].execute_tick() is RUNNING:
             return RUNNING
         self.reset_children()
         self._idx = 0
         self._in_catch = False
         return FAILURE
+
+    def _tried(self) -> NodeStatus:
+        # every child of the try block succeeded (or was skipped)
+        all_skipped = self._skipped == len(self.children) - 1
+        self.reset_children()
+        self._idx = 0
+        self._skipped = 0
+        return SKIPPED if all_skipped else SUCCESS
+
+    def _not_succeeded(self, st: NodeStatus) -> None:
+        # a child of the try block returned FAILURE, SKIPPED or (an error) IDLE
+        if st is FAILURE:
+            # BT.CPP re-enters tick() here: the catch child runs in the same tick
+            self.reset_children()
+            self._idx = 0
+            self._in_catch = True
+        elif st is SKIPPED:
+            self._idx += 1
+            self._skipped += 1
+        else:
+            raise self._idle_child()
 
     def halt(self) -> None:
         """Run the catch child first if ``catch_on_halt`` and the try block was active."""
@@ -696,7 +834,7 @@ class _Switch(ControlNode):
     the match changes. Never sets itself RUNNING: its status is the child's."""
 
     NUM_CASES: ClassVar[int] = 0
-    __slots__ = ("_case_keys", "_parsed", "_running_child")
+    __slots__ = ("_case_keys", "_matches", "_parsed", "_running_child")
 
     def __init__(self, name: str, config: NodeConfig) -> None:
         super().__init__(name, config)
@@ -704,6 +842,11 @@ class _Switch(ControlNode):
         self._case_keys = tuple(f"case_{i}" for i in range(1, self.NUM_CASES + 1))
         # string -> its (int, double) parse: the comparisons of every tick parse nothing
         self._parsed: dict[str, tuple[int | None, float | None]] = {}
+        # variable -> the index it matches, when no case reads the blackboard (the cases
+        # and the scripting enums are then fixed: so is the match of each value)
+        constant = all(remapped_key(key, config.input_ports[key]) is None
+                       for key in self._case_keys if key in config.input_ports)
+        self._matches: dict[str, int] | None = {} if constant else None
 
     @classmethod
     def provided_ports(cls) -> tuple[PortInfo, ...]:
@@ -713,35 +856,68 @@ class _Switch(ControlNode):
 
     def tick(self) -> NodeStatus:
         """One step (see class docstring)."""
-        cases = self.NUM_CASES
         children = self.children
-        if len(children) != cases + 1:
+        if len(children) != self.NUM_CASES + 1:
             raise LogicError("Wrong number of children in SwitchNode; must be (num_cases + "
                              "default)", node_path=self.path,
                              registration_id=self.registration_id)
-        match = cases
         variable = self.get_input("variable", None)
-        if variable is not None:
-            enums = self.config.enums
-            parsed = self._parsed
-            for index, key in enumerate(self._case_keys):
-                value = self.get_input(key, None)
-                if value is not None and (value == variable or switch_cases_match(
-                        variable, value, enums, parsed)):
-                    match = index
-                    break
+        if variable is None:
+            match = self.NUM_CASES
+        else:
+            matches = self._matches
+            found = None if matches is None else matches.get(variable)
+            match = self._find_case(variable) if found is None else found
         running = self._running_child
         if running != -1 and running != match:
             self.halt_child(running)
-        st = children[match].execute_tick()
+        plan = self._plan or self._make_plan()
+        child, tick, _ = plan[match]
+        if tick is not None:  # st = child.execute_tick(), inlined (ControlNode._plan)
+            try:
+                st = tick()
+            except NodeExecutionError:
+                raise
+            except Exception as error:
+                raise child._wrap(error) from error
+            if st is SUCCESS or st is FAILURE:
+                child.status = st
+            else:
+                st = child._after_tick(st)
+        else:
+            st = child.execute_tick()
         if st is SKIPPED:
             self._running_child = -1
         elif st is RUNNING:
             self._running_child = match
         else:
-            self.reset_children()
+            for node, inline, _ in plan:  # self.reset_children(), inlined (ControlNode._plan)
+                cs = node.status
+                if cs is not IDLE:
+                    if inline is None or cs is RUNNING:
+                        self.reset_children()  # this one and the rest: halts, observers
+                        break
+                    node.status = IDLE
             self._running_child = -1
         return st
+
+    def _find_case(self, variable: str) -> int:
+        # the index of the first case that matches (NUM_CASES: none, the default child)
+        match = self.NUM_CASES
+        enums = self.config.enums
+        parsed = self._parsed
+        for index, key in enumerate(self._case_keys):
+            value = self.get_input(key, None)
+            if value is not None and (value == variable or switch_cases_match(
+                    variable, value, enums, parsed)):
+                match = index
+                break
+        matches = self._matches
+        if matches is not None:
+            if len(matches) > 256:  # a variable taking ever new values: stay bounded
+                matches.clear()
+            matches[variable] = match
+        return match
 
     def halt(self) -> None:
         """Forget the running branch and halt the children."""

@@ -1,5 +1,10 @@
 """Built-in decorators (and the SubTree node), re-implemented from BT.CPP 4.10: also the
-Loop nodes over queues and the entry-update decorators."""
+Loop nodes over queues and the entry-update decorators.
+
+The hot decorators run their child's execute_tick inline and reset it inline, as the
+controls do (see controls.py); they reset a completed child in every path of their tick
+(``_RESETS_CHILD``), so a parent may run their own execute_tick inline too.
+"""
 
 from __future__ import annotations
 
@@ -19,6 +24,7 @@ from tampbt.bt.node import (
     DecoratorNode,
     LogicError,
     NodeConfig,
+    NodeExecutionError,
     PortInfo,
     TreeNode,
     bidirectional_port,
@@ -45,6 +51,7 @@ class Inverter(DecoratorNode):
     """SUCCESS <-> FAILURE; RUNNING and SKIPPED pass through."""
 
     __slots__ = ()
+    _RESETS_CHILD = True
 
     def tick(self) -> NodeStatus:
         """One step."""
@@ -58,12 +65,27 @@ class Inverter(DecoratorNode):
         child = self.child
         if child is None:
             child = _child(self)
-        st = child.execute_tick()
+        if child._inl:  # st = child.execute_tick(), inlined (see TreeNode._inl)
+            try:
+                st = child.tick()
+            except NodeExecutionError:
+                raise
+            except Exception as error:
+                raise child._wrap(error) from error
+            if st is SUCCESS or st is FAILURE:
+                child.status = IDLE  # stored and reset (reset_child) at once: unobserved
+            else:
+                st = child._after_tick(st)
+        else:
+            st = child.execute_tick()
+            if st is SUCCESS or st is FAILURE:
+                self.reset_child()
         if st is SUCCESS or st is FAILURE:
-            self.reset_child()
             return FAILURE if st is SUCCESS else SUCCESS
-        if st is RUNNING or st is SKIPPED:
+        if st is RUNNING:
             return st
+        if st is SKIPPED:
+            return self._pass_skipped()
         raise LogicError(f"[{self.name}]: A children should not return IDLE",
                          node_path=self.path)
 
@@ -72,6 +94,7 @@ class ForceSuccess(DecoratorNode):
     """A completed child becomes SUCCESS."""
 
     __slots__ = ()
+    _RESETS_CHILD = True
 
     def tick(self) -> NodeStatus:
         """One step."""
@@ -83,17 +106,31 @@ class ForceSuccess(DecoratorNode):
         child = self.child
         if child is None:
             child = _child(self)
-        st = child.execute_tick()
+        if child._inl:  # st = child.execute_tick(), inlined (see TreeNode._inl)
+            try:
+                st = child.tick()
+            except NodeExecutionError:
+                raise
+            except Exception as error:
+                raise child._wrap(error) from error
+            if st is SUCCESS or st is FAILURE:
+                child.status = IDLE  # stored and reset (reset_child) at once: unobserved
+            else:
+                st = child._after_tick(st)
+        else:
+            st = child.execute_tick()
+            if st is SUCCESS or st is FAILURE:
+                self.reset_child()
         if st is SUCCESS or st is FAILURE:
-            self.reset_child()
             return SUCCESS
-        return st
+        return self._pass_skipped() if st is SKIPPED else st
 
 
 class ForceFailure(DecoratorNode):
     """A completed child becomes FAILURE."""
 
     __slots__ = ()
+    _RESETS_CHILD = True
 
     def tick(self) -> NodeStatus:
         """One step."""
@@ -105,11 +142,24 @@ class ForceFailure(DecoratorNode):
         child = self.child
         if child is None:
             child = _child(self)
-        st = child.execute_tick()
+        if child._inl:  # st = child.execute_tick(), inlined (see TreeNode._inl)
+            try:
+                st = child.tick()
+            except NodeExecutionError:
+                raise
+            except Exception as error:
+                raise child._wrap(error) from error
+            if st is SUCCESS or st is FAILURE:
+                child.status = IDLE  # stored and reset (reset_child) at once: unobserved
+            else:
+                st = child._after_tick(st)
+        else:
+            st = child.execute_tick()
+            if st is SUCCESS or st is FAILURE:
+                self.reset_child()
         if st is SUCCESS or st is FAILURE:
-            self.reset_child()
             return FAILURE
-        return st
+        return self._pass_skipped() if st is SKIPPED else st
 
 
 class KeepRunningUntilFailure(DecoratorNode):
@@ -139,6 +189,7 @@ class RetryUntilSuccessful(DecoratorNode):
     ports = (input_port("num_attempts", int, description="Execute again a failing child up "
                         "to N times. Use -1 to create an infinite loop."),)
     __slots__ = ("_tries",)
+    _RESETS_CHILD = True
 
     def __init__(self, name: str, config: NodeConfig) -> None:
         super().__init__(name, config)
@@ -158,29 +209,50 @@ class RetryUntilSuccessful(DecoratorNode):
             child = _child(self)
         while do_loop:
             prev = child.status
-            st = child.execute_tick()
+            if child._inl:  # st = child.execute_tick(), inlined (see TreeNode._inl)
+                try:
+                    st = child.tick()
+                except NodeExecutionError:
+                    raise
+                except Exception as error:
+                    raise child._wrap(error) from error
+                if st is SUCCESS or st is FAILURE:
+                    child.status = st
+                else:
+                    st = child._after_tick(st)
+            else:
+                st = child.execute_tick()
             if st is SUCCESS:
                 self._tries = 0
-                self.reset_child()
+                cs = child.status  # self.reset_child(), inlined
+                if cs is not IDLE:
+                    if cs is RUNNING or child._obs:
+                        self.reset_child()
+                    else:
+                        child.status = IDLE
                 return SUCCESS
-            if st is FAILURE:
-                self._tries += 1
-                max_attempts = self.get_input("num_attempts", max_attempts)
-                do_loop = self._tries < max_attempts or max_attempts == -1
-                self.reset_child()
-                if self._wake is not None and prev is IDLE and do_loop:
-                    self._wake.emit()
-                    return RUNNING
-            elif st is RUNNING:
+            if st is not FAILURE:
+                return self._not_failed(st)
+            self._tries += 1
+            max_attempts = self.get_input("num_attempts", max_attempts)
+            do_loop = self._tries < max_attempts or max_attempts == -1
+            self.reset_child()
+            if self._wake is not None and prev is IDLE and do_loop:
+                self._wake.emit()
                 return RUNNING
-            elif st is SKIPPED:
-                self.reset_child()
-                return SKIPPED
-            else:
-                raise LogicError(f"[{self.name}]: A children should not return IDLE",
-                                 node_path=self.path)
         self._tries = 0
+        self._reset_done_child()  # no attempt left to start: the child was not ticked
         return FAILURE
+
+    def _not_failed(self, st: NodeStatus) -> NodeStatus:
+        # the child returned RUNNING, SKIPPED or (an error) IDLE
+        if st is RUNNING:
+            return RUNNING
+        if st is SKIPPED:
+            self.reset_child()
+            return SKIPPED
+        raise LogicError(f"[{self.name}]: A children should not return IDLE",
+                         node_path=self.path)
 
     def halt(self) -> None:
         """Forget the attempts and halt the child."""
@@ -244,6 +316,7 @@ class RunOnce(DecoratorNode):
     ports = (input_port("then_skip", bool, True, "If true, skip after the first execution, "
                         "otherwise return the same NodeStatus returned once by the child."),)
     __slots__ = ("_done", "_returned")
+    _RESETS_CHILD = True
 
     def __init__(self, name: str, config: NodeConfig) -> None:
         super().__init__(name, config)
@@ -254,13 +327,31 @@ class RunOnce(DecoratorNode):
         """One step."""
         skip = self.get_input("then_skip", True)
         if self._done:
+            child = self.child  # not ticked; reset if left completed (DecoratorNode)
+            if child is not None and (child.status is SUCCESS or child.status is FAILURE):
+                child.reset_status()
             return SKIPPED if skip else self._returned
         self.set_status(RUNNING)
-        st = _child(self).execute_tick()
+        child = _child(self)
+        if child._inl:  # st = child.execute_tick(), inlined (see TreeNode._inl)
+            try:
+                st = child.tick()
+            except NodeExecutionError:
+                raise
+            except Exception as error:
+                raise child._wrap(error) from error
+            if st is SUCCESS or st is FAILURE:
+                child.status = st
+            else:
+                st = child._after_tick(st)
+        else:
+            st = child.execute_tick()
         if st is SUCCESS or st is FAILURE:
             self._done = True
             self._returned = st
             self.reset_child()
+        elif st is SKIPPED:
+            self._reset_done_child()
         return st
 
 
@@ -345,11 +436,20 @@ class _Timer:
 
     __slots__ = ("expired", "on_expire", "state")
 
-    def __init__(self, msec: int, on_expire: Callable[[], None]) -> None:
+    def __init__(self, seconds: float, on_expire: Callable[[], None]) -> None:
         self.expired = False
         self.state = _PENDING
         self.on_expire = on_expire
-        _TIMERS.add(self, msec / 1000.0)
+        _TIMERS.add(self, seconds)
+
+    @classmethod
+    def fired(cls, on_expire: Callable[[], None]) -> _Timer:
+        """A timer that expired already, without the thread (its owner acts on it)."""
+        timer = cls.__new__(cls)
+        timer.expired = True
+        timer.state = _FIRED
+        timer.on_expire = on_expire
+        return timer
 
     def cancel(self) -> None:
         """Stop it unless it already fired (as ``threading.Timer.cancel``)."""
@@ -361,43 +461,76 @@ class Timeout(DecoratorNode):
     """Halt the child and fail when it runs longer than ``msec`` (0: never times out).
 
     BT.CPP halts the child from its timer thread; here the timer only flags the expiry and
-    wakes the tree, and the halt happens at the next tick, in the ticking thread.
+    wakes the tree, and the halt happens at the next tick, in the ticking thread. The time
+    counts from the tick that starts the child, but the timer is armed only once the child
+    did not complete in that tick (most complete at once: nothing to arm and cancel; BT.CPP's
+    timer does nothing either for a child that is not RUNNING).
     """
 
     ports = (input_port("msec", int, description="After a certain amount of time, halt() the "
                         "child if it is still running."),)
-    __slots__ = ("_started", "_timer")
+    __slots__ = ("_deadline", "_started", "_timer")
+    _RESETS_CHILD = True
 
     def __init__(self, name: str, config: NodeConfig) -> None:
         super().__init__(name, config)
         self._started = False
         self._timer: _Timer | None = None
+        self._deadline: float | None = None  # monotonic time of the expiry, None: never
 
     def tick(self) -> NodeStatus:
         """One step."""
         msec = self.get_input("msec")
-        child = _child(self)
+        child = self.child
+        if child is None:
+            child = _child(self)
         if not self._started:
             self._started = True
             self.set_status(RUNNING)
             self._cancel()
-            if msec > 0:
-                self._timer = _Timer(msec, self.emit_wake_up_signal)
+            self._deadline = time.monotonic() + msec / 1000.0 if msec > 0 else None
         timer = self._timer
         if timer is not None and timer.expired:
             self._timer = None
             self._started = False
             if child.status is RUNNING:
                 self.reset_child()
+            self._reset_done_child()
             return FAILURE
-        st = child.execute_tick()
+        if child._inl:  # st = child.execute_tick(), inlined (see TreeNode._inl)
+            try:
+                st = child.tick()
+            except NodeExecutionError:
+                raise
+            except Exception as error:
+                raise child._wrap(error) from error
+            if st is SUCCESS or st is FAILURE:
+                child.status = st
+            else:
+                st = child._after_tick(st)
+        else:
+            st = child.execute_tick()
         if st is SUCCESS or st is FAILURE:
             self._started = False
             if timer is not None:  # _cancel() inlined
                 timer.cancel()
                 self._timer = None
             self.reset_child()
+        else:
+            if timer is None and self._deadline is not None:
+                self._arm(self._deadline)
+            if st is SKIPPED:
+                self._reset_done_child()
         return st
+
+    def _arm(self, deadline: float) -> None:
+        # the child goes on past its first tick: the timer for the time that is left
+        left = deadline - time.monotonic()
+        if left > 0.0:
+            self._timer = _Timer(left, self.emit_wake_up_signal)
+        else:  # the time was up already: as if the timer had fired during the tick
+            self._timer = _Timer.fired(self.emit_wake_up_signal)
+            self.emit_wake_up_signal()
 
     def _cancel(self) -> None:
         if self._timer is not None:
@@ -429,7 +562,7 @@ class Delay(DecoratorNode):
         if not self._started:
             self._started = True
             self.set_status(RUNNING)
-            self._timer = _Timer(max(msec, 0), self.emit_wake_up_signal)
+            self._timer = _Timer(max(msec, 0) / 1000.0, self.emit_wake_up_signal)
         timer = self._timer
         if timer is not None and timer.expired:
             st = _child(self).execute_tick()
@@ -493,6 +626,7 @@ class SubTreeNode(DecoratorNode):
     ports = (input_port("_autoremap", bool, False, "If true, all the ports with the same "
                         "name will be remapped"),)
     __slots__ = ("instance", "subtree_id")
+    _RESETS_CHILD = True
 
     def __init__(self, name: str, config: NodeConfig) -> None:
         super().__init__(name, config)
@@ -509,9 +643,23 @@ class SubTreeNode(DecoratorNode):
         child = self.child
         if child is None:
             child = _child(self)
-        st = child.execute_tick()
-        if st is SUCCESS or st is FAILURE:
-            self.reset_child()
+        if child._inl:  # st = child.execute_tick(), inlined (see TreeNode._inl)
+            try:
+                st = child.tick()
+            except NodeExecutionError:
+                raise
+            except Exception as error:
+                raise child._wrap(error) from error
+            if st is SUCCESS or st is FAILURE:
+                child.status = IDLE  # stored and reset (reset_child) at once: unobserved
+            else:
+                st = child._after_tick(st)
+        else:
+            st = child.execute_tick()
+            if st is SUCCESS or st is FAILURE:
+                self.reset_child()
+        if st is SKIPPED:
+            self._reset_done_child()
         return st
 
 

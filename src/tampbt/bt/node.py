@@ -3,10 +3,18 @@
 Hot path design: ``execute_tick`` reads one flag (``_plain``: no pre/post conditions, no
 pre-tick function; kept by the ``_pre``/``_post``/``_pre_tick`` setters) and takes the
 slow path only when it is false; the sync-action and decorator variants repeat the base body
-instead of calling it (a Python call is the largest cost of a leaf tick). Status checks
-compare by identity (no ``isinstance``) and call logger callbacks only when some are
-attached (``_obs`` is an empty tuple otherwise). Ports resolve once into bindings that cache
-the blackboard entry they point to.
+instead of calling it (a Python call is the largest cost of a leaf tick). The built-in
+controls and decorators go further and run a child's execute_tick themselves when the
+child allows it (``_inl``: plain, unobserved, a class with the standard execute_tick): one
+Python call per node tick, the child's ``tick()``. A control keeps, per child, what to call
+(``ControlNode._plan``), so that its loop looks nothing up on children of ever other
+classes. Status checks compare by identity (no ``isinstance``) and call logger callbacks
+only when some are attached (``_obs`` is an empty tuple otherwise; set through
+``_set_observers``, which keeps ``_inl``). Ports resolve once into bindings that cache the
+blackboard entry they point to; pre-condition scripts compile to bool functions that cache
+the entry of their variable (``Script.bool_function``), and a node whose pre-conditions all
+compare one variable with numbers decides from that variable's value alone
+(``_one_variable_decision``).
 """
 
 from __future__ import annotations
@@ -44,6 +52,7 @@ NO_DEFAULT: Any = type("NoDefault", (), {"__repr__": lambda self: "NO_DEFAULT",
                                          "__slots__": ()})()
 
 PRE_CONDITIONS = ("_failureIf", "_successIf", "_skipIf", "_while")
+_PRE_STATUS = (FAILURE, SUCCESS, SKIPPED)  # what _failureIf, _successIf, _skipIf return
 POST_CONDITIONS = ("_onHalted", "_onFailure", "_onSuccess", "_post")
 RESERVED_ATTRIBUTES = frozenset((*PRE_CONDITIONS, *POST_CONDITIONS, "name", "ID", "_autoremap"))
 
@@ -167,7 +176,7 @@ class _Binding:
 
 
 #: Methods every node class gets its own copy of (see TreeNode.__init_subclass__).
-_PER_CLASS_METHODS = ("execute_tick", "tick")
+_PER_CLASS_METHODS = ("execute_tick", "tick", "_after_tick", "get_input", "set_output")
 
 
 def _own_copy(fn: types.FunctionType) -> types.FunctionType:
@@ -183,6 +192,80 @@ def _own_copy(fn: types.FunctionType) -> types.FunctionType:
     return copy
 
 
+def _number_tests(scripts: tuple[Script | None, ...] | None
+                  ) -> tuple[str, tuple[tuple[int, Callable[[float], bool]], ...]] | None:
+    """The variable and (index in PRE_CONDITIONS, comparison) of each pre-condition, when
+    all compare the same variable with a number (Script.number_test)."""
+    if scripts is None:
+        return None
+    tests = []
+    names = set()
+    for index, script in enumerate(scripts):
+        if script is not None:
+            found = script.number_test()
+            if found is None:
+                return None
+            names.add(found[0])
+            tests.append((index, found[1]))
+    return (names.pop(), tuple(tests)) if len(names) == 1 else None
+
+
+def _one_variable_decision(scripts: tuple[Script | None, ...] | None,
+                           generic: Callable[[Environment], NodeStatus | None]
+                           ) -> Callable[[Environment], NodeStatus | None] | None:
+    """When every pre-condition compares one and the same variable with a number
+    (``_successIf="plan_step > 1" _while="plan_step <= 2"``): their decision as a function
+    of that variable's value, remembered with the value it was computed for (numbers are
+    immutable: the same object, the same decision), so that a tick whose variable did not
+    change evaluates nothing. ``generic`` (TreeNode._pre_status) decides for any other
+    value: an enum of that name, a missing entry, a string, a bool. None when the
+    pre-conditions are not of that kind."""
+    found = _number_tests(scripts)
+    if found is None:
+        return None
+    name, specs = found
+    cached_bb: Blackboard | None = None
+    cached_version = -1
+    cached_entry: Entry | None = None
+    last_value: Any = EMPTY  # never a number
+    last_decision: NodeStatus | None = None
+
+    def decide(env: Environment) -> NodeStatus | None:
+        nonlocal cached_bb, cached_version, cached_entry, last_value, last_decision
+        bb = env.vars
+        if cached_bb is bb and cached_version == bb.version[0]:
+            value = cached_entry.value  # type: ignore[union-attr]
+        else:
+            entry = bb.get_entry(name)
+            if entry is None:
+                return generic(env)  # the error, with its message
+            cached_bb, cached_version, cached_entry = bb, bb.version[0], entry
+            value = entry.value
+        enums = env.enums
+        if enums and name in enums:
+            return generic(env)
+        if value is last_value:
+            return last_decision
+        kind = type(value)
+        if kind is not int and kind is not float:
+            return generic(env)
+        number = float(value)
+        decision = None
+        for index, holds in specs:  # as in _pre_status
+            if holds(number):
+                if index != 3:
+                    decision = _PRE_STATUS[index]
+                    break
+            elif index == 3:
+                decision = SKIPPED
+                break
+        last_value, last_decision = value, decision
+        return decision
+
+    return decide
+
+
+
 class TreeNode:
     """Base of every node. Subclasses implement :meth:`tick` (and :meth:`halt` if they keep
     state). Class attribute ``ports`` declares the ports (see :func:`input_port`)."""
@@ -190,9 +273,17 @@ class TreeNode:
     KIND: ClassVar[NodeKind] = NodeKind.ACTION
     ports: ClassVar[Sequence[PortInfo]] = ()
 
-    __slots__ = ("__dict__", "_bindings", "_env_c", "_obs", "_plain", "_post_s", "_pre_s",
-                 "_pre_tick_s", "_wake", "blackboard", "config", "name", "parent",
-                 "registration_id", "status")
+    __slots__ = ("__dict__", "_bindings", "_env_c", "_inl", "_obs", "_out_bindings", "_plain",
+                 "_post_s", "_pre_d", "_pre_s", "_pre_t", "_pre_tick_s", "_wake", "blackboard",
+                 "config", "name", "parent", "registration_id", "status")
+
+    #: Whether the class's ``execute_tick`` is the standard one (see ``_inl``); computed for
+    #: every subclass by ``__init_subclass__``.
+    _INLINE: ClassVar[bool] = True
+    #: A decorator whose ``tick`` itself resets a child that completed, so that
+    #: DecoratorNode.execute_tick's reset afterwards is a no-op (a subclass that redefines
+    #: ``tick`` loses the promise unless it makes it again).
+    _RESETS_CHILD: ClassVar[bool] = False
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         # CPython (3.11+) specialises attribute and method look-ups in place, for one type
@@ -206,6 +297,12 @@ class TreeNode:
                 fn = getattr(cls, name, None)
                 if isinstance(fn, types.FunctionType):
                     setattr(cls, name, _own_copy(fn))
+        if "tick" in cls.__dict__ and "_RESETS_CHILD" not in cls.__dict__:
+            cls._RESETS_CHILD = False
+        # A parent may run the node's execute_tick itself (``_inl``) only when the class
+        # keeps one of the standard bodies: not when it overrides execute_tick.
+        kind = getattr(cls.execute_tick, "_standard", None)
+        cls._INLINE = kind == "leaf" or (kind == "decorator" and cls._RESETS_CHILD)
 
     def __init__(self, name: str, config: NodeConfig) -> None:
         self.name = name
@@ -216,11 +313,22 @@ class TreeNode:
         self.parent: TreeNode | None = None
         self._obs: tuple[Callable[[float, TreeNode, NodeStatus, NodeStatus], None], ...] = ()
         self._pre_s: tuple[Script | None, ...] | None = None
+        # (index in PRE_CONDITIONS, bool function) of each pre-condition script, and the
+        # function that gives their decision (_pre_status, or quicker): set with _pre
+        self._pre_t: tuple[tuple[int, Callable[[Environment], bool]], ...] = ()
+        self._pre_d: Callable[[Environment], NodeStatus | None] = self._pre_status
         self._post_s: tuple[Script | None, ...] | None = None
         self._pre_tick_s: Callable[[TreeNode], NodeStatus | None] | None = None
         self._plain = True
+        # True while a parent may run this node's execute_tick inline: ``st = tick()``, then
+        # for SUCCESS/FAILURE ``status = st``, for anything else ``_after_tick(st)``; one
+        # Python call per node tick instead of two (a call is the largest part of a node's
+        # tick). Kept by _update_plain: plain nodes without observers, of a class with the
+        # standard execute_tick.
+        self._inl = type(self)._INLINE
         self._wake: Any = None
-        self._bindings: dict[str, _Binding] = {}
+        self._bindings: dict[str, _Binding] = {}  # input ports
+        self._out_bindings: dict[str, _Binding] = {}  # output ports
         self._env_c: Environment | None = None
 
     # Pre/post condition scripts (index order of PRE_CONDITIONS / POST_CONDITIONS) and the
@@ -232,6 +340,10 @@ class TreeNode:
     @_pre.setter
     def _pre(self, scripts: tuple[Script | None, ...] | None) -> None:
         self._pre_s = scripts
+        self._pre_t = () if scripts is None else tuple(
+            (index, script.bool_function()) for index, script in enumerate(scripts)
+            if script is not None)
+        self._pre_d = _one_variable_decision(scripts, self._pre_status) or self._pre_status
         self._update_plain()
 
     @property
@@ -254,6 +366,20 @@ class TreeNode:
 
     def _update_plain(self) -> None:
         self._plain = self._pre_s is None and self._post_s is None and self._pre_tick_s is None
+        self._inl = self._plain and not self._obs and type(self)._INLINE
+        parent = self.parent
+        if parent is not None:
+            parent._child_changed()
+
+    def _child_changed(self) -> None:
+        """A child's ``_inl`` may have changed (see ControlNode._plan)."""
+
+    def _set_observers(self, callbacks: tuple[Callable[[float, TreeNode, NodeStatus,
+                                                         NodeStatus], None], ...]) -> None:
+        """Replace the status-change callbacks (keeps ``_inl``: observed nodes tick through
+        execute_tick, whose bookkeeping notifies them)."""
+        self._obs = callbacks
+        self._update_plain()
 
     # -- identity ----------------------------------------------------------------------
     @property
@@ -306,6 +432,13 @@ class TreeNode:
                 if self._obs:
                     self._notify(prev, st)
             return st
+        return self._store_status(st)
+
+    execute_tick._standard = "leaf"  # type: ignore[attr-defined]
+
+    def _after_tick(self, st: NodeStatus) -> NodeStatus:
+        """What execute_tick's fast path does after ``tick()`` returned ``st``, for a parent
+        that ran the tick inline (``_inl``) and got something else than SUCCESS/FAILURE."""
         return self._store_status(st)
 
     def _store_status(self, st: NodeStatus) -> NodeStatus:
@@ -362,28 +495,79 @@ class TreeNode:
             env = self._env_c = Environment(self.blackboard, self.config.enums)
         return env
 
-    def _check_pre(self) -> NodeStatus | None:
-        pre = self._pre_s
-        assert pre is not None
+    def _inline_tick(self) -> Callable[[], NodeStatus] | None:
+        """What a parent calls instead of execute_tick (then storing a SUCCESS/FAILURE
+        itself, ``_after_tick`` for anything else), or None: ``tick`` for an ``_inl``
+        node, :meth:`_checked_tick` for one whose only extra is pre-conditions."""
+        if self._inl:
+            return self.tick
+        if (type(self)._INLINE and self._pre_s is not None and self._post_s is None
+                and self._pre_tick_s is None and not self._obs):
+            return self._checked_tick
+        return None
+
+    def _checked_tick(self) -> NodeStatus:
+        """execute_tick up to its status bookkeeping, for a node with pre-conditions and
+        nothing else: they decide the status, else ``tick()`` does (_check_pre's work,
+        one call fewer)."""
         status = self.status
-        env = self._env()
-        for index, script in enumerate(pre):
-            if script is None:
-                continue
-            if status is IDLE or status is SKIPPED:
-                if self._script_bool(script, env):
-                    if index == 0:
-                        return FAILURE
-                    if index == 1:
-                        return SUCCESS
-                    if index == 2:
-                        return SKIPPED
+        if status is IDLE or status is SKIPPED:
+            env = self._env_c  # _env() inlined
+            if env is None or env.vars is not self.blackboard or \
+                    env.enums is not self.config.enums:
+                env = self._env()
+            st = self._pre_d(env)
+            if st is not None:
+                return self._pre_decided(st)
+        elif status is RUNNING and self._while_fails():
+            return self._pre_decided(SKIPPED)
+        return self.tick()
+
+    def _pre_decided(self, st: NodeStatus) -> NodeStatus:
+        # a pre-condition decided the status of a _checked_tick, without a tick()
+        if self._RESETS_CHILD:  # a decorator: DecoratorNode.execute_tick's reset
+            self._reset_done_child()  # type: ignore[attr-defined]
+        return st
+
+    def _check_pre(self) -> NodeStatus | None:
+        """The status the pre-conditions decide (BT.CPP ``checkPreConditions``), or None
+        when the node is to be ticked."""
+        status = self.status
+        if status is IDLE or status is SKIPPED:
+            return self._pre_d(self._env())
+        if status is RUNNING and self._while_fails():
+            return SKIPPED
+        return None
+
+    def _pre_status(self, env: Environment) -> NodeStatus | None:
+        # IDLE (or SKIPPED): _failureIf, _successIf, _skipIf give their status when true,
+        # _while SKIPPED when false
+        try:
+            for index, test in self._pre_t:
+                if test(env):
+                    if index != 3:
+                        return _PRE_STATUS[index]
                 elif index == 3:
                     return SKIPPED
-            elif status is RUNNING and index == 3 and not self._script_bool(script, env):
-                self.halt_node()
-                return SKIPPED
+        except (ScriptError, BlackboardError) as error:
+            raise NodeExecutionError(str(error), node_path=self.path,
+                                     registration_id=self.registration_id) from error
         return None
+
+    def _while_fails(self) -> bool:
+        """RUNNING: only _while counts; when false the node is halted (then SKIPPED)."""
+        tests = self._pre_t
+        if not tests or tests[-1][0] != 3:
+            return False
+        try:
+            holds = tests[-1][1](self._env())
+        except (ScriptError, BlackboardError) as error:
+            raise NodeExecutionError(str(error), node_path=self.path,
+                                     registration_id=self.registration_id) from error
+        if holds:
+            return False
+        self.halt_node()
+        return True
 
     def _script_bool(self, script: Script, env: Environment) -> bool:
         try:
@@ -448,10 +632,10 @@ class TreeNode:
 
         Returns a function that unsubscribes.
         """
-        self._obs = (*self._obs, callback)
+        self._set_observers((*self._obs, callback))
 
         def unsubscribe() -> None:
-            self._obs = tuple(cb for cb in self._obs if cb is not callback)
+            self._set_observers(tuple(cb for cb in self._obs if cb is not callback))
 
         return unsubscribe
 
@@ -515,8 +699,9 @@ class TreeNode:
         Literal XML values are parsed once; ``{key}`` values are read from the blackboard.
         Raises :class:`PortError` on failure unless ``default`` is given.
         """
-        binding = self._bindings.get(name)
-        if binding is None:
+        try:  # a subscript is cheaper than .get(); the miss happens once per port
+            binding = self._bindings[name]
+        except KeyError:
             binding = self._bindings[name] = self._binding(name, INPUT)
         if binding.key is None:
             if binding.error is None:
@@ -550,9 +735,10 @@ class TreeNode:
         connected to a ``{key}`` in the XML; raises :class:`PortError` when the entry has
         an incompatible type.
         """
-        binding = self._bindings.get("\0" + name)
-        if binding is None:
-            binding = self._bindings["\0" + name] = self._binding(name, OUTPUT)
+        try:
+            binding = self._out_bindings[name]
+        except KeyError:
+            binding = self._out_bindings[name] = self._binding(name, OUTPUT)
         if binding.key is None:
             return False
         # The common write, a value of the entry's own type into a typed entry that holds
@@ -617,6 +803,16 @@ class SyncActionNode(TreeNode):
                              registration_id=self.registration_id)
         return st
 
+    execute_tick._standard = "leaf"  # type: ignore[attr-defined]
+
+    def _after_tick(self, st: NodeStatus) -> NodeStatus:
+        """As :meth:`TreeNode._after_tick`, rejecting RUNNING."""
+        self._store_status(st)  # a RUNNING is stored (and logged) before the error
+        if st is RUNNING:
+            raise LogicError("SyncActionNode MUST never return RUNNING", node_path=self.path,
+                             registration_id=self.registration_id)
+        return st
+
 
 class ConditionNode(TreeNode):
     """A leaf that checks something and returns SUCCESS or FAILURE."""
@@ -671,20 +867,47 @@ class StatefulActionNode(TreeNode):
         self.reset_status()
 
 
+#: One entry of ControlNode._plan: a child, its bound ``tick`` (None: not inline) and its
+#: index (the loops need no enumerate()).
+PlanEntry = tuple[TreeNode, Callable[[], NodeStatus] | None, int]
+
+
 class ControlNode(TreeNode):
-    """A node with one or more children."""
+    """A node with one or more children (add them with :meth:`add_child`)."""
 
     KIND = NodeKind.CONTROL
-    __slots__ = ("children",)
+    __slots__ = ("_plan", "children")
 
     def __init__(self, name: str, config: NodeConfig) -> None:
         super().__init__(name, config)
         self.children: list[TreeNode] = []
+        # What the built-in controls' loops iterate: per child, the child and what to call
+        # instead of its execute_tick (TreeNode._inline_tick: None to call that). The
+        # loops then look up nothing on the children, which are of ever other classes (a
+        # look-up on a class other than the last one at that place costs ~10 ns more:
+        # CPython's caches hold one type). Built on first use, dropped when the children
+        # change (add_child) or what one allows does (_update_plain); a bound tick is the
+        # class's (or instance's) tick at that time.
+        self._plan: list[PlanEntry] | None = None
 
     def add_child(self, child: TreeNode) -> None:
         """Append a child."""
         self.children.append(child)
         child.parent = self
+        self._plan = None
+
+    def _child_changed(self) -> None:
+        self._plan = None
+
+    def _make_plan(self) -> list[PlanEntry]:
+        """Build ``_plan`` (see ``__init__``)."""
+        plan = [(child, child._inline_tick(), index) for index, child in enumerate(self.children)]
+        self._plan = plan
+        # Groot2's server thread may change a child's hooks while this runs: then drop the
+        # plan (checked after it is stored, so that no change goes unseen)
+        if any(tick != child._inline_tick() for child, tick, _ in plan):
+            self._plan = None
+        return plan
 
     def children_nodes(self) -> Sequence[TreeNode]:
         """The children, in order."""
@@ -773,6 +996,20 @@ class DecoratorNode(TreeNode):
 
     halt_child = reset_child
 
+    def _reset_done_child(self) -> None:
+        """What execute_tick does after ``tick()``: a child left SUCCESS/FAILURE goes IDLE.
+        A decorator with ``_RESETS_CHILD`` calls it where its tick may leave it so."""
+        child = self.child
+        if child is not None:
+            cs = child.status
+            if cs is SUCCESS or cs is FAILURE:
+                child.reset_status()
+
+    def _pass_skipped(self) -> NodeStatus:
+        """A child's SKIPPED, passed through by a decorator with ``_RESETS_CHILD``."""
+        self._reset_done_child()
+        return SKIPPED
+
     def execute_tick(self) -> NodeStatus:
         """As :meth:`TreeNode.execute_tick`, then reset a child left SUCCESS/FAILURE."""
         # the base body repeated, not called (as SyncActionNode.execute_tick)
@@ -799,6 +1036,9 @@ class DecoratorNode(TreeNode):
             if cs is SUCCESS or cs is FAILURE:
                 child.reset_status()
         return st
+
+    # inlined by parents only for classes with _RESETS_CHILD (the reset above is a no-op)
+    execute_tick._standard = "decorator"  # type: ignore[attr-defined]
 
 
 class SimpleConditionNode(ConditionNode):

@@ -264,6 +264,7 @@ class _Parser:
 
 # --------------------------------------------------------------------------- semantics
 _FLOAT_EPS = 1.1920928955078125e-07  # std::numeric_limits<float>::epsilon()
+_FLOAT_MAX = 1.7976931348623157e308  # beyond it float() raises: when the script runs
 
 
 def _not_init(side: str, op: str) -> ScriptError:
@@ -281,14 +282,27 @@ def _literal(value: Any, tag: str) -> Evaluator:
 
 
 def _name(name: str) -> Evaluator:
+    # The variable's entry, remembered with the blackboard and its family's structure
+    # version: a script run again on the same blackboard (a node's scripts always are)
+    # finds it without resolving the name again.
+    cached_bb: Blackboard | None = None
+    cached_version = -1
+    cached_entry: Entry | None = None
+
     def ev(env: Environment) -> Value:
+        nonlocal cached_bb, cached_version, cached_entry
         enums = env.enums
         if enums and name in enums:
             return float(enums[name]), T.DOUBLE
-        entry = env.vars.get_entry(name)
-        if entry is None:
-            raise ScriptError(f"Variable not found: {name}")
-        return entry.value, entry.tag
+        bb = env.vars
+        if cached_bb is bb and cached_version == bb.version[0]:
+            entry = cached_entry
+        else:
+            entry = bb.get_entry(name)
+            if entry is None:
+                raise ScriptError(f"Variable not found: {name}")
+            cached_bb, cached_version, cached_entry = bb, bb.version[0], entry
+        return entry.value, entry.tag  # type: ignore[union-attr]
 
     ev.varname = name  # type: ignore[attr-defined]
     return ev
@@ -347,6 +361,11 @@ def _divide(a: float, b: float) -> float:
 
 
 def _unary(op: str, rhs: Evaluator) -> Evaluator:
+    literal = getattr(rhs, "literal", None)
+    if op == "-" and literal is not None and type(literal[0]) in (int, float) and \
+            abs(literal[0]) <= _FLOAT_MAX:
+        return _literal(-float(literal[0]), T.DOUBLE)  # -5: a constant, as ev returns it
+
     def ev(env: Environment) -> Value:
         v = rhs(env)[0]
         if _is_num(v):
@@ -466,6 +485,7 @@ def _comparison(operands: list[Evaluator], ops: list[str]) -> Evaluator:
                 ok = _compare_pair(lv, rv, op, env)
             return _TRUE_VALUE if ok else _FALSE_VALUE
 
+        ev1.comparison = (left, op, right)  # type: ignore[attr-defined]
         return ev1
 
     def ev(env: Environment) -> Value:
@@ -589,11 +609,85 @@ def _copy_into(entry: Entry, key: str, value: Any, tag: str | None) -> None:
                       f"[{entry.tag}]")
 
 
+def _variable_test(name: str, op: str, number: float,
+                   generic: Callable[[Environment], bool]) -> Callable[[Environment], bool]:
+    """``name OP number`` as a bool, for the pre-conditions that run on every tick
+    (``plan_step > 1``): one call, the entry cached, the number converted once, and the
+    last result kept with the value it was computed for (numbers are immutable: the same
+    object, the same result). What is not a number on the left (a string, an empty entry)
+    goes to ``generic``, the full evaluation, for its conversion or error."""
+    compare = _DOUBLE_COMPARE[op]
+    code = (">", "<=", "<", ">=").index(op) if op in (">", "<=", "<", ">=") else -1
+    # the entry, cached as in _name
+    cached_bb: Blackboard | None = None
+    cached_version = -1
+    cached_entry: Entry | None = None
+    last_value: Any = EMPTY  # never a number
+    last_result = False
+
+    def test(env: Environment) -> bool:
+        nonlocal cached_bb, cached_version, cached_entry, last_value, last_result
+        enums = env.enums
+        if enums and name in enums:
+            return compare(float(enums[name]), number)
+        bb = env.vars
+        if cached_bb is bb and cached_version == bb.version[0]:
+            value = cached_entry.value  # type: ignore[union-attr]
+        else:
+            entry = bb.get_entry(name)
+            if entry is None:
+                return generic(env)  # the error, with its message
+            cached_bb, cached_version, cached_entry = bb, bb.version[0], entry
+            value = entry.value
+        if value is last_value:
+            return last_result
+        kind = type(value)
+        if kind is not int and kind is not float:
+            return generic(env)
+        a = float(value)
+        # the operator inline rather than compare(): a call costs more than the tests
+        if code == 0:
+            ok = a > number
+        elif code == 1:
+            ok = a <= number
+        elif code == 2:
+            ok = a < number
+        elif code == 3:
+            ok = a >= number
+        else:
+            ok = compare(a, number)  # == and != (within FLT_EPSILON)
+        last_value, last_result = value, ok
+        return ok
+
+    return test
+
+
+def _number_comparison(statements: tuple[Evaluator, ...]) -> tuple[str, str, float] | None:
+    """(variable, operator, number) of a script that is one ``variable OP number``."""
+    parts = getattr(statements[0], "comparison", None) if len(statements) == 1 else None
+    if parts is not None:
+        left, op, right = parts
+        name = getattr(left, "varname", None)
+        literal = getattr(right, "literal", None)
+        if name is not None and literal is not None and type(literal[0]) in (int, float):
+            return name, op, float(literal[0])
+    return None
+
+
+def _fast_test(statements: tuple[Evaluator, ...],
+               generic: Callable[[Environment], bool]) -> Callable[[Environment], bool]:
+    """The quickest bool evaluation of a script equal to ``generic``."""
+    found = _number_comparison(statements)
+    if found is not None:
+        return _variable_test(*found, generic)
+    return generic
+
+
 # --------------------------------------------------------------------------- public API
 class Script:
     """A parsed script; call it with an :class:`Environment` to run it."""
 
-    __slots__ = ("_statements", "source")
+    __slots__ = ("_statements", "_test", "source")
 
     def __init__(self, source: str) -> None:
         self.source = source
@@ -604,6 +698,7 @@ class Script:
         if not statements:
             raise ScriptError("Empty Script")
         self._statements = tuple(statements)
+        self._test = _fast_test(self._statements, self.evaluate_bool)
 
     def __call__(self, env: Environment) -> Value:
         """Run every statement; the value of the last one is the result."""
@@ -614,6 +709,23 @@ class Script:
             return result
         except ScriptError as error:
             raise ScriptError(f"Error in script [{self.source}]\n{error}") from None
+
+    def bool_function(self) -> Callable[[Environment], bool]:
+        """A function equal to :meth:`evaluate_bool`, quicker for the common conditions
+        (a variable compared with a number): what pre-conditions call on every tick."""
+        return self._test
+
+    def number_test(self) -> tuple[str, Callable[[float], bool]] | None:
+        """For a script that is one comparison of a variable with a number (``x > 1``):
+        the variable and the comparison, a function of the variable's value as a double;
+        it gives :meth:`evaluate_bool`'s result when the variable holds an int or a float
+        (not a bool) and is no scripting enum. None for any other script."""
+        found = _number_comparison(self._statements)
+        if found is None:
+            return None
+        name, op, number = found
+        compare = _DOUBLE_COMPARE[op]
+        return name, lambda value: compare(value, number)
 
     def evaluate_bool(self, env: Environment) -> bool:
         """Run and cast the result to bool (pre-conditions, ScriptCondition)."""

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 from tampbt.bt.blackboard import Blackboard
 from tampbt.bt.model import Document, NodeModel, TreeModel
-from tampbt.bt.node import LogicError, TreeNode, iter_tree
+from tampbt.bt.node import LogicError, NodeExecutionError, TreeNode, iter_tree
 from tampbt.bt.status import FAILURE, IDLE, RUNNING, SUCCESS, NodeStatus
 
 if TYPE_CHECKING:
@@ -138,8 +138,23 @@ class Tree:
     def tick_once(self) -> NodeStatus:
         """Tick the root; re-tick at once while RUNNING and a wake-up was emitted
         (BT.CPP ``tickOnce``). A completed root is reset to IDLE."""
-        root = self.root
-        status = root.execute_tick()
+        subtrees = self.subtrees
+        root = subtrees[0].root if subtrees else None  # self.root, inlined
+        if root is None:
+            raise LogicError("Empty Tree")
+        if root._inl:  # status = root.execute_tick(), inlined (see TreeNode._inl)
+            try:
+                status = root.tick()
+            except NodeExecutionError:
+                raise
+            except Exception as error:
+                raise root._wrap(error) from error
+            if status is SUCCESS or status is FAILURE:
+                root.status = IDLE  # stored and reset at once: nobody observes the root
+                return status
+            status = root._after_tick(status)
+        else:
+            status = root.execute_tick()
         if status is RUNNING:
             consume = self.wake_up.consume
             while status is RUNNING and consume():
@@ -198,13 +213,13 @@ class Tree:
         unsubscribe function."""
         self._observers.append(callback)
         for node in self.nodes:
-            node._obs = (*node._obs, callback)
+            node._set_observers((*node._obs, callback))
 
         def unsubscribe() -> None:
             if callback in self._observers:
                 self._observers.remove(callback)
             for node in self.nodes:
-                node._obs = tuple(cb for cb in node._obs if cb is not callback)
+                node._set_observers(tuple(cb for cb in node._obs if cb is not callback))
 
         return unsubscribe
 
