@@ -350,7 +350,13 @@ class ReplanTasks(StatefulActionNode, _ContextNode):
         if solution is None:
             return FAILURE
         if not solution.plan:
-            return SUCCESS  # the goal holds: nothing to rebuild
+            # the goal holds: nothing to rebuild. The plan is over: a motion of its last
+            # step that failed after the goal came to hold (a gripper that did not open
+            # all the way off the placed object) must not keep GoalReached waiting, nor
+            # its escalation keep the task level replanning
+            ctx.motions_running.clear()
+            ctx.adopt(solution)
+            return SUCCESS
         ctx.pending.append(TreeEdit("rebuild", solution=solution))
         return RUNNING
 
