@@ -677,6 +677,7 @@ class _Loop(DecoratorNode):
 
     ITEM: ClassVar[type] = object
     __slots__ = ("_child_running", "_current", "_queue_binding", "_static_queue")
+    _RESETS_CHILD = True
 
     def __init__(self, name: str, config: NodeConfig) -> None:
         super().__init__(name, config)
@@ -749,10 +750,25 @@ class _Loop(DecoratorNode):
                 return self.get_input("if_empty")
         if self.status is IDLE:
             self.set_status(RUNNING)
-        st = _child(self).execute_tick()
+        child = self.child
+        if child is None:
+            child = _child(self)
+        if child._inl:  # st = child.execute_tick(), inlined (see TreeNode._inl)
+            try:
+                st = child.tick()
+            except NodeExecutionError:
+                raise
+            except Exception as error:
+                raise child._wrap(error) from error
+            if st is SUCCESS or st is FAILURE:
+                child.status = IDLE  # stored and reset (reset_child) at once: unobserved
+            else:
+                st = child._after_tick(st)
+        else:
+            st = child.execute_tick()
+            if st is SUCCESS or st is FAILURE:
+                self.reset_child()
         self._child_running = st is RUNNING
-        if st is SUCCESS or st is FAILURE:
-            self.reset_child()
         return FAILURE if st is FAILURE else RUNNING
 
 
