@@ -1,7 +1,10 @@
 """TAMP benchmark: time per stage for the bartender and table rearrangements of 1..N objects.
 
-Stages: loading (config + PDDL + scene checks), task planning, motion planning, BT
-generation. Rearrangement n: n cubes in the left half of the Panda's table go to the
+Stages: loading (config + PDDL + scene checks), building the manager (its collision
+world), task planning, motion planning (``plan_s``: these four, the planning time), BT
+generation; and ``feedback_s``, what the manager takes to take a changed scene (an
+obstacle appeared, out of the way: ``TampManager.for_scene``) once it has planned (not in
+``total_s`` or ``cpu_s``). Rearrangement n: n cubes in the left half of the Panda's table go to the
 right half. Also the placement cases of issue #12: a third cube onto a tray that holds
 two (tests/data/tray) and the bartender serving all three drinks with the documented
 defaults. Prints a table and writes bench/results/tamp.json.
@@ -9,8 +12,9 @@ defaults. Prints a table and writes bench/results/tamp.json.
 ``--baseline SRC`` runs every problem also with another checkout's ``src`` folder (e.g.
 ``git archive HEAD~3 src | tar -x -C /tmp/base``), alternating the two ``--repeat``
 times in this one run, and prints the medians side by side with the ratios: wall time
-of motion planning and in all, the process's CPU time (steadier on a busy machine) and
-the motion planners' collision checks (the work, independent of the machine).
+of each stage, of planning and in all, the process's CPU time (steadier on a busy
+machine) and the motion planners' collision checks (the work, independent of the
+machine).
 
     python bench/tamp.py [--sizes 1 2 5 10 20 30] [--no-bartender] [--baseline SRC --repeat 3]
 """
@@ -25,8 +29,11 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
+from tampbt.geometry.pose import Pose
+from tampbt.geometry.scene import Body, Shape
 from tampbt.scenarios import scene_path
 from tampbt.tamp.manager import TampManager
 from tampbt.tamp.problem import load_tamp_problem
@@ -34,6 +41,7 @@ from tampbt.tamp.problem import load_tamp_problem
 RESULTS = Path(__file__).resolve().parent / "results"
 TASKS = Path(__file__).resolve().parents[1] / "src" / "tampbt" / "scenarios" / "tasks"
 TRAY = Path(__file__).resolve().parents[1] / "tests" / "data" / "tray" / "third_tamp.xml"
+STAGES = ("load_s", "world_s", "task_s", "motion_s", "plan_s", "feedback_s", "total_s", "cpu_s")
 
 
 def three_drinks(folder: Path) -> Path:
@@ -105,8 +113,18 @@ def run(config: Path, label: str) -> dict:
         solution = manager.solve()
         # machine-independent work: the motion planners' collision checks
         checks = manager.world.collision_checks
+        solved = time.perf_counter()
+        # feedback: an obstacle appears (far from everything); the manager takes it
+        crate = Body(label="bench_crate", pose=Pose((20.0, 20.0, 0.1)),
+                     shapes=(Shape("box", size=(0.2, 0.2, 0.2)),))
+        scene = replace(problem.scene, obstacles=(*problem.scene.obstacles, crate))
+        started, cpu_started = time.perf_counter(), time.process_time()
+        manager = manager.for_scene(replace(problem, scene=scene))
+        feedback = time.perf_counter() - started
+        feedback_cpu = time.process_time() - cpu_started
     finally:
         manager.close()
+    planned = solved - start
     solved = time.perf_counter()
     generation = None
     try:
@@ -117,14 +135,16 @@ def run(config: Path, label: str) -> dict:
         generation = time.perf_counter() - solved
     except ImportError:
         pass
-    total = time.perf_counter() - start
+    total = time.perf_counter() - start - feedback  # (as before the feedback step)
     # (a checkout from before placement tries were counted has no such field)
     tries = sum(s.tries for s in solution.steps) if all(
         hasattr(s, "tries") for s in solution.steps) else None
     return {"problem": label, "actions": len(solution.plan), "tries": tries, "checks": checks,
             "load_s": loaded - start, "world_s": world_ready - loaded,
             "task_s": solution.timings["task_s"], "motion_s": solution.timings["motion_s"],
-            "generate_s": generation, "total_s": total, "cpu_s": time.process_time() - cpu,
+            "plan_s": planned, "feedback_s": feedback,
+            "generate_s": generation, "total_s": total,
+            "cpu_s": time.process_time() - cpu - feedback_cpu,
             "per_action_motion_ms": 1000 * solution.timings["motion_s"] / len(solution.plan)}
 
 
@@ -154,34 +174,34 @@ def side_by_side(config: Path, label: str, baseline: str, repeat: int) -> dict:
         if len(good) < len(results):
             row[f"{key}_error"] = next(r["error"] for r in results if "error" in r)
             continue
-        for stage in ("motion_s", "total_s", "cpu_s"):
+        for stage in STAGES:
             row[f"{key}_{stage}"] = statistics.median(r[stage] for r in good)
         row[f"{key}_tries"] = good[0]["tries"]
         row[f"{key}_checks"] = statistics.median(r["checks"] for r in good)
     if "new_total_s" in row and "base_total_s" in row:
-        for stage in ("motion", "total", "cpu"):
-            row[f"{stage}_ratio"] = row[f"new_{stage}_s"] / row[f"base_{stage}_s"]
+        for stage in STAGES:
+            row[f"{stage[:-2]}_ratio"] = row[f"new_{stage}"] / row[f"base_{stage}"]
         row["checks_ratio"] = row["new_checks"] / row["base_checks"]
     return row
 
 
 def print_side_by_side(rows: list[dict]) -> None:
-    print(f"{'problem':<22}{'motion_s':>10}{'base':>9}{'ratio':>7}{'total_s':>10}{'base':>9}"
-          f"{'ratio':>7}{'cpu_s':>9}{'base':>9}{'ratio':>7}{'checks':>9}{'base':>9}{'ratio':>7}"
-          f"{'tries':>7}")
+    shown = ("plan_s", "world_s", "task_s", "motion_s", "feedback_s", "total_s", "cpu_s")
+    print(f"{'problem':<20}" + "".join(f"{stage:>11}{'base':>8}{'ratio':>6}" for stage in shown)
+          + f"{'checks':>8}{'base':>8}{'ratio':>6}{'tries':>6}")
     for row in rows:
         def cell(key: str, width: int, fmt: str = ".3f", row: dict = row) -> str:
             value = row.get(key)
             return f"{'-' if value is None else format(value, fmt):>{width}}"
-        print(f"{row['problem']:<22}" + cell("new_motion_s", 10) + cell("base_motion_s", 9)
-              + cell("motion_ratio", 7, ".2f") + cell("new_total_s", 10)
-              + cell("base_total_s", 9) + cell("total_ratio", 7, ".2f")
-              + cell("new_cpu_s", 9) + cell("base_cpu_s", 9) + cell("cpu_ratio", 7, ".2f")
-              + cell("new_checks", 9, ".0f") + cell("base_checks", 9, ".0f")
-              + cell("checks_ratio", 7, ".2f") + cell("new_tries", 7, "d"))
+        print(f"{row['problem']:<20}" + "".join(
+            cell(f"new_{stage}", 11) + cell(f"base_{stage}", 8) + cell(f"{stage[:-2]}_ratio", 6,
+                                                                       ".2f")
+            for stage in shown)
+            + cell("new_checks", 8, ".0f") + cell("base_checks", 8, ".0f")
+            + cell("checks_ratio", 6, ".2f") + cell("new_tries", 6, "d"))
         for key in ("new_error", "base_error"):
             if key in row:
-                print(f"{'':<22}{key.split('_')[0]} failed: {row[key]}")
+                print(f"{'':<20}{key.split('_')[0]} failed: {row[key]}")
 
 
 def main() -> None:
@@ -220,8 +240,8 @@ def main() -> None:
         (RESULTS / "tamp_side_by_side.json").write_text(json.dumps(rows, indent=2))
         print(f"wrote {RESULTS / 'tamp_side_by_side.json'}")
         return
-    cols = ["actions", "tries", "checks", "load_s", "world_s", "task_s", "motion_s",
-            "generate_s", "total_s", "per_action_motion_ms"]
+    cols = ["actions", "tries", "checks", "load_s", "world_s", "task_s", "motion_s", "plan_s",
+            "feedback_s", "generate_s", "total_s", "per_action_motion_ms"]
     print(f"{'problem':<20}" + "".join(f"{c:>21}" for c in cols))
     for row in rows:
         if "error" in row:

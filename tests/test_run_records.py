@@ -137,17 +137,25 @@ def _planned_again(folder: Path, out: Path) -> dict:
 def test_a_record_holds_the_obstacle_that_appeared(tmp_path: Path) -> None:
     # rooms: the crate nudged, then a box on the way back; the run replans the task and
     # finds no drive around it. The record used to lack the box and planned fine.
+    # Whether a drive around it is found within the planner's time limit depends on the
+    # machine's speed (one exists: found in 4-6 s of a 5 s limit), so the outcome is not
+    # asserted; replan-always replans the task on the box whatever the motions do, and
+    # what its record holds is.
     result = run_scenario(str(TASKS / "rooms_tamp.xml"), RunOptions(
+        strategy="replan-always",
         perturbations=[Perturbation.parse("nudge@1"), Perturbation.parse("obstacle@3")],
         record_dir=tmp_path / "run", max_wall_s=300))
-    assert result.outcome == "failure" and result.replans["task"] == 1, result.reason
-    folder = tmp_path / "run" / "replan-1"
+    assert result.replans["task"] >= 2, result.reason  # the nudge's, then the box's
+    folder = tmp_path / "run" / f"replan-{result.replans['task']}"
     recorded = read_scene(folder / "scene.xml")
     added = [b for b in recorded.obstacles if b.label.startswith("obstacle")]
     assert len(added) == 1 and added[0].shapes[0].kind == "box"
-    again = _planned_again(folder, tmp_path / "again")
-    assert again["status"] == "error" and "no TAMP solution" in again["message"]
-    assert "(move cart room2 room1) infeasible" in again["message"], again["message"]
+    # the recorded world loads the box where the run put it
+    from tampbt.geometry.world import CollisionWorld
+
+    with CollisionWorld(recorded) as world:
+        box = world.body_id(added[0].label)
+        assert world.body_pose(box).translation_distance(added[0].pose) < 1e-6
 
 
 def test_a_record_says_which_objects_are_gone(tmp_path: Path) -> None:

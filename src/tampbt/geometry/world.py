@@ -23,9 +23,10 @@ gives objects their mass and lets every pair collide.
 from __future__ import annotations
 
 import contextlib
+import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
-from types import ModuleType
+from dataclasses import dataclass, replace
+from types import CodeType, ModuleType
 
 import numpy as np
 
@@ -47,7 +48,7 @@ from tampbt.geometry.bullet import (
     pybullet,
     quiet_fds,
 )
-from tampbt.geometry.pose import Floats, Pose
+from tampbt.geometry.pose import Floats, Pose, Quat, Vec3
 from tampbt.geometry.robot_model import GripperMimic, RobotModel, urdf_mimics
 from tampbt.geometry.scene import BASE_JOINTS, Body, RobotSpec, Scene, Shape
 
@@ -57,6 +58,31 @@ OBJECT_GROUP = 4
 _ALL = ROBOT_GROUP | OBSTACLE_GROUP | OBJECT_GROUP
 
 Checker = Callable[[Floats], bool]
+
+
+def _compose(a_pos: Sequence[float], a_quat: Sequence[float], b_pos: Sequence[float],
+             b_quat: Sequence[float]) -> tuple[Vec3, Quat]:
+    """``Pose(a) @ Pose(b)`` as (position, quaternion) tuples, without building poses: the
+    collision checker's hot path places the base, its platform and held objects with it.
+    The same arithmetic as :meth:`Pose.__matmul__` (its ``_rotate``, ``_quat_mul`` and
+    ``normalize_quaternion`` written out), so the same values bit for bit."""
+    x, y, z, w = a_quat
+    vx, vy, vz = b_pos
+    tx = 2.0 * (y * vz - z * vy)
+    ty = 2.0 * (z * vx - x * vz)
+    tz = 2.0 * (x * vy - y * vx)
+    position = (a_pos[0] + (vx + w * tx + (y * tz - z * ty)),
+                a_pos[1] + (vy + w * ty + (z * tx - x * tz)),
+                a_pos[2] + (vz + w * tz + (x * ty - y * tx)))
+    bx, by, bz, bw = b_quat
+    qx = w * bx + x * bw + y * bz - z * by
+    qy = w * by - x * bz + y * bw + z * bx
+    qz = w * bz + x * by - y * bx + z * bw
+    qw = w * bw - x * bx - y * by - z * bz
+    n = math.sqrt(sum((qx * qx, qy * qy, qz * qz, qw * qw)))  # sum(): as normalize does
+    if n < 1e-9:
+        raise ValueError("quaternion has zero length")
+    return position, (qx / n, qy / n, qz / n, qw / n)
 
 
 class BodyFactory:
@@ -71,6 +97,11 @@ class BodyFactory:
     filter_self_collisions: bool = True
     """Whether to switch off robot link pairs that cannot matter (it costs queries at load:
     a world that never checks collisions, like a display copy, skips it)."""
+
+    visual_shapes: bool = True
+    """Whether URDF models bring their visual shapes (meshes to draw, parsed at load: most
+    of the time a Panda takes to load). A world that is never drawn (:data:`COLLISION_ONLY`)
+    goes without; collision shapes, and so every answer of the world, are the same."""
 
     def connect(self) -> int:
         """The pybullet client to load into."""
@@ -88,6 +119,15 @@ class BodyFactory:
 
 PLANNING = BodyFactory()
 """The planning world's factory."""
+
+
+class _CollisionOnly(BodyFactory):
+    visual_shapes = False
+
+
+COLLISION_ONLY = _CollisionOnly()
+"""Planning's factory without visual shapes, for a world that is never drawn (the TAMP
+manager's): the same collisions, loaded in a fraction of the time."""
 
 
 @dataclass(frozen=True)
@@ -116,6 +156,11 @@ class _Attachment:
     body: int
     grasp_inverse: Pose  # object frame in the end-effector frame
     com_offset: Pose
+
+    def __post_init__(self) -> None:
+        # the two as tuples, for _compose on the hot path
+        self.grasp_tuples = (self.grasp_inverse.position, self.grasp_inverse.quaternion)
+        self.com_tuples = (self.com_offset.position, self.com_offset.quaternion)
 
 
 class CollisionWorld:
@@ -149,6 +194,7 @@ class CollisionWorld:
         self._attached: dict[str, _Attachment] = {}
         self.platform: int | None = None
         self.disabled_self_pairs: frozenset[tuple[int, int]] = frozenset()
+        self._checker_code: dict[str, CodeType] = {}  # make_checker's, by source
         try:
             self._load()
         except BaseException:
@@ -214,6 +260,11 @@ class CollisionWorld:
         if spec.gripper is not None:
             self.set_gripper("open")
         self._robot_com_offset = self._com_offset[rid]
+        # place_base's constant transforms as tuples (the mobile base's hot path)
+        self._base_tuples = (spec.base.position, spec.base.quaternion)
+        self._com_tuples = (self._robot_com_offset.position, self._robot_com_offset.quaternion)
+        self._platform_tuples = None if self.platform is None else (
+            self._com_offset[self.platform].position, self._com_offset[self.platform].quaternion)
         self.set_configuration(self.home)
         if self._factory.filter_self_collisions:
             self._filter_self_collisions()
@@ -292,6 +343,8 @@ class CollisionWorld:
         pos, orn = pose.as_lists()
         if path.lower().endswith(".sdf"):
             return self._load_sdf(path, pose, line, name, scale)
+        if not self._factory.visual_shapes:
+            flags |= p.URDF_IGNORE_VISUAL_SHAPES
         try:
             with quiet_fds():
                 body = p.loadURDF(path, pos, orn, useFixedBase=True, flags=flags,
@@ -465,6 +518,34 @@ class CollisionWorld:
             p.setCollisionFilterPair(rid, rid, a, b, 0, physicsClientId=cid)
         self.disabled_self_pairs = frozenset(off)
 
+    def take_scene(self, scene: Scene) -> bool:
+        """Become ``scene``'s world when ``scene`` is this world's scene with obstacles
+        added and nothing else changed (an obstacle that was perceived): the new ones are
+        loaded as loading ``scene`` would load them, so the world answers as a new one
+        would, without loading the rest again. True if so; False (nothing changed) for any
+        other change."""
+        old = self.scene
+        added = scene.obstacles[len(old.obstacles):]
+        if scene.obstacles[:len(old.obstacles)] != old.obstacles or \
+                replace(scene, obstacles=old.obstacles) != old:
+            return False
+        names = set(self._body_names.values())
+        if any(body.label in names for body in added):
+            return False
+        p, cid, rid = self._p, self.client, self.robot_id
+        for body in added:
+            bid = self._add_body(body, OBSTACLE_GROUP, ROBOT_GROUP)
+            if self.spec.mobile_base is None:  # as _load: what the base stands on
+                for base_link in self.robot_model.fixed_to_base():
+                    for link in self._links(bid):
+                        p.setCollisionFilterPair(rid, bid, base_link, link, 0,
+                                                 physicsClientId=cid)
+            for held in self._attached.values():  # as _set_held_pairs: held, it collides
+                for link in self._links(bid):
+                    p.setCollisionFilterPair(held.body, bid, -1, link, 1, physicsClientId=cid)
+        self.scene = scene
+        return True
+
     def _srdf_pairs(self) -> set[tuple[int, int]]:
         """The SRDF's ``disable_collisions`` pairs as link indices (unknown link: error at
         its SRDF line)."""
@@ -513,13 +594,15 @@ class CollisionWorld:
         """Put the robot's base frame (and its platform) at (x, y, yaw) on the floor;
         the joints stay as they are."""
         p, cid = self._p, self.client
-        floor = Pose.planar(x, y, yaw)
-        com = floor @ self.spec.base @ self._robot_com_offset
-        p.resetBasePositionAndOrientation(self.robot_id, com.position, com.quaternion,
-                                          physicsClientId=cid)
-        if self.platform is not None:
-            pc = floor @ self._com_offset[self.platform]
-            p.resetBasePositionAndOrientation(self.platform, pc.position, pc.quaternion,
+        # floor @ spec.base @ com offset (Pose.planar, composed left to right), as tuples
+        floor_pos = (float(x), float(y), 0.0)
+        floor_quat = (0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw))
+        base_pos, base_quat = _compose(floor_pos, floor_quat, *self._base_tuples)
+        com_pos, com_quat = _compose(base_pos, base_quat, *self._com_tuples)
+        p.resetBasePositionAndOrientation(self.robot_id, com_pos, com_quat, physicsClientId=cid)
+        if self._platform_tuples is not None:
+            pc_pos, pc_quat = _compose(floor_pos, floor_quat, *self._platform_tuples)
+            p.resetBasePositionAndOrientation(self.platform, pc_pos, pc_quat,
                                               physicsClientId=cid)
 
     def set_configuration(self, q: Floats) -> None:
@@ -561,47 +644,54 @@ class CollisionWorld:
 
     def make_checker(self, indices: Sequence[int]) -> Checker:
         """A fast ``values -> free?`` function over the configuration indices ``indices``
-        (the other values stay as last set). Counts calls in :attr:`collision_checks`."""
+        (the other values stay as last set when it is made). Counts calls in
+        :attr:`collision_checks`."""
         p, cid, rid = self._p, self.client, self.robot_id
         reset = p.resetJointStatesMultiDof
-        detect = p.performCollisionDetection
-        contacts = p.getContactPoints
-        limit = -self.margin
         nb = self.robot_model.base_dof
         idx = list(indices)
         arm = self._arm
         joint_ids = [arm[i - nb] for i in idx if i >= nb]
         base_slots = [i for i in idx if i < nb]
-        q = [float(v) for v in self._q]
-        attached = self._attached
-        update = self._update_attached
-        place = self.place_base
-        distance = CONTACT_DISTANCE
-
-        def free_arm(values: Floats) -> bool:
-            self.collision_checks += 1
-            reset(rid, joint_ids, [[v] for v in values], physicsClientId=cid)
-            if attached:
-                update()
-            detect(physicsClientId=cid)
-            return all(c[distance] >= limit for c in contacts(physicsClientId=cid))
-
-        def free_any(values: Floats) -> bool:
-            self.collision_checks += 1
-            for i, v in zip(idx, values, strict=True):
-                q[i] = v
-            if base_slots:
-                place(q[0], q[1], q[2])
+        namespace = {"world": self, "reset": reset, "detect": p.performCollisionDetection,
+                     "contacts": p.getContactPoints, "limit": -self.margin, "cid": cid,
+                     "rid": rid, "joint_ids": joint_ids, "attached": self._attached,
+                     "update": self._update_attached, "place": self.place_base,
+                     "distance": CONTACT_DISTANCE}
+        # the end of every check: contacts deeper than the margin? (none at all: free)
+        tail = ("    detect(physicsClientId=cid)\n"
+                "    found = contacts(physicsClientId=cid)\n"
+                "    return not found or all(c[distance] >= limit for c in found)\n")
+        if not base_slots and idx == list(range(nb, self.dof)):
+            # The arm alone, the hot path: its values straight into pybullet's nested list
+            # (written out, no loop), nothing else moves.
+            joints = "".join(f"[v[{i}]], " for i in range(len(idx)))
+            code = ("def free(v):\n"
+                    "    world.collision_checks += 1\n"
+                    f"    reset(rid, joint_ids, [{joints}], physicsClientId=cid)\n"
+                    "    if attached:\n"
+                    "        update()\n" + tail)
+        else:
+            # Base values (and joints, for ``all``) of the group; joints outside it are put
+            # where the configuration last set has them, once, not at every check.
+            q = [float(v) for v in self._q]
             if nb < len(q):
                 reset(rid, arm, [[v] for v in q[nb:]], physicsClientId=cid)
-            update()
-            detect(physicsClientId=cid)
-            return all(c[distance] >= limit for c in contacts(physicsClientId=cid))
-
-        # The arm-only case is the hot path: no copy into the full vector.
-        if not base_slots and idx == list(range(nb, self.dof)):
-            return free_arm
-        return free_any
+            namespace["q"] = q
+            lines = ["def free(v):", "    world.collision_checks += 1"]
+            lines += [f"    q[{i}] = v[{k}]" for k, i in enumerate(idx)]
+            if base_slots:
+                lines.append("    place(q[0], q[1], q[2])")
+            if joint_ids:
+                values = "".join(f"[q[{i}]], " for i in idx if i >= nb)
+                lines.append(f"    reset(rid, joint_ids, [{values}], physicsClientId=cid)")
+            lines.append("    update()")
+            code = "\n".join(lines) + "\n" + tail
+        compiled = self._checker_code.get(code)
+        if compiled is None:  # compiling costs more than a plan's set-up: once per world
+            compiled = self._checker_code[code] = compile(code, "<collision checker>", "exec")
+        exec(compiled, namespace)
+        return namespace["free"]
 
     def _contacts(self) -> list[Contact]:
         p, cid = self._p, self.client
@@ -755,11 +845,19 @@ class CollisionWorld:
         if not self._attached:
             return
         p, cid = self._p, self.client
-        ee = self.link_frame(self.robot_model.ee_link)
+        link = self.robot_model.ee_link
+        if link == -1:
+            ee = self.link_frame(link)
+            ee_pos, ee_quat = ee.position, ee.quaternion
+        else:  # link_frame's answer without building a pose (the hot path)
+            state = p.getLinkState(self.robot_id, link, computeForwardKinematics=True,
+                                   physicsClientId=cid)
+            ee_pos, ee_quat = state[4], state[5]
         for a in self._attached.values():
-            com = ee @ a.grasp_inverse @ a.com_offset
-            p.resetBasePositionAndOrientation(a.body, com.position, com.quaternion,
-                                              physicsClientId=cid)
+            # ee @ grasp_inverse @ com_offset, composed left to right
+            held_pos, held_quat = _compose(ee_pos, ee_quat, *a.grasp_tuples)
+            com_pos, com_quat = _compose(held_pos, held_quat, *a.com_tuples)
+            p.resetBasePositionAndOrientation(a.body, com_pos, com_quat, physicsClientId=cid)
 
     # ------------------------------------------------------------------ bodies
 
@@ -862,5 +960,5 @@ class CollisionWorld:
         self._p.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0], physicsClientId=self.client)
 
 
-__all__ = ["BASE_JOINTS", "PLANNING", "BodyFactory", "Checker", "CollisionWorld", "Contact",
-           "GripperMimic", "urdf_mimics"]
+__all__ = ["BASE_JOINTS", "COLLISION_ONLY", "PLANNING", "BodyFactory", "Checker",
+           "CollisionWorld", "Contact", "GripperMimic", "urdf_mimics"]

@@ -4,6 +4,9 @@ A query plans one group of the robot's configuration (``arm``, ``base`` or ``all
 the rest stays where the world has it. The arm plans in a bounded R^n, a mobile base in
 SE2 (yaw wraps). The solution is simplified (shortcutting, a budget of passes), then
 time-parameterised within the URDF velocity limits and the robot's acceleration limit.
+
+By default each state of a query is checked once (:mod:`tampbt.motion.validity`): the
+planner and the simplifier ask again about many states, and the world does not change.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ import math
 import re
 import time
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -21,9 +24,12 @@ from tampbt.geometry.pose import Floats, wrap_angle, wrap_angles
 from tampbt.geometry.scene import PlannerConfig
 from tampbt.geometry.world import CollisionWorld
 from tampbt.interrupts import deferred_interrupts
-from tampbt.motion.spaces import Space, space_for
+from tampbt.motion.spaces import Space, VectorSpace, space_for
 from tampbt.motion.timing import time_parameterize
 from tampbt.motion.trajectory import Trajectory
+
+if TYPE_CHECKING:  # it imports OMPL: loaded when a plan needs it
+    from tampbt.motion.validity import BisectionOrders
 
 # Geometric planners of the OMPL wheel that solve our problems (checked by the tests).
 PLANNER_NAMES = (
@@ -135,6 +141,9 @@ class PlanStats:
     length_after: float
     waypoints_before: int
     waypoints_after: int
+    states_asked: int = 0
+    """States whose validity the planner and simplifier asked for (repeats included);
+    ``collision_checks`` of them went to pybullet."""
 
 
 class MotionPlanner:
@@ -144,11 +153,20 @@ class MotionPlanner:
     every OMPL object is built afresh per plan, so the same query in the same process
     state gives the same trajectory. (OMPL only honours the *first* seed set in a
     process; later seeds replay that sequence.)
+
+    ``check_once`` (the default) answers each state of a query once and checks the
+    simplifier's motions of an arm with
+    :class:`~tampbt.motion.validity.QueryMotionValidator`; ``False`` keeps OMPL's own
+    motion validator with every state asked of pybullet each time (the behaviour before,
+    for benchmarks). Both give the same plans.
     """
 
-    def __init__(self, world: CollisionWorld, config: PlannerConfig | None = None) -> None:
+    def __init__(self, world: CollisionWorld, config: PlannerConfig | None = None, *,
+                 check_once: bool = True) -> None:
         self.world = world
         self.config = config or world.scene.planner
+        self.check_once = check_once
+        self._orders: BisectionOrders | None = None  # motion checking orders, made once
         validate_planner_config(self.config, world.scene.path)
         self.last_stats: PlanStats | None = None
 
@@ -157,7 +175,7 @@ class MotionPlanner:
         known = planner_parameters(name) if name in available_planners() else ()
         keep = tuple((k, v) for k, v in self.config.params if k in known and k not in params)
         cfg = replace(self.config, name=name, params=keep + tuple(params.items()), param_lines=())
-        return MotionPlanner(self.world, cfg)
+        return MotionPlanner(self.world, cfg, check_once=self.check_once)
 
     # ------------------------------------------------------------------ checks
 
@@ -197,7 +215,8 @@ class MotionPlanner:
         limit = cfg.time_limit if time_limit is None else time_limit
         ou.RNG.setSeed(int(cfg.seed if seed is None else seed) + 1)  # OMPL: 0 = random
         space = space_for(group, world.lower[idx], world.upper[idx])
-        ss, _keep = self._setup(ob, og, space, idx, start_q[idx], goal_full[idx])
+        ss, keep = self._setup(ob, og, space, idx, start_q[idx], goal_full[idx])
+        asked, motions = keep[-2], keep[-1]
 
         checks0 = world.collision_checks
         t0 = time.perf_counter()
@@ -216,6 +235,8 @@ class MotionPlanner:
         before = _waypoints(path, space)
         t1 = time.perf_counter()
         if cfg.simplify and cfg.simplify_time > 0:
+            if motions is not None:  # the simplifier's motions: checked in Python
+                ss.getSpaceInformation().setMotionValidator(motions)
             _simplify(ss.getPathSimplifier(), path, cfg.simplify_time)
         simplify_time = time.perf_counter() - t1
         waypoints = _waypoints(path, space)
@@ -231,7 +252,8 @@ class MotionPlanner:
         se2 = space.wraps_yaw
         length_before, length_after = _length(before, se2), _length(waypoints, se2)
         self.last_stats = PlanStats(cfg.name, planning_time, simplify_time, timing_time, checks,
-                                    length_before, length_after, len(before), len(waypoints))
+                                    length_before, length_after, len(before), len(waypoints),
+                                    checks + (asked.hits if asked is not None else 0))
         world.set_configuration(start_q)
         return trajectory
 
@@ -256,14 +278,32 @@ class MotionPlanner:
     def _setup(self, ob: Any, og: Any, space: Space, idx: list[int], start: np.ndarray,
                goal: np.ndarray) -> tuple[Any, tuple[Any, ...]]:
         """OMPL's SimpleSetup of the query: space, validity, ends, planner, objective; and
-        the Python objects it uses, to be kept alive while it runs."""
+        the Python objects it uses, to be kept alive while it runs (the last two: the
+        query's :class:`QueryChecks` and motion validator, ``None`` without
+        ``check_once`` or where OMPL's validator stays)."""
         cfg = self.config
         ompl_space = space.build(ob)
-        valid = space.validity(self.world.make_checker(idx))
+        free = self.world.make_checker(idx)
+        checks = motions = None
+        if self.check_once:
+            from tampbt.motion.validity import QueryChecks
+
+            checks = QueryChecks(free)
+            read = space.reader()
+            valid = checks.validity(read)
+        else:
+            valid = space.validity(free)
         ss = og.SimpleSetup(ompl_space)
         ss.setStateValidityChecker(valid)
         si = ss.getSpaceInformation()
         si.setStateValidityCheckingResolution(cfg.resolution / ompl_space.getMaximumExtent())
+        if checks is not None and isinstance(space, VectorSpace):
+            from tampbt.motion.validity import BisectionOrders, QueryMotionValidator
+
+            if self._orders is None:
+                self._orders = BisectionOrders()
+            # for the simplifier (plan sets it then); the planner keeps OMPL's
+            motions = QueryMotionValidator(si, ompl_space, read, checks, self._orders)
         s_state, g_state = ompl_space.allocState(), ompl_space.allocState()
         space.write(s_state, start)
         space.write(g_state, goal)
@@ -273,7 +313,7 @@ class MotionPlanner:
         if not cfg.optimize:
             objective.setCostThreshold(ob.Cost(math.inf))  # first solution is enough
         ss.setOptimizationObjective(objective)
-        return ss, (ompl_space, valid, s_state, g_state)
+        return ss, (ompl_space, valid, s_state, g_state, checks, motions)
 
     def _planner(self, og: Any, si: Any) -> Any:
         """The configured OMPL planner with its parameters (our defaults, then the scene's)."""

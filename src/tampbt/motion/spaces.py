@@ -11,6 +11,7 @@ group's values, and puts the exact start and goal at the ends of a solution path
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Callable
 from typing import Any, Protocol
 
@@ -33,6 +34,10 @@ class Space(Protocol):
 
     def validity(self, free: Callable[[Floats], bool]) -> Callable[[Any], bool]:
         """The OMPL validity callback of the group's collision check ``free``."""
+        ...
+
+    def reader(self) -> Callable[[Any], tuple[float, ...]]:
+        """``OMPL state -> the group's values`` as a tuple (what ``free`` takes)."""
         ...
 
     def read(self, state: Any) -> list[float]:
@@ -72,6 +77,11 @@ class VectorSpace:
     def validity(self, free: Callable[[Floats], bool]) -> Callable[[Any], bool]:
         return _fast_validity(free, self.n)
 
+    def reader(self) -> Callable[[Any], tuple[float, ...]]:
+        if self.n == 1:
+            return lambda s: (s[0],)
+        return operator.itemgetter(*range(self.n))  # no Python loop: the hot path
+
     def read(self, state: Any) -> list[float]:
         return [state[i] for i in range(self.n)]
 
@@ -102,6 +112,12 @@ class SE2Space:
             return free([s.getX(), s.getY(), s.getYaw()])
 
         return valid_se2
+
+    def reader(self) -> Callable[[Any], tuple[float, ...]]:
+        def read_se2(s: Any) -> tuple[float, ...]:
+            return (s.getX(), s.getY(), s.getYaw())
+
+        return read_se2
 
     def read(self, state: Any) -> list[float]:
         return [state.getX(), state.getY(), state.getYaw()]
@@ -141,6 +157,14 @@ class PlanarSpace(SE2Space):
             return free([s[0], s[1], yaw])
 
         return valid_xy
+
+    def reader(self) -> Callable[[Any], tuple[float, ...]]:
+        yaw = self.yaw
+
+        def read_xy(s: Any) -> tuple[float, ...]:
+            return (s[0], s[1], yaw)
+
+        return read_xy
 
     def read(self, state: Any) -> list[float]:
         return [state[0], state[1], self.yaw]

@@ -32,7 +32,7 @@ import numpy as np
 from tampbt.errors import InputError, PlanningError
 from tampbt.geometry.pose import Pose
 from tampbt.geometry.scene import Region
-from tampbt.geometry.world import CollisionWorld
+from tampbt.geometry.world import COLLISION_ONLY, CollisionWorld
 from tampbt.motion.planner import MotionPlanner
 from tampbt.motion.trajectory import Trajectory
 from tampbt.tamp.kinds import explicit
@@ -113,16 +113,21 @@ class TampManager:
 
     def __init__(self, problem: TampProblem, *, planner: str = "ff", task_timeout_s: float = 30,
                  motion_time_limit_s: float | None = None, progress: Progress | None = None,
-                 action_budget_s: float | None = None) -> None:
+                 action_budget_s: float | None = None,
+                 world: CollisionWorld | None = None) -> None:
         """``action_budget_s``, when given, replaces every action's ``budget`` (tamp.xml):
-        the wall-clock seconds one action's geometric search may take."""
+        the wall-clock seconds one action's geometric search may take. ``world``: a
+        planning world of ``problem``'s scene to plan in (:meth:`for_scene` hands its own
+        on), else one is loaded; the manager closes it."""
         self.problem = problem
         self.planner = planner
         self.task_timeout_s = task_timeout_s
         self.motion_time_limit_s = motion_time_limit_s
         self.action_budget_s = action_budget_s
         self.progress = progress or (lambda message: None)
-        self.world = CollisionWorld(problem.scene)
+        # never drawn: no visual shapes to parse (most of a Panda's loading time)
+        self.world = world or CollisionWorld(problem.scene, bodies=COLLISION_ONLY)
+        self._owns_world = True
         self.motion = MotionPlanner(self.world)
         self.tools = MotionTools(problem, self.world, self.motion, self.progress,
                                  motion_time_limit_s)
@@ -135,7 +140,8 @@ class TampManager:
         self._failures: Counter[str] = Counter()  # the last infeasible action's, by kind
 
     def close(self) -> None:
-        self.world.close()
+        if self._owns_world:
+            self.world.close()
 
     # ------------------------------------------------------------------ the loop
     def solve(self, task: PlanningTask | None = None, start_state: MotionState | None = None
@@ -326,12 +332,20 @@ class TampManager:
     def for_scene(self, problem: TampProblem) -> TampManager:
         """A manager of ``problem`` (this one's with a changed scene: an obstacle
         appeared) with this one's settings, that keeps what the configured actions were
-        first planned for; this one is closed."""
+        first planned for; this one is closed. When the change is only obstacles added,
+        the new manager plans in this one's world with them added
+        (:meth:`CollisionWorld.take_scene`) instead of loading the scene again."""
+        world = self.world if self._owns_world and self.world.take_scene(problem.scene) \
+            else None
         manager = TampManager(problem, planner=self.planner, task_timeout_s=self.task_timeout_s,
                               motion_time_limit_s=self.motion_time_limit_s,
-                              progress=self.progress, action_budget_s=self.action_budget_s)
+                              progress=self.progress, action_budget_s=self.action_budget_s,
+                              world=world)
         manager.tools.configured_for.update(self.tools.configured_for)
-        self.close()
+        if world is None:
+            self.close()
+        else:  # the world is the new manager's now
+            self._owns_world = False
         return manager
 
     def configured_references(self) -> dict[str, Pose]:
