@@ -20,9 +20,9 @@ KAUTHAM = SHARED / "fixtures" / "kautham"
 # namespaces, a Ray cluster, browsers and X servers, Ctrl-C timing, worker pools of their
 # own): under pytest-xdist (`make test` runs `-n 2 --dist loadgroup`) they run one
 # after another on one worker while the other workers take the rest.
-ONE_AT_A_TIME = {"test_ros.py", "test_campaign_ray.py", "test_campaign.py", "test_view.py",
-                 "test_screenshot.py", "test_gui.py", "test_groot2.py",
-                 "test_hardening_inputs.py"}
+ONE_AT_A_TIME = {"test_ros.py", "test_ros_control.py", "test_campaign_ray.py",
+                 "test_campaign.py", "test_view.py", "test_screenshot.py", "test_gui.py",
+                 "test_groot2.py", "test_hardening_inputs.py"}
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
