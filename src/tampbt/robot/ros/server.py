@@ -9,35 +9,21 @@ that ends them has run, before ``advance`` answers (its answer counts them, so t
 client waits until it has them all). One lock serialises every callback: the action
 servers share it (actionlib calls goal and cancel callbacks under its server's lock, and
 a goal of one server can end another's, a new trajectory preempting the running one).
-
-The action servers follow ros_control's joint_trajectory_controller and
-gripper_action_controller (docs/ros.md, "Against ros_control"): invalid goals are
-rejected with their error code, a trajectory whose first point lies ahead starts from the
-current state, the goal's tolerances replace the simulation's, feedback is published after
-every lock step, and a gripper command moves to its gap with its max_effort.
 """
 
 from __future__ import annotations
 
-import math
 import tempfile
 import threading
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from tampbt.geometry.pose import wrap_angle
 from tampbt.geometry.scene import Scene
-from tampbt.motion.trajectory import Trajectory
 from tampbt.robot.backend import SkillStatus
 from tampbt.robot.ros import check_master, require_ros
 from tampbt.robot.ros import interfaces as names
 from tampbt.robot.sim import SimBackend
-from tampbt.robot.sim.skills import FollowSkill, GripperSkill, Tolerances
-
-# control_msgs/FollowJointTrajectoryResult error codes
-SUCCESSFUL, INVALID_GOAL, INVALID_JOINTS = 0, -1, -2
-PATH_TOLERANCE_VIOLATED, GOAL_TOLERANCE_VIOLATED = -4, -5
 
 
 def _release_freed_memory() -> None:
@@ -141,40 +127,6 @@ class SimServer:
                             *self.sim.gripper_opening().tolist()]
             self._joint_pub.publish(msg)
 
-    def _publish_feedback(self) -> None:
-        """Feedback of every running goal: a trajectory's desired, actual and error
-        (position; desired velocity), a gripper's gap and effort."""
-        import rospy
-        from control_msgs.msg import FollowJointTrajectoryFeedback, GripperCommandFeedback
-        from trajectory_msgs.msg import JointTrajectoryPoint
-
-        stamp = rospy.Time.from_sec(self.sim.time)
-        for served in self.goals:
-            skill = served.skill
-            if isinstance(skill, FollowSkill):
-                elapsed = self.sim.time - skill.started
-                q, v = skill.sample(elapsed)
-                joints = skill.trajectory.joint_names
-                now = dict(zip(self.sim.names, self.sim.configuration().tolist(), strict=True))
-                actual = [now[n] for n in joints]
-                desired = [wrap_angle(float(x)) if n == "base_yaw" else float(x)
-                           for n, x in zip(joints, q.tolist(), strict=True)]
-                error = [wrap_angle(d - a) if n == "base_yaw" else d - a
-                         for n, d, a in zip(joints, desired, actual, strict=True)]
-                at = rospy.Duration.from_sec(max(elapsed, 0.0))
-                fb: Any = FollowJointTrajectoryFeedback(
-                    joint_names=list(joints),
-                    desired=JointTrajectoryPoint(positions=desired, velocities=v.tolist(),
-                                                 time_from_start=at),
-                    actual=JointTrajectoryPoint(positions=actual, time_from_start=at),
-                    error=JointTrajectoryPoint(positions=error, time_from_start=at))
-                fb.header.stamp = stamp
-                served.handle.publish_feedback(fb)
-            elif isinstance(skill, GripperSkill):
-                served.handle.publish_feedback(GripperCommandFeedback(
-                    position=float(sum(self.sim.gripper_opening())),
-                    effort=self.sim.hand.motor_effort(), stalled=False, reached_goal=False))
-
     def _finish_done(self) -> None:
         """Publish the result of every goal whose skill has ended."""
         from control_msgs.msg import FollowJointTrajectoryResult, GripperCommandResult
@@ -185,17 +137,17 @@ class SimServer:
                 continue
             self.goals.remove(served)
             if served.kind == "trajectory":
-                result: Any = FollowJointTrajectoryResult(
-                    error_code=_error_code(served.skill), error_string=state.message)
+                code = {SkillStatus.SUCCEEDED: 0, SkillStatus.CANCELLED: 0}.get(
+                    state.status, -4 if "tracking" in state.message or "collides" in
+                    state.message else -1)
+                result: Any = FollowJointTrajectoryResult(error_code=code,
+                                                          error_string=state.message)
             else:
-                skill = served.skill
-                gripping = isinstance(skill, GripperSkill)
+                opening = float(sum(self.sim.gripper_opening()))
                 result = GripperCommandResult(
-                    position=float(sum(self.sim.gripper_opening())),
-                    effort=self.sim.hand.motor_effort(),
-                    stalled=skill.stalled if gripping else self.sim.held_object() is not None,
-                    reached_goal=skill.reached if gripping else
-                    state.status is SkillStatus.SUCCEEDED)
+                    position=opening, effort=0.0,
+                    stalled=self.sim.held_object() is not None,
+                    reached_goal=state.status is SkillStatus.SUCCEEDED)
             if state.status is SkillStatus.SUCCEEDED:
                 served.handle.set_succeeded(result, state.message)
             elif state.status is SkillStatus.CANCELLED:
@@ -216,72 +168,29 @@ class SimServer:
         from control_msgs.msg import FollowJointTrajectoryResult
 
         with self.lock:
-            goal = handle.get_goal()
-            msg = goal.trajectory
-            problem = self._check_trajectory(msg, base=base)
-            if problem is not None:
-                code, why = problem
-                handle.set_rejected(FollowJointTrajectoryResult(error_code=code,
-                                                                error_string=why), why)
+            msg = handle.get_goal().trajectory
+            moves_base = any(n in names.BASE_JOINTS for n in msg.joint_names)
+            if moves_base != base or not msg.points:
+                why = ("no points" if not msg.points else
+                       "base joints go to " + names.BASE_ACTION if moves_base else
+                       "a base trajectory needs base_x, base_y or base_yaw")
+                handle.set_rejected(FollowJointTrajectoryResult(
+                    error_code=-1 if not msg.points else -2, error_string=why), why)
                 self.results += 1
                 return
             handle.set_accepted()
-            trajectory = self._from_current(names.trajectory_from_msg(msg))
-            skill = self.sim.follow_trajectory(trajectory, _tolerances(goal))
+            skill = self.sim.follow_trajectory(names.trajectory_from_msg(msg))
             self.goals.append(_Served(handle, skill, "trajectory"))
             self._finish_done()  # an invalid trajectory, or the one it preempted
 
-    def _check_trajectory(self, msg: Any, *, base: bool) -> tuple[int, str] | None:
-        """Why a trajectory is rejected (error code, text), ``None`` when it is valid."""
-        joints = list(msg.joint_names)
-        if not msg.points:
-            return INVALID_GOAL, "no points"
-        unknown = [n for n in joints if n not in self.sim.names]
-        if unknown:
-            return INVALID_JOINTS, (f"unknown joints {', '.join(map(repr, unknown))} (known: "
-                                    f"{', '.join(self.sim.names)})")
-        if len(set(joints)) != len(joints):
-            return INVALID_JOINTS, "a joint is named twice"
-        moves_base = any(n in names.BASE_JOINTS for n in joints)
-        if moves_base != base:
-            return INVALID_JOINTS, ("base joints go to " + names.BASE_ACTION if moves_base else
-                                    "a base trajectory needs base_x, base_y or base_yaw")
-        last = -math.inf
-        for k, point in enumerate(msg.points):
-            if len(point.positions) != len(joints):
-                return INVALID_GOAL, (f"point {k} has {len(point.positions)} positions for "
-                                      f"{len(joints)} joints")
-            if not all(math.isfinite(v) for v in point.positions):
-                return INVALID_GOAL, f"point {k} has a position that is not finite"
-            t = point.time_from_start.to_sec()
-            if t < 0 or t < last:
-                return INVALID_GOAL, f"point {k}: time_from_start {t} s is negative or decreases"
-            last = t
-        return None
-
-    def _from_current(self, trajectory: Trajectory) -> Trajectory:
-        """A trajectory whose first point lies ahead in time starts from the joints as they
-        are now (measured; the base as placed), as a joint_trajectory_controller splices it
-        onto the current state."""
-        if trajectory.times[0] <= 0:
-            return trajectory
-        now = dict(zip(self.sim.names, self.sim.configuration().tolist(), strict=True))
-        start = tuple(now[n] for n in trajectory.joint_names)
-        return Trajectory(trajectory.joint_names, (start, *trajectory.positions),
-                          (0.0, *trajectory.times))
-
     def _on_gripper_goal(self, handle: Any) -> None:
-        from control_msgs.msg import GripperCommandResult
-
         with self.lock:
-            command = handle.get_goal().command
-            if not (math.isfinite(command.position) and math.isfinite(command.max_effort)):
-                why = "position and max_effort must be finite"
-                handle.set_rejected(GripperCommandResult(), why)
-                self.results += 1
-                return
+            spec = self.sim.world.spec.gripper
+            assert spec is not None
+            gap = handle.get_goal().command.position
+            closing = gap < (sum(spec.open) + sum(spec.closed)) / 2
             handle.set_accepted()
-            skill = self.sim.gripper_command(command.position, command.max_effort)
+            skill = self.sim.close_gripper() if closing else self.sim.open_gripper()
             self.goals.append(_Served(handle, skill, "gripper"))
             self._finish_done()
 
@@ -306,7 +215,6 @@ class SimServer:
                 raise ValueError(f"cannot advance by a negative time ({request.dt} s)")
             self.sim.advance(request.dt)
             self._finish_done()
-            self._publish_feedback()
             self._publish_joints()
             return AdvanceResponse(time=self.sim.time, results=self.results)
 
@@ -408,37 +316,3 @@ class SimServer:
         hooks_ran.wait(SHUTDOWN_HOOKS_S)
         with self.lock:
             self.sim.close()
-
-
-def _error_code(skill: Any) -> int:
-    """The FollowJointTrajectoryResult error code of an ended trajectory skill."""
-    state = skill.state()
-    if state.status in (SkillStatus.SUCCEEDED, SkillStatus.CANCELLED):
-        return SUCCESSFUL
-    violation = getattr(skill, "violation", "")
-    if violation == "goal":
-        return GOAL_TOLERANCE_VIOLATED
-    if violation == "path" or "collides" in state.message:
-        return PATH_TOLERANCE_VIOLATED
-    return INVALID_GOAL
-
-
-def _tolerances(goal: Any) -> Tolerances | None:
-    """A FollowJointTrajectory goal's tolerances, resolved as a joint_trajectory_controller
-    does: a positive position tolerance replaces the default, a negative one checks
-    nothing, 0 keeps the default; ``goal_time_tolerance`` likewise (negative: none)."""
-    def resolve(items: Any) -> dict[str, float]:
-        out: dict[str, float] = {}
-        for tol in items:
-            if tol.position > 0:
-                out[tol.name] = float(tol.position)
-            elif tol.position < 0:
-                out[tol.name] = math.inf
-        return out
-
-    path, goal_tol = resolve(goal.path_tolerance), resolve(goal.goal_tolerance)
-    seconds = goal.goal_time_tolerance.to_sec()
-    goal_time = None if seconds == 0 else max(seconds, 0.0)
-    if not path and not goal_tol and goal_time is None:
-        return None
-    return Tolerances(path, goal_tol, goal_time)

@@ -20,7 +20,7 @@ from tampbt.robot.sim.contacts import ContactMonitor
 from tampbt.robot.sim.grasp import Hand
 from tampbt.robot.sim.physics import Physics, PhysicsBodies
 from tampbt.robot.sim.settings import LIMIT_SLACK, SimSettings
-from tampbt.robot.sim.skills import ArmCommand, SimSkill, Skills, Tolerances
+from tampbt.robot.sim.skills import ArmCommand, SimSkill, Skills
 from tampbt.robot.sim.window import (
     FRAME_HZ,
     STALE_FRAME_S,
@@ -188,8 +188,7 @@ class SimBackend:
 
     # ------------------------------------------------------------------ skills
 
-    def follow_trajectory(self, trajectory: Trajectory,
-                          tolerances: Tolerances | None = None) -> SimSkill:
+    def follow_trajectory(self, trajectory: Trajectory) -> SimSkill:
         """Track ``trajectory`` (arm joints position controlled, base kinematic).
 
         Preempts a trajectory already running. Succeeds when the time is up and the
@@ -197,9 +196,8 @@ class SimBackend:
         ``settings.settle_time``); fails when the tracking error exceeds
         ``settings.tracking_tolerance``, when the platform runs into an obstacle, when
         the base part starts away from the base, or for joints the robot does not have.
-        ``tolerances`` (a FollowJointTrajectory goal's) replace the settings' per joint.
         """
-        return self._skills.follow(trajectory, tolerances)
+        return self._skills.follow(trajectory)
 
     def close_gripper(self) -> SimSkill:
         """Close the fingers; succeed holding the object between them (a fixed
@@ -210,17 +208,6 @@ class SimBackend:
     def open_gripper(self) -> SimSkill:
         """Release what is held and open the fingers (an attach gripper: detach)."""
         return self._skills.open_gripper()
-
-    def gripper_command(self, gap: float, max_effort: float = 0.0) -> SimSkill:
-        """A GripperCommand: move the fingers to the gap ``gap`` (the sum of the finger
-        joints), with each finger motor's force limited to ``max_effort`` (0 or less: the
-        gripper's default force). The closed gap is :meth:`close_gripper`, the open gap
-        :meth:`open_gripper`; a gap between drives the fingers there: it succeeds when they
-        get there (``reached``), or, closing, when they stop on an object between them
-        (``stalled``; the object is then held), and fails when they stop on anything else.
-        An attach gripper attaches below the middle gap and detaches above it."""
-        force = float(max_effort) if max_effort > 0 else None
-        return self._skills.move_gripper(float(gap), force)
 
     # ------------------------------------------------------------------ time
 

@@ -51,9 +51,7 @@ class Hand:
         self.open_position = np.array(g.open if g else (), dtype=float)
         self.closed_position = np.array(g.closed if g else (), dtype=float)
         self._target = self.open_position.copy()
-        self.default_force = g.force if g and g.force is not None else settings.gripper_force
-        """The finger motors' force limit (N or N m, per finger) when none is commanded."""
-        self._force = self.default_force
+        self._force = g.force if g and g.force is not None else settings.gripper_force
         self._jaw_pair = couple_fingers(world, self.fingers, self.open_position,
                                         self.closed_position)
         self._jaw_gear: int | None = None  # the gear constraint, while a gripper skill runs
@@ -93,36 +91,9 @@ class Hand:
                 forces=[self._force] * k, position_gains=[0.5] * k, velocity_gains=[1.0] * k,
                 velocities=[mm.multiplier * states[mm.driver].velocity for mm in self._mimics])
 
-    def drive(self, closing: bool, force: float | None = None) -> None:
-        """Drive the fingers closed or open (motor force limit ``force`` per finger,
-        ``None``: the default)."""
-        self.drive_to(self.closed_position if closing else self.open_position, force)
-
-    def drive_to(self, target: np.ndarray, force: float | None = None) -> None:
-        """Drive the fingers to ``target`` (finger joint positions), with the motor force
-        limit ``force`` per finger (``None``: the default)."""
-        self._target = np.array(target, dtype=float)
-        self._force = self.default_force if force is None else float(force)
-
-    def gap_target(self, gap: float) -> np.ndarray:
-        """The finger positions of the gap ``gap`` (the sum of the finger joints, as a
-        GripperCommand gives it): between the closed and the open positions in proportion,
-        clipped to them."""
-        closed = float(sum(self.closed_position.tolist()))
-        opened = float(sum(self.open_position.tolist()))
-        span = opened - closed
-        f = 1.0 if span == 0 else (gap - closed) / span
-        if f <= 0.0:
-            return self.closed_position.copy()
-        if f >= 1.0:
-            return self.open_position.copy()
-        return self.closed_position + f * (self.open_position - self.closed_position)
-
-    def motor_effort(self) -> float:
-        """The largest force (N or N m) a finger motor applied in the last step."""
-        if not self.fingers:
-            return 0.0
-        return max(abs(s.motor_torque) for s in self._world.joint_states(self.fingers))
+    def drive(self, closing: bool) -> None:
+        """Drive the fingers closed or open."""
+        self._target = (self.closed_position if closing else self.open_position).copy()
 
     def hold_fingers(self) -> None:
         """Hold the fingers where they stand."""

@@ -6,8 +6,8 @@ handles' own methods run on the caller's thread, which must be the simulation's.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -37,19 +37,6 @@ def _on_nanosecond_grid(trajectory: Trajectory) -> Trajectory:
     if times == tuple(trajectory.times) or len(set(times)) != len(times):
         return trajectory
     return Trajectory(trajectory.joint_names, trajectory.positions, times)
-
-
-@dataclass(frozen=True)
-class Tolerances:
-    """Per-goal tolerances of a trajectory (a FollowJointTrajectory goal's, resolved): a
-    joint absent from ``path`` or ``goal`` takes the settings' ``tracking_tolerance`` or
-    ``goal_tolerance``; ``math.inf`` checks nothing. ``goal_time``: how long after the end
-    the joints may take to get within the goal tolerance (``None``: the settings'
-    ``settle_time``)."""
-
-    path: Mapping[str, float] = field(default_factory=dict)
-    goal: Mapping[str, float] = field(default_factory=dict)
-    goal_time: float | None = None
 
 
 class SimSkill:
@@ -96,14 +83,8 @@ class FollowSkill(SimSkill):
     """Tracking one trajectory: arm columns position controlled, base columns kinematic."""
 
     def __init__(self, owner: Skills, trajectory: Trajectory, arm_columns: list[int],
-                 arm_slots: list[int], base_columns: list[int], base_slots: list[int],
-                 path_tolerance: np.ndarray, goal_tolerance: np.ndarray,
-                 goal_time: float) -> None:
+                 arm_slots: list[int], base_columns: list[int], base_slots: list[int]) -> None:
         super().__init__(owner, "follow_trajectory")
-        self.path_tolerance = path_tolerance  # per arm column
-        self.goal_tolerance = goal_tolerance
-        self.goal_time = goal_time
-        self.violation = ""  # how it failed: "path", "goal", or "" (another reason)
         self.trajectory = trajectory
         self.times = np.asarray(trajectory.times, dtype=float)
         pos = trajectory.array()
@@ -134,18 +115,12 @@ class FollowSkill(SimSkill):
 
 
 class GripperSkill(SimSkill):
-    """Closing or opening the fingers: to the closed or open position (``to_limit``), or
-    to ``target`` between (a GripperCommand's position)."""
+    """Closing or opening the fingers."""
 
-    def __init__(self, owner: Skills, closing: bool, target: np.ndarray,
-                 to_limit: bool = True) -> None:
+    def __init__(self, owner: Skills, closing: bool) -> None:
         super().__init__(owner, "close_gripper" if closing else "open_gripper")
         self.closing = closing
-        self.target = target
-        self.to_limit = to_limit
         self.still_steps = 0
-        self.stalled = False  # the fingers stopped short of the target
-        self.reached = False  # the fingers got to the target
 
 
 class DoneSkill(SimSkill):
@@ -197,10 +172,8 @@ class Skills:
 
     # ------------------------------------------------------------------ starting
 
-    def follow(self, trajectory: Trajectory,
-               tolerances: Tolerances | None = None) -> SimSkill:
-        """Start tracking ``trajectory`` (see :meth:`SimBackend.follow_trajectory`), within
-        ``tolerances`` (``None``: the settings')."""
+    def follow(self, trajectory: Trajectory) -> SimSkill:
+        """Start tracking ``trajectory`` (see :meth:`SimBackend.follow_trajectory`)."""
         name = "follow_trajectory"
         if not trajectory.times:
             return DoneSkill(self, name, SkillStatus.FAILED, "empty trajectory")
@@ -229,20 +202,12 @@ class Skills:
                                  f"{self._names[slot]} (tolerance {tolerance})")
         if self._motion is not None and self._motion.running:
             self._motion.finish(SkillStatus.CANCELLED, "preempted by a new trajectory")
-        tol = tolerances or Tolerances()
-        arm_names = [trajectory.joint_names[c] for c in arm_columns]
-        settings = self._settings
-        path = np.array([tol.path.get(n, settings.tracking_tolerance) for n in arm_names])
-        goal = np.array([tol.goal.get(n, settings.goal_tolerance) for n in arm_names])
-        goal_time = settings.settle_time if tol.goal_time is None else tol.goal_time
-        skill = FollowSkill(self, trajectory, arm_columns, arm_slots, base_columns, base_slots,
-                            path, goal, goal_time)
+        skill = FollowSkill(self, trajectory, arm_columns, arm_slots, base_columns, base_slots)
         self._motion = skill
         return skill
 
-    def close_gripper(self, force: float | None = None) -> SimSkill:
-        """Start closing the fingers (see :meth:`SimBackend.close_gripper`), with the
-        finger motors' force limit ``force`` (``None``: the default)."""
+    def close_gripper(self) -> SimSkill:
+        """Start closing the fingers (see :meth:`SimBackend.close_gripper`)."""
         hand = self._hand
         if hand.attaches:
             return self._attach_nearest()
@@ -251,9 +216,9 @@ class Skills:
         if hand.grasp is not None:
             return DoneSkill(self, "close_gripper", SkillStatus.SUCCEEDED,
                              f"already holding {hand.grasp.label}")
-        return self._start_gripper(True, hand.closed_position, force)
+        return self._start_gripper(closing=True)
 
-    def open_gripper(self, force: float | None = None) -> SimSkill:
+    def open_gripper(self) -> SimSkill:
         """Start opening the fingers (see :meth:`SimBackend.open_gripper`)."""
         hand = self._hand
         if hand.attaches:
@@ -264,33 +229,13 @@ class Skills:
         if not hand.fingers:
             return DoneSkill(self, "open_gripper", SkillStatus.FAILED, "robot has no gripper")
         hand.release()
-        return self._start_gripper(False, hand.open_position, force)
+        return self._start_gripper(closing=False)
 
-    def move_gripper(self, gap: float, force: float | None = None) -> SimSkill:
-        """Start moving the fingers to the gap ``gap`` (see
-        :meth:`SimBackend.gripper_command`)."""
-        hand = self._hand
-        closed_gap = float(sum(hand.closed_position.tolist()))
-        open_gap = float(sum(hand.open_position.tolist()))
-        if hand.attaches or not hand.fingers:
-            closing = gap < (open_gap + closed_gap) / 2
-            return self.close_gripper(force) if closing else self.open_gripper(force)
-        target = hand.gap_target(gap)
-        if np.array_equal(target, hand.closed_position):
-            return self.close_gripper(force)
-        if np.array_equal(target, hand.open_position):
-            return self.open_gripper(force)
-        closing = float(target.sum()) < float(hand.measured().sum())
-        if not closing:
-            hand.release()
-        return self._start_gripper(closing, target, force, to_limit=False)
-
-    def _start_gripper(self, closing: bool, target: np.ndarray, force: float | None,
-                       to_limit: bool = True) -> GripperSkill:
+    def _start_gripper(self, closing: bool) -> GripperSkill:
         if self._gripper is not None and self._gripper.running:
             self._gripper.finish(SkillStatus.CANCELLED, "preempted by a new gripper command")
-        self._hand.drive_to(target, force)
-        skill = GripperSkill(self, closing, target.copy(), to_limit)
+        self._hand.drive(closing)
+        skill = GripperSkill(self, closing)
         self._gripper = skill
         return skill
 
@@ -376,14 +321,12 @@ class Skills:
         if arm:
             q, _ = motion.sample(t)
             error = np.abs(measured[arm] - q[motion.arm_columns])
-            outside = error > motion.path_tolerance
-            if outside.any():
-                worst = int(np.argmax(np.where(outside, error, -1.0)))
+            worst = int(np.argmax(error))
+            if error[worst] > settings.tracking_tolerance:
                 joint = self._names[self._nb + arm[worst]]
-                motion.violation = "path"
                 self._end_motion(motion, SkillStatus.FAILED,
                                  f"tracking error {error[worst]:.3f} rad on {joint} at "
-                                 f"t={t:.2f} s (tolerance {motion.path_tolerance[worst]} rad): "
+                                 f"t={t:.2f} s (tolerance {settings.tracking_tolerance} rad): "
                                  "blocked?")
                 return
         duration = motion.duration
@@ -392,17 +335,15 @@ class Skills:
             return
         if arm:
             error = np.abs(measured[arm] - motion.end[motion.arm_columns])
-            outside = error > motion.goal_tolerance
-            if outside.any():
-                if t - duration < motion.goal_time:
+            worst = int(np.argmax(error))
+            if error[worst] > settings.goal_tolerance:
+                if t - duration < settings.settle_time:
                     motion.progress(1.0)
                     return
-                worst = int(np.argmax(np.where(outside, error, -1.0)))
                 joint = self._names[self._nb + arm[worst]]
-                motion.violation = "goal"
                 self._end_motion(motion, SkillStatus.FAILED,
                                  f"did not settle at the goal: error {error[worst]:.3f} rad on "
-                                 f"{joint} after {motion.goal_time} s")
+                                 f"{joint} after {settings.settle_time} s")
                 return
         self._end_motion(motion, SkillStatus.SUCCEEDED, "", progress=1.0)
 
@@ -418,15 +359,13 @@ class Skills:
         hand = self._hand
         pos, vel = hand.finger_states()
         elapsed = self.time - skill.started
-        target = skill.target
+        target = hand.closed_position if skill.closing else hand.open_position
         span = np.abs(hand.open_position - hand.closed_position).max() or 1.0
         skill.progress(1.0 - float(np.abs(pos - target).max()) / span)
         reached = bool(np.all(np.abs(pos - target) < 1e-3))
         skill.still_steps = skill.still_steps + 1 if np.all(np.abs(vel) < 2e-3) else 0
         stopped = elapsed > 0.05 and skill.still_steps >= round(0.03 * self._physics_hz)
         timeout = elapsed >= self._settings.gripper_timeout
-        skill.reached = reached
-        skill.stalled = not reached and (stopped or timeout)
         if not skill.closing:
             if reached:
                 skill.finish(SkillStatus.SUCCEEDED, "", 1.0)
@@ -439,11 +378,8 @@ class Skills:
         if not (reached or stopped or timeout):
             return
         self._gripper = None
-        if reached and skill.to_limit:  # fully closed: nothing is between the fingers
+        if reached:  # fully closed: whatever touches the fingers is not between them
             skill.finish(SkillStatus.FAILED, "closed on nothing")
-            return
-        if reached:
-            skill.finish(SkillStatus.SUCCEEDED, f"fingers at {hand.describe(pos)}", 1.0)
             return
         label = hand.object_between_fingers()
         if label is None:
@@ -454,5 +390,4 @@ class Skills:
         skill.finish(SkillStatus.SUCCEEDED, f"holding {label}", 1.0)
 
 
-__all__ = ["ArmCommand", "DoneSkill", "FollowSkill", "GripperSkill", "SimSkill", "Skills",
-           "Tolerances"]
+__all__ = ["ArmCommand", "DoneSkill", "FollowSkill", "GripperSkill", "SimSkill", "Skills"]
