@@ -439,3 +439,16 @@ def test_live_page_nudge_button_is_applied_and_replanned(tmp_path: Path) -> None
     colours = np.unique(_scene_part(shown).reshape(-1, 3), axis=0)
     assert len(colours) > 200
     assert _changed(_scene_part(shown), _scene_part(hidden)) > 3000
+
+
+def test_a_header_whose_finger_names_are_not_names(recorded: tuple[Path, dict]) -> None:
+    # found by the property test above: a finger name that is a list broke every frame
+    lines = (recorded[0] / STATES_FILE).read_text().splitlines()
+    header = json.loads(lines[0])
+    header["fingers"] = [["panda_finger_joint1"]]
+    lines[0] = json.dumps(header)
+    with tempfile.TemporaryDirectory() as folder:
+        (Path(folder) / STATES_FILE).write_text("\n".join(lines) + "\n")
+        with pytest.raises(TampbtError) as err:
+            load_recording(folder)
+    assert err.value.line == 1 and "fingers must be a list of joint names" in str(err.value)

@@ -202,7 +202,8 @@ def _checked_header(record: dict) -> dict:
     names = record["names"]
     if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
         raise ValueError("names must be a list of joint names")
-    if not isinstance(record.get("fingers", []), list):
+    fingers = record.get("fingers", [])
+    if not isinstance(fingers, list) or not all(isinstance(n, str) for n in fingers):
         raise ValueError("fingers must be a list of joint names")
     if not isinstance(record.get("scene"), str):
         raise ValueError("scene must be the scene file's path")
