@@ -10,8 +10,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 REPO = Path(__file__).resolve().parents[1]
+
+# Property tests draw the same examples on every run and machine (no example database
+# carried between runs): a run's outcome does not depend on which random cases it met.
+settings.register_profile("tampbt", derandomize=True, database=None)
+settings.load_profile("tampbt")
 SHARED = REPO.parent / "shared"
 KAUTHAM = SHARED / "fixtures" / "kautham"
 
