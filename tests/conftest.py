@@ -6,6 +6,7 @@ import os
 import random
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +36,16 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     for item in items:
         if item.path.name in ONE_AT_A_TIME:
             item.add_marker(pytest.mark.xdist_group("one-at-a-time"))
+
+
+@pytest.fixture
+def bullet() -> Iterator[int]:
+    """A pybullet DIRECT client of the test's own, disconnected after it."""
+    import pybullet as p
+
+    client = p.connect(p.DIRECT)
+    yield client
+    p.disconnect(client)
 
 
 @pytest.fixture(autouse=True)

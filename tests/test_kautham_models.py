@@ -7,7 +7,6 @@ cases and reader semantics use small models written here.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -38,13 +37,6 @@ needs_fixtures = pytest.mark.skipif(not KAUTHAM.is_dir(), reason="../shared/fixt
 
 # Bullet pads convex hulls and primitives with its collision margin (up to 4 mm seen here).
 MARGIN = 0.006
-
-
-@pytest.fixture
-def bullet() -> Iterator[int]:
-    client = p.connect(p.DIRECT)
-    yield client
-    p.disconnect(client)
 
 
 def aabb(body: int, client: int) -> np.ndarray:

@@ -9,7 +9,6 @@ Every model here is a small file written into tmp_path; nothing needs the demos.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -68,13 +67,6 @@ def one_line_error(urdf: Path, out: Path, *needles: str, scale: float = 1.0) -> 
         assert needle in text, text
     assert not out.exists()  # nothing half-written
     return text
-
-
-@pytest.fixture
-def bullet() -> Iterator[int]:
-    client = p.connect(p.DIRECT)
-    yield client
-    p.disconnect(client)
 
 
 def loaded_box(model: ConvertedModel, client: int) -> np.ndarray:
